@@ -1,0 +1,405 @@
+//! Demonstration files (`demos/*.csv`): one row per control step,
+//!
+//! ```text
+//! t,x_cm,y_cm,heading_deg,s_left,s_front,s_right,theta_deg,action_deg,mode
+//! ```
+//!
+//! `s_*` are the raw grouped IR values (Eq. 7), `theta_deg` the goal angle and
+//! `action_deg` the supervisor's rotation, both in the controller convention (positive
+//! clockwise); `mode` is `avoid` or `seek`. Writing appends and flushes each row as it
+//! is made, so a killed process loses no row it reported as written. Reading checks the
+//! header and every row and names the file and line of the first bad one.
+
+use std::fs::{File, OpenOptions};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::path::{Path, PathBuf};
+
+use crate::control::Behaviour;
+use crate::error::{InputError, io_error};
+use crate::learn::Pair;
+use crate::sim::Groups;
+
+pub const HEADER: [&str; 10] = [
+    "t",
+    "x_cm",
+    "y_cm",
+    "heading_deg",
+    "s_left",
+    "s_front",
+    "s_right",
+    "theta_deg",
+    "action_deg",
+    "mode",
+];
+
+/// Largest demonstration file read.
+pub const MAX_DEMO_BYTES: u64 = 64 << 20;
+/// Most rows read (the paper used 1200 pairs).
+pub const MAX_DEMO_ROWS: usize = 500_000;
+
+/// One recorded control step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DemoRow {
+    pub t: f64,
+    pub x_cm: f64,
+    pub y_cm: f64,
+    pub heading_deg: f64,
+    pub groups: Groups,
+    pub theta_deg: f64,
+    pub action_deg: f64,
+    pub mode: Behaviour,
+}
+
+impl DemoRow {
+    pub fn pair(&self) -> Pair {
+        Pair {
+            groups: self.groups,
+            theta_deg: self.theta_deg,
+            action_deg: self.action_deg,
+        }
+    }
+
+    fn to_line(self) -> String {
+        format!(
+            "{},{:.3},{:.3},{:.2},{:.1},{:.1},{:.1},{:.3},{:.3},{}\n",
+            self.t,
+            self.x_cm,
+            self.y_cm,
+            self.heading_deg,
+            self.groups.left,
+            self.groups.front,
+            self.groups.right,
+            self.theta_deg,
+            self.action_deg,
+            self.mode.as_str()
+        )
+    }
+}
+
+/// Appends rows to a demonstration file, flushing each.
+#[derive(Debug)]
+pub struct DemoWriter {
+    file: File,
+    path: PathBuf,
+    rows: usize,
+}
+
+impl DemoWriter {
+    /// Creates `path` (truncating) and writes the header.
+    pub fn create(path: &Path) -> Result<DemoWriter, InputError> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
+        }
+        let mut file = File::create(path).map_err(|e| io_error(path, &e))?;
+        file.write_all(format!("{}\n", HEADER.join(",")).as_bytes())
+            .map_err(|e| io_error(path, &e))?;
+        file.sync_data().ok();
+        Ok(DemoWriter {
+            file,
+            path: path.to_path_buf(),
+            rows: 0,
+        })
+    }
+
+    /// Opens `path` for appending after checking its header (and every row); creates it
+    /// when it does not exist. Returns the writer and the rows already there.
+    pub fn append(path: &Path) -> Result<(DemoWriter, Vec<DemoRow>), InputError> {
+        if !path.exists() {
+            return Ok((Self::create(path)?, Vec::new()));
+        }
+        let rows = read(path)?;
+        let mut file = OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| io_error(path, &e))?;
+        // A file cut mid-row (a crash) gets its line ended before new rows.
+        let len = file.metadata().map_err(|e| io_error(path, &e))?.len();
+        if len > 0 {
+            let mut last = [0u8; 1];
+            let mut f = File::open(path).map_err(|e| io_error(path, &e))?;
+            std::io::Seek::seek(&mut f, std::io::SeekFrom::End(-1))
+                .map_err(|e| io_error(path, &e))?;
+            f.read_exact(&mut last).map_err(|e| io_error(path, &e))?;
+            if last[0] != b'\n' {
+                file.write_all(b"\n").map_err(|e| io_error(path, &e))?;
+            }
+        }
+        let n = rows.len();
+        Ok((
+            DemoWriter {
+                file,
+                path: path.to_path_buf(),
+                rows: n,
+            },
+            rows,
+        ))
+    }
+
+    /// Writes one row and flushes it to the operating system.
+    pub fn write(&mut self, row: &DemoRow) -> Result<(), InputError> {
+        self.file
+            .write_all(row.to_line().as_bytes())
+            .map_err(|e| io_error(&self.path, &e))?;
+        self.file.flush().map_err(|e| io_error(&self.path, &e))?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// Rows in the file, those there before included.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// Reads and validates a demonstration file.
+pub fn read(path: &Path) -> Result<Vec<DemoRow>, InputError> {
+    let meta = std::fs::metadata(path).map_err(|e| io_error(path, &e))?;
+    if meta.is_dir() {
+        return Err(InputError::invalid(path, "is a directory, not a file"));
+    }
+    if meta.len() > MAX_DEMO_BYTES {
+        return Err(InputError::invalid(
+            path,
+            format!("file is larger than the limit of {MAX_DEMO_BYTES} bytes"),
+        ));
+    }
+    let file = File::open(path).map_err(|e| io_error(path, &e))?;
+    parse(path, BufReader::new(file.take(MAX_DEMO_BYTES + 1)))
+}
+
+/// Parses demonstration text from a reader; `path` names the source in messages.
+pub fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Vec<DemoRow>, InputError> {
+    let mut rows = Vec::new();
+    let mut line = Vec::new();
+    let mut n = 0usize;
+    loop {
+        line.clear();
+        // Bounded line length: a file of one huge line fails without a huge buffer.
+        let got = (&mut reader)
+            .take(4096)
+            .read_until(b'\n', &mut line)
+            .map_err(|e| io_error(path, &e))?;
+        if got == 0 {
+            break;
+        }
+        n += 1;
+        if line.len() >= 4096 && line.last() != Some(&b'\n') {
+            return Err(InputError::at_line(
+                path,
+                n,
+                "line is longer than 4096 bytes",
+            ));
+        }
+        let text = std::str::from_utf8(&line)
+            .map_err(|_| InputError::at_line(path, n, "line is not valid UTF-8"))?;
+        let text = text.trim_end_matches(['\n', '\r']);
+        if n == 1 {
+            let found: Vec<&str> = text.split(',').map(str::trim).collect();
+            if found != HEADER {
+                return Err(InputError::at_line(
+                    path,
+                    1,
+                    format!(
+                        "header must be `{}`, found `{}`",
+                        HEADER.join(","),
+                        truncate(text, 120)
+                    ),
+                ));
+            }
+            continue;
+        }
+        if text.trim().is_empty() {
+            continue;
+        }
+        if rows.len() >= MAX_DEMO_ROWS {
+            return Err(InputError::at_line(
+                path,
+                n,
+                format!("more than {MAX_DEMO_ROWS} rows"),
+            ));
+        }
+        rows.push(parse_row(text).map_err(|m| InputError::at_line(path, n, m))?);
+    }
+    if n == 0 {
+        return Err(InputError::invalid(
+            path,
+            format!("file is empty; expected the header `{}`", HEADER.join(",")),
+        ));
+    }
+    Ok(rows)
+}
+
+fn truncate(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        format!("{}...", s.chars().take(n).collect::<String>())
+    }
+}
+
+fn parse_row(text: &str) -> Result<DemoRow, String> {
+    let cols: Vec<&str> = text.split(',').map(str::trim).collect();
+    if cols.len() != HEADER.len() {
+        return Err(format!(
+            "expected {} columns, found {}",
+            HEADER.len(),
+            cols.len()
+        ));
+    }
+    let mut v = [0.0f64; 9];
+    for k in 0..9 {
+        let x: f64 = cols[k].parse().map_err(|_| {
+            format!(
+                "column {} (`{}`) is not a number: `{}`",
+                k + 1,
+                HEADER[k],
+                truncate(cols[k], 40)
+            )
+        })?;
+        if !x.is_finite() {
+            return Err(format!(
+                "column {} (`{}`) is not finite: `{}`",
+                k + 1,
+                HEADER[k],
+                cols[k]
+            ));
+        }
+        v[k] = x;
+    }
+    for (k, name) in [(4, "s_left"), (5, "s_front"), (6, "s_right")] {
+        if !(0.0..=3500.0).contains(&v[k]) {
+            return Err(format!("{name} = {} is outside [0, 3500]", v[k]));
+        }
+    }
+    if !(-180.0..=180.0).contains(&v[7]) {
+        return Err(format!("theta_deg = {} is outside [-180, 180]", v[7]));
+    }
+    if !(-45.0..=45.0).contains(&v[8]) {
+        return Err(format!("action_deg = {} is outside [-45, 45]", v[8]));
+    }
+    let mode = match cols[9] {
+        "avoid" => Behaviour::Avoid,
+        "seek" => Behaviour::Seek,
+        other => {
+            return Err(format!(
+                "mode must be `avoid` or `seek`, found `{}`",
+                truncate(other, 40)
+            ));
+        }
+    };
+    Ok(DemoRow {
+        t: v[0],
+        x_cm: v[1],
+        y_cm: v[2],
+        heading_deg: v[3],
+        groups: Groups {
+            left: v[4],
+            front: v[5],
+            right: v[6],
+        },
+        theta_deg: v[7],
+        action_deg: v[8],
+        mode,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn p(text: &str) -> Result<Vec<DemoRow>, InputError> {
+        parse(Path::new("d.csv"), text.as_bytes())
+    }
+
+    const H: &str = "t,x_cm,y_cm,heading_deg,s_left,s_front,s_right,theta_deg,action_deg,mode\n";
+
+    #[test]
+    fn good_rows_parse() {
+        let rows = p(&format!(
+            "{H}0,10,20,90,0,150,0,12.5,-45,avoid\n1,10,21,90,0,0,0,3,3,seek\n"
+        ))
+        .unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(rows[0].groups.front, 150.0);
+        assert_eq!(rows[0].mode, Behaviour::Avoid);
+        assert_eq!(rows[1].action_deg, 3.0);
+    }
+
+    #[test]
+    fn each_bad_row_names_its_line() {
+        let cases = [
+            ("0,10,20,90,0,150,0,12.5,-45\n", "columns"),
+            ("0,10,20,90,0,abc,0,12.5,-45,avoid\n", "not a number"),
+            ("0,10,20,90,0,NaN,0,12.5,-45,avoid\n", "not finite"),
+            ("0,10,20,90,0,inf,0,12.5,-45,avoid\n", "not finite"),
+            ("0,10,20,90,0,3600,0,12.5,-45,avoid\n", "s_front"),
+            ("0,10,20,90,-1,0,0,12.5,-45,avoid\n", "s_left"),
+            ("0,10,20,90,0,0,0,190,-45,avoid\n", "theta_deg"),
+            ("0,10,20,90,0,0,0,10,46,avoid\n", "action_deg"),
+            ("0,10,20,90,0,0,0,10,4,dodge\n", "mode"),
+        ];
+        for (row, what) in cases {
+            let text = format!("{H}0,1,1,0,0,0,0,0,0,seek\n{row}");
+            let e = p(&text).unwrap_err();
+            assert_eq!(e.line, Some(3), "{row}: {e}");
+            assert!(e.message.contains(what), "{row}: {e}");
+            assert!(e.to_string().starts_with("d.csv:3: "), "{e}");
+        }
+    }
+
+    #[test]
+    fn header_is_checked() {
+        let e = p("t,x,y\n").unwrap_err();
+        assert_eq!(e.line, Some(1));
+        assert!(e.message.contains("header"));
+        assert!(p("").unwrap_err().message.contains("empty"));
+        assert_eq!(p(H).unwrap().len(), 0);
+    }
+
+    #[test]
+    fn long_lines_and_binary_are_rejected() {
+        let e = p(&format!("{H}{}\n", "1".repeat(10_000))).unwrap_err();
+        assert!(e.message.contains("longer"), "{e}");
+        let mut bytes = H.as_bytes().to_vec();
+        bytes.extend_from_slice(&[0xff, 0xfe, b'\n']);
+        let e = parse(Path::new("d.csv"), &bytes[..]).unwrap_err();
+        assert!(e.message.contains("UTF-8"));
+    }
+
+    #[test]
+    fn writer_round_trips_and_appends() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("sub/demo.csv");
+        let row = DemoRow {
+            t: 0.0,
+            x_cm: 10.0,
+            y_cm: 20.0,
+            heading_deg: 90.0,
+            groups: Groups {
+                left: 1.0,
+                front: 200.0,
+                right: 3.0,
+            },
+            theta_deg: -12.0,
+            action_deg: 30.0,
+            mode: Behaviour::Avoid,
+        };
+        let mut w = DemoWriter::create(&path).unwrap();
+        w.write(&row).unwrap();
+        drop(w);
+        let (mut w, old) = DemoWriter::append(&path).unwrap();
+        assert_eq!(old.len(), 1);
+        assert_eq!(old[0], row);
+        w.write(&DemoRow { t: 1.0, ..row }).unwrap();
+        assert_eq!(w.rows(), 2);
+        let back = read(&path).unwrap();
+        assert_eq!(back.len(), 2);
+        assert_eq!(back[1].t, 1.0);
+        let e = DemoWriter::append(dir.path()).unwrap_err();
+        assert!(e.message.contains("directory"), "{e}");
+    }
+}

@@ -1,0 +1,253 @@
+//! The scripted supervisor (SPEC.md, "Demonstrations"): a sensible driver that stands
+//! in for the paper's joystick where no person is at hand, and `sfsl demo`.
+//!
+//! Like a person it is inconsistent in front of an obstacle: for each encounter it picks
+//! left or right at random and keeps that side until five steps pass with nothing
+//! detected (Fig. 1's inconsistency), and it adds noise to every command.
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use std::path::Path;
+use std::sync::Arc;
+
+use super::file::{DemoRow, DemoWriter};
+use crate::config::Config;
+use crate::control::{Behaviour, Inputs, closeness};
+use crate::error::InputError;
+use crate::experiment::seeds::rng_for;
+use crate::sim::{Arena, World, goal_angle_deg, random_goal_from, random_start_goal};
+
+/// The supervisor's memory between steps.
+#[derive(Debug, Clone, Default)]
+pub struct Supervisor {
+    /// The side chosen for the current encounter: -1 left, +1 right (controller sign).
+    side: Option<f64>,
+    quiet_steps: u32,
+}
+
+impl Supervisor {
+    /// The command (degrees, controller convention) for the current percept.
+    pub fn command<R: Rng + ?Sized>(
+        &mut self,
+        cfg: &Config,
+        g: &crate::sim::Groups,
+        theta_deg: f64,
+        rng: &mut R,
+    ) -> f64 {
+        let s = &cfg.supervisor;
+        let th = cfg.sensors.detect_threshold;
+        let noise = |sd: f64, rng: &mut R| {
+            if sd > 0.0 {
+                Normal::new(0.0, sd).map_or(0.0, |n| n.sample(rng))
+            } else {
+                0.0
+            }
+        };
+        let detected = g.detects(th);
+        if detected {
+            self.quiet_steps = 0;
+        } else if self.side.is_some() {
+            self.quiet_steps += 1;
+            if self.quiet_steps >= s.encounter_release_steps {
+                self.side = None;
+            }
+        }
+        let cmd = if g.front >= th {
+            let side = *self
+                .side
+                .get_or_insert_with(|| if rng.random::<bool>() { 1.0 } else { -1.0 });
+            side * s.avoid_turn_deg + noise(s.avoid_noise_deg, rng)
+        } else if detected {
+            let x = Inputs::new(g, theta_deg);
+            // Obstacle on the right (positive theta side) or on the left.
+            let (free_sign, x_side) = if g.right >= g.left {
+                (-1.0, x.right)
+            } else {
+                (1.0, x.left)
+            };
+            if theta_deg * free_sign > 0.0 {
+                theta_deg.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg)
+                    + noise(s.avoid_noise_deg, rng)
+            } else {
+                free_sign * s.side_gain_deg * x_side + noise(s.avoid_noise_deg, rng)
+            }
+        } else {
+            theta_deg.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg)
+                + noise(s.seek_noise_deg, rng)
+        };
+        cmd.clamp(-45.0, 45.0)
+    }
+}
+
+/// What `sfsl demo` did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DemoSummary {
+    pub rows: usize,
+    pub avoid_rows: usize,
+    pub goals: usize,
+    pub failures: usize,
+}
+
+/// Drives the scripted supervisor in `arena` until `samples` avoid rows are recorded,
+/// writing every row (seek rows too) through `sink`.
+pub fn drive(
+    arena: Arc<Arena>,
+    cfg: Arc<Config>,
+    samples: usize,
+    seed: u64,
+    mut sink: impl FnMut(&DemoRow) -> Result<(), InputError>,
+) -> Result<DemoSummary, InputError> {
+    let mut rng: ChaCha8Rng = rng_for(seed, &[0x5e_ed, 1]);
+    let no_room = || {
+        InputError::invalid(
+            &arena.source,
+            "no free space for a start and a goal 40 cm apart",
+        )
+    };
+    let (pose, mut goal) = random_start_goal(&arena, &cfg, &mut rng).ok_or_else(no_room)?;
+    let mut world = World::new(arena.clone(), cfg.clone(), pose);
+    let mut sup = Supervisor::default();
+    let mut sum = DemoSummary {
+        rows: 0,
+        avoid_rows: 0,
+        goals: 0,
+        failures: 0,
+    };
+    let mut leg_steps = 0u32;
+    let limit = (samples as u64 + 10) * 2000;
+    let mut steps = 0u64;
+    while sum.avoid_rows < samples {
+        steps += 1;
+        if steps > limit {
+            return Err(InputError::invalid(
+                &arena.source,
+                format!(
+                    "the supervisor met obstacles only {} times in {limit} steps",
+                    sum.avoid_rows
+                ),
+            ));
+        }
+        let g = world.sense(&mut rng);
+        let theta = goal_angle_deg(&world.pose, goal);
+        let mode = Behaviour::select(&g, cfg.sensors.detect_threshold);
+        let cmd = sup.command(&cfg, &g, theta, &mut rng);
+        sink(&DemoRow {
+            t: sum.rows as f64,
+            x_cm: world.pose.x,
+            y_cm: world.pose.y,
+            heading_deg: world.pose.heading.to_degrees(),
+            groups: g,
+            theta_deg: theta,
+            action_deg: cmd,
+            mode,
+        })?;
+        sum.rows += 1;
+        if mode == Behaviour::Avoid {
+            sum.avoid_rows += 1;
+        }
+        let m = world.act(cmd, cfg.robot.step_cm);
+        leg_steps += 1;
+        let after = world.sense(&mut rng);
+        if m.contact || closeness(&after) >= cfg.reward.failure_n {
+            sum.failures += 1;
+            world.recover(&mut rng);
+            sup = Supervisor::default();
+        }
+        let reached =
+            (world.pose.x - goal[0]).hypot(world.pose.y - goal[1]) < cfg.protocol.goal_radius_cm;
+        if reached {
+            sum.goals += 1;
+        }
+        if reached || leg_steps >= cfg.protocol.max_steps {
+            leg_steps = 0;
+            if reached {
+                goal = random_goal_from(&arena, &cfg, world.pose.pos(), &mut rng)
+                    .ok_or_else(no_room)?;
+            } else {
+                let (p, g) = random_start_goal(&arena, &cfg, &mut rng).ok_or_else(no_room)?;
+                world.place(p);
+                goal = g;
+            }
+        }
+    }
+    Ok(sum)
+}
+
+/// `sfsl demo`: drives and writes a demonstration file.
+pub fn write_demo(
+    arena: Arc<Arena>,
+    cfg: Arc<Config>,
+    samples: usize,
+    seed: u64,
+    out: &Path,
+) -> Result<DemoSummary, InputError> {
+    let mut w = DemoWriter::create(out)?;
+    drive(arena, cfg, samples, seed, |row| w.write(row))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Groups;
+    use rand::SeedableRng;
+
+    fn quiet_cfg() -> Config {
+        let mut c = Config::default();
+        c.supervisor.seek_noise_deg = 0.0;
+        c.supervisor.avoid_noise_deg = 0.0;
+        c
+    }
+
+    #[test]
+    fn free_space_turns_toward_goal_at_most_twenty() {
+        let c = quiet_cfg();
+        let mut s = Supervisor::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        assert_eq!(s.command(&c, &Groups::default(), 60.0, &mut rng), 20.0);
+        assert_eq!(s.command(&c, &Groups::default(), -7.0, &mut rng), -7.0);
+    }
+
+    #[test]
+    fn front_obstacle_keeps_one_side_per_encounter() {
+        let c = quiet_cfg();
+        let front = Groups {
+            left: 0.0,
+            front: 500.0,
+            right: 0.0,
+        };
+        let mut sides = [0; 2];
+        for seed in 0..40 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut s = Supervisor::default();
+            let first = s.command(&c, &front, 0.0, &mut rng);
+            assert_eq!(first.abs(), 45.0);
+            for _ in 0..3 {
+                assert_eq!(s.command(&c, &front, 0.0, &mut rng), first);
+            }
+            sides[usize::from(first > 0.0)] += 1;
+            // Five quiet steps end the encounter.
+            for _ in 0..5 {
+                s.command(&c, &Groups::default(), 0.0, &mut rng);
+            }
+            assert!(s.side.is_none());
+        }
+        assert!(sides[0] > 5 && sides[1] > 5, "{sides:?}");
+    }
+
+    #[test]
+    fn side_obstacle_steers_away_unless_goal_is_free_side() {
+        let c = quiet_cfg();
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let right = Groups {
+            left: 0.0,
+            front: 0.0,
+            right: 312.5,
+        };
+        let mut s = Supervisor::default();
+        // x_right = 0.5: steer left by 40.
+        assert_eq!(s.command(&c, &right, 30.0, &mut rng), -40.0);
+        // Goal on the left (free) side: turn toward it.
+        assert_eq!(s.command(&c, &right, -10.0, &mut rng), -10.0);
+    }
+}

@@ -1,0 +1,131 @@
+//! The supervised baseline (Section 5, "conventional supervised learning"): one real
+//! consequent q_i per rule by least squares over all demonstration pairs,
+//! min sum_p (y_p - sum_i mu_i(x_p) q_i)^2, solved by SVD with small singular values
+//! cut off (the problem is badly conditioned: weakly supported rules would otherwise
+//! get consequents of thousands of degrees).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::Pair;
+use crate::config::FuzzyConfig;
+use crate::control::fuzzy::{Firing, Inputs, N_RULES};
+
+/// The fitted consequents and what the fit looked like.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LseFit {
+    pub q: [f64; N_RULES],
+    /// Largest over smallest non-zero singular value of the design matrix.
+    pub condition: f64,
+    /// Singular values kept after the cut-off.
+    pub rank: usize,
+    /// Root mean squared residual over the pairs (degrees).
+    pub rmse: f64,
+}
+
+impl LseFit {
+    /// The controller's output, a = sum_i mu_i q_i, clamped to [-45, 45].
+    pub fn action(&self, firing: &Firing) -> f64 {
+        firing
+            .iter()
+            .map(|(r, m)| m * self.q[r])
+            .sum::<f64>()
+            .clamp(-45.0, 45.0)
+    }
+}
+
+/// Fits the consequents; rules with no support get 0 (the minimum-norm solution).
+pub fn fit(pairs: &[Pair], fuzzy: &FuzzyConfig, cutoff: f64) -> LseFit {
+    if pairs.is_empty() {
+        return LseFit {
+            q: [0.0; N_RULES],
+            condition: f64::NAN,
+            rank: 0,
+            rmse: 0.0,
+        };
+    }
+    let mut a = DMatrix::<f64>::zeros(pairs.len(), N_RULES);
+    let mut y = DVector::<f64>::zeros(pairs.len());
+    for (p, pair) in pairs.iter().enumerate() {
+        let f = Firing::new(&Inputs::new(&pair.groups, pair.theta_deg), fuzzy);
+        for (r, m) in f.iter() {
+            a[(p, r)] = m;
+        }
+        y[p] = pair.action_deg;
+    }
+    let svd = a.clone().svd(true, true);
+    let smax = svd.singular_values.max();
+    let eps = (cutoff * smax).max(f64::MIN_POSITIVE);
+    let kept: Vec<f64> = svd
+        .singular_values
+        .iter()
+        .copied()
+        .filter(|&s| s > eps)
+        .collect();
+    let nonzero: Vec<f64> = svd
+        .singular_values
+        .iter()
+        .copied()
+        .filter(|&s| s > 1e-12 * smax)
+        .collect();
+    let condition = nonzero.iter().copied().fold(0.0, f64::max)
+        / nonzero.iter().copied().fold(f64::INFINITY, f64::min);
+    let sol = svd
+        .solve(&y, eps)
+        .unwrap_or_else(|_| DVector::zeros(N_RULES));
+    let mut q = [0.0; N_RULES];
+    for (i, v) in sol.iter().enumerate() {
+        q[i] = if v.is_finite() { *v } else { 0.0 };
+    }
+    let resid = &a * DVector::from_column_slice(&q) - &y;
+    let rmse = (resid.norm_squared() / pairs.len() as f64).sqrt();
+    LseFit {
+        q,
+        condition,
+        rank: kept.len(),
+        rmse,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Groups;
+
+    fn pair(front: f64, right: f64, theta: f64, y: f64) -> Pair {
+        Pair {
+            groups: Groups {
+                left: 0.0,
+                front,
+                right,
+            },
+            theta_deg: theta,
+            action_deg: y,
+        }
+    }
+
+    #[test]
+    fn recovers_consistent_consequents() {
+        // Corner inputs each fire one rule: the fit is exact.
+        let pairs = vec![
+            pair(2500.0, 625.0, 180.0, -45.0),
+            pair(0.0, 0.0, 0.0, 5.0),
+            pair(0.0, 0.0, 180.0, 20.0),
+        ];
+        let f = fit(&pairs, &FuzzyConfig::default(), 1e-3);
+        assert!((f.q[22] + 45.0).abs() < 1e-9);
+        assert!((f.q[8] - 5.0).abs() < 1e-9);
+        assert!((f.q[16] - 20.0).abs() < 1e-9);
+        assert!(f.q[0].abs() < 1e-9);
+        assert!(f.rmse < 1e-9);
+    }
+
+    #[test]
+    fn inconsistent_demonstrations_average_to_straight() {
+        // Fig. 1: the same state demonstrated at -45 and +45.
+        let pairs = vec![pair(2500.0, 0.0, 0.0, -45.0), pair(2500.0, 0.0, 0.0, 45.0)];
+        let f = fit(&pairs, &FuzzyConfig::default(), 1e-3);
+        let firing = Firing::new(&Inputs::new(&pairs[0].groups, 0.0), &FuzzyConfig::default());
+        assert!(f.action(&firing).abs() < 1e-9);
+        assert!((f.rmse - 45.0).abs() < 1e-9);
+    }
+}

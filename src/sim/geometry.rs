@@ -1,0 +1,539 @@
+//! Collision geometry: the solids of an arena, their walls, and the two queries the
+//! simulation makes of them, all through parry2d: ray casts (the IR sensors) and the
+//! swept disk of the robot (motion that stops at contact).
+//!
+//! A moving disk of radius R hits a shape exactly when its centre, moving along the
+//! same line, hits the shape dilated by R (the Minkowski sum). So the swept-disk cast
+//! is a ray cast of the centre against a parry `RoundShape` (a box with rounded corners,
+//! or a larger disk): exact, and no step can tunnel through a thin obstacle.
+//!
+//! Every query looks only at the shapes near the robot: a uniform grid lists, for each
+//! cell, the shapes within `reach` of any point of it. Queries that reach further
+//! (never in the default model) fall back to every shape.
+
+use parry2d::math::{Isometry, Point, Vector};
+use parry2d::query::{PointQuery, Ray, RayCast};
+use parry2d::shape::{Ball, Cuboid, RoundShape};
+
+/// The robot keeps this far (cm) from a solid it runs into, so that rounding in
+/// single precision never lets it overlap.
+pub const SKIN_CM: f64 = 1e-3;
+/// Cell side of the broad-phase grid (cm).
+const CELL_CM: f64 = 4.0;
+/// Thickness of the walls placed outside the arena (cm).
+const WALL_CM: f64 = 10.0;
+
+/// One solid shape, as given by the arena file.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Solid {
+    /// A rectangle: centre, half extents before rotation, angle (radians, CCW).
+    Rect {
+        center: [f64; 2],
+        half: [f64; 2],
+        angle: f64,
+    },
+    /// A disk: centre and radius.
+    Disk { center: [f64; 2], radius: f64 },
+}
+
+impl Solid {
+    pub fn rect(center: [f64; 2], half: [f64; 2], angle: f64) -> Solid {
+        Solid::Rect {
+            center,
+            half,
+            angle,
+        }
+    }
+
+    pub fn disk(center: [f64; 2], radius: f64) -> Solid {
+        Solid::Disk { center, radius }
+    }
+
+    /// Axis-aligned bounds (min, max) of the shape.
+    pub fn bounds(&self) -> ([f64; 2], [f64; 2]) {
+        match *self {
+            Solid::Rect {
+                center,
+                half,
+                angle,
+            } => {
+                let (s, c) = angle.sin_cos();
+                let ex = (half[0] * c).abs() + (half[1] * s).abs();
+                let ey = (half[0] * s).abs() + (half[1] * c).abs();
+                (
+                    [center[0] - ex, center[1] - ey],
+                    [center[0] + ex, center[1] + ey],
+                )
+            }
+            Solid::Disk { center, radius } => (
+                [center[0] - radius, center[1] - radius],
+                [center[0] + radius, center[1] + radius],
+            ),
+        }
+    }
+
+    /// The four corners of a rectangle (for drawing), or None for a disk.
+    pub fn corners(&self) -> Option<[[f64; 2]; 4]> {
+        match *self {
+            Solid::Rect {
+                center,
+                half,
+                angle,
+            } => {
+                let (s, c) = angle.sin_cos();
+                let pt = |u: f64, v: f64| [center[0] + u * c - v * s, center[1] + u * s + v * c];
+                Some([
+                    pt(-half[0], -half[1]),
+                    pt(half[0], -half[1]),
+                    pt(half[0], half[1]),
+                    pt(-half[0], half[1]),
+                ])
+            }
+            Solid::Disk { .. } => None,
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+enum Kind {
+    Rect {
+        shape: Cuboid,
+        dilated: RoundShape<Cuboid>,
+    },
+    Disk {
+        shape: Ball,
+        dilated: Ball,
+    },
+}
+
+#[derive(Debug, Clone)]
+struct Body {
+    iso: Isometry<f32>,
+    kind: Kind,
+    /// Bounding circle, for a cheap rejection before the ray casts.
+    bound_center: [f64; 2],
+    bound_radius: f64,
+}
+
+impl Body {
+    fn new(solid: &Solid, robot_radius: f64) -> Body {
+        let r = robot_radius as f32;
+        match *solid {
+            Solid::Rect {
+                center,
+                half,
+                angle,
+            } => {
+                let shape = Cuboid::new(Vector::new(half[0] as f32, half[1] as f32));
+                Body {
+                    iso: Isometry::new(
+                        Vector::new(center[0] as f32, center[1] as f32),
+                        angle as f32,
+                    ),
+                    kind: Kind::Rect {
+                        shape,
+                        dilated: RoundShape {
+                            inner_shape: shape,
+                            border_radius: r,
+                        },
+                    },
+                    bound_center: center,
+                    bound_radius: half[0].hypot(half[1]),
+                }
+            }
+            Solid::Disk { center, radius } => Body {
+                iso: Isometry::translation(center[0] as f32, center[1] as f32),
+                kind: Kind::Disk {
+                    shape: Ball::new(radius as f32),
+                    dilated: Ball::new(radius as f32 + r),
+                },
+                bound_center: center,
+                bound_radius: radius,
+            },
+        }
+    }
+
+    fn ray(&self, ray: &Ray, max: f32) -> Option<f32> {
+        match &self.kind {
+            Kind::Rect { shape, .. } => shape.cast_ray(&self.iso, ray, max, true),
+            Kind::Disk { shape, .. } => shape.cast_ray(&self.iso, ray, max, true),
+        }
+    }
+
+    fn ray_dilated(&self, ray: &Ray, max: f32) -> Option<f32> {
+        match &self.kind {
+            Kind::Rect { dilated, .. } => dilated.cast_ray(&self.iso, ray, max, true),
+            Kind::Disk { dilated, .. } => dilated.cast_ray(&self.iso, ray, max, true),
+        }
+    }
+
+    fn distance(&self, p: &Point<f32>) -> f32 {
+        match &self.kind {
+            Kind::Rect { shape, .. } => shape.distance_to_point(&self.iso, p, true),
+            Kind::Disk { shape, .. } => shape.distance_to_point(&self.iso, p, true),
+        }
+    }
+}
+
+/// The collision world of one arena: solids, walls and the broad-phase grid.
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    width: f64,
+    height: f64,
+    robot_radius: f64,
+    /// How far from a cell the grid lists shapes (cm).
+    reach: f64,
+    bodies: Vec<Body>,
+    nx: usize,
+    ny: usize,
+    /// Compressed rows: the shapes of cell k are `items[offsets[k]..offsets[k + 1]]`.
+    offsets: Vec<u32>,
+    items: Vec<u32>,
+    all: Vec<u32>,
+}
+
+/// The result of sweeping the robot's disk along a line.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sweep {
+    /// Distance travelled (cm), at most the distance asked for.
+    pub travelled: f64,
+    /// Whether the disk stopped against a solid.
+    pub contact: bool,
+}
+
+impl Geometry {
+    /// Builds the geometry of a `width` x `height` arena with walls on all sides.
+    pub fn new(width: f64, height: f64, solids: &[Solid], robot_radius: f64) -> Geometry {
+        let mut bodies: Vec<Body> = solids.iter().map(|s| Body::new(s, robot_radius)).collect();
+        let t = WALL_CM / 2.0;
+        let walls = [
+            Solid::rect([-t, height / 2.0], [t, height / 2.0 + WALL_CM], 0.0),
+            Solid::rect([width + t, height / 2.0], [t, height / 2.0 + WALL_CM], 0.0),
+            Solid::rect([width / 2.0, -t], [width / 2.0 + WALL_CM, t], 0.0),
+            Solid::rect([width / 2.0, height + t], [width / 2.0 + WALL_CM, t], 0.0),
+        ];
+        bodies.extend(walls.iter().map(|s| Body::new(s, robot_radius)));
+        // IR range (5 cm) from the body edge, or a 6 cm move of the centre.
+        let reach = robot_radius + 6.0;
+        let nx = ((width / CELL_CM).ceil() as usize).max(1);
+        let ny = ((height / CELL_CM).ceil() as usize).max(1);
+        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
+        let all_solids: Vec<Solid> = solids
+            .iter()
+            .cloned()
+            .chain(walls.iter().cloned())
+            .collect();
+        for (i, s) in all_solids.iter().enumerate() {
+            let (lo, hi) = s.bounds();
+            let cx = |x: f64| ((x / CELL_CM).floor().max(0.0) as usize).min(nx - 1);
+            let cy = |y: f64| ((y / CELL_CM).floor().max(0.0) as usize).min(ny - 1);
+            if hi[0] + reach < 0.0
+                || hi[1] + reach < 0.0
+                || lo[0] - reach > width
+                || lo[1] - reach > height
+            {
+                continue;
+            }
+            for gy in cy(lo[1] - reach)..=cy(hi[1] + reach) {
+                for gx in cx(lo[0] - reach)..=cx(hi[0] + reach) {
+                    cells[gy * nx + gx].push(i as u32);
+                }
+            }
+        }
+        let mut offsets = Vec::with_capacity(cells.len() + 1);
+        let mut items = Vec::new();
+        offsets.push(0);
+        for c in &cells {
+            items.extend_from_slice(c);
+            offsets.push(items.len() as u32);
+        }
+        let all = (0..bodies.len() as u32).collect();
+        Geometry {
+            width,
+            height,
+            robot_radius,
+            reach,
+            bodies,
+            nx,
+            ny,
+            offsets,
+            items,
+            all,
+        }
+    }
+
+    pub fn width(&self) -> f64 {
+        self.width
+    }
+
+    pub fn height(&self) -> f64 {
+        self.height
+    }
+
+    pub fn robot_radius(&self) -> f64 {
+        self.robot_radius
+    }
+
+    /// The shapes that can matter to a query from `p` reaching `extent` cm.
+    fn candidates(&self, p: [f64; 2], extent: f64) -> &[u32] {
+        let inside = p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= self.width && p[1] <= self.height;
+        if extent > self.reach || !inside {
+            return &self.all;
+        }
+        let gx = ((p[0] / CELL_CM) as usize).min(self.nx - 1);
+        let gy = ((p[1] / CELL_CM) as usize).min(self.ny - 1);
+        let k = gy * self.nx + gx;
+        &self.items[self.offsets[k] as usize..self.offsets[k + 1] as usize]
+    }
+
+    /// Distance along a ray from `origin` in direction `angle` (world radians) to the
+    /// first solid surface, if one is within `max_len`. `from` is a point within
+    /// `robot_radius` of the origin that selects the candidate shapes (the robot centre).
+    pub fn ray(&self, from: [f64; 2], origin: [f64; 2], angle: f64, max_len: f64) -> Option<f64> {
+        let extent = max_len + dist(from, origin);
+        let ray = Ray::new(
+            Point::new(origin[0] as f32, origin[1] as f32),
+            Vector::new(angle.cos() as f32, angle.sin() as f32),
+        );
+        let mut best: Option<f32> = None;
+        for &i in self.candidates(from, extent) {
+            let b = &self.bodies[i as usize];
+            if dist(b.bound_center, from) - b.bound_radius > extent {
+                continue;
+            }
+            let max = best.unwrap_or(max_len as f32);
+            if let Some(t) = b.ray(&ray, max) {
+                best = Some(t);
+            }
+        }
+        best.map(f64::from)
+    }
+
+    /// Casts several rays from points around `from` (each `(origin, angle)`), writing the
+    /// distances (or `None`) to `out`. Shares one candidate look-up.
+    pub fn rays(
+        &self,
+        from: [f64; 2],
+        rays: &[([f64; 2], f64)],
+        max_len: f64,
+        out: &mut [Option<f64>],
+    ) {
+        let extent = max_len + self.robot_radius;
+        out.iter_mut().for_each(|o| *o = None);
+        let mut best = [max_len as f32; 16];
+        let n = rays.len().min(16);
+        for &i in self.candidates(from, extent) {
+            let b = &self.bodies[i as usize];
+            if dist(b.bound_center, from) - b.bound_radius > extent {
+                continue;
+            }
+            for k in 0..n {
+                let (o, a) = rays[k];
+                let ray = Ray::new(
+                    Point::new(o[0] as f32, o[1] as f32),
+                    Vector::new(a.cos() as f32, a.sin() as f32),
+                );
+                if let Some(t) = b.ray(&ray, best[k]) {
+                    best[k] = t;
+                    out[k] = Some(f64::from(t));
+                }
+            }
+        }
+    }
+
+    /// Sweeps the robot's disk from `center` along `angle` (world radians) for `len` cm,
+    /// stopping [`SKIN_CM`] short of the first solid.
+    pub fn sweep(&self, center: [f64; 2], angle: f64, len: f64) -> Sweep {
+        if len <= 0.0 {
+            return Sweep {
+                travelled: 0.0,
+                contact: false,
+            };
+        }
+        let dir = Vector::new(angle.cos() as f32, angle.sin() as f32);
+        let origin = Point::new(center[0] as f32, center[1] as f32);
+        let ray = Ray::new(origin, dir);
+        let mut toi = f64::INFINITY;
+        for &i in self.candidates(center, len + self.robot_radius) {
+            let b = &self.bodies[i as usize];
+            if dist(b.bound_center, center) - b.bound_radius > len + self.robot_radius + 1.0 {
+                continue;
+            }
+            let probe = len + SKIN_CM;
+            if let Some(t) = b.ray_dilated(&ray, probe as f32) {
+                let mut t = f64::from(t);
+                if t <= 0.0 {
+                    // Touching already: block the move only if it goes deeper.
+                    let ahead = Point::new(
+                        (center[0] + angle.cos() * 1e-2) as f32,
+                        (center[1] + angle.sin() * 1e-2) as f32,
+                    );
+                    if b.distance(&ahead) >= b.distance(&origin) {
+                        continue;
+                    }
+                    t = 0.0;
+                }
+                toi = toi.min(t);
+            }
+        }
+        if toi <= len + SKIN_CM {
+            Sweep {
+                travelled: (toi - SKIN_CM).clamp(0.0, len),
+                contact: true,
+            }
+        } else {
+            Sweep {
+                travelled: len,
+                contact: false,
+            }
+        }
+    }
+
+    /// Distance from `p` to the nearest solid surface or wall (0 inside a solid), over
+    /// every shape.
+    pub fn clearance(&self, p: [f64; 2]) -> f64 {
+        self.clearance_among(p, &self.all)
+    }
+
+    /// Like [`Geometry::clearance`] but capped at the grid's reach: exact below it, and
+    /// fast. Enough to test "is there room for the robot plus a margin".
+    pub fn clearance_near(&self, p: [f64; 2]) -> f64 {
+        self.clearance_among(p, self.candidates(p, 0.0))
+            .min(self.reach)
+    }
+
+    fn clearance_among(&self, p: [f64; 2], ids: &[u32]) -> f64 {
+        let q = Point::new(p[0] as f32, p[1] as f32);
+        let mut best = f64::INFINITY;
+        for &i in ids {
+            let b = &self.bodies[i as usize];
+            if dist(b.bound_center, p) - b.bound_radius > best {
+                continue;
+            }
+            best = best.min(f64::from(b.distance(&q)));
+        }
+        best
+    }
+
+    /// Whether the point lies inside (or on) a solid.
+    pub fn point_in_solid(&self, p: [f64; 2]) -> bool {
+        self.clearance(p) <= 0.0
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn one_box() -> Geometry {
+        Geometry::new(
+            120.0,
+            80.0,
+            &[Solid::rect([60.0, 40.0], [5.0, 5.0], 0.0)],
+            3.5,
+        )
+    }
+
+    #[test]
+    fn ray_hits_box_face() {
+        let g = one_box();
+        let d = g.ray([50.0, 40.0], [50.0, 40.0], 0.0, 10.0).unwrap();
+        assert!((d - 5.0).abs() < 1e-4, "{d}");
+        assert!(
+            g.ray([50.0, 40.0], [50.0, 40.0], std::f64::consts::PI, 10.0)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn ray_hits_wall() {
+        let g = one_box();
+        let d = g
+            .ray([3.0, 40.0], [3.0, 40.0], std::f64::consts::PI, 10.0)
+            .unwrap();
+        assert!((d - 3.0).abs() < 1e-4, "{d}");
+    }
+
+    #[test]
+    fn sweep_stops_at_contact() {
+        let g = one_box();
+        // Centre at x = 50, the box face at 55, radius 3.5: contact after 1.5 cm.
+        let s = g.sweep([50.0, 40.0], 0.0, 4.0);
+        assert!(s.contact);
+        assert!((s.travelled - (1.5 - SKIN_CM)).abs() < 1e-3, "{s:?}");
+        let s = g.sweep([50.0, 40.0], 0.0, 1.0);
+        assert!(!s.contact);
+        assert_eq!(s.travelled, 1.0);
+        // After contact, moving away is free and moving in is blocked.
+        let c = [50.0 + 1.5 - SKIN_CM, 40.0];
+        assert!(!g.sweep(c, std::f64::consts::PI, 1.0).contact);
+        let s = g.sweep(c, 0.0, 1.0);
+        assert!(s.contact && s.travelled < 1e-3);
+    }
+
+    #[test]
+    fn sweep_meets_rounded_corner() {
+        let g = one_box();
+        // Passing the corner (65, 45) at a lateral distance of 3 cm < 3.5: contact where
+        // |centre - corner| = 3.5.
+        let s = g.sweep([70.0, 48.0], std::f64::consts::PI, 20.0);
+        assert!(s.contact);
+        let x = 65.0 + (3.5f64 * 3.5 - 3.0 * 3.0).sqrt();
+        assert!((70.0 - s.travelled - SKIN_CM - x).abs() < 1e-4, "{s:?}");
+        // Passing at 4 cm: no contact.
+        assert!(!g.sweep([70.0, 49.0], std::f64::consts::PI, 20.0).contact);
+    }
+
+    #[test]
+    fn clearance_to_box_and_walls() {
+        let g = one_box();
+        assert!((g.clearance([50.0, 40.0]) - 5.0).abs() < 1e-4);
+        assert!((g.clearance([2.0, 20.0]) - 2.0).abs() < 1e-4);
+        assert!(g.point_in_solid([60.0, 40.0]));
+        assert!(!g.point_in_solid([40.0, 40.0]));
+        assert!((g.clearance_near([50.0, 40.0]) - 5.0).abs() < 1e-4);
+        assert_eq!(g.clearance_near([30.0, 40.0]), g.reach);
+    }
+
+    #[test]
+    fn grid_and_brute_force_agree() {
+        let solids: Vec<Solid> = (0..30)
+            .map(|i| {
+                let f = i as f64;
+                if i % 2 == 0 {
+                    Solid::rect(
+                        [10.0 + (f * 37.0) % 100.0, 10.0 + (f * 23.0) % 60.0],
+                        [2.0, 3.0],
+                        f * 0.3,
+                    )
+                } else {
+                    Solid::disk([10.0 + (f * 41.0) % 100.0, 10.0 + (f * 17.0) % 60.0], 2.0)
+                }
+            })
+            .collect();
+        let g = Geometry::new(120.0, 80.0, &solids, 3.5);
+        for k in 0..2000 {
+            let p = [
+                1.0 + (k as f64 * 7.3) % 118.0,
+                1.0 + (k as f64 * 3.7) % 78.0,
+            ];
+            let a = k as f64 * 0.37;
+            let fast = g.ray(p, p, a, 5.0);
+            let mut slow: Option<f64> = None;
+            let ray = Ray::new(
+                Point::new(p[0] as f32, p[1] as f32),
+                Vector::new(a.cos() as f32, a.sin() as f32),
+            );
+            for b in &g.bodies {
+                if let Some(t) = b.ray(&ray, 5.0) {
+                    slow = Some(slow.map_or(f64::from(t), |s: f64| s.min(f64::from(t))));
+                }
+            }
+            assert_eq!(fast, slow, "at {p:?} angle {a}");
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! The e-puck's body, kinematics and wheel encoders (Section 3.1, Section 5's distance).
+
+use crate::config::RobotConfig;
+
+/// World pose: centre (cm) and heading (radians, counter-clockwise from +x).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    pub x: f64,
+    pub y: f64,
+    pub heading: f64,
+}
+
+impl Pose {
+    pub fn pos(&self) -> [f64; 2] {
+        [self.x, self.y]
+    }
+}
+
+/// Wheel encoders: pulses counted in absolute value per wheel, whole pulses with the
+/// fraction carried, so the counts only grow.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Encoders {
+    pub left: u64,
+    pub right: u64,
+    frac_left: f64,
+    frac_right: f64,
+}
+
+impl Encoders {
+    /// Adds the wheel travel (cm, signed) of one motion.
+    pub fn add(&mut self, cfg: &RobotConfig, left_cm: f64, right_cm: f64) {
+        let per_cm = cfg.pulses_per_rev / (std::f64::consts::PI * cfg.wheel_diameter_cm);
+        self.frac_left += left_cm.abs() * per_cm;
+        self.frac_right += right_cm.abs() * per_cm;
+        let wl = self.frac_left.floor();
+        let wr = self.frac_right.floor();
+        self.left += wl as u64;
+        self.right += wr as u64;
+        self.frac_left -= wl;
+        self.frac_right -= wr;
+    }
+
+    /// An in-place rotation by `angle` radians: each wheel turns by angle * axle / 2.
+    pub fn add_rotation(&mut self, cfg: &RobotConfig, angle: f64) {
+        let arc = angle * cfg.axle_cm / 2.0;
+        self.add(cfg, -arc, arc);
+    }
+
+    /// The paper's traversed distance: (pulses_left + pulses_right) / 2 * 0.013 cm.
+    pub fn distance_cm(&self, cfg: &RobotConfig) -> f64 {
+        (self.left + self.right) as f64 / 2.0 * cfg.cm_per_pulse
+    }
+}
+
+/// Wraps an angle in radians to (-pi, pi].
+pub fn wrap_pi(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    let mut r = a % two_pi;
+    if r <= -std::f64::consts::PI {
+        r += two_pi;
+    } else if r > std::f64::consts::PI {
+        r -= two_pi;
+    }
+    r
+}
+
+/// The goal angle theta of Fig. 3 in the controller convention: degrees in
+/// [-180, 180], positive when the goal is to the robot's right.
+pub fn goal_angle_deg(pose: &Pose, goal: [f64; 2]) -> f64 {
+    let bearing = (goal[1] - pose.y).atan2(goal[0] - pose.x);
+    -wrap_pi(bearing - pose.heading).to_degrees()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_cm_forward_counts_the_epuck_pulses() {
+        let cfg = RobotConfig::default();
+        let mut e = Encoders::default();
+        e.add(&cfg, 1.0, 1.0);
+        // 1000 pulses per turn of a 4.1 cm wheel: 77.6 pulses per cm.
+        assert_eq!((e.left, e.right), (77, 77));
+        for _ in 0..99 {
+            e.add(&cfg, 1.0, 1.0);
+        }
+        // 100 cm = 7763.7 pulses; the fraction is carried, not lost.
+        assert_eq!(e.left, 7763);
+        assert!((e.distance_cm(&cfg) - 7763.0 * 0.013).abs() < 1e-9);
+    }
+
+    #[test]
+    fn rotation_counts_both_wheels() {
+        let cfg = RobotConfig::default();
+        let mut e = Encoders::default();
+        // A full turn in place: each wheel rolls pi * 5.3 cm = 16.65 cm = 1292.7 pulses.
+        e.add_rotation(&cfg, std::f64::consts::TAU);
+        assert_eq!((e.left, e.right), (1292, 1292));
+        let mut back = Encoders::default();
+        back.add(&cfg, -5.0, -5.0);
+        assert_eq!(back.left, 388);
+    }
+
+    #[test]
+    fn goal_angle_is_positive_to_the_right() {
+        let p = Pose {
+            x: 0.0,
+            y: 0.0,
+            heading: 0.0,
+        };
+        assert!((goal_angle_deg(&p, [10.0, -10.0]) - 45.0).abs() < 1e-9);
+        assert!((goal_angle_deg(&p, [10.0, 10.0]) + 45.0).abs() < 1e-9);
+        assert!(goal_angle_deg(&p, [10.0, 0.0]).abs() < 1e-9);
+        let up = Pose {
+            x: 0.0,
+            y: 0.0,
+            heading: std::f64::consts::FRAC_PI_2,
+        };
+        assert!((goal_angle_deg(&up, [10.0, 0.0]) - 90.0).abs() < 1e-9);
+        assert!((goal_angle_deg(&p, [-10.0, 0.0]).abs() - 180.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn wrap_stays_in_range() {
+        for k in -100..100 {
+            let a = wrap_pi(k as f64 * 0.7);
+            assert!(a > -std::f64::consts::PI - 1e-12 && a <= std::f64::consts::PI);
+        }
+    }
+}

@@ -1,0 +1,1 @@
+//! The terminal workbench (issue 3).
