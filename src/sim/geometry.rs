@@ -298,7 +298,7 @@ impl Geometry {
         let mut best: Option<f32> = None;
         for &i in self.candidates(from, extent) {
             let b = &self.bodies[i as usize];
-            if dist(b.bound_center, from) - b.bound_radius > extent {
+            if !within(b.bound_center, from, b.bound_radius + extent) {
                 continue;
             }
             let max = best.unwrap_or(max_len as f32);
@@ -309,31 +309,34 @@ impl Geometry {
         best.map(f64::from)
     }
 
-    /// Casts several rays from points around `from` (each `(origin, angle)`), writing the
-    /// distances (or `None`) to `out`. Shares one candidate look-up.
+    /// Casts several rays from points around `from`, each `(origin, unit direction)`,
+    /// writing the distances (or `None`) to `out`. Shares one candidate look-up.
     pub fn rays(
         &self,
         from: [f64; 2],
-        rays: &[([f64; 2], f64)],
+        rays: &[([f64; 2], [f64; 2])],
         max_len: f64,
         out: &mut [Option<f64>],
     ) {
         let extent = max_len + self.robot_radius;
         out.iter_mut().for_each(|o| *o = None);
-        let mut best = [max_len as f32; 16];
         let n = rays.len().min(16);
+        let mut best = [max_len as f32; 16];
+        let mut casts = [Ray::new(Point::origin(), Vector::zeros()); 16];
+        for k in 0..n {
+            let (o, d) = rays[k];
+            casts[k] = Ray::new(
+                Point::new(o[0] as f32, o[1] as f32),
+                Vector::new(d[0] as f32, d[1] as f32),
+            );
+        }
         for &i in self.candidates(from, extent) {
             let b = &self.bodies[i as usize];
-            if dist(b.bound_center, from) - b.bound_radius > extent {
+            if !within(b.bound_center, from, b.bound_radius + extent) {
                 continue;
             }
             for k in 0..n {
-                let (o, a) = rays[k];
-                let ray = Ray::new(
-                    Point::new(o[0] as f32, o[1] as f32),
-                    Vector::new(a.cos() as f32, a.sin() as f32),
-                );
-                if let Some(t) = b.ray(&ray, best[k]) {
+                if let Some(t) = b.ray(&casts[k], best[k]) {
                     best[k] = t;
                     out[k] = Some(f64::from(t));
                 }
@@ -356,7 +359,11 @@ impl Geometry {
         let mut toi = f64::INFINITY;
         for &i in self.candidates(center, len + self.robot_radius) {
             let b = &self.bodies[i as usize];
-            if dist(b.bound_center, center) - b.bound_radius > len + self.robot_radius + 1.0 {
+            if !within(
+                b.bound_center,
+                center,
+                b.bound_radius + len + self.robot_radius + 1.0,
+            ) {
                 continue;
             }
             let probe = len + SKIN_CM;
@@ -376,16 +383,31 @@ impl Geometry {
                 toi = toi.min(t);
             }
         }
-        if toi <= len + SKIN_CM {
-            Sweep {
-                travelled: (toi - SKIN_CM).clamp(0.0, len),
-                contact: true,
-            }
+        let (mut travelled, contact) = if toi <= len + SKIN_CM {
+            ((toi - SKIN_CM).clamp(0.0, len), true)
         } else {
-            Sweep {
-                travelled: len,
-                contact: false,
+            (len, false)
+        };
+        // The dilated-shape cast is iterative (GJK) in single precision; check the end
+        // point with the exact point distances and back off until the disk is clear.
+        let ids = self.candidates(center, len + self.robot_radius);
+        for _ in 0..12 {
+            if travelled <= 0.0 {
+                break;
             }
+            let end = [
+                center[0] + travelled * angle.cos(),
+                center[1] + travelled * angle.sin(),
+            ];
+            let deficit = self.robot_radius + SKIN_CM / 2.0 - self.clearance_among(end, ids);
+            if deficit <= 0.0 {
+                return Sweep { travelled, contact };
+            }
+            travelled = (travelled - 2.0 * deficit - SKIN_CM).max(0.0);
+        }
+        Sweep {
+            travelled: 0.0,
+            contact: true,
         }
     }
 
@@ -423,6 +445,12 @@ impl Geometry {
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// Whether `a` and `b` are at most `r` apart (no square root).
+fn within(a: [f64; 2], b: [f64; 2], r: f64) -> bool {
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    dx * dx + dy * dy <= r * r
 }
 
 #[cfg(test)]

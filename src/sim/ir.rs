@@ -7,6 +7,11 @@ use rand_distr::StandardNormal;
 /// Sensor angles from the heading, degrees, counter-clockwise positive (ps0..ps7).
 pub const SENSOR_ANGLES_DEG: [f64; 8] = [-17.0, -46.0, -90.0, -151.0, 151.0, 90.0, 46.0, 17.0];
 
+/// (cos, sin) of each sensor angle.
+pub static SENSOR_DIRS: std::sync::LazyLock<[(f64, f64); 8]> = std::sync::LazyLock::new(|| {
+    SENSOR_ANGLES_DEG.map(|a| (a.to_radians().cos(), a.to_radians().sin()))
+});
+
 /// Farthest distance that gives a non-zero reading (cm).
 pub const IR_RANGE_CM: f64 = 5.0;
 

@@ -69,10 +69,12 @@ impl World {
     pub fn sense<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Groups {
         let r = self.cfg.robot.radius_cm;
         let c = self.pose.pos();
-        let mut rays = [([0.0; 2], 0.0); 8];
-        for (k, a) in ir::SENSOR_ANGLES_DEG.iter().enumerate() {
-            let ang = self.pose.heading + a.to_radians();
-            rays[k] = ([c[0] + r * ang.cos(), c[1] + r * ang.sin()], ang);
+        let (sh, ch) = self.pose.heading.sin_cos();
+        let mut rays = [([0.0; 2], [0.0; 2]); 8];
+        for (k, (ca, sa)) in ir::SENSOR_DIRS.iter().enumerate() {
+            // The sensor's direction: the heading rotated by the sensor angle.
+            let d = [ch * ca - sh * sa, sh * ca + ch * sa];
+            rays[k] = ([c[0] + r * d[0], c[1] + r * d[1]], d);
         }
         let mut dist = [None; 8];
         self.arena

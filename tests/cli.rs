@@ -1,0 +1,219 @@
+//! The binary end to end: `--batch`, `demo`, `bench`, and bad input of every kind
+//! getting exit status 2 and a message that names the file (and line, column).
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sfsl"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn batch_prints_table_and_writes_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let json = dir.path().join("r.json");
+    let o = run(&[
+        "--batch",
+        "--runs",
+        "2",
+        "--seed",
+        "3",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
+    for row in [
+        "SFSL ",
+        "FSL ",
+        "LSE ",
+        "SFSL-P ",
+        "paper SFSL",
+        "paper FSL",
+        "SFSL vs FSL (Welch)",
+    ] {
+        assert!(out.contains(row), "missing {row} in\n{out}");
+    }
+    assert!(stderr(&o).contains("runs of 4 methods in"));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["seed"], 3);
+    assert_eq!(v["runs"], 2);
+    let sfsl = &v["methods"]["sfsl"];
+    assert_eq!(sfsl["runs"].as_array().unwrap().len(), 2);
+    assert_eq!(sfsl["runs"][0]["seed"], 3);
+    assert_eq!(sfsl["runs"][1]["seed"], 4);
+    let ldi = sfsl["runs"][0]["ldi"].as_u64().unwrap();
+    assert!((10..=500).contains(&ldi));
+    assert_eq!(sfsl["runs"][0]["test_routes"], 4);
+    let lse = &v["methods"]["lse"];
+    assert!(lse["runs"][0]["ldi"].is_null());
+    assert!(lse["mean"]["train_failures"].is_null());
+    assert!(lse["mean"]["test_failures"].is_number());
+    // The mean is the mean of the runs.
+    let runs = v["methods"]["fsl"]["runs"].as_array().unwrap();
+    let m = runs.iter().map(|r| r["ldi"].as_f64().unwrap()).sum::<f64>() / 2.0;
+    assert_eq!(v["methods"]["fsl"]["mean"]["ldi"].as_f64().unwrap(), m);
+}
+
+#[test]
+fn batch_is_the_same_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let json = dir.path().join(format!("r{threads}.json"));
+        let o = bin()
+            .env("RAYON_NUM_THREADS", threads)
+            .args([
+                "--batch",
+                "--runs",
+                "3",
+                "--methods",
+                "fsl,sfsl",
+                "--json",
+                json.to_str().unwrap(),
+            ])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        outs.push((stdout(&o), std::fs::read(&json).unwrap()));
+    }
+    assert_eq!(outs[0], outs[1]);
+}
+
+#[test]
+fn demo_writes_the_requested_avoid_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("d.csv");
+    let o = run(&[
+        "demo",
+        "--samples",
+        "50",
+        "--seed",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = sfsl::demo::file::read(&out).unwrap();
+    let avoid = rows
+        .iter()
+        .filter(|r| r.mode == sfsl::control::Behaviour::Avoid)
+        .count();
+    assert_eq!(avoid, 50);
+    assert!(rows.len() > 50);
+}
+
+#[test]
+fn bench_json_has_both_rates() {
+    let o = run(&["bench", "--json", "--steps", "2000"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+    assert!(v["sim_steps_per_s"].as_f64().unwrap() > 0.0);
+    assert!(v["learn_steps_per_s"].as_f64().unwrap() > 0.0);
+}
+
+/// Runs the batch on a bad arena and returns stderr, after checking status 2.
+fn bad_arena(text: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "bad.toml", text);
+    let o = run(&["--batch", "--runs", "1", "--arena", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("bad.toml"), "{e}");
+    assert!(!e.contains("panicked"), "{e}");
+    e
+}
+
+#[test]
+fn bad_arenas_get_located_messages() {
+    let e = bad_arena("size_cm = [120.0, 80.0\n");
+    assert!(e.contains("bad.toml:1:"), "{e}");
+    let e = bad_arena("size_cm = [120.0, 80.0]\nwalls = true\n");
+    assert!(
+        e.contains("bad.toml:2:1") && e.contains("unknown field"),
+        "{e}"
+    );
+    let e = bad_arena(
+        "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [200.0, 10.0]\nsize_cm = [5.0, 5.0]\n",
+    );
+    assert!(
+        e.contains("bad.toml:3:") && e.contains("not wholly inside"),
+        "{e}"
+    );
+    let e = bad_arena("size_cm = [2000.0, 80.0]\n");
+    assert!(e.contains("limit"), "{e}");
+    let e = bad_arena(&"#".repeat(2 << 20));
+    assert!(e.contains("larger than the limit"), "{e}");
+}
+
+#[test]
+fn bad_demos_and_configs_and_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = write(
+        dir.path(),
+        "d.csv",
+        "t,x_cm,y_cm,heading_deg,s_left,s_front,s_right,theta_deg,action_deg,mode\n0,1,1,0,0,0,0,0,90,avoid\n",
+    );
+    let o = run(&["--batch", "--runs", "1", "--demos", d.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("d.csv:2: action_deg = 90"),
+        "{}",
+        stderr(&o)
+    );
+
+    let c = write(dir.path(), "c.toml", "[fsl]\ngamma = 0.9\nlambda = 0.5\n");
+    let o = run(&["--batch", "--runs", "1", "--config", c.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("c.toml:3:1") && stderr(&o).contains("unknown field"),
+        "{}",
+        stderr(&o)
+    );
+
+    let c = write(dir.path(), "c2.toml", "[fsl]\ntemperature = -1.0\n");
+    let o = run(&["--batch", "--runs", "1", "--config", c.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("fsl.temperature"), "{}", stderr(&o));
+
+    for args in [
+        vec!["--batch", "--runs", "0"],
+        vec!["--batch", "--methods", "sfsl,dqn"],
+        vec!["--batch", "--seed", "-1"],
+        vec!["--batch", "--arena", "no/such/file.toml"],
+        vec!["--batch", "--demos", "."],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}");
+    }
+    let o = run(&["--batch", "--arena", "no/such/file.toml"]);
+    assert!(
+        stderr(&o).contains("no/such/file.toml: no such file"),
+        "{}",
+        stderr(&o)
+    );
+    let o = run(&["--batch", "--demos", "."]);
+    assert!(stderr(&o).contains("directory"), "{}", stderr(&o));
+}
