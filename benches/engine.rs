@@ -14,22 +14,11 @@ use sfsl::sim::Arena;
 fn setup() -> (Arc<Arena>, Arc<Config>) {
     let cfg = Arc::new(Config::default());
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("arenas/training.toml");
-    (
-        Arc::new(Arena::load(&path, cfg.robot.radius_cm).unwrap()),
-        cfg,
-    )
+    (Arc::new(Arena::load(&path, cfg.robot.radius_cm).unwrap()), cfg)
 }
 
 fn fresh(arena: &Arc<Arena>, cfg: &Arc<Config>, seed: u64) -> Learning {
-    Learning::new(
-        arena.clone(),
-        cfg.clone(),
-        Policy::Learn {
-            worths: Worths::default(),
-            algo: Algo::Sarsa,
-        },
-        seed,
-    )
+    Learning::new(arena.clone(), cfg.clone(), Policy::Learn { worths: Worths::default(), algo: Algo::Sarsa }, seed)
 }
 
 fn benches(c: &mut Criterion) {

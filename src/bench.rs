@@ -44,15 +44,7 @@ pub fn sim_steps(arena: &Arc<Arena>, cfg: &Arc<Config>, n: u64, seed: u64) -> f6
 /// Steps FSL learning `n` control steps (restarting learning when it ends).
 pub fn learn_steps(arena: &Arc<Arena>, cfg: &Arc<Config>, n: u64, seed: u64) -> u64 {
     let fresh = |s| {
-        Learning::new(
-            arena.clone(),
-            cfg.clone(),
-            Policy::Learn {
-                worths: Worths::default(),
-                algo: Algo::Sarsa,
-            },
-            s,
-        )
+        Learning::new(arena.clone(), cfg.clone(), Policy::Learn { worths: Worths::default(), algo: Algo::Sarsa }, s)
     };
     let mut l = fresh(seed);
     let mut learned = 0;
@@ -87,10 +79,5 @@ pub fn run(arena: Arc<Arena>, cfg: Arc<Config>, steps: u64, repeats: usize) -> B
         std::hint::black_box(learn_steps(&arena, &cfg, steps, k as u64));
         learn.push(steps as f64 / t.elapsed().as_secs_f64());
     }
-    BenchResult {
-        sim_steps_per_s: median(sim),
-        learn_steps_per_s: median(learn),
-        repeats,
-        steps_per_repeat: steps,
-    }
+    BenchResult { sim_steps_per_s: median(sim), learn_steps_per_s: median(learn), repeats, steps_per_repeat: steps }
 }

@@ -63,10 +63,7 @@ pub struct SensorConfig {
 
 impl Default for SensorConfig {
     fn default() -> Self {
-        Self {
-            noise: true,
-            detect_threshold: 100.0,
-        }
+        Self { noise: true, detect_threshold: 100.0 }
     }
 }
 
@@ -80,9 +77,7 @@ pub struct ControlConfig {
 
 impl Default for ControlConfig {
     fn default() -> Self {
-        Self {
-            seek_max_turn_deg: 20.0,
-        }
+        Self { seek_max_turn_deg: 20.0 }
     }
 }
 
@@ -115,13 +110,7 @@ pub struct FslConfig {
 
 impl Default for FslConfig {
     fn default() -> Self {
-        Self {
-            gamma: 0.9,
-            alpha0: 0.4,
-            tau: 1000.0,
-            temperature: 1e-4,
-            bootstrap_seek: false,
-        }
+        Self { gamma: 0.9, alpha0: 0.4, tau: 1000.0, temperature: 1e-4, bootstrap_seek: false }
     }
 }
 
@@ -216,13 +205,7 @@ pub struct InitConfig {
 
 impl Default for InitConfig {
     fn default() -> Self {
-        Self {
-            rows: RowSelection::Avoid,
-            top_rules: 4,
-            scaled_k: 1.0,
-            pessimistic_k: 0.3,
-            pessimistic_b: 0.5,
-        }
+        Self { rows: RowSelection::Avoid, top_rules: 4, scaled_k: 1.0, pessimistic_k: 0.3, pessimistic_b: 0.5 }
     }
 }
 
@@ -277,8 +260,7 @@ impl Config {
     /// Parses configuration text; `path` only names the source in errors.
     pub fn parse(path: &Path, text: &str) -> Result<Config, InputError> {
         let cfg: Config = toml::from_str(text).map_err(|e| InputError::toml(path, text, &e))?;
-        cfg.validate()
-            .map_err(|msg| InputError::invalid(path, msg))?;
+        cfg.validate().map_err(|msg| InputError::invalid(path, msg))?;
         Ok(cfg)
     }
 
@@ -305,16 +287,10 @@ impl Config {
         let finite = [
             ("fsl.gamma", self.fsl.gamma),
             ("fsl.alpha0", self.fsl.alpha0),
-            (
-                "protocol.min_start_goal_cm",
-                self.protocol.min_start_goal_cm,
-            ),
+            ("protocol.min_start_goal_cm", self.protocol.min_start_goal_cm),
             ("protocol.clearance_cm", self.protocol.clearance_cm),
             ("protocol.backup_cm", self.protocol.backup_cm),
-            (
-                "protocol.recovery_turn_deg",
-                self.protocol.recovery_turn_deg,
-            ),
+            ("protocol.recovery_turn_deg", self.protocol.recovery_turn_deg),
             ("init.scaled_k", self.init.scaled_k),
             ("init.pessimistic_k", self.init.pessimistic_k),
             ("init.pessimistic_b", self.init.pessimistic_b),
@@ -330,10 +306,7 @@ impl Config {
             return Err("robot.step_cm must be <= 10 and protocol.backup_cm <= 20".into());
         }
         if !(0.0..=1.0).contains(&self.fsl.gamma) {
-            return Err(format!(
-                "fsl.gamma must be within [0, 1], got {}",
-                self.fsl.gamma
-            ));
+            return Err(format!("fsl.gamma must be within [0, 1], got {}", self.fsl.gamma));
         }
         if self.protocol.max_steps == 0 || self.protocol.max_episodes == 0 {
             return Err("protocol.max_steps and protocol.max_episodes must be at least 1".into());
@@ -342,10 +315,7 @@ impl Config {
             return Err("protocol.max_steps must be <= 1000000 and max_episodes <= 100000".into());
         }
         if !(1..=24).contains(&self.init.top_rules) {
-            return Err(format!(
-                "init.top_rules must be within 1..=24, got {}",
-                self.init.top_rules
-            ));
+            return Err(format!("init.top_rules must be within 1..=24, got {}", self.init.top_rules));
         }
         Ok(())
     }

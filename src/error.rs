@@ -39,32 +39,17 @@ impl std::error::Error for InputError {}
 
 impl InputError {
     pub fn invalid(path: &Path, message: impl Into<String>) -> Self {
-        Self {
-            path: path.to_path_buf(),
-            line: None,
-            column: None,
-            message: message.into(),
-        }
+        Self { path: path.to_path_buf(), line: None, column: None, message: message.into() }
     }
 
     pub fn at_line(path: &Path, line: usize, message: impl Into<String>) -> Self {
-        Self {
-            path: path.to_path_buf(),
-            line: Some(line),
-            column: None,
-            message: message.into(),
-        }
+        Self { path: path.to_path_buf(), line: Some(line), column: None, message: message.into() }
     }
 
     /// An error located at a byte offset of `text`.
     pub fn at_offset(path: &Path, text: &str, offset: usize, message: impl Into<String>) -> Self {
         let (line, column) = line_col(text, offset);
-        Self {
-            path: path.to_path_buf(),
-            line: Some(line),
-            column: Some(column),
-            message: message.into(),
-        }
+        Self { path: path.to_path_buf(), line: Some(line), column: Some(column), message: message.into() }
     }
 
     /// A TOML syntax or schema error, located where the parser knows it.
@@ -104,14 +89,9 @@ pub fn read_text_with_limit(path: &Path, limit: u64) -> Result<String, InputErro
     }
     let file = std::fs::File::open(path).map_err(|e| io_error(path, &e))?;
     let mut bytes = Vec::new();
-    file.take(limit + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| io_error(path, &e))?;
+    file.take(limit + 1).read_to_end(&mut bytes).map_err(|e| io_error(path, &e))?;
     if bytes.len() as u64 > limit {
-        return Err(InputError::invalid(
-            path,
-            format!("file is larger than the limit of {limit} bytes"),
-        ));
+        return Err(InputError::invalid(path, format!("file is larger than the limit of {limit} bytes")));
     }
     String::from_utf8(bytes).map_err(|e| {
         let offset = e.utf8_error().valid_up_to();

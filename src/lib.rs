@@ -20,6 +20,7 @@ pub mod error;
 pub mod experiment;
 pub mod learn;
 pub mod sim;
+pub mod tui;
 
 pub use config::Config;
 pub use error::InputError;

@@ -36,6 +36,27 @@ struct Common {
     no_noise: bool,
 }
 
+/// Options of the workbench screens.
+#[derive(Args, Debug)]
+struct Workbench {
+    /// Demonstrations to learn from when the recording has none.
+    #[arg(long, value_name = "PATH", default_value = "demos/training.csv")]
+    demos: PathBuf,
+    /// Seed of the learning run.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Test arena for `e` (repeat for several); default arenas/test-1.toml and arenas/test-2.toml.
+    #[arg(long = "test-arena", value_name = "PATH")]
+    test_arena: Vec<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+}
+
+fn parse_learning_method(s: &str) -> Result<Method, String> {
+    let m: Method = s.parse()?;
+    if m.learns() { Ok(m) } else { Err(format!("`{m}` does not learn; pick sfsl, fsl, sfsl-p, fql, ...")) }
+}
+
 #[derive(Args, Debug)]
 struct BatchArgs {
     /// Run the paper's experiment headless and print Table 1.
@@ -89,6 +110,27 @@ enum Cmd {
         out: PathBuf,
         #[command(flatten)]
         common: Common,
+    },
+    /// Open the workbench in teleop: drive with the arrow keys, recording demonstrations.
+    Teleop {
+        #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
+        arena: PathBuf,
+        /// Recording; an existing file is appended to after its header and rows are checked.
+        /// Default: a new file under demos/.
+        #[arg(long, value_name = "PATH")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        ws: Workbench,
+    },
+    /// Open the workbench in live learning.
+    Train {
+        #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
+        arena: PathBuf,
+        /// Learning method.
+        #[arg(long, default_value = "sfsl", value_parser = parse_learning_method)]
+        method: Method,
+        #[command(flatten)]
+        ws: Workbench,
     },
     /// Print control steps per second (simulation alone, and with FSL learning).
     Bench {
@@ -167,10 +209,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(fail)?;
     }
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
     std::fs::write(&tmp, bytes).map_err(fail)?;
     std::fs::rename(&tmp, path).map_err(|e| {
@@ -181,13 +220,7 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.cmd {
-        Some(Cmd::Demo {
-            arena,
-            samples,
-            seed,
-            out,
-            common,
-        }) => {
+        Some(Cmd::Demo { arena, samples, seed, out, common }) => {
             let cfg = load_config(&common)?;
             let arena = load_arena(&arena, &cfg)?;
             let t = Instant::now();
@@ -204,84 +237,146 @@ fn run(cli: Cli) -> Result<(), Failure> {
             );
             Ok(())
         }
-        Some(Cmd::Bench {
-            arena,
-            json,
-            steps,
-            common,
-        }) => {
+        Some(Cmd::Bench { arena, json, steps, common }) => {
             let cfg = load_config(&common)?;
             let arena = load_arena(&arena, &cfg)?;
             let r = sfsl::bench::run(arena, cfg, steps, 5);
             if json {
-                println!(
-                    "{}",
-                    serde_json::to_string(&r).map_err(|e| Failure::Other(e.to_string()))?
-                );
+                println!("{}", serde_json::to_string(&r).map_err(|e| Failure::Other(e.to_string()))?);
             } else {
                 println!(
                     "simulation alone:        {:>12.0} control steps/s (median of {}, single thread)",
                     r.sim_steps_per_s, r.repeats
                 );
-                println!(
-                    "simulation + FSL:        {:>12.0} control steps/s",
-                    r.learn_steps_per_s
-                );
+                println!("simulation + FSL:        {:>12.0} control steps/s", r.learn_steps_per_s);
             }
             Ok(())
         }
+        Some(Cmd::Teleop { arena, out, ws }) => {
+            let out = out.unwrap_or_else(new_recording_path);
+            workbench(&arena, &ws, Some(out), Method::Sfsl, false)
+        }
+        Some(Cmd::Train { arena, method, ws }) => workbench(&arena, &ws, None, method, true),
         None if cli.batch.batch => batch(cli.batch),
-        None => Err(Failure::Other(
-            "the terminal workbench is not built yet; run `sfsl --batch`".into(),
-        )),
+        None => {
+            let b = cli.batch;
+            let ws = Workbench { demos: b.demos, seed: b.seed, test_arena: b.test_arena, common: b.common };
+            workbench(&b.arena, &ws, Some(new_recording_path()), Method::Sfsl, false)
+        }
     }
+}
+
+/// A new file under demos/ named by the UTC date and time.
+fn new_recording_path() -> PathBuf {
+    let secs = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let (days, rem) = ((secs / 86_400) as i64, secs % 86_400);
+    // Civil date from days since 1970-01-01 (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    let stem = format!("demos/teleop-{y:04}-{m:02}-{d:02}-{:02}{:02}{:02}", rem / 3600, rem / 60 % 60, rem % 60);
+    let mut p = PathBuf::from(format!("{stem}.csv"));
+    let mut k = 2;
+    while p.exists() {
+        p = PathBuf::from(format!("{stem}-{k}.csv"));
+        k += 1;
+    }
+    p
+}
+
+fn default_tests(given: &[PathBuf]) -> Vec<PathBuf> {
+    if given.is_empty() {
+        vec![PathBuf::from("arenas/test-1.toml"), PathBuf::from("arenas/test-2.toml")]
+    } else {
+        given.to_vec()
+    }
+}
+
+fn workbench(
+    arena_path: &Path,
+    ws: &Workbench,
+    record: Option<PathBuf>,
+    method: Method,
+    learn: bool,
+) -> Result<(), Failure> {
+    use std::io::IsTerminal;
+    let cfg = load_config(&ws.common)?;
+    let arena = load_arena(arena_path, &cfg)?;
+    let mut tests = Vec::new();
+    for p in default_tests(&ws.test_arena) {
+        tests.push(load_arena(&p, &cfg)?);
+    }
+    let demos_path = resolve(&ws.demos);
+    if learn {
+        // Check the demonstrations before the terminal is taken over.
+        demo_file::read(&demos_path)?;
+    }
+    if !std::io::stdout().is_terminal() {
+        return Err(Failure::Other("the workbench needs a terminal; use --batch for the headless experiment".into()));
+    }
+    let (writer, existing, label) = match &record {
+        Some(p) => {
+            let (w, rows) = sfsl::demo::DemoWriter::append(p)?;
+            (Some(w), rows, p.display().to_string())
+        }
+        None => (None, Vec::new(), String::new()),
+    };
+    let mut app = sfsl::tui::App::new(sfsl::tui::Setup {
+        cfg,
+        arena_label: arena_path.display().to_string(),
+        arena,
+        tests,
+        demos_label: ws.demos.display().to_string(),
+        demos_path,
+        seed: ws.seed,
+        method,
+        writer,
+        record_label: label,
+        existing_rows: existing,
+    });
+    if learn {
+        app.start_learning();
+    }
+    sfsl::tui::run(app).map_err(|e| Failure::Other(format!("terminal: {e}")))?;
+    if let Some(p) = record {
+        eprintln!("demonstrations recorded in {}", p.display());
+    }
+    Ok(())
 }
 
 fn batch(a: BatchArgs) -> Result<(), Failure> {
     let cfg = load_config(&a.common)?;
     let train = load_arena(&a.arena, &cfg)?;
-    let test_paths = if a.test_arena.is_empty() {
-        vec![
-            PathBuf::from("arenas/test-1.toml"),
-            PathBuf::from("arenas/test-2.toml"),
-        ]
-    } else {
-        a.test_arena.clone()
-    };
+    let test_paths = default_tests(&a.test_arena);
     let mut tests = Vec::new();
     for p in &test_paths {
         let arena = load_arena(p, &cfg)?;
         if arena.routes.is_empty() {
-            return Err(InputError::invalid(
-                &arena.source,
-                "a test arena needs at least one [[route]]",
-            )
-            .into());
+            return Err(InputError::invalid(&arena.source, "a test arena needs at least one [[route]]").into());
         }
         tests.push(arena);
     }
     let methods = a.methods.0.clone();
     let demos_path = resolve(&a.demos);
-    let rows = if methods.iter().any(|m| m.supervised()) {
-        demo_file::read(&demos_path)?
-    } else {
-        Vec::new()
-    };
+    let rows = if methods.iter().any(|m| m.supervised()) { demo_file::read(&demos_path)? } else { Vec::new() };
     let exp = Experiment::new(cfg, train, tests, &demos_path, &rows);
     if methods.iter().any(|m| m.supervised()) && exp.pairs.is_empty() {
-        return Err(InputError::invalid(
-            &demos_path,
-            "no demonstration rows to learn from (the avoid rows are used)",
-        )
-        .into());
+        return Err(
+            InputError::invalid(&demos_path, "no demonstration rows to learn from (the avoid rows are used)").into()
+        );
     }
     let t = Instant::now();
     let result = run_batch(&exp, &methods, a.seed, 0, a.runs, false, &|| {});
     let elapsed = t.elapsed().as_secs_f64();
     print!("{}", report::table(&exp, &result));
     if let Some(path) = &a.json {
-        let text = serde_json::to_string_pretty(&report::json(&result))
-            .map_err(|e| Failure::Other(e.to_string()))?;
+        let text = serde_json::to_string_pretty(&report::json(&result)).map_err(|e| Failure::Other(e.to_string()))?;
         write_atomic(path, format!("{text}\n").as_bytes())?;
     }
     eprintln!(

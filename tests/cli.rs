@@ -32,31 +32,14 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 fn batch_prints_table_and_writes_json() {
     let dir = tempfile::tempdir().unwrap();
     let json = dir.path().join("r.json");
-    let o = run(&[
-        "--batch",
-        "--runs",
-        "2",
-        "--seed",
-        "3",
-        "--json",
-        json.to_str().unwrap(),
-    ]);
+    let o = run(&["--batch", "--runs", "2", "--seed", "3", "--json", json.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    for row in [
-        "SFSL ",
-        "FSL ",
-        "LSE ",
-        "SFSL-P ",
-        "paper SFSL",
-        "paper FSL",
-        "SFSL vs FSL (Welch)",
-    ] {
+    for row in ["SFSL ", "FSL ", "LSE ", "SFSL-P ", "paper SFSL", "paper FSL", "SFSL vs FSL (Welch)"] {
         assert!(out.contains(row), "missing {row} in\n{out}");
     }
     assert!(stderr(&o).contains("runs of 4 methods in"));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(v["seed"], 3);
     assert_eq!(v["runs"], 2);
     let sfsl = &v["methods"]["sfsl"];
@@ -84,15 +67,7 @@ fn batch_is_the_same_on_one_and_two_threads() {
         let json = dir.path().join(format!("r{threads}.json"));
         let o = bin()
             .env("RAYON_NUM_THREADS", threads)
-            .args([
-                "--batch",
-                "--runs",
-                "3",
-                "--methods",
-                "fsl,sfsl",
-                "--json",
-                json.to_str().unwrap(),
-            ])
+            .args(["--batch", "--runs", "3", "--methods", "fsl,sfsl", "--json", json.to_str().unwrap()])
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
@@ -105,21 +80,10 @@ fn batch_is_the_same_on_one_and_two_threads() {
 fn demo_writes_the_requested_avoid_rows() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("d.csv");
-    let o = run(&[
-        "demo",
-        "--samples",
-        "50",
-        "--seed",
-        "2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = run(&["demo", "--samples", "50", "--seed", "2", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = sfsl::demo::file::read(&out).unwrap();
-    let avoid = rows
-        .iter()
-        .filter(|r| r.mode == sfsl::control::Behaviour::Avoid)
-        .count();
+    let avoid = rows.iter().filter(|r| r.mode == sfsl::control::Behaviour::Avoid).count();
     assert_eq!(avoid, 50);
     assert!(rows.len() > 50);
 }
@@ -150,17 +114,9 @@ fn bad_arenas_get_located_messages() {
     let e = bad_arena("size_cm = [120.0, 80.0\n");
     assert!(e.contains("bad.toml:1:"), "{e}");
     let e = bad_arena("size_cm = [120.0, 80.0]\nwalls = true\n");
-    assert!(
-        e.contains("bad.toml:2:1") && e.contains("unknown field"),
-        "{e}"
-    );
-    let e = bad_arena(
-        "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [200.0, 10.0]\nsize_cm = [5.0, 5.0]\n",
-    );
-    assert!(
-        e.contains("bad.toml:3:") && e.contains("not wholly inside"),
-        "{e}"
-    );
+    assert!(e.contains("bad.toml:2:1") && e.contains("unknown field"), "{e}");
+    let e = bad_arena("size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [200.0, 10.0]\nsize_cm = [5.0, 5.0]\n");
+    assert!(e.contains("bad.toml:3:") && e.contains("not wholly inside"), "{e}");
     let e = bad_arena("size_cm = [2000.0, 80.0]\n");
     assert!(e.contains("limit"), "{e}");
     let e = bad_arena(&"#".repeat(2 << 20));
@@ -177,20 +133,12 @@ fn bad_demos_and_configs_and_flags() {
     );
     let o = run(&["--batch", "--runs", "1", "--demos", d.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("d.csv:2: action_deg = 90"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("d.csv:2: action_deg = 90"), "{}", stderr(&o));
 
     let c = write(dir.path(), "c.toml", "[fsl]\ngamma = 0.9\nlambda = 0.5\n");
     let o = run(&["--batch", "--runs", "1", "--config", c.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(
-        stderr(&o).contains("c.toml:3:1") && stderr(&o).contains("unknown field"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("c.toml:3:1") && stderr(&o).contains("unknown field"), "{}", stderr(&o));
 
     let c = write(dir.path(), "c2.toml", "[fsl]\ntemperature = -1.0\n");
     let o = run(&["--batch", "--runs", "1", "--config", c.to_str().unwrap()]);
@@ -209,11 +157,7 @@ fn bad_demos_and_configs_and_flags() {
         assert!(!stderr(&o).contains("panicked"), "{args:?}");
     }
     let o = run(&["--batch", "--arena", "no/such/file.toml"]);
-    assert!(
-        stderr(&o).contains("no/such/file.toml: no such file"),
-        "{}",
-        stderr(&o)
-    );
+    assert!(stderr(&o).contains("no/such/file.toml: no such file"), "{}", stderr(&o));
     let o = run(&["--batch", "--demos", "."]);
     assert!(stderr(&o).contains("directory"), "{}", stderr(&o));
 }

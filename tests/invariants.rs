@@ -14,33 +14,15 @@ use sfsl::sim::{Arena, Pose, World, random_free_point};
 
 #[derive(Debug, Clone)]
 enum Shape {
-    Rect {
-        c: (f64, f64),
-        s: (f64, f64),
-        a: f64,
-    },
-    Disk {
-        c: (f64, f64),
-        r: f64,
-    },
+    Rect { c: (f64, f64), s: (f64, f64), a: f64 },
+    Disk { c: (f64, f64), r: f64 },
 }
 
 fn shape() -> impl Strategy<Value = Shape> {
     prop_oneof![
-        (
-            10.0..110.0f64,
-            10.0..70.0f64,
-            0.2..20.0f64,
-            0.2..20.0f64,
-            -180.0..180.0f64
-        )
-            .prop_map(|(x, y, w, h, a)| Shape::Rect {
-                c: (x, y),
-                s: (w, h),
-                a
-            }),
-        (10.0..110.0f64, 10.0..70.0f64, 0.2..8.0f64)
-            .prop_map(|(x, y, r)| Shape::Disk { c: (x, y), r }),
+        (10.0..110.0f64, 10.0..70.0f64, 0.2..20.0f64, 0.2..20.0f64, -180.0..180.0f64)
+            .prop_map(|(x, y, w, h, a)| Shape::Rect { c: (x, y), s: (w, h), a }),
+        (10.0..110.0f64, 10.0..70.0f64, 0.2..8.0f64).prop_map(|(x, y, r)| Shape::Disk { c: (x, y), r }),
     ]
 }
 
@@ -61,10 +43,7 @@ fn arena_text(shapes: &[Shape]) -> String {
                 }
             }
             Shape::Disk { c, r } => {
-                t.push_str(&format!(
-                    "[[cylinder]]\ncenter_cm = [{:?}, {:?}]\nradius_cm = {:?}\n",
-                    c.0, c.1, r
-                ));
+                t.push_str(&format!("[[cylinder]]\ncenter_cm = [{:?}, {:?}]\nradius_cm = {:?}\n", c.0, c.1, r));
             }
         }
     }
@@ -82,15 +61,7 @@ fn drive(shapes: &[Shape], seed: u64, steps: usize, step_cm: f64) -> usize {
     let Some(p) = random_free_point(&arena, &cfg, &mut rng) else {
         return 0;
     };
-    let mut w = World::new(
-        arena.clone(),
-        cfg.clone(),
-        Pose {
-            x: p[0],
-            y: p[1],
-            heading: rng.random_range(-3.0..3.0),
-        },
-    );
+    let mut w = World::new(arena.clone(), cfg.clone(), Pose { x: p[0], y: p[1], heading: rng.random_range(-3.0..3.0) });
     let mut prev = (0, 0);
     for _ in 0..steps {
         let cmd = rng.random_range(-45.0..=45.0);
@@ -140,16 +111,10 @@ fn a_million_steps_over_random_worlds() {
     });
     let total = std::sync::atomic::AtomicUsize::new(0);
     runner
-        .run(
-            &(prop::collection::vec(shape(), 0..40), any::<u64>()),
-            |(shapes, seed)| {
-                total.fetch_add(
-                    drive(&shapes, seed, 12_000, 1.0),
-                    std::sync::atomic::Ordering::Relaxed,
-                );
-                Ok(())
-            },
-        )
+        .run(&(prop::collection::vec(shape(), 0..40), any::<u64>()), |(shapes, seed)| {
+            total.fetch_add(drive(&shapes, seed, 12_000, 1.0), std::sync::atomic::Ordering::Relaxed);
+            Ok(())
+        })
         .unwrap();
     assert!(total.into_inner() >= 1_000_000);
 }

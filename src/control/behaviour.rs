@@ -15,11 +15,7 @@ pub enum Behaviour {
 impl Behaviour {
     /// Avoid when any group reaches the detection threshold.
     pub fn select(g: &Groups, threshold: f64) -> Behaviour {
-        if g.detects(threshold) {
-            Behaviour::Avoid
-        } else {
-            Behaviour::Seek
-        }
+        if g.detects(threshold) { Behaviour::Avoid } else { Behaviour::Seek }
     }
 
     pub fn as_str(self) -> &'static str {
@@ -41,17 +37,9 @@ mod tests {
 
     #[test]
     fn threshold_switches_behaviour() {
-        let quiet = Groups {
-            left: 99.0,
-            front: 0.0,
-            right: 50.0,
-        };
+        let quiet = Groups { left: 99.0, front: 0.0, right: 50.0 };
         assert_eq!(Behaviour::select(&quiet, 100.0), Behaviour::Seek);
-        let near = Groups {
-            left: 0.0,
-            front: 100.0,
-            right: 0.0,
-        };
+        let near = Groups { left: 0.0, front: 100.0, right: 0.0 };
         assert_eq!(Behaviour::select(&near, 100.0), Behaviour::Avoid);
     }
 

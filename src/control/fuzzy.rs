@@ -28,17 +28,8 @@ impl Inputs {
     /// [-1, 1]: x_side = min(4 S / 2500, 1), x_front = min(S / 2500, 1).
     pub fn new(g: &Groups, theta_deg: f64) -> Inputs {
         let side = |s: f64| (4.0 * s / 2500.0).clamp(0.0, 1.0);
-        let theta = if theta_deg.is_finite() {
-            (theta_deg / 180.0).clamp(-1.0, 1.0)
-        } else {
-            0.0
-        };
-        Inputs {
-            left: side(g.left),
-            front: (g.front / 2500.0).clamp(0.0, 1.0),
-            right: side(g.right),
-            theta,
-        }
+        let theta = if theta_deg.is_finite() { (theta_deg / 180.0).clamp(-1.0, 1.0) } else { 0.0 };
+        Inputs { left: side(g.left), front: (g.front / 2500.0).clamp(0.0, 1.0), right: side(g.right), theta }
     }
 }
 
@@ -62,12 +53,7 @@ pub const fn rule_index(t: usize, f: usize, r: usize, l: usize) -> usize {
 pub fn describe_rule(index: usize) -> String {
     let t = ["Neg", "Zero", "Pos"][index / 8];
     let nf = |b: usize| if b == 1 { "Near" } else { "Far" };
-    format!(
-        "θ {t}, front {}, right {}, left {}",
-        nf((index >> 2) & 1),
-        nf((index >> 1) & 1),
-        nf(index & 1)
-    )
+    format!("θ {t}, front {}, right {}, left {}", nf((index >> 2) & 1), nf((index >> 1) & 1), nf(index & 1))
 }
 
 /// The rules that fire for one input, with their normalised strengths mu_i > 0.
@@ -85,17 +71,8 @@ impl Firing {
             let n = near(v, cfg);
             [1.0 - n, n]
         };
-        let (ml, mf, mr, mt) = (
-            two(x.left),
-            two(x.front),
-            two(x.right),
-            theta_memberships(x.theta),
-        );
-        let mut out = Firing {
-            rules: [0; MAX_FIRING],
-            mu: [0.0; MAX_FIRING],
-            len: 0,
-        };
+        let (ml, mf, mr, mt) = (two(x.left), two(x.front), two(x.right), theta_memberships(x.theta));
+        let mut out = Firing { rules: [0; MAX_FIRING], mu: [0.0; MAX_FIRING], len: 0 };
         let mut sum = 0.0;
         for (t, &a) in mt.iter().enumerate() {
             if a <= 0.0 {
@@ -130,10 +107,7 @@ impl Firing {
     }
 
     pub fn iter(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
-        self.rules[..self.len]
-            .iter()
-            .zip(&self.mu[..self.len])
-            .map(|(&r, &m)| (r as usize, m))
+        self.rules[..self.len].iter().zip(&self.mu[..self.len]).map(|(&r, &m)| (r as usize, m))
     }
 
     /// The strengths of all 24 rules (zeros included).
@@ -147,9 +121,7 @@ impl Firing {
 
     /// Strength of one rule (0-based).
     pub fn mu_of(&self, rule: usize) -> f64 {
-        self.iter()
-            .find(|&(r, _)| r == rule)
-            .map_or(0.0, |(_, m)| m)
+        self.iter().find(|&(r, _)| r == rule).map_or(0.0, |(_, m)| m)
     }
 }
 
@@ -170,11 +142,7 @@ mod tests {
 
     #[test]
     fn normalisation_follows_eq11_thresholds() {
-        let g = Groups {
-            left: 312.5,
-            front: 1250.0,
-            right: 1000.0,
-        };
+        let g = Groups { left: 312.5, front: 1250.0, right: 1000.0 };
         let x = Inputs::new(&g, 90.0);
         assert_eq!((x.left, x.front, x.right, x.theta), (0.5, 0.5, 1.0, 0.5));
     }
@@ -183,12 +151,7 @@ mod tests {
     fn hand_worked_firing_strengths() {
         // x_left = 0.05 -> Near 0.2; x_front = 0.1 -> Near 0.4; x_right = 0.5 -> Near 1;
         // theta = 0.25 -> Zero 0.75, Pos 0.25.
-        let x = Inputs {
-            left: 0.05,
-            front: 0.1,
-            right: 0.5,
-            theta: 0.25,
-        };
+        let x = Inputs { left: 0.05, front: 0.1, right: 0.5, theta: 0.25 };
         let f = Firing::new(&x, &cfg());
         assert_eq!(f.len, 8);
         let d = f.dense();
@@ -202,12 +165,7 @@ mod tests {
 
     #[test]
     fn corners_fire_one_rule() {
-        let x = Inputs {
-            left: 0.0,
-            front: 1.0,
-            right: 1.0,
-            theta: 1.0,
-        };
+        let x = Inputs { left: 0.0, front: 1.0, right: 1.0, theta: 1.0 };
         let f = Firing::new(&x, &cfg());
         assert_eq!(f.len, 1);
         assert_eq!(f.rules[0], 22);

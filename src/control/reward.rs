@@ -28,36 +28,20 @@ pub fn reward(
 ) -> Reward {
     let n = closeness(g);
     if contact || n >= cfg.failure_n {
-        return Reward {
-            value: cfg.failure_reward,
-            failure: true,
-        };
+        return Reward { value: cfg.failure_reward, failure: true };
     }
     if goal {
-        return Reward {
-            value: cfg.goal_reward,
-            failure: false,
-        };
+        return Reward { value: cfg.goal_reward, failure: false };
     }
     if n >= cfg.near_n {
-        return Reward {
-            value: cfg.near_reward,
-            failure: false,
-        };
+        return Reward { value: cfg.near_reward, failure: false };
     }
     let mut delta = prev_theta_deg.abs() - theta_deg.abs();
     if cfg.delta_unit == AngleUnit::Radians {
         delta = delta.to_radians();
     }
-    let value = if delta <= 0.0 {
-        cfg.away_penalty + delta / 100.0
-    } else {
-        delta / 100.0
-    };
-    Reward {
-        value,
-        failure: false,
-    }
+    let value = if delta <= 0.0 { cfg.away_penalty + delta / 100.0 } else { delta / 100.0 };
+    Reward { value, failure: false }
 }
 
 #[cfg(test)]
@@ -65,11 +49,7 @@ mod tests {
     use super::*;
 
     fn g(l: f64, f: f64, r: f64) -> Groups {
-        Groups {
-            left: l,
-            front: f,
-            right: r,
-        }
+        Groups { left: l, front: f, right: r }
     }
 
     #[test]
@@ -81,29 +61,11 @@ mod tests {
     #[test]
     fn eq10_cases() {
         let c = RewardConfig::default();
-        assert_eq!(
-            reward(&c, 10.0, 5.0, &g(0.0, 2500.0, 0.0), false, false),
-            Reward {
-                value: -1.0,
-                failure: true
-            }
-        );
-        assert_eq!(
-            reward(&c, 10.0, 5.0, &g(625.0, 0.0, 0.0), false, false).value,
-            -1.0
-        );
-        assert_eq!(
-            reward(&c, 10.0, 5.0, &g(0.0, 2000.0, 0.0), false, false).value,
-            -0.5
-        );
-        assert_eq!(
-            reward(&c, 10.0, 5.0, &g(0.0, 0.0, 0.0), false, true).value,
-            -1.0
-        );
-        assert_eq!(
-            reward(&c, 10.0, 5.0, &g(0.0, 0.0, 0.0), true, false).value,
-            1.0
-        );
+        assert_eq!(reward(&c, 10.0, 5.0, &g(0.0, 2500.0, 0.0), false, false), Reward { value: -1.0, failure: true });
+        assert_eq!(reward(&c, 10.0, 5.0, &g(625.0, 0.0, 0.0), false, false).value, -1.0);
+        assert_eq!(reward(&c, 10.0, 5.0, &g(0.0, 2000.0, 0.0), false, false).value, -0.5);
+        assert_eq!(reward(&c, 10.0, 5.0, &g(0.0, 0.0, 0.0), false, true).value, -1.0);
+        assert_eq!(reward(&c, 10.0, 5.0, &g(0.0, 0.0, 0.0), true, false).value, 1.0);
         // Turned 45 deg toward the goal: Delta = pi/4 rad.
         let r = reward(&c, 50.0, 5.0, &g(0.0, 500.0, 0.0), false, false);
         assert!((r.value - std::f64::consts::FRAC_PI_4 / 100.0).abs() < 1e-12);
@@ -111,15 +73,9 @@ mod tests {
         let r = reward(&c, -5.0, 50.0, &g(0.0, 500.0, 0.0), false, false);
         assert!((r.value - (-0.05 - std::f64::consts::FRAC_PI_4 / 100.0)).abs() < 1e-12);
         // Delta = 0 counts as "not toward": -0.05.
-        assert_eq!(
-            reward(&c, 5.0, -5.0, &g(0.0, 0.0, 0.0), false, false).value,
-            -0.05
-        );
+        assert_eq!(reward(&c, 5.0, -5.0, &g(0.0, 0.0, 0.0), false, false).value, -0.05);
         // In degrees, literally: a 45-degree turn away costs -0.5.
-        let deg = RewardConfig {
-            delta_unit: AngleUnit::Degrees,
-            ..c
-        };
+        let deg = RewardConfig { delta_unit: AngleUnit::Degrees, ..c };
         let r = reward(&deg, 0.0, 45.0, &g(0.0, 0.0, 0.0), false, false);
         assert!((r.value + 0.5).abs() < 1e-12);
     }

@@ -19,18 +19,8 @@ use crate::error::{InputError, io_error};
 use crate::learn::Pair;
 use crate::sim::Groups;
 
-pub const HEADER: [&str; 10] = [
-    "t",
-    "x_cm",
-    "y_cm",
-    "heading_deg",
-    "s_left",
-    "s_front",
-    "s_right",
-    "theta_deg",
-    "action_deg",
-    "mode",
-];
+pub const HEADER: [&str; 10] =
+    ["t", "x_cm", "y_cm", "heading_deg", "s_left", "s_front", "s_right", "theta_deg", "action_deg", "mode"];
 
 /// Largest demonstration file read.
 pub const MAX_DEMO_BYTES: u64 = 64 << 20;
@@ -52,11 +42,7 @@ pub struct DemoRow {
 
 impl DemoRow {
     pub fn pair(&self) -> Pair {
-        Pair {
-            groups: self.groups,
-            theta_deg: self.theta_deg,
-            action_deg: self.action_deg,
-        }
+        Pair { groups: self.groups, theta_deg: self.theta_deg, action_deg: self.action_deg }
     }
 
     fn to_line(self) -> String {
@@ -91,14 +77,9 @@ impl DemoWriter {
             std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
         }
         let mut file = File::create(path).map_err(|e| io_error(path, &e))?;
-        file.write_all(format!("{}\n", HEADER.join(",")).as_bytes())
-            .map_err(|e| io_error(path, &e))?;
+        file.write_all(format!("{}\n", HEADER.join(",")).as_bytes()).map_err(|e| io_error(path, &e))?;
         file.sync_data().ok();
-        Ok(DemoWriter {
-            file,
-            path: path.to_path_buf(),
-            rows: 0,
-        })
+        Ok(DemoWriter { file, path: path.to_path_buf(), rows: 0 })
     }
 
     /// Opens `path` for appending after checking its header (and every row); creates it
@@ -108,38 +89,25 @@ impl DemoWriter {
             return Ok((Self::create(path)?, Vec::new()));
         }
         let rows = read(path)?;
-        let mut file = OpenOptions::new()
-            .append(true)
-            .open(path)
-            .map_err(|e| io_error(path, &e))?;
+        let mut file = OpenOptions::new().append(true).open(path).map_err(|e| io_error(path, &e))?;
         // A file cut mid-row (a crash) gets its line ended before new rows.
         let len = file.metadata().map_err(|e| io_error(path, &e))?.len();
         if len > 0 {
             let mut last = [0u8; 1];
             let mut f = File::open(path).map_err(|e| io_error(path, &e))?;
-            std::io::Seek::seek(&mut f, std::io::SeekFrom::End(-1))
-                .map_err(|e| io_error(path, &e))?;
+            std::io::Seek::seek(&mut f, std::io::SeekFrom::End(-1)).map_err(|e| io_error(path, &e))?;
             f.read_exact(&mut last).map_err(|e| io_error(path, &e))?;
             if last[0] != b'\n' {
                 file.write_all(b"\n").map_err(|e| io_error(path, &e))?;
             }
         }
         let n = rows.len();
-        Ok((
-            DemoWriter {
-                file,
-                path: path.to_path_buf(),
-                rows: n,
-            },
-            rows,
-        ))
+        Ok((DemoWriter { file, path: path.to_path_buf(), rows: n }, rows))
     }
 
     /// Writes one row and flushes it to the operating system.
     pub fn write(&mut self, row: &DemoRow) -> Result<(), InputError> {
-        self.file
-            .write_all(row.to_line().as_bytes())
-            .map_err(|e| io_error(&self.path, &e))?;
+        self.file.write_all(row.to_line().as_bytes()).map_err(|e| io_error(&self.path, &e))?;
         self.file.flush().map_err(|e| io_error(&self.path, &e))?;
         self.rows += 1;
         Ok(())
@@ -162,10 +130,7 @@ pub fn read(path: &Path) -> Result<Vec<DemoRow>, InputError> {
         return Err(InputError::invalid(path, "is a directory, not a file"));
     }
     if meta.len() > MAX_DEMO_BYTES {
-        return Err(InputError::invalid(
-            path,
-            format!("file is larger than the limit of {MAX_DEMO_BYTES} bytes"),
-        ));
+        return Err(InputError::invalid(path, format!("file is larger than the limit of {MAX_DEMO_BYTES} bytes")));
     }
     let file = File::open(path).map_err(|e| io_error(path, &e))?;
     parse(path, BufReader::new(file.take(MAX_DEMO_BYTES + 1)))
@@ -179,23 +144,15 @@ pub fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Vec<DemoRow>, Inp
     loop {
         line.clear();
         // Bounded line length: a file of one huge line fails without a huge buffer.
-        let got = (&mut reader)
-            .take(4096)
-            .read_until(b'\n', &mut line)
-            .map_err(|e| io_error(path, &e))?;
+        let got = (&mut reader).take(4096).read_until(b'\n', &mut line).map_err(|e| io_error(path, &e))?;
         if got == 0 {
             break;
         }
         n += 1;
         if line.len() >= 4096 && line.last() != Some(&b'\n') {
-            return Err(InputError::at_line(
-                path,
-                n,
-                "line is longer than 4096 bytes",
-            ));
+            return Err(InputError::at_line(path, n, "line is longer than 4096 bytes"));
         }
-        let text = std::str::from_utf8(&line)
-            .map_err(|_| InputError::at_line(path, n, "line is not valid UTF-8"))?;
+        let text = std::str::from_utf8(&line).map_err(|_| InputError::at_line(path, n, "line is not valid UTF-8"))?;
         let text = text.trim_end_matches(['\n', '\r']);
         if n == 1 {
             let found: Vec<&str> = text.split(',').map(str::trim).collect();
@@ -203,11 +160,7 @@ pub fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Vec<DemoRow>, Inp
                 return Err(InputError::at_line(
                     path,
                     1,
-                    format!(
-                        "header must be `{}`, found `{}`",
-                        HEADER.join(","),
-                        truncate(text, 120)
-                    ),
+                    format!("header must be `{}`, found `{}`", HEADER.join(","), truncate(text, 120)),
                 ));
             }
             continue;
@@ -216,57 +169,32 @@ pub fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Vec<DemoRow>, Inp
             continue;
         }
         if rows.len() >= MAX_DEMO_ROWS {
-            return Err(InputError::at_line(
-                path,
-                n,
-                format!("more than {MAX_DEMO_ROWS} rows"),
-            ));
+            return Err(InputError::at_line(path, n, format!("more than {MAX_DEMO_ROWS} rows")));
         }
         rows.push(parse_row(text).map_err(|m| InputError::at_line(path, n, m))?);
     }
     if n == 0 {
-        return Err(InputError::invalid(
-            path,
-            format!("file is empty; expected the header `{}`", HEADER.join(",")),
-        ));
+        return Err(InputError::invalid(path, format!("file is empty; expected the header `{}`", HEADER.join(","))));
     }
     Ok(rows)
 }
 
 fn truncate(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
-        s.to_string()
-    } else {
-        format!("{}...", s.chars().take(n).collect::<String>())
-    }
+    if s.chars().count() <= n { s.to_string() } else { format!("{}...", s.chars().take(n).collect::<String>()) }
 }
 
 fn parse_row(text: &str) -> Result<DemoRow, String> {
     let cols: Vec<&str> = text.split(',').map(str::trim).collect();
     if cols.len() != HEADER.len() {
-        return Err(format!(
-            "expected {} columns, found {}",
-            HEADER.len(),
-            cols.len()
-        ));
+        return Err(format!("expected {} columns, found {}", HEADER.len(), cols.len()));
     }
     let mut v = [0.0f64; 9];
     for k in 0..9 {
-        let x: f64 = cols[k].parse().map_err(|_| {
-            format!(
-                "column {} (`{}`) is not a number: `{}`",
-                k + 1,
-                HEADER[k],
-                truncate(cols[k], 40)
-            )
-        })?;
+        let x: f64 = cols[k]
+            .parse()
+            .map_err(|_| format!("column {} (`{}`) is not a number: `{}`", k + 1, HEADER[k], truncate(cols[k], 40)))?;
         if !x.is_finite() {
-            return Err(format!(
-                "column {} (`{}`) is not finite: `{}`",
-                k + 1,
-                HEADER[k],
-                cols[k]
-            ));
+            return Err(format!("column {} (`{}`) is not finite: `{}`", k + 1, HEADER[k], cols[k]));
         }
         v[k] = x;
     }
@@ -285,10 +213,7 @@ fn parse_row(text: &str) -> Result<DemoRow, String> {
         "avoid" => Behaviour::Avoid,
         "seek" => Behaviour::Seek,
         other => {
-            return Err(format!(
-                "mode must be `avoid` or `seek`, found `{}`",
-                truncate(other, 40)
-            ));
+            return Err(format!("mode must be `avoid` or `seek`, found `{}`", truncate(other, 40)));
         }
     };
     Ok(DemoRow {
@@ -296,11 +221,7 @@ fn parse_row(text: &str) -> Result<DemoRow, String> {
         x_cm: v[1],
         y_cm: v[2],
         heading_deg: v[3],
-        groups: Groups {
-            left: v[4],
-            front: v[5],
-            right: v[6],
-        },
+        groups: Groups { left: v[4], front: v[5], right: v[6] },
         theta_deg: v[7],
         action_deg: v[8],
         mode,
@@ -319,10 +240,7 @@ mod tests {
 
     #[test]
     fn good_rows_parse() {
-        let rows = p(&format!(
-            "{H}0,10,20,90,0,150,0,12.5,-45,avoid\n1,10,21,90,0,0,0,3,3,seek\n"
-        ))
-        .unwrap();
+        let rows = p(&format!("{H}0,10,20,90,0,150,0,12.5,-45,avoid\n1,10,21,90,0,0,0,3,3,seek\n")).unwrap();
         assert_eq!(rows.len(), 2);
         assert_eq!(rows[0].groups.front, 150.0);
         assert_eq!(rows[0].mode, Behaviour::Avoid);
@@ -379,11 +297,7 @@ mod tests {
             x_cm: 10.0,
             y_cm: 20.0,
             heading_deg: 90.0,
-            groups: Groups {
-                left: 1.0,
-                front: 200.0,
-                right: 3.0,
-            },
+            groups: Groups { left: 1.0, front: 200.0, right: 3.0 },
             theta_deg: -12.0,
             action_deg: 30.0,
             mode: Behaviour::Avoid,

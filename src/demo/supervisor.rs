@@ -38,11 +38,7 @@ impl Supervisor {
         let s = &cfg.supervisor;
         let th = cfg.sensors.detect_threshold;
         let noise = |sd: f64, rng: &mut R| {
-            if sd > 0.0 {
-                Normal::new(0.0, sd).map_or(0.0, |n| n.sample(rng))
-            } else {
-                0.0
-            }
+            if sd > 0.0 { Normal::new(0.0, sd).map_or(0.0, |n| n.sample(rng)) } else { 0.0 }
         };
         let detected = g.detects(th);
         if detected {
@@ -54,27 +50,19 @@ impl Supervisor {
             }
         }
         let cmd = if g.front >= th {
-            let side = *self
-                .side
-                .get_or_insert_with(|| if rng.random::<bool>() { 1.0 } else { -1.0 });
+            let side = *self.side.get_or_insert_with(|| if rng.random::<bool>() { 1.0 } else { -1.0 });
             side * s.avoid_turn_deg + noise(s.avoid_noise_deg, rng)
         } else if detected {
             let x = Inputs::new(g, theta_deg);
             // Obstacle on the right (positive theta side) or on the left.
-            let (free_sign, x_side) = if g.right >= g.left {
-                (-1.0, x.right)
-            } else {
-                (1.0, x.left)
-            };
+            let (free_sign, x_side) = if g.right >= g.left { (-1.0, x.right) } else { (1.0, x.left) };
             if theta_deg * free_sign > 0.0 {
-                theta_deg.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg)
-                    + noise(s.avoid_noise_deg, rng)
+                theta_deg.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg) + noise(s.avoid_noise_deg, rng)
             } else {
                 free_sign * s.side_gain_deg * x_side + noise(s.avoid_noise_deg, rng)
             }
         } else {
-            theta_deg.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg)
-                + noise(s.seek_noise_deg, rng)
+            theta_deg.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg) + noise(s.seek_noise_deg, rng)
         };
         cmd.clamp(-45.0, 45.0)
     }
@@ -99,21 +87,11 @@ pub fn drive(
     mut sink: impl FnMut(&DemoRow) -> Result<(), InputError>,
 ) -> Result<DemoSummary, InputError> {
     let mut rng: ChaCha8Rng = rng_for(seed, &[0x5e_ed, 1]);
-    let no_room = || {
-        InputError::invalid(
-            &arena.source,
-            "no free space for a start and a goal 40 cm apart",
-        )
-    };
+    let no_room = || InputError::invalid(&arena.source, "no free space for a start and a goal 40 cm apart");
     let (pose, mut goal) = random_start_goal(&arena, &cfg, &mut rng).ok_or_else(no_room)?;
     let mut world = World::new(arena.clone(), cfg.clone(), pose);
     let mut sup = Supervisor::default();
-    let mut sum = DemoSummary {
-        rows: 0,
-        avoid_rows: 0,
-        goals: 0,
-        failures: 0,
-    };
+    let mut sum = DemoSummary { rows: 0, avoid_rows: 0, goals: 0, failures: 0 };
     let mut leg_steps = 0u32;
     let limit = (samples as u64 + 10) * 2000;
     let mut steps = 0u64;
@@ -122,10 +100,7 @@ pub fn drive(
         if steps > limit {
             return Err(InputError::invalid(
                 &arena.source,
-                format!(
-                    "the supervisor met obstacles only {} times in {limit} steps",
-                    sum.avoid_rows
-                ),
+                format!("the supervisor met obstacles only {} times in {limit} steps", sum.avoid_rows),
             ));
         }
         let g = world.sense(&mut rng);
@@ -154,16 +129,14 @@ pub fn drive(
             world.recover(&mut rng);
             sup = Supervisor::default();
         }
-        let reached =
-            (world.pose.x - goal[0]).hypot(world.pose.y - goal[1]) < cfg.protocol.goal_radius_cm;
+        let reached = (world.pose.x - goal[0]).hypot(world.pose.y - goal[1]) < cfg.protocol.goal_radius_cm;
         if reached {
             sum.goals += 1;
         }
         if reached || leg_steps >= cfg.protocol.max_steps {
             leg_steps = 0;
             if reached {
-                goal = random_goal_from(&arena, &cfg, world.pose.pos(), &mut rng)
-                    .ok_or_else(no_room)?;
+                goal = random_goal_from(&arena, &cfg, world.pose.pos(), &mut rng).ok_or_else(no_room)?;
             } else {
                 let (p, g) = random_start_goal(&arena, &cfg, &mut rng).ok_or_else(no_room)?;
                 world.place(p);
@@ -211,11 +184,7 @@ mod tests {
     #[test]
     fn front_obstacle_keeps_one_side_per_encounter() {
         let c = quiet_cfg();
-        let front = Groups {
-            left: 0.0,
-            front: 500.0,
-            right: 0.0,
-        };
+        let front = Groups { left: 0.0, front: 500.0, right: 0.0 };
         let mut sides = [0; 2];
         for seed in 0..40 {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -239,11 +208,7 @@ mod tests {
     fn side_obstacle_steers_away_unless_goal_is_free_side() {
         let c = quiet_cfg();
         let mut rng = ChaCha8Rng::seed_from_u64(0);
-        let right = Groups {
-            left: 0.0,
-            front: 0.0,
-            right: 312.5,
-        };
+        let right = Groups { left: 0.0, front: 0.0, right: 312.5 };
         let mut s = Supervisor::default();
         // x_right = 0.5: steer left by 40.
         assert_eq!(s.command(&c, &right, 30.0, &mut rng), -40.0);

@@ -53,15 +53,7 @@ impl Experiment {
             .collect();
         let counts = init::count(&pairs, &cfg.fuzzy, cfg.init.top_rules);
         let lse = lse::fit(&pairs, &cfg.fuzzy, cfg.lse.svd_cutoff);
-        Experiment {
-            cfg,
-            train,
-            tests,
-            demos_path: demos_path.to_path_buf(),
-            pairs,
-            counts,
-            lse,
-        }
+        Experiment { cfg, train, tests, demos_path: demos_path.to_path_buf(), pairs, counts, lse }
     }
 
     pub fn test_routes(&self) -> usize {
@@ -97,12 +89,7 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, trace: bool) -> RunR
         let mut l = Learning::new(exp.train.clone(), exp.cfg.clone(), policy, seed);
         let mut trace_rows = Vec::new();
         if trace {
-            trace_rows.push(
-                *l.runner
-                    .policy
-                    .worths()
-                    .map_or(&[0.0; N_CAND], |w| w.rule(RULE_23)),
-            );
+            trace_rows.push(*l.runner.policy.worths().map_or(&[0.0; N_CAND], |w| w.rule(RULE_23)));
         }
         while let Some((info, _)) = l.step() {
             if trace
@@ -112,13 +99,7 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, trace: bool) -> RunR
                 trace_rows.push(*w.rule(RULE_23));
             }
         }
-        let learned = (
-            l.ldi(),
-            l.total_failures,
-            l.early_failures,
-            l.records.clone(),
-            trace_rows,
-        );
+        let learned = (l.ldi(), l.total_failures, l.early_failures, l.records.clone(), trace_rows);
         (l.runner.policy.to_greedy(), Some(learned))
     } else {
         (policy, None)
@@ -126,14 +107,7 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, trace: bool) -> RunR
     let mut tests = Vec::new();
     for (ai, arena) in exp.tests.iter().enumerate() {
         for r in 0..arena.routes.len() {
-            tests.push(run_route(
-                arena.clone(),
-                exp.cfg.clone(),
-                policy.clone(),
-                r,
-                seed,
-                ai as u64,
-            ));
+            tests.push(run_route(arena.clone(), exp.cfg.clone(), policy.clone(), r, seed, ai as u64));
         }
     }
     let reached: Vec<&RouteResult> = tests.iter().filter(|t| t.reached).collect();
@@ -195,18 +169,11 @@ pub fn run_batch(
     trace_first: bool,
     progress: &(dyn Fn() + Sync),
 ) -> BatchResult {
-    let jobs: Vec<(usize, u32)> = (0..methods.len())
-        .flat_map(|m| (first..first + runs).map(move |r| (m, r)))
-        .collect();
+    let jobs: Vec<(usize, u32)> = (0..methods.len()).flat_map(|m| (first..first + runs).map(move |r| (m, r))).collect();
     let results: Vec<RunResult> = jobs
         .par_iter()
         .map(|&(m, r)| {
-            let out = run_one(
-                exp,
-                methods[m],
-                run_seed(seed, r),
-                trace_first && r == 0 && methods[m].learns(),
-            );
+            let out = run_one(exp, methods[m], run_seed(seed, r), trace_first && r == 0 && methods[m].learns());
             progress();
             out
         })
@@ -214,17 +181,9 @@ pub fn run_batch(
     let mut it = results.into_iter();
     let methods = methods
         .iter()
-        .map(|&method| MethodResult {
-            method,
-            runs: it.by_ref().take(runs as usize).collect(),
-        })
+        .map(|&method| MethodResult { method, runs: it.by_ref().take(runs as usize).collect() })
         .collect();
-    BatchResult {
-        seed,
-        first_run: first,
-        runs,
-        methods,
-    }
+    BatchResult { seed, first_run: first, runs, methods }
 }
 
 #[cfg(test)]

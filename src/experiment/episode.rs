@@ -101,11 +101,7 @@ pub struct Runner {
 
 impl Runner {
     pub fn new(arena: Arc<Arena>, cfg: Arc<Config>, policy: Policy, rng: ChaCha8Rng) -> Runner {
-        let start = Pose {
-            x: arena.width / 2.0,
-            y: arena.height / 2.0,
-            heading: 0.0,
-        };
+        let start = Pose { x: arena.width / 2.0, y: arena.height / 2.0, heading: 0.0 };
         let world = World::new(arena, cfg, start);
         Runner {
             world,
@@ -154,10 +150,7 @@ impl Runner {
 
     /// The firing strengths of the current state.
     pub fn firing(&self) -> Firing {
-        Firing::new(
-            &Inputs::new(&self.groups, self.theta),
-            &self.world.cfg.fuzzy,
-        )
+        Firing::new(&Inputs::new(&self.groups, self.theta), &self.world.cfg.fuzzy)
     }
 
     /// One control step; learns when `learning` and the policy is [`Policy::Learn`].
@@ -173,9 +166,7 @@ impl Runner {
                     Policy::Learn { worths, .. } => {
                         let c = match self.pending.take() {
                             Some(c) => c,
-                            None => {
-                                fsl::choose(worths, &firing, cfg.fsl.temperature, &mut self.rng)
-                            }
+                            None => fsl::choose(worths, &firing, cfg.fsl.temperature, &mut self.rng),
                         };
                         choice = Some(c);
                         self.last_choice = Some(c);
@@ -195,23 +186,13 @@ impl Runner {
         let motion = self.world.act(command, cfg.robot.step_cm);
         let g2 = self.world.sense(&mut self.rng);
         let theta2 = goal_angle_deg(&self.world.pose, self.goal);
-        let reached = (self.world.pose.x - self.goal[0]).hypot(self.world.pose.y - self.goal[1])
-            < cfg.protocol.goal_radius_cm;
-        let r = reward(
-            &cfg.reward,
-            self.theta,
-            theta2,
-            &g2,
-            reached,
-            motion.contact,
-        );
+        let reached =
+            (self.world.pose.x - self.goal[0]).hypot(self.world.pose.y - self.goal[1]) < cfg.protocol.goal_radius_cm;
+        let r = reward(&cfg.reward, self.theta, theta2, &g2, reached, motion.contact);
 
         let mut learned = false;
-        if let (true, Some(c), Policy::Learn { worths, algo }) =
-            (learning, choice, &mut self.policy)
-        {
-            let next_avoid =
-                Behaviour::select(&g2, cfg.sensors.detect_threshold) == Behaviour::Avoid;
+        if let (true, Some(c), Policy::Learn { worths, algo }) = (learning, choice, &mut self.policy) {
+            let next_avoid = Behaviour::select(&g2, cfg.sensors.detect_threshold) == Behaviour::Avoid;
             let q_next = if reached || !(next_avoid || cfg.fsl.bootstrap_seek) {
                 0.0
             } else {
@@ -247,15 +228,7 @@ impl Runner {
         if reached {
             self.episode.reached = true;
         }
-        StepInfo {
-            behaviour,
-            command,
-            reward: r.value,
-            failure: r.failure,
-            contact: motion.contact,
-            reached,
-            learned,
-        }
+        StepInfo { behaviour, command, reward: r.value, failure: r.failure, contact: motion.contact, reached, learned }
     }
 
     /// Whether the current episode is over (goal reached or step limit).
@@ -312,11 +285,7 @@ impl Learning {
 
     /// The 1-based number of the current (or, when done, the last) episode.
     pub fn episode_number(&self) -> u32 {
-        if self.done {
-            self.records.len() as u32
-        } else {
-            self.records.len() as u32 + 1
-        }
+        if self.done { self.records.len() as u32 } else { self.records.len() as u32 + 1 }
     }
 
     fn begin_episode(&mut self) {
@@ -346,11 +315,7 @@ impl Learning {
         }
         if self.runner.episode_over() {
             let e = self.runner.episode;
-            let rec = EpisodeRecord {
-                steps: e.steps,
-                failures: e.failures,
-                reached: e.reached,
-            };
+            let rec = EpisodeRecord { steps: e.steps, failures: e.failures, reached: e.reached };
             self.records.push(rec);
             self.streak = if rec.success() { self.streak + 1 } else { 0 };
             let p = &self.runner.cfg().protocol;
@@ -401,14 +366,7 @@ pub fn run_route(
     let r = arena.routes[route].clone();
     let name = arena.name.clone();
     let mut runner = Runner::new(arena, cfg, policy, rng);
-    runner.reset(
-        Pose {
-            x: r.start[0],
-            y: r.start[1],
-            heading: r.start_heading(),
-        },
-        r.goal,
-    );
+    runner.reset(Pose { x: r.start[0], y: r.start[1], heading: r.start_heading() }, r.goal);
     let mut path = vec![r.start];
     while !runner.episode_over() {
         runner.step(false);
@@ -440,21 +398,10 @@ mod tests {
     fn learning_is_reproducible_and_ends() {
         let cfg = Arc::new(Config::default());
         let run = || {
-            let mut l = Learning::new(
-                arena(),
-                cfg.clone(),
-                Policy::Learn {
-                    worths: Worths::default(),
-                    algo: Algo::Sarsa,
-                },
-                5,
-            );
+            let mut l =
+                Learning::new(arena(), cfg.clone(), Policy::Learn { worths: Worths::default(), algo: Algo::Sarsa }, 5);
             l.run();
-            (
-                l.ldi(),
-                l.total_failures,
-                l.runner.policy.worths().unwrap().clone(),
-            )
+            (l.ldi(), l.total_failures, l.runner.policy.worths().unwrap().clone())
         };
         let (a, b) = (run(), run());
         assert_eq!(a, b);
@@ -465,15 +412,7 @@ mod tests {
     #[test]
     fn failures_are_learned_from_and_recovered() {
         let cfg = Arc::new(Config::default());
-        let mut l = Learning::new(
-            arena(),
-            cfg,
-            Policy::Learn {
-                worths: Worths::default(),
-                algo: Algo::Sarsa,
-            },
-            9,
-        );
+        let mut l = Learning::new(arena(), cfg, Policy::Learn { worths: Worths::default(), algo: Algo::Sarsa }, 9);
         let mut saw_failure = false;
         for _ in 0..20_000 {
             let Some((info, _)) = l.step() else { break };
@@ -486,16 +425,7 @@ mod tests {
         assert!(saw_failure);
         assert!(l.runner.learn_steps > 0);
         // Some worth moved below zero (avoidance returns are negative).
-        assert!(
-            l.runner
-                .policy
-                .worths()
-                .unwrap()
-                .0
-                .iter()
-                .flatten()
-                .any(|&w| w < 0.0)
-        );
+        assert!(l.runner.policy.worths().unwrap().0.iter().flatten().any(|&w| w < 0.0));
     }
 
     #[test]

@@ -92,13 +92,7 @@ impl Method {
     }
 
     /// The initial policy, from the demonstration counts and the least-squares fit.
-    pub fn initial_policy(
-        self,
-        cfg: &Config,
-        counts: &Counts,
-        lse: &LseFit,
-        rng: &mut ChaCha8Rng,
-    ) -> Policy {
+    pub fn initial_policy(self, cfg: &Config, counts: &Counts, lse: &LseFit, rng: &mut ChaCha8Rng) -> Policy {
         let i = &cfg.init;
         let learn = |worths: Worths, algo| Policy::Learn { worths, algo };
         match self {
@@ -106,14 +100,8 @@ impl Method {
             Method::Fsl => learn(Worths::default(), Algo::Sarsa),
             Method::Lse => Policy::Lse(lse.clone()),
             Method::SfslScaled => learn(init::scaled_worths(counts, i.scaled_k), Algo::Sarsa),
-            Method::SfslP => learn(
-                init::pessimistic_worths(counts, i.pessimistic_k, i.pessimistic_b),
-                Algo::Sarsa,
-            ),
-            Method::FslP => learn(
-                init::flat_pessimistic_worths(counts, i.pessimistic_b),
-                Algo::Sarsa,
-            ),
+            Method::SfslP => learn(init::pessimistic_worths(counts, i.pessimistic_k, i.pessimistic_b), Algo::Sarsa),
+            Method::FslP => learn(init::flat_pessimistic_worths(counts, i.pessimistic_b), Algo::Sarsa),
             Method::SfslPShuffled => {
                 let w = init::pessimistic_worths(counts, i.pessimistic_k, i.pessimistic_b);
                 learn(init::shuffled(&w, rng), Algo::Sarsa)
@@ -134,16 +122,9 @@ impl fmt::Display for Method {
 impl FromStr for Method {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Method::ALL
-            .iter()
-            .copied()
-            .find(|m| m.name() == s.trim().to_ascii_lowercase())
-            .ok_or_else(|| {
-                format!(
-                    "unknown method `{s}`; expected one of {}",
-                    Method::ALL.map(Method::name).join(", ")
-                )
-            })
+        Method::ALL.iter().copied().find(|m| m.name() == s.trim().to_ascii_lowercase()).ok_or_else(|| {
+            format!("unknown method `{s}`; expected one of {}", Method::ALL.map(Method::name).join(", "))
+        })
     }
 }
 
@@ -173,10 +154,7 @@ mod tests {
             assert_eq!(m.name().parse::<Method>().unwrap(), m);
         }
         assert!("sarsa".parse::<Method>().is_err());
-        assert_eq!(
-            parse_list("sfsl,fsl,lse").unwrap(),
-            vec![Method::Sfsl, Method::Fsl, Method::Lse]
-        );
+        assert_eq!(parse_list("sfsl,fsl,lse").unwrap(), vec![Method::Sfsl, Method::Fsl, Method::Lse]);
         assert!(parse_list("sfsl,sfsl").is_err());
         assert!(parse_list("").is_err());
     }

@@ -9,7 +9,5 @@ pub mod seeds;
 pub mod stats;
 
 pub use batch::{BatchResult, Experiment, RunResult, run_batch, run_one};
-pub use episode::{
-    Algo, EpisodeRecord, Learning, Policy, RouteResult, Runner, StepInfo, run_route,
-};
+pub use episode::{Algo, EpisodeRecord, Learning, Policy, RouteResult, Runner, StepInfo, run_route};
 pub use methods::Method;

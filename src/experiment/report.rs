@@ -8,10 +8,8 @@ use super::methods::Method;
 use super::stats::{Summary, summarize, welch};
 
 /// The paper's Table 1 (five runs on a real e-puck).
-pub const PAPER: [(&str, f64, f64, f64, f64); 2] = [
-    ("SFSL", 25.4, 8.8, 1.0, 107.09),
-    ("FSL", 37.6, 87.3, 2.0, 124.001),
-];
+pub const PAPER: [(&str, f64, f64, f64, f64); 2] =
+    [("SFSL", 25.4, 8.8, 1.0, 107.09), ("FSL", 37.6, 87.3, 2.0, 124.001)];
 
 /// The metrics of Table 1, in column order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,11 +94,7 @@ pub fn table(exp: &Experiment, b: &BatchResult) -> String {
         if b.runs == 1 { "" } else { "s" },
         b.seed,
         exp.train.name,
-        exp.tests
-            .iter()
-            .map(|a| a.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
+        exp.tests.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", "),
         routes,
         exp.pairs.len()
     );
@@ -114,11 +108,8 @@ pub fn table(exp: &Experiment, b: &BatchResult) -> String {
         let _ = write!(out, "{:<16}", mr.method.label());
         for m in Metric::ALL {
             let s = summarize(&m.values(mr));
-            let text = if m == Metric::TestReached && s.n > 0 {
-                format!("{:.2} / {routes}", s.mean)
-            } else {
-                cell(&s, 1)
-            };
+            let text =
+                if m == Metric::TestReached && s.n > 0 { format!("{:.2} / {routes}", s.mean) } else { cell(&s, 1) };
             let _ = write!(out, "{text:>w$}");
         }
         out.push('\n');
@@ -137,26 +128,14 @@ pub fn table(exp: &Experiment, b: &BatchResult) -> String {
         );
     }
     if let Some(fsl) = b.methods.iter().find(|m| m.method == Method::Fsl) {
-        for other in b
-            .methods
-            .iter()
-            .filter(|m| m.method != Method::Fsl && m.method.learns())
-        {
+        for other in b.methods.iter().filter(|m| m.method != Method::Fsl && m.method.learns()) {
             let _ = write!(out, "{} vs FSL (Welch):", other.method.label());
-            for m in [
-                Metric::Ldi,
-                Metric::TrainFailures,
-                Metric::EarlyFailures,
-                Metric::TestFailures,
-            ] {
+            for m in [Metric::Ldi, Metric::TrainFailures, Metric::EarlyFailures, Metric::TestFailures] {
                 let (a, f) = (m.values(other), m.values(fsl));
                 match welch(&a, &f) {
                     Some(t) => {
                         let rel = if super::stats::mean(&f) != 0.0 {
-                            format!(
-                                " ({:+.0}%)",
-                                100.0 * (super::stats::mean(&a) / super::stats::mean(&f) - 1.0)
-                            )
+                            format!(" ({:+.0}%)", 100.0 * (super::stats::mean(&a) / super::stats::mean(&f) - 1.0))
                         } else {
                             String::new()
                         };
@@ -209,17 +188,10 @@ pub fn json(b: &BatchResult) -> Value {
         let mut mean = serde_json::Map::new();
         for m in Metric::ALL {
             let v = m.values(mr);
-            let value = if v.is_empty() {
-                Value::Null
-            } else {
-                json!(super::stats::mean(&v))
-            };
+            let value = if v.is_empty() { Value::Null } else { json!(super::stats::mean(&v)) };
             mean.insert(m.key().into(), value);
         }
-        methods.insert(
-            mr.method.name().into(),
-            json!({ "runs": mr.runs, "mean": mean }),
-        );
+        methods.insert(mr.method.name().into(), json!({ "runs": mr.runs, "mean": mean }));
     }
     json!({ "seed": b.seed, "runs": b.runs, "methods": methods })
 }

@@ -16,11 +16,7 @@ pub struct Summary {
 }
 
 pub fn mean(x: &[f64]) -> f64 {
-    if x.is_empty() {
-        f64::NAN
-    } else {
-        x.iter().sum::<f64>() / x.len() as f64
-    }
+    if x.is_empty() { f64::NAN } else { x.iter().sum::<f64>() / x.len() as f64 }
 }
 
 /// Sample variance (n - 1 in the denominator).
@@ -41,12 +37,7 @@ pub fn summarize(x: &[f64]) -> Summary {
     } else {
         f64::NAN
     };
-    Summary {
-        n,
-        mean: mean(x),
-        sd,
-        ci95,
-    }
+    Summary { n, mean: mean(x), sd, ci95 }
 }
 
 /// A two-sided test result.
@@ -68,11 +59,7 @@ pub fn welch(a: &[f64], b: &[f64]) -> Option<Test> {
     let se2 = va + vb;
     if se2 == 0.0 {
         return Some(Test {
-            statistic: if diff == 0.0 {
-                0.0
-            } else {
-                diff.signum() * f64::INFINITY
-            },
+            statistic: if diff == 0.0 { 0.0 } else { diff.signum() * f64::INFINITY },
             p: if diff == 0.0 { 1.0 } else { 0.0 },
         });
     }
@@ -80,10 +67,7 @@ pub fn welch(a: &[f64], b: &[f64]) -> Option<Test> {
     let df = se2 * se2 / (va * va / (na - 1.0) + vb * vb / (nb - 1.0));
     let dist = StudentsT::new(0.0, 1.0, df).ok()?;
     let p = 2.0 * (1.0 - dist.cdf(t.abs()));
-    Some(Test {
-        statistic: t,
-        p: p.clamp(0.0, 1.0),
-    })
+    Some(Test { statistic: t, p: p.clamp(0.0, 1.0) })
 }
 
 /// Mann-Whitney U of sample `a` against `b` (U of a = sum of a's ranks - na(na+1)/2),
@@ -94,11 +78,7 @@ pub fn mann_whitney(a: &[f64], b: &[f64]) -> Option<Test> {
         return None;
     }
     let (na, nb) = (a.len(), b.len());
-    let mut all: Vec<(f64, usize)> = a
-        .iter()
-        .map(|&v| (v, 0))
-        .chain(b.iter().map(|&v| (v, 1)))
-        .collect();
+    let mut all: Vec<(f64, usize)> = a.iter().map(|&v| (v, 0)).chain(b.iter().map(|&v| (v, 1))).collect();
     all.sort_by(|x, y| x.0.total_cmp(&y.0));
     let n = all.len();
     let mut ranks = vec![0.0; n];
@@ -117,28 +97,17 @@ pub fn mann_whitney(a: &[f64], b: &[f64]) -> Option<Test> {
         tie_term += t * t * t - t;
         i = j + 1;
     }
-    let ra: f64 = all
-        .iter()
-        .zip(&ranks)
-        .filter(|((_, g), _)| *g == 0)
-        .map(|(_, r)| r)
-        .sum();
+    let ra: f64 = all.iter().zip(&ranks).filter(|((_, g), _)| *g == 0).map(|(_, r)| r).sum();
     let (naf, nbf, nf) = (na as f64, nb as f64, n as f64);
     let u = ra - naf * (naf + 1.0) / 2.0;
     let mu = naf * nbf / 2.0;
     let var = naf * nbf / 12.0 * ((nf + 1.0) - tie_term / (nf * (nf - 1.0)).max(1.0));
     if var <= 0.0 {
-        return Some(Test {
-            statistic: u,
-            p: 1.0,
-        });
+        return Some(Test { statistic: u, p: 1.0 });
     }
     let z = ((u - mu).abs() - 0.5).max(0.0) / var.sqrt();
     let p = Normal::new(0.0, 1.0).map_or(f64::NAN, |d| 2.0 * (1.0 - d.cdf(z)));
-    Some(Test {
-        statistic: u,
-        p: p.clamp(0.0, 1.0),
-    })
+    Some(Test { statistic: u, p: p.clamp(0.0, 1.0) })
 }
 
 #[cfg(test)]

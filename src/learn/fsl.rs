@@ -12,9 +12,7 @@ use rand::Rng;
 use crate::control::fuzzy::{Firing, MAX_FIRING, N_RULES};
 
 /// Candidate actions of every rule (Eq. 9), degrees, controller convention.
-pub const CANDIDATES: [f64; N_CAND] = [
-    -45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 45.0,
-];
+pub const CANDIDATES: [f64; N_CAND] = [-45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 45.0];
 pub const N_CAND: usize = 13;
 
 /// The worths w_ij of all rules.
@@ -62,20 +60,12 @@ impl Choice {
             action += mu * CANDIDATES[j];
             q += mu * w.0[rule][j];
         }
-        Choice {
-            firing,
-            picks,
-            action,
-            q,
-        }
+        Choice { firing, picks, action, q }
     }
 
     /// The candidate picked by `rule` (0-based), if it fired.
     pub fn pick_of(&self, rule: usize) -> Option<usize> {
-        self.firing
-            .iter()
-            .position(|(r, _)| r == rule)
-            .map(|k| self.picks[k] as usize)
+        self.firing.iter().position(|(r, _)| r == rule).map(|k| self.picks[k] as usize)
     }
 }
 
@@ -86,11 +76,7 @@ pub fn softmax(mu: f64, w: &[f64; N_CAND], temperature: f64) -> [f64; N_CAND] {
     for j in 0..N_CAND {
         let v = mu * w[j] / temperature;
         // Clamp so that extreme worths or temperatures never make inf - inf = NaN.
-        z[j] = if v.is_nan() {
-            0.0
-        } else {
-            v.clamp(-f64::MAX, f64::MAX)
-        };
+        z[j] = if v.is_nan() { 0.0 } else { v.clamp(-f64::MAX, f64::MAX) };
     }
     let max = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut p = [0.0; N_CAND];
@@ -106,12 +92,7 @@ pub fn softmax(mu: f64, w: &[f64; N_CAND], temperature: f64) -> [f64; N_CAND] {
 }
 
 /// Draws one candidate from the softmax of Eq. 2.
-pub fn sample_softmax<R: Rng + ?Sized>(
-    mu: f64,
-    w: &[f64; N_CAND],
-    temperature: f64,
-    rng: &mut R,
-) -> usize {
+pub fn sample_softmax<R: Rng + ?Sized>(mu: f64, w: &[f64; N_CAND], temperature: f64, rng: &mut R) -> usize {
     let p = softmax(mu, w, temperature);
     let u: f64 = rng.random();
     let mut acc = 0.0;
@@ -134,20 +115,11 @@ pub fn argmax_random_tie<R: Rng + ?Sized>(w: &[f64; N_CAND], rng: &mut R) -> usi
         return w.iter().position(|&v| v == best).unwrap_or(0);
     }
     let k = rng.random_range(0..n);
-    w.iter()
-        .enumerate()
-        .filter(|&(_, &v)| v == best)
-        .nth(k)
-        .map_or(0, |(j, _)| j)
+    w.iter().enumerate().filter(|&(_, &v)| v == best).nth(k).map_or(0, |(j, _)| j)
 }
 
 /// Eqs. 2 to 4: each firing rule samples a candidate.
-pub fn choose<R: Rng + ?Sized>(
-    w: &Worths,
-    firing: &Firing,
-    temperature: f64,
-    rng: &mut R,
-) -> Choice {
+pub fn choose<R: Rng + ?Sized>(w: &Worths, firing: &Firing, temperature: f64, rng: &mut R) -> Choice {
     let mut picks = [0u8; MAX_FIRING];
     for (k, (rule, mu)) in firing.iter().enumerate() {
         picks[k] = sample_softmax(mu, &w.0[rule], temperature, rng) as u8;
@@ -166,10 +138,7 @@ pub fn greedy<R: Rng + ?Sized>(w: &Worths, firing: &Firing, rng: &mut R) -> Choi
 
 /// FQL's bootstrap: sum_i mu_i max_j w_ij.
 pub fn greedy_value(w: &Worths, firing: &Firing) -> f64 {
-    firing
-        .iter()
-        .map(|(rule, mu)| mu * w.0[rule].iter().copied().fold(f64::NEG_INFINITY, f64::max))
-        .sum()
+    firing.iter().map(|(rule, mu)| mu * w.0[rule].iter().copied().fold(f64::NEG_INFINITY, f64::max)).sum()
 }
 
 /// The learning rate schedule: alpha_t = alpha0 * tau / (tau + t).
@@ -179,14 +148,7 @@ pub fn learning_rate(alpha0: f64, tau: f64, t: u64) -> f64 {
 
 /// Eqs. 5 and 6: dQ = r + gamma Q' - Q(s, a), w_ij += alpha dQ mu_i for the picked j
 /// of each rule that fired at s. Q(s, a) is taken with the current worths. Returns dQ.
-pub fn td_update(
-    w: &mut Worths,
-    choice: &Choice,
-    reward: f64,
-    q_next: f64,
-    gamma: f64,
-    alpha: f64,
-) -> f64 {
+pub fn td_update(w: &mut Worths, choice: &Choice, reward: f64, q_next: f64, gamma: f64, alpha: f64) -> f64 {
     let mut q = 0.0;
     for (k, (rule, mu)) in choice.firing.iter().enumerate() {
         q += mu * w.0[rule][choice.picks[k] as usize];
@@ -241,15 +203,7 @@ mod tests {
     #[test]
     fn eqs3_to_6_hand_worked() {
         // Two rules fire: theta = 0.5 (Zero 0.5, Pos 0.5), all sensors Far.
-        let f = Firing::new(
-            &Inputs {
-                left: 0.0,
-                front: 0.0,
-                right: 0.0,
-                theta: 0.5,
-            },
-            &FuzzyConfig::default(),
-        );
+        let f = Firing::new(&Inputs { left: 0.0, front: 0.0, right: 0.0, theta: 0.5 }, &FuzzyConfig::default());
         assert_eq!(f.len, 2);
         let (r1, r2) = (f.rules[0] as usize, f.rules[1] as usize);
         let mut w = Worths::default();

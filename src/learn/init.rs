@@ -117,11 +117,7 @@ mod tests {
     use crate::control::fuzzy::MAX_FIRING;
 
     fn firing(rules: &[(u8, f64)]) -> Firing {
-        let mut f = Firing {
-            rules: [0; MAX_FIRING],
-            mu: [0.0; MAX_FIRING],
-            len: rules.len(),
-        };
+        let mut f = Firing { rules: [0; MAX_FIRING], mu: [0.0; MAX_FIRING], len: rules.len() };
         for (k, &(r, m)) in rules.iter().enumerate() {
             f.rules[k] = r;
             f.mu[k] = m;

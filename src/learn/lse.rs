@@ -25,23 +25,14 @@ pub struct LseFit {
 impl LseFit {
     /// The controller's output, a = sum_i mu_i q_i, clamped to [-45, 45].
     pub fn action(&self, firing: &Firing) -> f64 {
-        firing
-            .iter()
-            .map(|(r, m)| m * self.q[r])
-            .sum::<f64>()
-            .clamp(-45.0, 45.0)
+        firing.iter().map(|(r, m)| m * self.q[r]).sum::<f64>().clamp(-45.0, 45.0)
     }
 }
 
 /// Fits the consequents; rules with no support get 0 (the minimum-norm solution).
 pub fn fit(pairs: &[Pair], fuzzy: &FuzzyConfig, cutoff: f64) -> LseFit {
     if pairs.is_empty() {
-        return LseFit {
-            q: [0.0; N_RULES],
-            condition: f64::NAN,
-            rank: 0,
-            rmse: 0.0,
-        };
+        return LseFit { q: [0.0; N_RULES], condition: f64::NAN, rank: 0, rmse: 0.0 };
     }
     let mut a = DMatrix::<f64>::zeros(pairs.len(), N_RULES);
     let mut y = DVector::<f64>::zeros(pairs.len());
@@ -55,35 +46,17 @@ pub fn fit(pairs: &[Pair], fuzzy: &FuzzyConfig, cutoff: f64) -> LseFit {
     let svd = a.clone().svd(true, true);
     let smax = svd.singular_values.max();
     let eps = (cutoff * smax).max(f64::MIN_POSITIVE);
-    let kept: Vec<f64> = svd
-        .singular_values
-        .iter()
-        .copied()
-        .filter(|&s| s > eps)
-        .collect();
-    let nonzero: Vec<f64> = svd
-        .singular_values
-        .iter()
-        .copied()
-        .filter(|&s| s > 1e-12 * smax)
-        .collect();
-    let condition = nonzero.iter().copied().fold(0.0, f64::max)
-        / nonzero.iter().copied().fold(f64::INFINITY, f64::min);
-    let sol = svd
-        .solve(&y, eps)
-        .unwrap_or_else(|_| DVector::zeros(N_RULES));
+    let kept: Vec<f64> = svd.singular_values.iter().copied().filter(|&s| s > eps).collect();
+    let nonzero: Vec<f64> = svd.singular_values.iter().copied().filter(|&s| s > 1e-12 * smax).collect();
+    let condition = nonzero.iter().copied().fold(0.0, f64::max) / nonzero.iter().copied().fold(f64::INFINITY, f64::min);
+    let sol = svd.solve(&y, eps).unwrap_or_else(|_| DVector::zeros(N_RULES));
     let mut q = [0.0; N_RULES];
     for (i, v) in sol.iter().enumerate() {
         q[i] = if v.is_finite() { *v } else { 0.0 };
     }
     let resid = &a * DVector::from_column_slice(&q) - &y;
     let rmse = (resid.norm_squared() / pairs.len() as f64).sqrt();
-    LseFit {
-        q,
-        condition,
-        rank: kept.len(),
-        rmse,
-    }
+    LseFit { q, condition, rank: kept.len(), rmse }
 }
 
 #[cfg(test)]
@@ -92,25 +65,13 @@ mod tests {
     use crate::sim::Groups;
 
     fn pair(front: f64, right: f64, theta: f64, y: f64) -> Pair {
-        Pair {
-            groups: Groups {
-                left: 0.0,
-                front,
-                right,
-            },
-            theta_deg: theta,
-            action_deg: y,
-        }
+        Pair { groups: Groups { left: 0.0, front, right }, theta_deg: theta, action_deg: y }
     }
 
     #[test]
     fn recovers_consistent_consequents() {
         // Corner inputs each fire one rule: the fit is exact.
-        let pairs = vec![
-            pair(2500.0, 625.0, 180.0, -45.0),
-            pair(0.0, 0.0, 0.0, 5.0),
-            pair(0.0, 0.0, 180.0, 20.0),
-        ];
+        let pairs = vec![pair(2500.0, 625.0, 180.0, -45.0), pair(0.0, 0.0, 0.0, 5.0), pair(0.0, 0.0, 180.0, 20.0)];
         let f = fit(&pairs, &FuzzyConfig::default(), 1e-3);
         assert!((f.q[22] + 45.0).abs() < 1e-9);
         assert!((f.q[8] - 5.0).abs() < 1e-9);

@@ -117,35 +117,24 @@ impl Arena {
     /// Parses and validates arena text; `path` names the source in messages.
     pub fn parse(path: &Path, text: &str, robot_radius: f64) -> Result<Arena, InputError> {
         let file: ArenaFile = toml::from_str(text).map_err(|e| InputError::toml(path, text, &e))?;
-        let at = |span: std::ops::Range<usize>, msg: String| {
-            InputError::at_offset(path, text, span.start, msg)
-        };
+        let at = |span: std::ops::Range<usize>, msg: String| InputError::at_offset(path, text, span.start, msg);
 
         let size = *file.size_cm.get_ref();
         let size_span = file.size_cm.span();
         check_finite(&size, "size_cm").map_err(|m| at(size_span.clone(), m))?;
         if size[0] <= 0.0 || size[1] <= 0.0 {
-            return Err(at(
-                size_span,
-                format!("size_cm must be positive, got [{}, {}]", size[0], size[1]),
-            ));
+            return Err(at(size_span, format!("size_cm must be positive, got [{}, {}]", size[0], size[1])));
         }
         if size[0] > MAX_SIDE_CM || size[1] > MAX_SIDE_CM {
             return Err(at(
                 size_span,
-                format!(
-                    "size_cm [{}, {}] is over the limit of {MAX_SIDE_CM} cm a side",
-                    size[0], size[1]
-                ),
+                format!("size_cm [{}, {}] is over the limit of {MAX_SIDE_CM} cm a side", size[0], size[1]),
             ));
         }
         let (w, h) = (size[0], size[1]);
         let shapes = file.boxes.len() + file.cylinders.len();
         if shapes > MAX_SHAPES {
-            return Err(InputError::invalid(
-                path,
-                format!("{shapes} shapes is over the limit of {MAX_SHAPES}"),
-            ));
+            return Err(InputError::invalid(path, format!("{shapes} shapes is over the limit of {MAX_SHAPES}")));
         }
 
         let mut solids = Vec::with_capacity(shapes);
@@ -153,27 +142,19 @@ impl Arena {
             let n = i + 1;
             let c = *b.center_cm.get_ref();
             let s = *b.size_cm.get_ref();
-            check_finite(&c, "center_cm")
-                .map_err(|m| at(b.center_cm.span(), format!("box {n}: {m}")))?;
-            check_finite(&s, "size_cm")
-                .map_err(|m| at(b.size_cm.span(), format!("box {n}: {m}")))?;
+            check_finite(&c, "center_cm").map_err(|m| at(b.center_cm.span(), format!("box {n}: {m}")))?;
+            check_finite(&s, "size_cm").map_err(|m| at(b.size_cm.span(), format!("box {n}: {m}")))?;
             if s[0] <= 0.0 || s[1] <= 0.0 {
                 return Err(at(
                     b.size_cm.span(),
-                    format!(
-                        "box {n}: size_cm must be positive, got [{}, {}]",
-                        s[0], s[1]
-                    ),
+                    format!("box {n}: size_cm must be positive, got [{}, {}]", s[0], s[1]),
                 ));
             }
             let angle = match &b.angle_deg {
                 Some(a) => {
                     let v = *a.get_ref();
                     if !v.is_finite() {
-                        return Err(at(
-                            a.span(),
-                            format!("box {n}: angle_deg must be finite, got {v}"),
-                        ));
+                        return Err(at(a.span(), format!("box {n}: angle_deg must be finite, got {v}")));
                     }
                     v
                 }
@@ -196,8 +177,7 @@ impl Arena {
             let n = i + 1;
             let c = *cy.center_cm.get_ref();
             let r = *cy.radius_cm.get_ref();
-            check_finite(&c, "center_cm")
-                .map_err(|m| at(cy.center_cm.span(), format!("cylinder {n}: {m}")))?;
+            check_finite(&c, "center_cm").map_err(|m| at(cy.center_cm.span(), format!("cylinder {n}: {m}")))?;
             if !(r.is_finite() && r > 0.0) {
                 return Err(at(
                     cy.radius_cm.span(),
@@ -219,10 +199,8 @@ impl Arena {
             let n = i + 1;
             let s = *r.start_cm.get_ref();
             let g = *r.goal_cm.get_ref();
-            check_finite(&s, "start_cm")
-                .map_err(|m| at(r.start_cm.span(), format!("route {n}: {m}")))?;
-            check_finite(&g, "goal_cm")
-                .map_err(|m| at(r.goal_cm.span(), format!("route {n}: {m}")))?;
+            check_finite(&s, "start_cm").map_err(|m| at(r.start_cm.span(), format!("route {n}: {m}")))?;
+            check_finite(&g, "goal_cm").map_err(|m| at(r.goal_cm.span(), format!("route {n}: {m}")))?;
             let inside = |p: [f64; 2]| p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= w && p[1] <= h;
             if !inside(s) {
                 return Err(at(
@@ -231,10 +209,7 @@ impl Arena {
                 ));
             }
             if !inside(g) {
-                return Err(at(
-                    r.goal_cm.span(),
-                    format!("route {n}: goal [{}, {}] is outside the arena", g[0], g[1]),
-                ));
+                return Err(at(r.goal_cm.span(), format!("route {n}: goal [{}, {}] is outside the arena", g[0], g[1])));
             }
             if geometry.clearance(s) < robot_radius {
                 return Err(at(
@@ -246,43 +221,30 @@ impl Arena {
                 ));
             }
             if geometry.point_in_solid(g) {
-                return Err(at(
-                    r.goal_cm.span(),
-                    format!("route {n}: goal [{}, {}] is inside a solid", g[0], g[1]),
-                ));
+                return Err(at(r.goal_cm.span(), format!("route {n}: goal [{}, {}] is inside a solid", g[0], g[1])));
             }
             let d = ((g[0] - s[0]).powi(2) + (g[1] - s[1]).powi(2)).sqrt();
             if d < MIN_ROUTE_CM {
                 return Err(at(
                     r.goal_cm.span(),
-                    format!(
-                        "route {n}: goal is {d:.2} cm from the start, less than {MIN_ROUTE_CM} cm"
-                    ),
+                    format!("route {n}: goal is {d:.2} cm from the start, less than {MIN_ROUTE_CM} cm"),
                 ));
             }
             let heading_deg = match &r.heading_deg {
                 Some(hd) => {
                     let v = *hd.get_ref();
                     if !v.is_finite() {
-                        return Err(at(
-                            hd.span(),
-                            format!("route {n}: heading_deg must be finite, got {v}"),
-                        ));
+                        return Err(at(hd.span(), format!("route {n}: heading_deg must be finite, got {v}")));
                     }
                     Some(v)
                 }
                 None => None,
             };
-            routes.push(Route {
-                start: s,
-                heading_deg,
-                goal: g,
-            });
+            routes.push(Route { start: s, heading_deg, goal: g });
         }
 
         let name = file.name.unwrap_or_else(|| {
-            path.file_stem()
-                .map_or_else(|| "arena".to_string(), |s| s.to_string_lossy().into_owned())
+            path.file_stem().map_or_else(|| "arena".to_string(), |s| s.to_string_lossy().into_owned())
         });
         Ok(Arena {
             name,
@@ -301,10 +263,7 @@ fn check_finite(v: &[f64; 2], what: &str) -> Result<(), String> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(format!(
-            "{what} must be finite numbers, got [{}, {}]",
-            v[0], v[1]
-        ))
+        Err(format!("{what} must be finite numbers, got [{}, {}]", v[0], v[1]))
     }
 }
 
@@ -347,9 +306,7 @@ mod tests {
 
     #[test]
     fn unknown_key_is_rejected_with_its_line() {
-        let e = err(
-            "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [10.0, 10.0]\nsize_cm = [2.0, 2.0]\ncolour = 3\n",
-        );
+        let e = err("size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [10.0, 10.0]\nsize_cm = [2.0, 2.0]\ncolour = 3\n");
         assert!(e.message.contains("unknown field"), "{e}");
         assert_eq!(e.line, Some(5), "{e}");
     }
@@ -367,75 +324,44 @@ mod tests {
     fn non_finite_and_non_positive_values() {
         assert!(err("size_cm = [nan, 80.0]\n").message.contains("finite"));
         assert!(err("size_cm = [0.0, 80.0]\n").message.contains("positive"));
-        let e = err(
-            "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [10.0, 10.0]\nsize_cm = [-2.0, 2.0]\n",
-        );
-        assert!(
-            e.message.contains("box 1") && e.message.contains("positive"),
-            "{e}"
-        );
+        let e = err("size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [10.0, 10.0]\nsize_cm = [-2.0, 2.0]\n");
+        assert!(e.message.contains("box 1") && e.message.contains("positive"), "{e}");
         assert_eq!(e.line, Some(4));
-        let e = err(
-            "size_cm = [120.0, 80.0]\n[[cylinder]]\ncenter_cm = [10.0, 10.0]\nradius_cm = inf\n",
-        );
+        let e = err("size_cm = [120.0, 80.0]\n[[cylinder]]\ncenter_cm = [10.0, 10.0]\nradius_cm = inf\n");
         assert!(e.message.contains("cylinder 1"), "{e}");
     }
 
     #[test]
     fn shapes_must_be_inside() {
-        let e = err(
-            "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [118.0, 10.0]\nsize_cm = [6.0, 2.0]\n",
-        );
+        let e = err("size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [118.0, 10.0]\nsize_cm = [6.0, 2.0]\n");
         assert!(e.message.contains("not wholly inside"), "{e}");
         assert_eq!(e.line, Some(3));
         // A rotated box whose corners poke out.
-        let e = err(
-            "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [5.0, 40.0]\nsize_cm = [9.0, 9.0]\nangle_deg = 45.0\n",
-        );
+        let e =
+            err("size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [5.0, 40.0]\nsize_cm = [9.0, 9.0]\nangle_deg = 45.0\n");
         assert!(e.message.contains("not wholly inside"), "{e}");
-        let e = err(
-            "size_cm = [120.0, 80.0]\n[[cylinder]]\ncenter_cm = [3.0, 40.0]\nradius_cm = 4.0\n",
-        );
+        let e = err("size_cm = [120.0, 80.0]\n[[cylinder]]\ncenter_cm = [3.0, 40.0]\nradius_cm = 4.0\n");
         assert!(e.message.contains("not wholly inside"), "{e}");
     }
 
     #[test]
     fn route_checks() {
-        let base =
-            "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [10.0, 10.0]\n";
-        let e = err(&format!(
-            "{base}[[route]]\nstart_cm = [130.0, 10.0]\ngoal_cm = [50.0, 50.0]\n"
-        ));
+        let base = "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [10.0, 10.0]\n";
+        let e = err(&format!("{base}[[route]]\nstart_cm = [130.0, 10.0]\ngoal_cm = [50.0, 50.0]\n"));
         assert!(e.message.contains("outside"), "{e}");
-        let e = err(&format!(
-            "{base}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [10.0, 90.0]\n"
-        ));
-        assert!(
-            e.message.contains("goal") && e.message.contains("outside"),
-            "{e}"
-        );
+        let e = err(&format!("{base}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [10.0, 90.0]\n"));
+        assert!(e.message.contains("goal") && e.message.contains("outside"), "{e}");
         // The robot (3.5 cm) at 7 cm from the box centre overlaps the box (half 5 cm).
-        let e = err(&format!(
-            "{base}[[route]]\nstart_cm = [67.0, 40.0]\ngoal_cm = [10.0, 10.0]\n"
-        ));
+        let e = err(&format!("{base}[[route]]\nstart_cm = [67.0, 40.0]\ngoal_cm = [10.0, 10.0]\n"));
         assert!(e.message.contains("overlap"), "{e}");
         assert_eq!(e.line, Some(6));
-        let e = err(&format!(
-            "{base}[[route]]\nstart_cm = [2.0, 40.0]\ngoal_cm = [30.0, 10.0]\n"
-        ));
+        let e = err(&format!("{base}[[route]]\nstart_cm = [2.0, 40.0]\ngoal_cm = [30.0, 10.0]\n"));
         assert!(e.message.contains("overlap"), "{e}");
-        let e = err(&format!(
-            "{base}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [61.0, 41.0]\n"
-        ));
+        let e = err(&format!("{base}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [61.0, 41.0]\n"));
         assert!(e.message.contains("inside a solid"), "{e}");
-        let e = err(&format!(
-            "{base}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [13.0, 13.0]\n"
-        ));
+        let e = err(&format!("{base}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [13.0, 13.0]\n"));
         assert!(e.message.contains("less than 5"), "{e}");
-        let ok = parse(&format!(
-            "{base}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [110.0, 70.0]\n"
-        ))
-        .unwrap();
+        let ok = parse(&format!("{base}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [110.0, 70.0]\n")).unwrap();
         assert_eq!(ok.routes.len(), 1);
         assert!((ok.routes[0].start_heading() - (60.0f64).atan2(100.0)).abs() < 1e-12);
     }
@@ -445,10 +371,7 @@ mod tests {
         assert!(err("size_cm = [1200.0, 80.0]\n").message.contains("limit"));
         let mut t = String::from("size_cm = [1000.0, 1000.0]\n");
         for i in 0..10_001 {
-            t.push_str(&format!(
-                "[[cylinder]]\ncenter_cm = [{}.0, 500.0]\nradius_cm = 0.01\n",
-                1 + i % 900
-            ));
+            t.push_str(&format!("[[cylinder]]\ncenter_cm = [{}.0, 500.0]\nradius_cm = 0.01\n", 1 + i % 900));
         }
         assert!(err(&t).message.contains("over the limit of 10000"));
     }

@@ -27,22 +27,14 @@ const WALL_CM: f64 = 10.0;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Solid {
     /// A rectangle: centre, half extents before rotation, angle (radians, CCW).
-    Rect {
-        center: [f64; 2],
-        half: [f64; 2],
-        angle: f64,
-    },
+    Rect { center: [f64; 2], half: [f64; 2], angle: f64 },
     /// A disk: centre and radius.
     Disk { center: [f64; 2], radius: f64 },
 }
 
 impl Solid {
     pub fn rect(center: [f64; 2], half: [f64; 2], angle: f64) -> Solid {
-        Solid::Rect {
-            center,
-            half,
-            angle,
-        }
+        Solid::Rect { center, half, angle }
     }
 
     pub fn disk(center: [f64; 2], radius: f64) -> Solid {
@@ -52,42 +44,25 @@ impl Solid {
     /// Axis-aligned bounds (min, max) of the shape.
     pub fn bounds(&self) -> ([f64; 2], [f64; 2]) {
         match *self {
-            Solid::Rect {
-                center,
-                half,
-                angle,
-            } => {
+            Solid::Rect { center, half, angle } => {
                 let (s, c) = angle.sin_cos();
                 let ex = (half[0] * c).abs() + (half[1] * s).abs();
                 let ey = (half[0] * s).abs() + (half[1] * c).abs();
-                (
-                    [center[0] - ex, center[1] - ey],
-                    [center[0] + ex, center[1] + ey],
-                )
+                ([center[0] - ex, center[1] - ey], [center[0] + ex, center[1] + ey])
             }
-            Solid::Disk { center, radius } => (
-                [center[0] - radius, center[1] - radius],
-                [center[0] + radius, center[1] + radius],
-            ),
+            Solid::Disk { center, radius } => {
+                ([center[0] - radius, center[1] - radius], [center[0] + radius, center[1] + radius])
+            }
         }
     }
 
     /// The four corners of a rectangle (for drawing), or None for a disk.
     pub fn corners(&self) -> Option<[[f64; 2]; 4]> {
         match *self {
-            Solid::Rect {
-                center,
-                half,
-                angle,
-            } => {
+            Solid::Rect { center, half, angle } => {
                 let (s, c) = angle.sin_cos();
                 let pt = |u: f64, v: f64| [center[0] + u * c - v * s, center[1] + u * s + v * c];
-                Some([
-                    pt(-half[0], -half[1]),
-                    pt(half[0], -half[1]),
-                    pt(half[0], half[1]),
-                    pt(-half[0], half[1]),
-                ])
+                Some([pt(-half[0], -half[1]), pt(half[0], -half[1]), pt(half[0], half[1]), pt(-half[0], half[1])])
             }
             Solid::Disk { .. } => None,
         }
@@ -96,14 +71,8 @@ impl Solid {
 
 #[derive(Debug, Clone)]
 enum Kind {
-    Rect {
-        shape: Cuboid,
-        dilated: RoundShape<Cuboid>,
-    },
-    Disk {
-        shape: Ball,
-        dilated: Ball,
-    },
+    Rect { shape: Cuboid, dilated: RoundShape<Cuboid> },
+    Disk { shape: Ball, dilated: Ball },
 }
 
 #[derive(Debug, Clone)]
@@ -119,34 +88,18 @@ impl Body {
     fn new(solid: &Solid, robot_radius: f64) -> Body {
         let r = robot_radius as f32;
         match *solid {
-            Solid::Rect {
-                center,
-                half,
-                angle,
-            } => {
+            Solid::Rect { center, half, angle } => {
                 let shape = Cuboid::new(Vector::new(half[0] as f32, half[1] as f32));
                 Body {
-                    iso: Isometry::new(
-                        Vector::new(center[0] as f32, center[1] as f32),
-                        angle as f32,
-                    ),
-                    kind: Kind::Rect {
-                        shape,
-                        dilated: RoundShape {
-                            inner_shape: shape,
-                            border_radius: r,
-                        },
-                    },
+                    iso: Isometry::new(Vector::new(center[0] as f32, center[1] as f32), angle as f32),
+                    kind: Kind::Rect { shape, dilated: RoundShape { inner_shape: shape, border_radius: r } },
                     bound_center: center,
                     bound_radius: half[0].hypot(half[1]),
                 }
             }
             Solid::Disk { center, radius } => Body {
                 iso: Isometry::translation(center[0] as f32, center[1] as f32),
-                kind: Kind::Disk {
-                    shape: Ball::new(radius as f32),
-                    dilated: Ball::new(radius as f32 + r),
-                },
+                kind: Kind::Disk { shape: Ball::new(radius as f32), dilated: Ball::new(radius as f32 + r) },
                 bound_center: center,
                 bound_radius: radius,
             },
@@ -184,6 +137,8 @@ pub struct Geometry {
     /// How far from a cell the grid lists shapes (cm).
     reach: f64,
     bodies: Vec<Body>,
+    /// The first `n_solids` bodies are the arena's shapes, the rest its walls.
+    n_solids: usize,
     nx: usize,
     ny: usize,
     /// Compressed rows: the shapes of cell k are `items[offsets[k]..offsets[k + 1]]`.
@@ -218,20 +173,12 @@ impl Geometry {
         let nx = ((width / CELL_CM).ceil() as usize).max(1);
         let ny = ((height / CELL_CM).ceil() as usize).max(1);
         let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
-        let all_solids: Vec<Solid> = solids
-            .iter()
-            .cloned()
-            .chain(walls.iter().cloned())
-            .collect();
+        let all_solids: Vec<Solid> = solids.iter().cloned().chain(walls.iter().cloned()).collect();
         for (i, s) in all_solids.iter().enumerate() {
             let (lo, hi) = s.bounds();
             let cx = |x: f64| ((x / CELL_CM).floor().max(0.0) as usize).min(nx - 1);
             let cy = |y: f64| ((y / CELL_CM).floor().max(0.0) as usize).min(ny - 1);
-            if hi[0] + reach < 0.0
-                || hi[1] + reach < 0.0
-                || lo[0] - reach > width
-                || lo[1] - reach > height
-            {
+            if hi[0] + reach < 0.0 || hi[1] + reach < 0.0 || lo[0] - reach > width || lo[1] - reach > height {
                 continue;
             }
             for gy in cy(lo[1] - reach)..=cy(hi[1] + reach) {
@@ -248,18 +195,7 @@ impl Geometry {
             offsets.push(items.len() as u32);
         }
         let all = (0..bodies.len() as u32).collect();
-        Geometry {
-            width,
-            height,
-            robot_radius,
-            reach,
-            bodies,
-            nx,
-            ny,
-            offsets,
-            items,
-            all,
-        }
+        Geometry { width, height, robot_radius, reach, bodies, n_solids: solids.len(), nx, ny, offsets, items, all }
     }
 
     pub fn width(&self) -> f64 {
@@ -311,13 +247,7 @@ impl Geometry {
 
     /// Casts several rays from points around `from`, each `(origin, unit direction)`,
     /// writing the distances (or `None`) to `out`. Shares one candidate look-up.
-    pub fn rays(
-        &self,
-        from: [f64; 2],
-        rays: &[([f64; 2], [f64; 2])],
-        max_len: f64,
-        out: &mut [Option<f64>],
-    ) {
+    pub fn rays(&self, from: [f64; 2], rays: &[([f64; 2], [f64; 2])], max_len: f64, out: &mut [Option<f64>]) {
         let extent = max_len + self.robot_radius;
         out.iter_mut().for_each(|o| *o = None);
         let n = rays.len().min(16);
@@ -325,10 +255,7 @@ impl Geometry {
         let mut casts = [Ray::new(Point::origin(), Vector::zeros()); 16];
         for k in 0..n {
             let (o, d) = rays[k];
-            casts[k] = Ray::new(
-                Point::new(o[0] as f32, o[1] as f32),
-                Vector::new(d[0] as f32, d[1] as f32),
-            );
+            casts[k] = Ray::new(Point::new(o[0] as f32, o[1] as f32), Vector::new(d[0] as f32, d[1] as f32));
         }
         for &i in self.candidates(from, extent) {
             let b = &self.bodies[i as usize];
@@ -348,10 +275,7 @@ impl Geometry {
     /// stopping [`SKIN_CM`] short of the first solid.
     pub fn sweep(&self, center: [f64; 2], angle: f64, len: f64) -> Sweep {
         if len <= 0.0 {
-            return Sweep {
-                travelled: 0.0,
-                contact: false,
-            };
+            return Sweep { travelled: 0.0, contact: false };
         }
         let dir = Vector::new(angle.cos() as f32, angle.sin() as f32);
         let origin = Point::new(center[0] as f32, center[1] as f32);
@@ -359,11 +283,7 @@ impl Geometry {
         let mut toi = f64::INFINITY;
         for &i in self.candidates(center, len + self.robot_radius) {
             let b = &self.bodies[i as usize];
-            if !within(
-                b.bound_center,
-                center,
-                b.bound_radius + len + self.robot_radius + 1.0,
-            ) {
+            if !within(b.bound_center, center, b.bound_radius + len + self.robot_radius + 1.0) {
                 continue;
             }
             let probe = len + SKIN_CM;
@@ -371,10 +291,8 @@ impl Geometry {
                 let mut t = f64::from(t);
                 if t <= 0.0 {
                     // Touching already: block the move only if it goes deeper.
-                    let ahead = Point::new(
-                        (center[0] + angle.cos() * 1e-2) as f32,
-                        (center[1] + angle.sin() * 1e-2) as f32,
-                    );
+                    let ahead =
+                        Point::new((center[0] + angle.cos() * 1e-2) as f32, (center[1] + angle.sin() * 1e-2) as f32);
                     if b.distance(&ahead) >= b.distance(&origin) {
                         continue;
                     }
@@ -383,11 +301,8 @@ impl Geometry {
                 toi = toi.min(t);
             }
         }
-        let (mut travelled, contact) = if toi <= len + SKIN_CM {
-            ((toi - SKIN_CM).clamp(0.0, len), true)
-        } else {
-            (len, false)
-        };
+        let (mut travelled, contact) =
+            if toi <= len + SKIN_CM { ((toi - SKIN_CM).clamp(0.0, len), true) } else { (len, false) };
         // The dilated-shape cast is iterative (GJK) in single precision; check the end
         // point with the exact point distances and back off until the disk is clear.
         let ids = self.candidates(center, len + self.robot_radius);
@@ -395,20 +310,14 @@ impl Geometry {
             if travelled <= 0.0 {
                 break;
             }
-            let end = [
-                center[0] + travelled * angle.cos(),
-                center[1] + travelled * angle.sin(),
-            ];
+            let end = [center[0] + travelled * angle.cos(), center[1] + travelled * angle.sin()];
             let deficit = self.robot_radius + SKIN_CM / 2.0 - self.clearance_among(end, ids);
             if deficit <= 0.0 {
                 return Sweep { travelled, contact };
             }
             travelled = (travelled - 2.0 * deficit - SKIN_CM).max(0.0);
         }
-        Sweep {
-            travelled: 0.0,
-            contact: true,
-        }
+        Sweep { travelled: 0.0, contact: true }
     }
 
     /// Distance from `p` to the nearest solid surface or wall (0 inside a solid), over
@@ -420,8 +329,7 @@ impl Geometry {
     /// Like [`Geometry::clearance`] but capped at the grid's reach: exact below it, and
     /// fast. Enough to test "is there room for the robot plus a margin".
     pub fn clearance_near(&self, p: [f64; 2]) -> f64 {
-        self.clearance_among(p, self.candidates(p, 0.0))
-            .min(self.reach)
+        self.clearance_among(p, self.candidates(p, 0.0)).min(self.reach)
     }
 
     fn clearance_among(&self, p: [f64; 2], ids: &[u32]) -> f64 {
@@ -435,6 +343,12 @@ impl Geometry {
             best = best.min(f64::from(b.distance(&q)));
         }
         best
+    }
+
+    /// Distance from `p` to the nearest shape of the arena file, walls not counted.
+    pub fn clearance_to_shapes(&self, p: [f64; 2]) -> f64 {
+        let ids: Vec<u32> = self.candidates(p, 0.0).iter().copied().filter(|&i| (i as usize) < self.n_solids).collect();
+        self.clearance_among(p, &ids).min(self.reach)
     }
 
     /// Whether the point lies inside (or on) a solid.
@@ -458,12 +372,7 @@ mod tests {
     use super::*;
 
     fn one_box() -> Geometry {
-        Geometry::new(
-            120.0,
-            80.0,
-            &[Solid::rect([60.0, 40.0], [5.0, 5.0], 0.0)],
-            3.5,
-        )
+        Geometry::new(120.0, 80.0, &[Solid::rect([60.0, 40.0], [5.0, 5.0], 0.0)], 3.5)
     }
 
     #[test]
@@ -471,18 +380,13 @@ mod tests {
         let g = one_box();
         let d = g.ray([50.0, 40.0], [50.0, 40.0], 0.0, 10.0).unwrap();
         assert!((d - 5.0).abs() < 1e-4, "{d}");
-        assert!(
-            g.ray([50.0, 40.0], [50.0, 40.0], std::f64::consts::PI, 10.0)
-                .is_none()
-        );
+        assert!(g.ray([50.0, 40.0], [50.0, 40.0], std::f64::consts::PI, 10.0).is_none());
     }
 
     #[test]
     fn ray_hits_wall() {
         let g = one_box();
-        let d = g
-            .ray([3.0, 40.0], [3.0, 40.0], std::f64::consts::PI, 10.0)
-            .unwrap();
+        let d = g.ray([3.0, 40.0], [3.0, 40.0], std::f64::consts::PI, 10.0).unwrap();
         assert!((d - 3.0).abs() < 1e-4, "{d}");
     }
 
@@ -533,11 +437,7 @@ mod tests {
             .map(|i| {
                 let f = i as f64;
                 if i % 2 == 0 {
-                    Solid::rect(
-                        [10.0 + (f * 37.0) % 100.0, 10.0 + (f * 23.0) % 60.0],
-                        [2.0, 3.0],
-                        f * 0.3,
-                    )
+                    Solid::rect([10.0 + (f * 37.0) % 100.0, 10.0 + (f * 23.0) % 60.0], [2.0, 3.0], f * 0.3)
                 } else {
                     Solid::disk([10.0 + (f * 41.0) % 100.0, 10.0 + (f * 17.0) % 60.0], 2.0)
                 }
@@ -545,17 +445,11 @@ mod tests {
             .collect();
         let g = Geometry::new(120.0, 80.0, &solids, 3.5);
         for k in 0..2000 {
-            let p = [
-                1.0 + (k as f64 * 7.3) % 118.0,
-                1.0 + (k as f64 * 3.7) % 78.0,
-            ];
+            let p = [1.0 + (k as f64 * 7.3) % 118.0, 1.0 + (k as f64 * 3.7) % 78.0];
             let a = k as f64 * 0.37;
             let fast = g.ray(p, p, a, 5.0);
             let mut slow: Option<f64> = None;
-            let ray = Ray::new(
-                Point::new(p[0] as f32, p[1] as f32),
-                Vector::new(a.cos() as f32, a.sin() as f32),
-            );
+            let ray = Ray::new(Point::new(p[0] as f32, p[1] as f32), Vector::new(a.cos() as f32, a.sin() as f32));
             for b in &g.bodies {
                 if let Some(t) = b.ray(&ray, 5.0) {
                     slow = Some(slow.map_or(f64::from(t), |s: f64| s.min(f64::from(t))));

@@ -8,9 +8,8 @@ use rand_distr::StandardNormal;
 pub const SENSOR_ANGLES_DEG: [f64; 8] = [-17.0, -46.0, -90.0, -151.0, 151.0, 90.0, 46.0, 17.0];
 
 /// (cos, sin) of each sensor angle.
-pub static SENSOR_DIRS: std::sync::LazyLock<[(f64, f64); 8]> = std::sync::LazyLock::new(|| {
-    SENSOR_ANGLES_DEG.map(|a| (a.to_radians().cos(), a.to_radians().sin()))
-});
+pub static SENSOR_DIRS: std::sync::LazyLock<[(f64, f64); 8]> =
+    std::sync::LazyLock::new(|| SENSOR_ANGLES_DEG.map(|a| (a.to_radians().cos(), a.to_radians().sin())));
 
 /// Farthest distance that gives a non-zero reading (cm).
 pub const IR_RANGE_CM: f64 = 5.0;
@@ -72,11 +71,7 @@ pub struct Groups {
 impl Groups {
     /// Eq. 7: front = max(ps0, ps7), right = max(ps1, ps2), left = max(ps5, ps6).
     pub fn from_readings(ps: &[f64; 8]) -> Groups {
-        Groups {
-            front: ps[0].max(ps[7]),
-            right: ps[1].max(ps[2]),
-            left: ps[5].max(ps[6]),
-        }
+        Groups { front: ps[0].max(ps[7]), right: ps[1].max(ps[2]), left: ps[5].max(ps[6]) }
     }
 
     /// Whether any group reaches the detection threshold (subsumption).
@@ -127,9 +122,7 @@ mod tests {
         }
         // The mean of a clamped symmetric noise at 3500 lies below 3500.
         assert!(sum / 2000.0 < 3500.0 && sum / 2000.0 > 3490.0);
-        let vs: Vec<f64> = (0..4000)
-            .map(|_| reading(Some(1.5), true, &mut rng))
-            .collect();
+        let vs: Vec<f64> = (0..4000).map(|_| reading(Some(1.5), true, &mut rng)).collect();
         let mean = vs.iter().sum::<f64>() / vs.len() as f64;
         let sd = (vs.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / vs.len() as f64).sqrt();
         assert!((mean - 514.0).abs() < 3.0, "{mean}");

@@ -51,13 +51,7 @@ pub struct Motion {
 
 impl World {
     pub fn new(arena: Arc<Arena>, cfg: Arc<Config>, pose: Pose) -> World {
-        World {
-            arena,
-            cfg,
-            pose,
-            encoders: Encoders::default(),
-            percept: Percept::default(),
-        }
+        World { arena, cfg, pose, encoders: Encoders::default(), percept: Percept::default() }
     }
 
     /// Places the robot (resets nothing else).
@@ -77,20 +71,14 @@ impl World {
             rays[k] = ([c[0] + r * d[0], c[1] + r * d[1]], d);
         }
         let mut dist = [None; 8];
-        self.arena
-            .geometry
-            .rays(c, &rays, ir::IR_RANGE_CM, &mut dist);
+        self.arena.geometry.rays(c, &rays, ir::IR_RANGE_CM, &mut dist);
         let noise = self.cfg.sensors.noise;
         let mut raw = [0.0; 8];
         for k in 0..8 {
             raw[k] = ir::reading(dist[k], noise, rng);
         }
         let groups = Groups::from_readings(&raw);
-        self.percept = Percept {
-            raw,
-            ray_cm: dist,
-            groups,
-        };
+        self.percept = Percept { raw, ray_cm: dist, groups };
         groups
     }
 
@@ -109,20 +97,13 @@ impl World {
 
     /// Moves along the heading by `len` cm (negative: backwards), stopping at contact.
     pub fn translate(&mut self, len: f64) -> Motion {
-        let dir = if len >= 0.0 {
-            self.pose.heading
-        } else {
-            self.pose.heading + std::f64::consts::PI
-        };
+        let dir = if len >= 0.0 { self.pose.heading } else { self.pose.heading + std::f64::consts::PI };
         let sweep = self.arena.geometry.sweep(self.pose.pos(), dir, len.abs());
         self.pose.x += sweep.travelled * dir.cos();
         self.pose.y += sweep.travelled * dir.sin();
         let signed = sweep.travelled * len.signum();
         self.encoders.add(&self.cfg.robot, signed, signed);
-        Motion {
-            contact: sweep.contact,
-            travelled: sweep.travelled,
-        }
+        Motion { contact: sweep.contact, travelled: sweep.travelled }
     }
 
     /// The recovery after a failure (Section 5): back straight up (stopping at
@@ -130,11 +111,7 @@ impl World {
     pub fn recover<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         self.translate(-self.cfg.protocol.backup_cm);
         let m = self.cfg.protocol.recovery_turn_deg;
-        let turn: f64 = if m > 0.0 {
-            rng.random_range(-m..=m)
-        } else {
-            0.0
-        };
+        let turn: f64 = if m > 0.0 { rng.random_range(-m..=m) } else { 0.0 };
         self.rotate(-turn.to_radians());
     }
 
@@ -146,20 +123,13 @@ impl World {
 }
 
 /// Draws a point where the robot fits with `clearance_cm` to spare.
-pub fn random_free_point<R: Rng + ?Sized>(
-    arena: &Arena,
-    cfg: &Config,
-    rng: &mut R,
-) -> Option<[f64; 2]> {
+pub fn random_free_point<R: Rng + ?Sized>(arena: &Arena, cfg: &Config, rng: &mut R) -> Option<[f64; 2]> {
     let need = cfg.robot.radius_cm + cfg.protocol.clearance_cm;
     if arena.width <= 2.0 * need || arena.height <= 2.0 * need {
         return None;
     }
     for _ in 0..10_000 {
-        let p = [
-            rng.random_range(need..arena.width - need),
-            rng.random_range(need..arena.height - need),
-        ];
+        let p = [rng.random_range(need..arena.width - need), rng.random_range(need..arena.height - need)];
         if arena.geometry.clearance_near(p) >= need {
             return Some(p);
         }
@@ -169,36 +139,20 @@ pub fn random_free_point<R: Rng + ?Sized>(
 
 /// Draws a random start pose and goal for an episode: both in free space with room for
 /// the robot, at least `min_start_goal_cm` apart.
-pub fn random_start_goal<R: Rng + ?Sized>(
-    arena: &Arena,
-    cfg: &Config,
-    rng: &mut R,
-) -> Option<(Pose, [f64; 2])> {
+pub fn random_start_goal<R: Rng + ?Sized>(arena: &Arena, cfg: &Config, rng: &mut R) -> Option<(Pose, [f64; 2])> {
     for _ in 0..1000 {
         let s = random_free_point(arena, cfg, rng)?;
         let g = random_free_point(arena, cfg, rng)?;
         if (s[0] - g[0]).hypot(s[1] - g[1]) >= cfg.protocol.min_start_goal_cm {
             let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-            return Some((
-                Pose {
-                    x: s[0],
-                    y: s[1],
-                    heading,
-                },
-                g,
-            ));
+            return Some((Pose { x: s[0], y: s[1], heading }, g));
         }
     }
     None
 }
 
 /// A goal for a robot already at `from` (teleop and the scripted supervisor).
-pub fn random_goal_from<R: Rng + ?Sized>(
-    arena: &Arena,
-    cfg: &Config,
-    from: [f64; 2],
-    rng: &mut R,
-) -> Option<[f64; 2]> {
+pub fn random_goal_from<R: Rng + ?Sized>(arena: &Arena, cfg: &Config, from: [f64; 2], rng: &mut R) -> Option<[f64; 2]> {
     for _ in 0..1000 {
         let g = random_free_point(arena, cfg, rng)?;
         if (from[0] - g[0]).hypot(from[1] - g[1]) >= cfg.protocol.min_start_goal_cm {
@@ -222,17 +176,9 @@ mod tests {
 
     #[test]
     fn sensors_see_a_box_ahead() {
-        let text =
-            "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [10.0, 10.0]\n";
+        let text = "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [10.0, 10.0]\n";
         // Centre 5.5 cm from the face: the body edge is 2 cm away along the heading.
-        let mut w = world(
-            text,
-            Pose {
-                x: 49.5,
-                y: 40.0,
-                heading: 0.0,
-            },
-        );
+        let mut w = world(text, Pose { x: 49.5, y: 40.0, heading: 0.0 });
         let mut cfg = (*w.cfg).clone();
         cfg.sensors.noise = false;
         w.cfg = Arc::new(cfg);
@@ -249,14 +195,7 @@ mod tests {
 
     #[test]
     fn act_rotates_clockwise_for_positive_commands_and_stops_at_walls() {
-        let mut w = world(
-            "size_cm = [120.0, 80.0]\n",
-            Pose {
-                x: 10.0,
-                y: 40.0,
-                heading: 0.0,
-            },
-        );
+        let mut w = world("size_cm = [120.0, 80.0]\n", Pose { x: 10.0, y: 40.0, heading: 0.0 });
         let m = w.act(90.0, 1.0);
         assert!(!m.contact);
         assert!((w.pose.y - 39.0).abs() < 1e-9, "{:?}", w.pose);
@@ -269,16 +208,8 @@ mod tests {
 
     #[test]
     fn random_poses_have_room() {
-        let text =
-            "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [30.0, 30.0]\n";
-        let w = world(
-            text,
-            Pose {
-                x: 10.0,
-                y: 10.0,
-                heading: 0.0,
-            },
-        );
+        let text = "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [30.0, 30.0]\n";
+        let w = world(text, Pose { x: 10.0, y: 10.0, heading: 0.0 });
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         for _ in 0..200 {
             let (p, g) = random_start_goal(&w.arena, &w.cfg, &mut rng).unwrap();

@@ -104,19 +104,11 @@ mod tests {
 
     #[test]
     fn goal_angle_is_positive_to_the_right() {
-        let p = Pose {
-            x: 0.0,
-            y: 0.0,
-            heading: 0.0,
-        };
+        let p = Pose { x: 0.0, y: 0.0, heading: 0.0 };
         assert!((goal_angle_deg(&p, [10.0, -10.0]) - 45.0).abs() < 1e-9);
         assert!((goal_angle_deg(&p, [10.0, 10.0]) + 45.0).abs() < 1e-9);
         assert!(goal_angle_deg(&p, [10.0, 0.0]).abs() < 1e-9);
-        let up = Pose {
-            x: 0.0,
-            y: 0.0,
-            heading: std::f64::consts::FRAC_PI_2,
-        };
+        let up = Pose { x: 0.0, y: 0.0, heading: std::f64::consts::FRAC_PI_2 };
         assert!((goal_angle_deg(&up, [10.0, 0.0]) - 90.0).abs() < 1e-9);
         assert!((goal_angle_deg(&p, [-10.0, 0.0]).abs() - 180.0).abs() < 1e-9);
     }

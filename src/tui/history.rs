@@ -1,0 +1,144 @@
+//! Bounded series behind the live charts: however long learning runs, the worth history
+//! holds at most `cap` points per line (halving its resolution when full), so memory
+//! stays flat.
+
+use crate::control::N_RULES;
+use crate::learn::{N_CAND, Worths};
+
+/// The worths of every rule and candidate over learning steps, downsampled.
+#[derive(Debug, Clone)]
+pub struct WorthHistory {
+    /// `lines[rule][candidate]`: (learning step, worth) points.
+    pub lines: Vec<Vec<Vec<(f64, f64)>>>,
+    cap: usize,
+    /// Record one point every `stride` learning steps.
+    stride: u64,
+    /// The last learning step seen.
+    pub last_step: u64,
+}
+
+impl WorthHistory {
+    pub fn new(cap: usize) -> WorthHistory {
+        let cap = cap.max(4);
+        let lines = (0..N_RULES).map(|_| (0..N_CAND).map(|_| Vec::with_capacity(cap)).collect()).collect();
+        WorthHistory { lines, cap, stride: 1, last_step: 0 }
+    }
+
+    /// Records the worths at learning step `t` (kept when `t` falls on the stride).
+    pub fn record(&mut self, t: u64, w: &Worths) {
+        self.last_step = t;
+        if !t.is_multiple_of(self.stride) {
+            return;
+        }
+        if self.lines[0][0].len() >= self.cap {
+            for rule in &mut self.lines {
+                for line in rule {
+                    let mut k = 0;
+                    line.retain(|_| {
+                        k += 1;
+                        k % 2 == 1
+                    });
+                }
+            }
+            self.stride *= 2;
+            if !t.is_multiple_of(self.stride) {
+                return;
+            }
+        }
+        for (i, rule) in self.lines.iter_mut().enumerate() {
+            for (j, line) in rule.iter_mut().enumerate() {
+                line.push((t as f64, w.0[i][j]));
+            }
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.lines[0][0].len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Smallest and largest worth of one rule over the history.
+    pub fn range(&self, rule: usize) -> (f64, f64) {
+        let mut lo = f64::INFINITY;
+        let mut hi = f64::NEG_INFINITY;
+        for line in &self.lines[rule] {
+            for &(_, v) in line {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        if lo > hi { (0.0, 0.0) } else { (lo, hi) }
+    }
+
+    pub fn cap(&self) -> usize {
+        self.cap
+    }
+}
+
+/// A FIFO of at most `cap` values (trails, per-episode series).
+#[derive(Debug, Clone)]
+pub struct Bounded<T> {
+    pub items: std::collections::VecDeque<T>,
+    cap: usize,
+}
+
+impl<T> Bounded<T> {
+    pub fn new(cap: usize) -> Self {
+        Bounded { items: std::collections::VecDeque::with_capacity(cap.min(4096)), cap: cap.max(1) }
+    }
+
+    pub fn push(&mut self, v: T) {
+        if self.items.len() == self.cap {
+            self.items.pop_front();
+        }
+        self.items.push_back(v);
+    }
+
+    pub fn clear(&mut self) {
+        self.items.clear();
+    }
+
+    pub fn len(&self) -> usize {
+        self.items.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.items.is_empty()
+    }
+
+    pub fn cap(&self) -> usize {
+        self.cap
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn history_stays_bounded_and_spans_all_steps() {
+        let mut h = WorthHistory::new(100);
+        let mut w = Worths::default();
+        for t in 0..1_000_000u64 {
+            w.0[22][0] = t as f64;
+            h.record(t, &w);
+            assert!(h.len() <= 100);
+        }
+        let line = &h.lines[22][0];
+        assert_eq!(line[0].0, 0.0);
+        assert!(line.last().unwrap().0 > 990_000.0);
+        assert!(line.windows(2).all(|p| p[0].0 < p[1].0));
+    }
+
+    #[test]
+    fn bounded_keeps_the_latest() {
+        let mut b = Bounded::new(3);
+        for i in 0..10 {
+            b.push(i);
+        }
+        assert_eq!(b.items.iter().copied().collect::<Vec<_>>(), vec![7, 8, 9]);
+    }
+}

@@ -1,0 +1,155 @@
+//! End to end: the real binary in a real terminal (tmux), driven by keys as a person
+//! would. `.ci/run` installs tmux; without it these tests fail under CI and are skipped
+//! (with a message) elsewhere.
+
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+struct Session {
+    name: String,
+}
+
+impl Session {
+    /// Starts `args` in a new detached tmux session of 160 x 50 (None without tmux).
+    fn start(tag: &str, args: &[&str]) -> Option<Session> {
+        if Command::new("tmux").arg("-V").output().is_err() {
+            assert!(std::env::var("CI").is_err(), "tmux is missing under CI");
+            eprintln!("skipping: tmux is not installed");
+            return None;
+        }
+        let name = format!("sfsl-{tag}-{}", std::process::id());
+        let bin = env!("CARGO_BIN_EXE_sfsl");
+        let cmd = format!("cd {} && exec {} {}", env!("CARGO_MANIFEST_DIR"), bin, args.join(" "));
+        let ok = Command::new("tmux")
+            .args(["new-session", "-d", "-s", &name, "-x", "160", "-y", "50", &cmd])
+            .env("TERM", "xterm-256color")
+            .status()
+            .unwrap()
+            .success();
+        assert!(ok, "tmux new-session failed");
+        Some(Session { name })
+    }
+
+    fn keys(&self, keys: &[&str]) {
+        let mut args = vec!["send-keys", "-t", &self.name];
+        args.extend_from_slice(keys);
+        assert!(Command::new("tmux").args(&args).status().unwrap().success());
+    }
+
+    fn screen(&self) -> String {
+        let o = Command::new("tmux").args(["capture-pane", "-p", "-t", &self.name]).output().unwrap();
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    }
+
+    /// Waits until the screen satisfies `f` (up to 15 s), returning it.
+    fn wait_for(&self, what: &str, f: impl Fn(&str) -> bool) -> String {
+        let t = Instant::now();
+        loop {
+            let s = self.screen();
+            if f(&s) {
+                return s;
+            }
+            assert!(t.elapsed() < Duration::from_secs(15), "timed out waiting for {what}; screen:\n{s}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn alive(&self) -> bool {
+        Command::new("tmux").args(["has-session", "-t", &self.name]).output().is_ok_and(|o| o.status.success())
+    }
+
+    fn wait_exit(&self) {
+        let t = Instant::now();
+        while self.alive() {
+            assert!(t.elapsed() < Duration::from_secs(10), "the program did not exit");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    /// The pid of the program in the session's pane.
+    fn pid(&self) -> u32 {
+        let o = Command::new("tmux").args(["display-message", "-p", "-t", &self.name, "#{pane_pid}"]).output().unwrap();
+        String::from_utf8_lossy(&o.stdout).trim().parse().unwrap()
+    }
+}
+
+impl Drop for Session {
+    fn drop(&mut self) {
+        let _ = Command::new("tmux").args(["kill-session", "-t", &self.name]).output();
+    }
+}
+
+fn rows_shown(screen: &str) -> Option<usize> {
+    let i = screen.find(" rows ─")?;
+    screen[..i].rsplit(' ').next()?.parse().ok()
+}
+
+#[test]
+fn arrow_keys_record_one_row_each() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rec.csv");
+    let Some(s) = Session::start("rec", &["teleop", "--out", out.to_str().unwrap()]) else { return };
+    s.wait_for("the teleop screen", |t| t.contains("teleop") && t.contains("0 rows"));
+    let mut sent = 0;
+    for chunk in [&["Up", "Up", "Up", "Left", "Left"][..], &["Right", "Up", "Up", "Right", "Up"][..], &["Up"; 7][..]] {
+        s.keys(chunk);
+        sent += chunk.len();
+    }
+    // Down and the turn-size keys record nothing.
+    s.keys(&["Down", "]", "["]);
+    let screen = s.wait_for("all rows", |t| rows_shown(t) == Some(sent));
+    assert!(screen.contains("robot"));
+    s.keys(&["q"]);
+    s.wait_exit();
+    let rows = sfsl::demo::file::read(&out).unwrap();
+    assert_eq!(rows.len(), sent);
+    assert_eq!(rows.iter().filter(|r| r.action_deg == 0.0).count(), 13);
+    assert_eq!(rows.iter().filter(|r| r.action_deg == -15.0).count(), 2);
+    assert_eq!(rows.iter().filter(|r| r.action_deg == 15.0).count(), 2);
+}
+
+#[test]
+fn live_learning_shows_rule_23_and_counts_that_change() {
+    let Some(s) = Session::start("learn", &["train", "--seed", "3"]) else { return };
+    let first = s.wait_for("the learning screen", |t| t.contains("rule 23 (θ Pos, front Near, right Near, left Far)"));
+    assert!(first.contains("collisions") && first.contains("this episode") && first.contains("total"));
+    assert!(first.contains("-45 ──") && first.contains("45 ──"), "legend missing:\n{first}");
+    let steps = |t: &str| -> Option<u64> {
+        let i = t.find("learning steps ")?;
+        t[i + 15..].split_whitespace().next()?.parse().ok()
+    };
+    let a = steps(&first).expect("learning steps shown");
+    let later = s.wait_for("learning to advance", |t| steps(t).is_some_and(|b| b > a + 100));
+    let total = |t: &str| -> Option<u64> {
+        let i = t.find("total ")?;
+        t[i + 6..].split_whitespace().next()?.parse().ok()
+    };
+    // Collisions accumulate as FSL explores.
+    s.wait_for("collisions to be counted", |t| total(t).is_some_and(|n| n > 0));
+    s.keys(&[">"]);
+    s.wait_for("rule 24", |t| t.contains("rule 24 ("));
+    s.keys(&["q"]);
+    s.wait_exit();
+    assert_ne!(first, later);
+}
+
+#[test]
+fn killed_mid_teleop_loses_no_shown_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("killed.csv");
+    let Some(s) = Session::start("kill", &["teleop", "--out", out.to_str().unwrap()]) else { return };
+    s.wait_for("the teleop screen", |t| t.contains("0 rows"));
+    s.keys(&["Up"; 9]);
+    s.keys(&["Left", "Left", "Up"]);
+    let screen = s.wait_for("12 rows", |t| rows_shown(t) == Some(12));
+    let shown = rows_shown(&screen).unwrap();
+    let pid = s.pid();
+    assert!(Command::new("kill").args(["-KILL", &pid.to_string()]).status().unwrap().success());
+    let t = Instant::now();
+    while Path::new(&format!("/proc/{pid}")).exists() && t.elapsed() < Duration::from_secs(5) {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let rows = sfsl::demo::file::read(&out).expect("the file still parses");
+    assert!(rows.len() >= shown, "{} rows in the file, {shown} shown", rows.len());
+}

@@ -1,0 +1,184 @@
+//! Snapshot tests of the workbench's frames (insta + ratatui's TestBackend), and the
+//! bounds that keep a long live run's memory flat.
+
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+use sfsl::config::Config;
+use sfsl::demo::DemoWriter;
+use sfsl::experiment::Method;
+use sfsl::sim::Arena;
+use sfsl::tui::app::{HISTORY_POINTS, TRAIL_POINTS, step_learning};
+use sfsl::tui::{App, Screen, Setup};
+
+fn root(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+fn app_with(cfg: Config, writer: Option<DemoWriter>) -> App {
+    let cfg = Arc::new(cfg);
+    let load = |p: &str| Arc::new(Arena::load(&root(p), cfg.robot.radius_cm).unwrap());
+    App::new(Setup {
+        arena: load("arenas/training.toml"),
+        arena_label: "arenas/training.toml".into(),
+        tests: vec![load("arenas/test-1.toml"), load("arenas/test-2.toml")],
+        demos_path: root("demos/training.csv"),
+        demos_label: "demos/training.csv".into(),
+        seed: 1,
+        method: Method::Sfsl,
+        writer,
+        record_label: "demos/recording.csv".into(),
+        existing_rows: Vec::new(),
+        cfg,
+    })
+}
+
+fn app() -> App {
+    app_with(Config::default(), None)
+}
+
+fn key(app: &mut App, code: KeyCode) {
+    app.on_key(KeyEvent::new(code, KeyModifiers::NONE), Instant::now());
+}
+
+fn draw(app: &App, w: u16, h: u16) -> Terminal<TestBackend> {
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| f.render_widget(app, f.area())).unwrap();
+    t
+}
+
+#[test]
+fn teleop_at_start() {
+    insta::assert_snapshot!(draw(&app(), 160, 50).backend());
+}
+
+#[test]
+fn teleop_after_a_scripted_drive() {
+    let dir = tempfile::tempdir().unwrap();
+    let writer = DemoWriter::create(&dir.path().join("rec.csv")).unwrap();
+    let mut a = app_with(Config::default(), Some(writer));
+    for code in [KeyCode::Up, KeyCode::Up, KeyCode::Right, KeyCode::Right, KeyCode::Char(']'), KeyCode::Left] {
+        key(&mut a, code);
+    }
+    for _ in 0..12 {
+        key(&mut a, KeyCode::Up);
+    }
+    key(&mut a, KeyCode::Down);
+    assert_eq!(a.teleop.rows.len(), 17, "five arrows, twelve Ups; Down records no row");
+    assert_eq!(a.teleop.turn(), 20.0);
+    insta::assert_snapshot!(draw(&a, 160, 50).backend());
+}
+
+#[test]
+fn help_overlay() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('?'));
+    assert!(a.help);
+    insta::assert_snapshot!(draw(&a, 120, 40).backend());
+    key(&mut a, KeyCode::Esc);
+    assert!(!a.help && !a.quit);
+}
+
+#[test]
+fn worth_initialisation_view() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    assert_eq!(a.screen, Screen::Init);
+    insta::assert_snapshot!(draw(&a, 160, 40).backend());
+}
+
+#[test]
+fn learning_view_after_fixed_steps() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.screen, Screen::Learn);
+    let l = a.learn.as_mut().unwrap();
+    step_learning(l, 4000, None);
+    assert!(l.learning.runner.learn_steps > 0);
+    insta::assert_snapshot!(draw(&a, 160, 50).backend());
+}
+
+#[test]
+fn greedy_test_view() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    step_learning(a.learn.as_mut().unwrap(), 2000, None);
+    key(&mut a, KeyCode::Char('e'));
+    assert_eq!(a.screen, Screen::Test);
+    assert_eq!(a.test.as_ref().unwrap().results.len(), 4);
+    insta::assert_snapshot!(draw(&a, 160, 50).backend());
+}
+
+#[test]
+fn too_small_terminal_gets_a_message() {
+    let t = draw(&app(), 50, 12);
+    insta::assert_snapshot!(t.backend());
+    // Growing the terminal brings the screen back.
+    let big = draw(&app(), 100, 30);
+    assert!(format!("{}", big.backend()).contains("teleop"));
+}
+
+#[test]
+fn styled_frame() {
+    // The teleop frame at 80 x 24 with its styles: robot yellow, goal green, rays red.
+    let t = draw(&app(), 80, 24);
+    insta::assert_debug_snapshot!(t.backend().buffer());
+}
+
+#[test]
+fn switching_method_starts_a_fresh_run() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    step_learning(a.learn.as_mut().unwrap(), 500, None);
+    key(&mut a, KeyCode::Char('m'));
+    let l = a.learn.as_ref().unwrap();
+    assert_eq!(l.method, Method::Fsl);
+    assert_eq!(l.learning.runner.learn_steps, 0);
+    assert!(l.learning.runner.policy.worths().unwrap().0.iter().flatten().all(|&w| w == 0.0));
+}
+
+#[test]
+fn keys_quit() {
+    for code in [KeyCode::Char('q'), KeyCode::Esc] {
+        let mut a = app();
+        key(&mut a, code);
+        assert!(a.quit);
+    }
+    let mut a = app();
+    a.on_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL), Instant::now());
+    assert!(a.quit);
+    // A key release alone does nothing.
+    let mut a = app();
+    a.on_key(KeyEvent::new_with_kind(KeyCode::Char('q'), KeyModifiers::NONE, KeyEventKind::Release), Instant::now());
+    assert!(!a.quit);
+}
+
+#[test]
+fn a_million_learning_steps_stay_bounded() {
+    let mut cfg = Config::default();
+    cfg.protocol.max_episodes = 100_000;
+    cfg.protocol.success_streak = u32::MAX;
+    let mut a = app_with(cfg, None);
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    let l = a.learn.as_mut().unwrap();
+    let mut steps = 0;
+    while steps < 1_000_000 {
+        step_learning(l, 50_000, None);
+        steps += 50_000;
+        assert!(l.history.len() <= HISTORY_POINTS);
+        assert!(l.trail.len() <= TRAIL_POINTS);
+        assert!(l.episode_failures.len() <= l.episode_failures.cap());
+    }
+    assert!(l.learning.runner.learn_steps > 50_000);
+    assert!(l.history.len() > HISTORY_POINTS / 4);
+    assert!(!l.learning.done);
+    assert!(l.learning.runner.policy.worths().unwrap().is_finite());
+}
