@@ -19,6 +19,7 @@ pub mod demo;
 pub mod error;
 pub mod experiment;
 pub mod learn;
+pub mod output;
 pub mod sim;
 pub mod tui;
 

@@ -9,7 +9,9 @@ use std::time::Instant;
 use sfsl::config::Config;
 use sfsl::demo::{file as demo_file, write_demo};
 use sfsl::error::InputError;
-use sfsl::experiment::{Experiment, Method, methods, report, run_batch};
+use sfsl::experiment::results::{Labels, Report, file_hash};
+use sfsl::experiment::{Experiment, Method, methods, run_batch};
+use sfsl::output::{write_atomic, write_report_dir};
 use sfsl::sim::Arena;
 
 #[derive(Parser, Debug)]
@@ -80,16 +82,39 @@ struct BatchArgs {
     /// Comma-separated methods (sfsl, fsl, lse, sfsl-p, sfsl-scaled, fsl-p, sfsl-p-shuffled, fql, sfql, init).
     #[arg(long, value_name = "LIST", default_value = "sfsl,fsl,lse,sfsl-p", value_parser = parse_methods)]
     methods: MethodList,
-    /// Write the results as JSON.
+    /// Write the results as JSON (runs and means).
     #[arg(long, value_name = "PATH")]
     json: Option<PathBuf>,
+    /// Write results.json (with per-episode series), report.md and the SVG figures here.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Compute only runs A..B (0-based, end excluded) of the batch; `sfsl merge` joins slices.
+    #[arg(long, value_name = "A..B", value_parser = parse_range)]
+    run_range: Option<(u32, u32)>,
     #[command(flatten)]
     common: Common,
+}
+
+fn parse_range(s: &str) -> Result<(u32, u32), String> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B, e.g. 0..10"))?;
+    let a: u32 = a.trim().parse().map_err(|_| format!("`{a}` is not a run index"))?;
+    let b: u32 = b.trim().parse().map_err(|_| format!("`{b}` is not a run index"))?;
+    if b <= a {
+        return Err(format!("`{s}`: the range is empty"));
+    }
+    if b - a > 100_000 {
+        return Err(format!("`{s}`: at most 100000 runs"));
+    }
+    Ok((a, b))
 }
 
 /// A comma-separated list of methods, as one flag value.
 #[derive(Debug, Clone)]
 struct MethodList(Vec<Method>);
+
+fn parse_param(s: &str) -> Result<sfsl::experiment::sweep::Param, String> {
+    sfsl::experiment::sweep::parse_param(s)
+}
 
 fn parse_methods(s: &str) -> Result<MethodList, String> {
     methods::parse_list(s).map(MethodList)
@@ -131,6 +156,39 @@ enum Cmd {
         method: Method,
         #[command(flatten)]
         ws: Workbench,
+    },
+    /// Join the output directories of `--batch --run-range` slices into one report.
+    Merge {
+        /// Slice directories (each with a results.json).
+        #[arg(required = true, value_name = "DIR")]
+        dirs: Vec<PathBuf>,
+        /// Where to write the merged report.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+    },
+    /// Run the batch over a grid of parameters.
+    Sweep {
+        /// NAME=V1,V2,... (repeat for a grid): a configuration key, a short name
+        /// (temperature, alpha0, gamma, tau, b, k, near_full, seek_max_turn, scaled_k) or demos.
+        #[arg(long = "param", value_name = "NAME=VALUES", required = true, value_parser = parse_param)]
+        params: Vec<sfsl::experiment::sweep::Param>,
+        #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
+        arena: PathBuf,
+        #[arg(long = "test-arena", value_name = "PATH")]
+        test_arena: Vec<PathBuf>,
+        #[arg(long, value_name = "PATH", default_value = "demos/training.csv")]
+        demos: PathBuf,
+        #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+        runs: u32,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, value_name = "LIST", default_value = "sfsl,fsl", value_parser = parse_methods)]
+        methods: MethodList,
+        /// Write sweep.md, sweep.json and a heat map per metric here.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
     },
     /// Print control steps per second (simulation alone, and with FSL learning).
     Bench {
@@ -203,21 +261,6 @@ fn load_arena(p: &Path, cfg: &Config) -> Result<Arc<Arena>, Failure> {
     Ok(Arc::new(Arena::load(&resolve(p), cfg.robot.radius_cm)?))
 }
 
-/// Writes a file under a temporary name and renames it into place.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Failure> {
-    let fail = |e: std::io::Error| Failure::Other(format!("{}: cannot write: {e}", path.display()));
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(fail)?;
-    }
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(e)
-    })
-}
-
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.cmd {
         Some(Cmd::Demo { arena, samples, seed, out, common }) => {
@@ -257,6 +300,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
             workbench(&arena, &ws, Some(out), Method::Sfsl, false)
         }
         Some(Cmd::Train { arena, method, ws }) => workbench(&arena, &ws, None, method, true),
+        Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
+        Some(Cmd::Sweep { params, arena, test_arena, demos, runs, seed, methods, out, common }) => {
+            let inputs = Inputs::load(&arena, &test_arena, &demos, &common, methods.0.iter().any(|m| m.supervised()))?;
+            sweep(inputs, &params, &methods.0, seed, runs, out.as_deref())
+        }
         None if cli.batch.batch => batch(cli.batch),
         None => {
             let b = cli.batch;
@@ -350,41 +398,166 @@ fn workbench(
     Ok(())
 }
 
-fn batch(a: BatchArgs) -> Result<(), Failure> {
-    let cfg = load_config(&a.common)?;
-    let train = load_arena(&a.arena, &cfg)?;
-    let test_paths = default_tests(&a.test_arena);
-    let mut tests = Vec::new();
-    for p in &test_paths {
-        let arena = load_arena(p, &cfg)?;
-        if arena.routes.is_empty() {
-            return Err(InputError::invalid(&arena.source, "a test arena needs at least one [[route]]").into());
+/// The loaded inputs of an experiment.
+struct Inputs {
+    cfg: Arc<Config>,
+    train: Arc<Arena>,
+    tests: Vec<Arc<Arena>>,
+    demos_path: PathBuf,
+    rows: Vec<sfsl::demo::DemoRow>,
+    labels: Labels,
+}
+
+impl Inputs {
+    fn load(
+        arena: &Path,
+        test_arena: &[PathBuf],
+        demos: &Path,
+        common: &Common,
+        supervised: bool,
+    ) -> Result<Inputs, Failure> {
+        let cfg = load_config(common)?;
+        let train = load_arena(arena, &cfg)?;
+        let test_paths = default_tests(test_arena);
+        let mut tests = Vec::new();
+        for p in &test_paths {
+            let a = load_arena(p, &cfg)?;
+            if a.routes.is_empty() {
+                return Err(InputError::invalid(&a.source, "a test arena needs at least one [[route]]").into());
+            }
+            tests.push(a);
         }
-        tests.push(arena);
+        let demos_path = resolve(demos);
+        let rows = if supervised { demo_file::read(&demos_path)? } else { Vec::new() };
+        if supervised && !rows.iter().any(|r| r.mode == sfsl::control::Behaviour::Avoid) {
+            return Err(InputError::invalid(&demos_path, "no demonstration pairs (avoid rows) to learn from").into());
+        }
+        let labels = Labels {
+            train: arena.display().to_string(),
+            tests: test_paths.iter().map(|p| p.display().to_string()).collect(),
+            demos: demos.display().to_string(),
+            demos_hash: if supervised { file_hash(&demos_path) } else { None },
+        };
+        Ok(Inputs { cfg, train, tests, demos_path, rows, labels })
     }
+
+    fn experiment(&self, cfg: Config, rows: &[sfsl::demo::DemoRow]) -> Experiment {
+        Experiment::new(Arc::new(cfg), self.train.clone(), self.tests.clone(), &self.demos_path, rows)
+    }
+}
+
+/// A progress bar on stderr when it is a terminal, nothing otherwise.
+fn progress_bar(total: u64, what: &str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(total);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} runs, {elapsed} elapsed, eta {eta}")
+    {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    pb.set_message(what.to_string());
+    pb
+}
+
+fn batch(a: BatchArgs) -> Result<(), Failure> {
     let methods = a.methods.0.clone();
-    let demos_path = resolve(&a.demos);
-    let rows = if methods.iter().any(|m| m.supervised()) { demo_file::read(&demos_path)? } else { Vec::new() };
-    let exp = Experiment::new(cfg, train, tests, &demos_path, &rows);
-    if methods.iter().any(|m| m.supervised()) && exp.pairs.is_empty() {
-        return Err(
-            InputError::invalid(&demos_path, "no demonstration rows to learn from (the avoid rows are used)").into()
-        );
-    }
+    let inputs = Inputs::load(&a.arena, &a.test_arena, &a.demos, &a.common, methods.iter().any(|m| m.supervised()))?;
+    let exp = inputs.experiment((*inputs.cfg).clone(), &inputs.rows);
+    let (first, runs) = match a.run_range {
+        Some((s, e)) => (s, e - s),
+        None => (0, a.runs),
+    };
     let t = Instant::now();
-    let result = run_batch(&exp, &methods, a.seed, 0, a.runs, false, &|| {});
+    let pb = progress_bar(u64::from(runs) * methods.len() as u64, "batch");
+    let result = run_batch(&exp, &methods, a.seed, first, runs, a.out.is_some(), &|| pb.inc(1));
+    pb.finish_and_clear();
     let elapsed = t.elapsed().as_secs_f64();
-    print!("{}", report::table(&exp, &result));
+    let report = Report::new(&exp, &result, &inputs.labels);
+    print!("{}", sfsl::experiment::report::table(&report));
     if let Some(path) = &a.json {
-        let text = serde_json::to_string_pretty(&report::json(&result)).map_err(|e| Failure::Other(e.to_string()))?;
-        write_atomic(path, format!("{text}\n").as_bytes())?;
+        let text = serde_json::to_string_pretty(&report.compact_json()).map_err(|e| Failure::Other(e.to_string()))?;
+        write_atomic(path, format!("{text}\n").as_bytes()).map_err(Failure::Other)?;
+    }
+    if let Some(dir) = &a.out {
+        let tests: Vec<&Arena> = inputs.tests.iter().map(|a| a.as_ref()).collect();
+        let files = write_report_dir(dir, &report, &tests).map_err(Failure::Other)?;
+        eprintln!("wrote {} in {}", files.join(", "), dir.display());
     }
     eprintln!(
         "{} runs of {} methods in {:.2} s on {} threads",
-        a.runs,
+        runs,
         methods.len(),
         elapsed,
         rayon::current_num_threads()
     );
+    Ok(())
+}
+
+fn merge(dirs: &[PathBuf], out: &Path) -> Result<(), Failure> {
+    let mut parts = Vec::new();
+    for d in dirs {
+        let p = d.join("results.json");
+        parts.push((p.clone(), Report::load(&p)?));
+    }
+    let report = Report::merge(parts)?;
+    // The figures need the test arenas: load them from where the batch read them, and
+    // check they are the same files.
+    let cfg = Arc::new(report.config.clone());
+    let mut tests = Vec::new();
+    for info in &report.test_arenas {
+        let a = load_arena(Path::new(&info.path), &cfg)?;
+        if format!("{:016x}", a.content_hash) != info.hash {
+            return Err(
+                InputError::invalid(&a.source, "differs from the test arena the slices were computed with").into()
+            );
+        }
+        tests.push(a);
+    }
+    print!("{}", sfsl::experiment::report::table(&report));
+    let refs: Vec<&Arena> = tests.iter().map(|a| a.as_ref()).collect();
+    let files = write_report_dir(out, &report, &refs).map_err(Failure::Other)?;
+    eprintln!("merged {} slices ({} runs): wrote {} in {}", dirs.len(), report.runs, files.join(", "), out.display());
+    Ok(())
+}
+
+fn sweep(
+    inputs: Inputs,
+    params: &[sfsl::experiment::sweep::Param],
+    methods: &[Method],
+    seed: u64,
+    runs: u32,
+    out: Option<&Path>,
+) -> Result<(), Failure> {
+    use sfsl::experiment::sweep;
+    let cells: usize = params.iter().map(|p| p.values.len()).product();
+    let t = Instant::now();
+    let pb = progress_bar((cells * methods.len()) as u64 * u64::from(runs), "sweep");
+    let spec =
+        sweep::Spec { base: &inputs.cfg, params, rows: &inputs.rows, methods, seed, runs, labels: &inputs.labels };
+    let grid = sweep::run(&spec, &|cfg, rows| inputs.experiment(cfg, rows), &|| pb.inc(1))
+        .map_err(|e| Failure::Input(InputError::invalid(Path::new("--param"), e)))?;
+    pb.finish_and_clear();
+    let table = sweep::table(params, &grid, runs);
+    print!("{table}");
+    if let Some(dir) = out {
+        std::fs::create_dir_all(dir).map_err(|e| Failure::Other(format!("{}: cannot create: {e}", dir.display())))?;
+        let mut md = format!("# sfsl sweep\n\n{table}\n");
+        if params.len() <= 2 {
+            for m in sfsl::experiment::report::Metric::ALL {
+                let svg = sweep::heat_map(params, &grid, m).map_err(Failure::Other)?;
+                let name = format!("heat-{}.svg", m.key());
+                write_atomic(&dir.join(&name), svg.as_bytes()).map_err(Failure::Other)?;
+                md.push_str(&format!("![{}]({name})\n\n", m.title()));
+            }
+        }
+        write_atomic(&dir.join("sweep.md"), md.as_bytes()).map_err(Failure::Other)?;
+        let json = serde_json::to_string_pretty(&grid).map_err(|e| Failure::Other(e.to_string()))?;
+        write_atomic(&dir.join("sweep.json"), format!("{json}\n").as_bytes()).map_err(Failure::Other)?;
+        eprintln!("wrote sweep.md, sweep.json and heat maps in {}", dir.display());
+    }
+    eprintln!("{cells} cells x {} methods x {runs} runs in {:.2} s", methods.len(), t.elapsed().as_secs_f64());
     Ok(())
 }

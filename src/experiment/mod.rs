@@ -3,10 +3,13 @@
 
 pub mod batch;
 pub mod episode;
+pub mod figures;
 pub mod methods;
 pub mod report;
+pub mod results;
 pub mod seeds;
 pub mod stats;
+pub mod sweep;
 
 pub use batch::{BatchResult, Experiment, RunResult, run_batch, run_one};
 pub use episode::{Algo, EpisodeRecord, Learning, Policy, RouteResult, Runner, StepInfo, run_route};

@@ -1,13 +1,12 @@
-//! Table 1 on stdout and the results JSON.
+//! Table 1 on stdout and `report.md`, both made from a [`Report`].
 
-use serde_json::{Value, json};
 use std::fmt::Write as _;
 
-use super::batch::{BatchResult, Experiment, MethodResult, RunResult};
 use super::methods::Method;
-use super::stats::{Summary, summarize, welch};
+use super::results::{MethodRecord, Report, RunRecord};
+use super::stats::{Summary, mann_whitney, mean, summarize, welch};
 
-/// The paper's Table 1 (five runs on a real e-puck).
+/// The paper's Table 1 (five runs on a real e-puck): LDI, FR1, FR2, distance.
 pub const PAPER: [(&str, f64, f64, f64, f64); 2] =
     [("SFSL", 25.4, 8.8, 1.0, 107.09), ("FSL", 37.6, 87.3, 2.0, 124.001)];
 
@@ -55,8 +54,17 @@ impl Metric {
         }
     }
 
+    /// The name of one run's value (no "Avg.").
+    pub fn run_title(self) -> &'static str {
+        match self {
+            Metric::Ldi => "LDI",
+            Metric::TestDistance => "test distance (cm)",
+            other => other.title(),
+        }
+    }
+
     /// The value of one run, if it has one.
-    pub fn of(self, r: &RunResult) -> Option<f64> {
+    pub fn of(self, r: &RunRecord) -> Option<f64> {
         match self {
             Metric::Ldi => r.ldi.map(f64::from),
             Metric::TrainFailures => r.train_failures.map(f64::from),
@@ -67,36 +75,57 @@ impl Metric {
         }
     }
 
-    pub fn values(self, m: &MethodResult) -> Vec<f64> {
+    pub fn values(self, m: &MethodRecord) -> Vec<f64> {
         m.runs.iter().filter_map(|r| self.of(r)).collect()
+    }
+
+    /// Whether lower is better.
+    pub fn lower_is_better(self) -> bool {
+        self != Metric::TestReached
     }
 }
 
-fn cell(s: &Summary, decimals: usize) -> String {
+fn cell(s: &Summary) -> String {
     if s.n == 0 {
         "-".into()
     } else if s.ci95.is_finite() {
-        format!("{:.*} ± {:.*}", decimals, s.mean, decimals, s.ci95)
+        format!("{:.1} ± {:.1}", s.mean, s.ci95)
     } else {
-        format!("{:.*}", decimals, s.mean)
+        format!("{:.1}", s.mean)
     }
 }
 
+/// A p-value for people: three decimals, scientific below 0.001.
+pub fn fmt_p(p: f64) -> String {
+    if p.is_nan() {
+        "n/a".into()
+    } else if p < 1e-3 {
+        format!("{p:.1e}")
+    } else {
+        format!("{p:.3}")
+    }
+}
+
+/// The learning methods compared with FSL, in report order.
+fn against_fsl(r: &Report) -> Vec<(Method, &MethodRecord)> {
+    r.iter().filter(|(m, _)| *m != Method::Fsl && m.learns()).collect()
+}
+
 /// Table 1 as text: one row per method (means, with the 95% interval of the mean when
-/// runs >= 2), the paper's rows, and the tests of each supervised method against FSL.
-pub fn table(exp: &Experiment, b: &BatchResult) -> String {
+/// runs >= 2), the paper's rows, and Welch's tests of each learner against FSL.
+pub fn table(r: &Report) -> String {
     let mut out = String::new();
-    let routes = exp.test_routes();
+    let routes = r.test_routes();
     let _ = writeln!(
         out,
-        "Table 1: {} run{} per method from seed {} | training arena {} | test arenas {} ({} routes) | {} demonstration pairs",
-        b.runs,
-        if b.runs == 1 { "" } else { "s" },
-        b.seed,
-        exp.train.name,
-        exp.tests.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", "),
+        "Table 1: {} run{} per method from seed {} | training arena {} | test arenas {} ({} routes){}",
+        r.runs,
+        if r.runs == 1 { "" } else { "s" },
+        r.seed,
+        r.train_arena.name,
+        r.test_arenas.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", "),
         routes,
-        exp.pairs.len()
+        r.demos.as_ref().map_or(String::new(), |d| format!(" | {} demonstration pairs", d.pairs))
     );
     let w = 18;
     let _ = write!(out, "{:<16}", "method");
@@ -104,12 +133,11 @@ pub fn table(exp: &Experiment, b: &BatchResult) -> String {
         let _ = write!(out, "{:>w$}", m.title());
     }
     out.push('\n');
-    for mr in &b.methods {
-        let _ = write!(out, "{:<16}", mr.method.label());
+    for (method, mr) in r.iter() {
+        let _ = write!(out, "{:<16}", method.label());
         for m in Metric::ALL {
             let s = summarize(&m.values(mr));
-            let text =
-                if m == Metric::TestReached && s.n > 0 { format!("{:.2} / {routes}", s.mean) } else { cell(&s, 1) };
+            let text = if m == Metric::TestReached && s.n > 0 { format!("{:.2} / {routes}", s.mean) } else { cell(&s) };
             let _ = write!(out, "{text:>w$}");
         }
         out.push('\n');
@@ -127,24 +155,19 @@ pub fn table(exp: &Experiment, b: &BatchResult) -> String {
             "all"
         );
     }
-    if let Some(fsl) = b.methods.iter().find(|m| m.method == Method::Fsl) {
-        for other in b.methods.iter().filter(|m| m.method != Method::Fsl && m.method.learns()) {
-            let _ = write!(out, "{} vs FSL (Welch):", other.method.label());
+    if let Some(fsl) = r.method(Method::Fsl) {
+        for (method, other) in against_fsl(r) {
+            let _ = write!(out, "{} vs FSL (Welch):", method.label());
             for m in [Metric::Ldi, Metric::TrainFailures, Metric::EarlyFailures, Metric::TestFailures] {
                 let (a, f) = (m.values(other), m.values(fsl));
                 match welch(&a, &f) {
                     Some(t) => {
-                        let rel = if super::stats::mean(&f) != 0.0 {
-                            format!(" ({:+.0}%)", 100.0 * (super::stats::mean(&a) / super::stats::mean(&f) - 1.0))
-                        } else {
-                            String::new()
-                        };
                         let _ = write!(
                             out,
                             "  {} {:+.1}{} p={}",
                             m.key(),
-                            super::stats::mean(&a) - super::stats::mean(&f),
-                            rel,
+                            mean(&a) - mean(&f),
+                            relative(&a, &f),
                             fmt_p(t.p)
                         );
                     }
@@ -156,13 +179,13 @@ pub fn table(exp: &Experiment, b: &BatchResult) -> String {
             out.push('\n');
         }
     }
-    if let Some(lse) = b.methods.iter().find(|m| m.method == Method::Lse) {
+    if let (Some(lse), Some(info)) = (r.method(Method::Lse), &r.lse) {
         let _ = writeln!(
             out,
-            "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg (inconsistent left/right demonstrations average out); {} test failures in {} runs",
-            exp.lse.rank,
-            exp.lse.condition,
-            exp.lse.rmse,
+            "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs",
+            info.rank,
+            info.condition,
+            info.rmse_deg,
             lse.runs.iter().map(|r| r.test_failures).sum::<u32>(),
             lse.runs.len()
         );
@@ -170,28 +193,157 @@ pub fn table(exp: &Experiment, b: &BatchResult) -> String {
     out
 }
 
-/// A p-value for people: three significant digits, scientific below 0.001.
-pub fn fmt_p(p: f64) -> String {
-    if p.is_nan() {
-        "n/a".into()
-    } else if p < 1e-3 {
-        format!("{p:.1e}")
+fn relative(a: &[f64], f: &[f64]) -> String {
+    let (ma, mf) = (mean(a), mean(f));
+    if mf != 0.0 && mf.is_finite() && ma.is_finite() {
+        format!(" ({:+.0}%)", 100.0 * (ma / mf - 1.0))
     } else {
-        format!("{p:.3}")
+        String::new()
     }
 }
 
-/// The results JSON of the engine issue.
-pub fn json(b: &BatchResult) -> Value {
-    let mut methods = serde_json::Map::new();
-    for mr in &b.methods {
-        let mut mean = serde_json::Map::new();
-        for m in Metric::ALL {
-            let v = m.values(mr);
-            let value = if v.is_empty() { Value::Null } else { json!(super::stats::mean(&v)) };
-            mean.insert(m.key().into(), value);
-        }
-        methods.insert(mr.method.name().into(), json!({ "runs": mr.runs, "mean": mean }));
+fn md_num(v: f64) -> String {
+    if v.is_finite() { format!("{v:.2}") } else { "-".into() }
+}
+
+/// `report.md`: Table 1 with mean, sd and 95% interval per metric, the paper's rows,
+/// the tests against FSL, the figures, and the configuration.
+pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "# sfsl report\n");
+    let _ = writeln!(
+        o,
+        "{} independent runs per method; run *i* uses seed {} + *i*. Learning in `{}`, greedy tests on {} ({} routes). \
+         Cells are mean ± half-width of the 95% interval of the mean (Student's t), sd in brackets.\n",
+        r.runs,
+        r.seed,
+        r.train_arena.name,
+        r.test_arenas.iter().map(|a| format!("`{}`", a.name)).collect::<Vec<_>>().join(", "),
+        r.test_routes()
+    );
+    let _ = writeln!(o, "## Table 1\n");
+    let _ = write!(o, "| method |");
+    for m in Metric::ALL {
+        let _ = write!(o, " {} |", m.title());
     }
-    json!({ "seed": b.seed, "runs": b.runs, "methods": methods })
+    let _ = writeln!(o, "\n|---|{}", "---:|".repeat(Metric::ALL.len()));
+    for (method, mr) in r.iter() {
+        let _ = write!(o, "| {} |", method.label());
+        for m in Metric::ALL {
+            let s = summarize(&m.values(mr));
+            if s.n == 0 {
+                let _ = write!(o, " - |");
+            } else if s.n >= 2 {
+                let _ = write!(o, " {} ± {} ({}) |", md_num(s.mean), md_num(s.ci95), md_num(s.sd));
+            } else {
+                let _ = write!(o, " {} |", md_num(s.mean));
+            }
+        }
+        o.push('\n');
+    }
+    for (name, ldi, fr1, fr2, dist) in PAPER {
+        let _ = writeln!(o, "| paper {name} (5 runs, real e-puck) | {ldi} | {fr1} | - | {fr2} | {dist} | all |");
+    }
+    let _ = writeln!(o, "\n## Per metric: n, mean, sd, 95% interval\n");
+    let _ = writeln!(o, "| metric | method | n | mean | sd | 95% interval |\n|---|---|---:|---:|---:|---:|");
+    for m in Metric::ALL {
+        for (method, mr) in r.iter() {
+            let s = summarize(&m.values(mr));
+            if s.n == 0 {
+                continue;
+            }
+            let ci = if s.ci95.is_finite() {
+                format!("{} .. {}", md_num(s.mean - s.ci95), md_num(s.mean + s.ci95))
+            } else {
+                "-".into()
+            };
+            let _ = writeln!(
+                o,
+                "| {} | {} | {} | {} | {} | {} |",
+                m.title(),
+                method.label(),
+                s.n,
+                md_num(s.mean),
+                md_num(s.sd),
+                ci
+            );
+        }
+    }
+    if let Some(fsl) = r.method(Method::Fsl) {
+        for (method, other) in against_fsl(r) {
+            let _ = writeln!(o, "\n## {} against FSL\n", method.label());
+            let _ = writeln!(
+                o,
+                "| metric | {} | FSL | difference | relative | Welch t | Welch p | Mann-Whitney U | U p |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+                method.label()
+            );
+            for m in Metric::ALL {
+                let (a, f) = (m.values(other), m.values(fsl));
+                if a.is_empty() || f.is_empty() {
+                    continue;
+                }
+                let (wt, wp) = welch(&a, &f).map_or(("-".into(), "-".into()), |t| (md_num(t.statistic), fmt_p(t.p)));
+                let (u, up) = mann_whitney(&a, &f)
+                    .map_or(("-".into(), "-".into()), |t| (format!("{:.1}", t.statistic), fmt_p(t.p)));
+                let rel = relative(&a, &f);
+                let _ = writeln!(
+                    o,
+                    "| {} | {} | {} | {} | {} | {wt} | {wp} | {u} | {up} |",
+                    m.title(),
+                    md_num(mean(&a)),
+                    md_num(mean(&f)),
+                    md_num(mean(&a) - mean(&f)),
+                    rel.trim().trim_start_matches('(').trim_end_matches(')')
+                );
+            }
+        }
+    }
+    if let (Some(lse), Some(info)) = (r.method(Method::Lse), &r.lse) {
+        let _ = writeln!(
+            o,
+            "\nThe least-squares fit (LSE): rank {} of 24, condition number {:.3e}, RMS residual {:.1}° over the pairs; \
+             {} test failures in {} runs.",
+            info.rank,
+            info.condition,
+            info.rmse_deg,
+            lse.runs.iter().map(|r| r.test_failures).sum::<u32>(),
+            lse.runs.len()
+        );
+    }
+    if !figures.is_empty() {
+        let _ = writeln!(o, "\n## Figures\n");
+        for (file, caption) in figures {
+            let _ = writeln!(o, "![{caption}]({file})\n\n*{caption}*\n");
+        }
+    }
+    let _ = writeln!(o, "## Configuration\n");
+    let _ = writeln!(
+        o,
+        "- training arena: `{}` (`{}`, FNV-1a {})",
+        r.train_arena.name, r.train_arena.path, r.train_arena.hash
+    );
+    for a in &r.test_arenas {
+        let _ = writeln!(o, "- test arena: `{}` (`{}`, FNV-1a {}, {} routes)", a.name, a.path, a.hash, a.routes);
+    }
+    match &r.demos {
+        Some(d) => {
+            let _ = writeln!(o, "- demonstrations: `{}` (FNV-1a {}), {} pairs used", d.path, d.hash, d.pairs);
+        }
+        None => {
+            let _ = writeln!(o, "- demonstrations: none (no supervised method)");
+        }
+    }
+    let _ = writeln!(
+        o,
+        "- seed {}, {} runs, methods: {}",
+        r.seed,
+        r.runs,
+        r.methods.keys().cloned().collect::<Vec<_>>().join(", ")
+    );
+    let _ = writeln!(
+        o,
+        "\nEvery parameter (the `--config` format):\n\n```toml\n{}```",
+        toml::to_string(&r.config).unwrap_or_default()
+    );
+    o
 }

@@ -1,0 +1,408 @@
+//! The report's figures, as SVG (plotters): learning curves, rule 23's worths (Fig. 10),
+//! the greedy test paths (Fig. 9) and the distributions of LDI and Failure Rate 1.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::methods::Method;
+use super::report::Metric;
+use super::results::Report;
+use super::stats;
+use crate::learn::CANDIDATES;
+use crate::sim::{Arena, Solid};
+
+/// Episodes per point of the learning curves.
+pub const BLOCK: usize = 10;
+
+type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
+
+/// One point of a learning curve: (first episode of the block, mean, sd, runs).
+pub type CurvePoint = (f64, f64, f64, usize);
+
+fn err<E: std::fmt::Debug>(e: E) -> String {
+    format!("drawing a figure: {e:?}")
+}
+
+/// A colour per method, stable across figures.
+pub fn method_color(m: Method) -> RGBColor {
+    match m {
+        Method::Sfsl => RGBColor(31, 119, 180),
+        Method::Fsl => RGBColor(214, 39, 40),
+        Method::Lse => RGBColor(127, 127, 127),
+        Method::SfslP => RGBColor(44, 160, 44),
+        Method::SfslScaled => RGBColor(23, 190, 207),
+        Method::FslP => RGBColor(255, 127, 14),
+        Method::SfslPShuffled => RGBColor(188, 189, 34),
+        Method::Fql => RGBColor(148, 103, 189),
+        Method::Sfql => RGBColor(140, 86, 75),
+        Method::Init => RGBColor(227, 119, 194),
+    }
+}
+
+/// Colours of the 13 candidate actions, from -45 (red) through 0 (grey) to 45 (blue).
+pub fn candidate_color(j: usize) -> RGBColor {
+    const C: [RGBColor; 13] = [
+        RGBColor(165, 0, 38),
+        RGBColor(215, 48, 39),
+        RGBColor(244, 109, 67),
+        RGBColor(253, 174, 97),
+        RGBColor(230, 171, 2),
+        RGBColor(166, 217, 106),
+        RGBColor(100, 100, 100),
+        RGBColor(102, 189, 99),
+        RGBColor(26, 152, 80),
+        RGBColor(116, 173, 209),
+        RGBColor(69, 117, 180),
+        RGBColor(49, 54, 149),
+        RGBColor(120, 40, 160),
+    ];
+    C[j]
+}
+
+/// Mean and sd over runs of a per-episode series, in blocks of [`BLOCK`] episodes,
+/// over the runs still learning in that block: (first episode, mean, sd, runs). Blocks
+/// where fewer than a fifth of the runs (at least two) are still learning are left out:
+/// their means are the noise of a few slow runs.
+pub fn curve(report: &Report, m: Method, steps: bool) -> Vec<CurvePoint> {
+    let Some(mr) = report.method(m) else { return Vec::new() };
+    let series: Vec<&Vec<u32>> = mr
+        .runs
+        .iter()
+        .filter_map(|r| r.episodes.as_ref())
+        .map(|e| if steps { &e.steps } else { &e.failures })
+        .collect();
+    let longest = series.iter().map(|s| s.len()).max().unwrap_or(0);
+    let need = (series.len() / 5).max(2).min(series.len());
+    let mut out = Vec::new();
+    for b in (0..longest).step_by(BLOCK) {
+        if series.iter().filter(|s| s.len() > b).count() < need {
+            break;
+        }
+        let vals: Vec<f64> = series
+            .iter()
+            .filter(|s| s.len() > b)
+            .map(|s| {
+                let block = &s[b..(b + BLOCK).min(s.len())];
+                block.iter().map(|&v| f64::from(v)).sum::<f64>() / block.len() as f64
+            })
+            .collect();
+        let sd = if vals.len() >= 2 { stats::variance(&vals).sqrt() } else { 0.0 };
+        out.push((b as f64 + 1.0, stats::mean(&vals), sd, vals.len()));
+    }
+    out
+}
+
+fn learning_panel(area: &Area, report: &Report, steps: bool) -> Result<(), String> {
+    let methods: Vec<Method> = report.iter().map(|(m, _)| m).filter(|m| m.learns()).collect();
+    let curves: Vec<(Method, Vec<CurvePoint>)> = methods.iter().map(|&m| (m, curve(report, m, steps))).collect();
+    let xmax = curves.iter().flat_map(|(_, c)| c.iter().map(|p| p.0 + BLOCK as f64)).fold(10.0, f64::max);
+    let ymax = curves.iter().flat_map(|(_, c)| c.iter().map(|p| p.1 + p.2)).fold(1.0, f64::max) * 1.05;
+    let (title, ylabel) = if steps {
+        ("Steps per episode (mean ± sd, runs still learning)", "steps per episode")
+    } else {
+        ("Failures per episode (mean ± sd, runs still learning)", "failures per episode")
+    };
+    let mut chart = ChartBuilder::on(area)
+        .caption(title, ("sans-serif", 16))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..xmax, 0.0..ymax)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("learning episode (blocks of {BLOCK})"))
+        .y_desc(ylabel)
+        .light_line_style(WHITE)
+        .draw()
+        .map_err(err)?;
+    for (m, c) in &curves {
+        if c.is_empty() {
+            continue;
+        }
+        let color = method_color(*m);
+        let mut band: Vec<(f64, f64)> = c.iter().map(|p| (p.0, p.1 + p.2)).collect();
+        band.extend(c.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))));
+        chart.draw_series(std::iter::once(Polygon::new(band, color.mix(0.15).filled()))).map_err(err)?;
+        chart
+            .draw_series(LineSeries::new(c.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
+            .map_err(err)?
+            .label(m.label())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.9)).border_style(BLACK).draw().map_err(err)?;
+    Ok(())
+}
+
+/// Learning curves: failures and steps per episode, each learning method.
+pub fn learning_curves(report: &Report) -> Result<String, String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (1100, 440)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (a, b) = root.split_horizontally(550);
+        learning_panel(&a, report, false)?;
+        learning_panel(&b, report, true)?;
+        root.present().map_err(err)?;
+    }
+    Ok(s)
+}
+
+/// Fig. 10: rule 23's 13 candidate worths over learning steps, run 0 of `m`.
+pub fn rule23(report: &Report, m: Method) -> Result<Option<String>, String> {
+    let Some(t) = report.method(m).and_then(|r| r.rule23.as_ref()) else { return Ok(None) };
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (900, 480)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let xmax = t.steps.last().copied().unwrap_or(1).max(1) as f64;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for w in &t.worths {
+            for &v in w {
+                lo = lo.min(v);
+                hi = hi.max(v);
+            }
+        }
+        if hi - lo < 1e-9 {
+            lo -= 0.1;
+            hi += 0.1;
+        }
+        let pad = 0.05 * (hi - lo);
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "Rule 23 (θ Pos, front Near, right Near, left Far): worths of its 13 candidates, {} run 1",
+                    m.label()
+                ),
+                ("sans-serif", 16),
+            )
+            .margin(12)
+            .x_label_area_size(36)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0.0..xmax * 1.18, (lo - pad)..(hi + pad))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc("learning step (avoidance steps)")
+            .y_desc("worth w(23, j)")
+            .draw()
+            .map_err(err)?;
+        for j in 0..CANDIDATES.len() {
+            let color = candidate_color(j);
+            chart
+                .draw_series(LineSeries::new(
+                    t.steps.iter().zip(&t.worths).map(|(&x, w)| (x as f64, w[j])),
+                    color.stroke_width(if CANDIDATES[j] == -45.0 { 3 } else { 1 }),
+                ))
+                .map_err(err)?
+                .label(format!("{:+}°", CANDIDATES[j]))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.9))
+            .border_style(BLACK)
+            .draw()
+            .map_err(err)?;
+        root.present().map_err(err)?;
+    }
+    Ok(Some(s))
+}
+
+fn draw_arena<DB: DrawingBackend>(
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    arena: &Arena,
+) -> Result<(), String> {
+    let fill = RGBColor(90, 90, 90).filled();
+    for s in &arena.solids {
+        let pts: Vec<(f64, f64)> = match s {
+            Solid::Rect { .. } => s.corners().map(|c| c.iter().map(|p| (p[0], p[1])).collect()).unwrap_or_default(),
+            Solid::Disk { center, radius } => (0..40)
+                .map(|k| {
+                    let a = k as f64 / 40.0 * std::f64::consts::TAU;
+                    (center[0] + radius * a.cos(), center[1] + radius * a.sin())
+                })
+                .collect(),
+        };
+        chart.draw_series(std::iter::once(Polygon::new(pts, fill))).map_err(|e| format!("{e:?}"))?;
+    }
+    let border = vec![(0.0, 0.0), (arena.width, 0.0), (arena.width, arena.height), (0.0, arena.height), (0.0, 0.0)];
+    chart
+        .draw_series(std::iter::once(PathElement::new(border, BLACK.stroke_width(3))))
+        .map_err(|e| format!("{e:?}"))?;
+    Ok(())
+}
+
+/// Fig. 9: the greedy test paths of run 1 in one test arena, one panel per method.
+pub fn test_paths(report: &Report, arena: &Arena) -> Result<String, String> {
+    let methods: Vec<(Method, &super::results::MethodRecord)> =
+        report.iter().filter(|(_, r)| r.test_paths.is_some()).collect();
+    let n = methods.len().max(1);
+    let cols = n.min(3);
+    let rows = n.div_ceil(cols);
+    let (pw, ph) = (440u32, 330u32);
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (pw * cols as u32, ph * rows as u32 + 40)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (head, body) = root.split_vertically(40);
+        head.draw_text(
+            &format!(
+                "Greedy test paths in {} (run 1 of each method): S start, G goal; route 1 green, route 2 blue",
+                arena.name
+            ),
+            &("sans-serif", 16).into_text_style(&head),
+            (10, 12),
+        )
+        .map_err(err)?;
+        let panels = body.split_evenly((rows, cols));
+        for ((m, mr), area) in methods.iter().zip(panels.iter()) {
+            let paths: Vec<&super::results::PathRecord> = mr
+                .test_paths
+                .as_ref()
+                .map(|p| p.iter().filter(|p| p.arena == arena.name).collect())
+                .unwrap_or_default();
+            let fails: u32 = paths.iter().map(|p| p.failures).sum();
+            let reached = paths.iter().filter(|p| p.reached).count();
+            let mut chart = ChartBuilder::on(area)
+                .caption(
+                    format!("{}: {} of {} reached, {} failures", m.label(), reached, paths.len(), fails),
+                    ("sans-serif", 14),
+                )
+                .margin(8)
+                .x_label_area_size(22)
+                .y_label_area_size(30)
+                .build_cartesian_2d(0.0..arena.width, 0.0..arena.height)
+                .map_err(err)?;
+            chart.configure_mesh().disable_mesh().x_labels(7).y_labels(5).draw().map_err(err)?;
+            draw_arena(&mut chart, arena)?;
+            for (k, p) in paths.iter().enumerate() {
+                let color = if k % 2 == 0 { RGBColor(0, 150, 0) } else { RGBColor(0, 90, 200) };
+                chart
+                    .draw_series(LineSeries::new(p.path.iter().map(|q| (q[0], q[1])), color.stroke_width(2)))
+                    .map_err(err)?;
+            }
+            for r in &arena.routes {
+                chart
+                    .draw_series([
+                        Text::new("S", (r.start[0], r.start[1]), ("sans-serif", 14).into_font().color(&BLACK)),
+                        Text::new("G", (r.goal[0], r.goal[1]), ("sans-serif", 14).into_font().color(&RED)),
+                    ])
+                    .map_err(err)?;
+            }
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(s)
+}
+
+fn strip_panel(area: &Area, report: &Report, metric: Metric) -> Result<(), String> {
+    let methods: Vec<(Method, Vec<f64>)> =
+        report.iter().map(|(m, r)| (m, metric.values(r))).filter(|(_, v)| !v.is_empty()).collect();
+    let ymax = methods.iter().flat_map(|(_, v)| v.iter().copied()).fold(1.0, f64::max) * 1.08;
+    let n = methods.len().max(1);
+    let mut chart = ChartBuilder::on(area)
+        .caption(format!("{} of each run (dots), mean ± 95% interval (black)", metric.run_title()), ("sans-serif", 15))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(50)
+        .build_cartesian_2d(-0.5..(n as f64 - 0.5), 0.0..ymax)
+        .map_err(err)?;
+    let labels: Vec<String> = methods.iter().map(|(m, _)| m.label().to_string()).collect();
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x| {
+            let k = x.round();
+            if (x - k).abs() < 0.01 && k >= 0.0 {
+                labels.get(k as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .y_desc(metric.run_title())
+        .draw()
+        .map_err(err)?;
+    for (k, (m, v)) in methods.iter().enumerate() {
+        let color = method_color(*m);
+        // A deterministic jitter: the golden-ratio sequence.
+        chart
+            .draw_series(v.iter().enumerate().map(|(i, &y)| {
+                let dx = ((i as f64 * 0.618_034) % 1.0 - 0.5) * 0.5;
+                Circle::new((k as f64 + dx, y), 3, color.mix(0.6).filled())
+            }))
+            .map_err(err)?;
+        let s = stats::summarize(v);
+        let x = k as f64;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(x - 0.3, s.mean), (x + 0.3, s.mean)],
+                BLACK.stroke_width(3),
+            )))
+            .map_err(err)?;
+        if s.ci95.is_finite() {
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(x, (s.mean - s.ci95).max(0.0)), (x, s.mean + s.ci95)],
+                    BLACK.stroke_width(2),
+                )))
+                .map_err(err)?;
+        }
+    }
+    Ok(())
+}
+
+/// The distributions of LDI and Failure Rate 1 per learning method.
+pub fn distributions(report: &Report) -> Result<String, String> {
+    let mut s = String::new();
+    {
+        let root = SVGBackend::with_string(&mut s, (1100, 420)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let (a, b) = root.split_horizontally(550);
+        strip_panel(&a, report, Metric::Ldi)?;
+        strip_panel(&b, report, Metric::TrainFailures)?;
+        root.present().map_err(err)?;
+    }
+    Ok(s)
+}
+
+/// Every figure of a report: (file name, caption, SVG text).
+pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<(String, String, String)>, String> {
+    let mut out = Vec::new();
+    if report.iter().any(|(m, _)| m.learns()) {
+        out.push((
+            "learning-curves.svg".to_string(),
+            "Learning curves: failures and steps per episode, mean ± sd over the runs still learning, per method"
+                .to_string(),
+            learning_curves(report)?,
+        ));
+        out.push((
+            "distributions.svg".to_string(),
+            "LDI and Failure Rate 1 of every run, per method".to_string(),
+            distributions(report)?,
+        ));
+    }
+    for (m, _) in report.iter() {
+        if let Some(svg) = rule23(report, m)? {
+            out.push((
+                format!("rule23-{}.svg", m.name()),
+                format!("Fig. 10: rule 23's worths during learning, {} run 1", m.label()),
+                svg,
+            ));
+        }
+    }
+    for a in tests {
+        out.push((
+            format!("paths-{}.svg", a.name),
+            format!("Fig. 9: greedy test paths in {}, run 1 of each method", a.name),
+            test_paths(report, a)?,
+        ));
+    }
+    Ok(out)
+}

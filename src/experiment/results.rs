@@ -1,0 +1,335 @@
+//! The results of a batch as data: what `results.json` holds, what `report.md`, the
+//! figures and the table are made from, and what `sfsl merge` combines. A run's record
+//! depends only on (seed, method, configuration), so slices computed apart and merged
+//! give the same bytes as one run of all the seeds.
+
+use indexmap::IndexMap;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use super::batch::{BatchResult, Experiment, RunResult};
+use super::methods::Method;
+use super::stats;
+use crate::config::Config;
+use crate::error::{InputError, read_text_with_limit};
+use crate::learn::N_CAND;
+use crate::sim::arena::fnv1a;
+
+/// Points kept of the rule-23 worth trajectory.
+pub const TRACE_POINTS: usize = 1500;
+
+/// Per-episode series of one learning run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Series {
+    pub failures: Vec<u32>,
+    pub steps: Vec<u32>,
+}
+
+/// One run, as in the engine issue's JSON (plus its series in `results.json`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub seed: u64,
+    pub ldi: Option<u32>,
+    pub train_failures: Option<u32>,
+    pub early_failures: Option<u32>,
+    pub test_failures: u32,
+    pub test_reached: u32,
+    pub test_routes: u32,
+    pub test_distance_cm: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episodes: Option<Series>,
+}
+
+/// The means over runs (null where no run has the metric).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeanRecord {
+    pub ldi: Option<f64>,
+    pub train_failures: Option<f64>,
+    pub early_failures: Option<f64>,
+    pub test_failures: Option<f64>,
+    pub test_reached: Option<f64>,
+    pub test_distance_cm: Option<f64>,
+}
+
+/// Rule 23's 13 worths over learning steps (downsampled), for Fig. 10.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Trace {
+    pub steps: Vec<u64>,
+    pub worths: Vec<[f64; N_CAND]>,
+}
+
+/// One greedy test route's path, for Fig. 9.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PathRecord {
+    pub arena: String,
+    pub route: usize,
+    pub reached: bool,
+    pub failures: u32,
+    pub distance_cm: f64,
+    pub path: Vec<[f64; 2]>,
+}
+
+/// All runs of one method.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MethodRecord {
+    pub runs: Vec<RunRecord>,
+    pub mean: MeanRecord,
+    /// From the batch's run 0, for learning methods.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rule23: Option<Trace>,
+    /// From the batch's run 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub test_paths: Option<Vec<PathRecord>>,
+}
+
+/// An arena as the report names it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArenaInfo {
+    pub name: String,
+    pub path: String,
+    /// FNV-1a of the file, hexadecimal.
+    pub hash: String,
+    pub routes: usize,
+}
+
+/// The demonstrations used.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DemoInfo {
+    pub path: String,
+    pub hash: String,
+    pub pairs: usize,
+}
+
+/// What the least-squares fit looked like.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LseInfo {
+    pub rank: usize,
+    pub condition: f64,
+    pub rmse_deg: f64,
+}
+
+/// Everything a batch produced and was made from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub seed: u64,
+    pub runs: u32,
+    /// The first run index of a slice (`--run-range`); absent for a batch from run 0, so
+    /// that a merged report equals a whole one byte for byte.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_run: Option<u32>,
+    pub methods: IndexMap<String, MethodRecord>,
+    pub config: Config,
+    pub train_arena: ArenaInfo,
+    pub test_arenas: Vec<ArenaInfo>,
+    pub demos: Option<DemoInfo>,
+    pub lse: Option<LseInfo>,
+}
+
+fn arena_info(a: &crate::sim::Arena, label: &str) -> ArenaInfo {
+    ArenaInfo {
+        name: a.name.clone(),
+        path: label.to_string(),
+        hash: format!("{:016x}", a.content_hash),
+        routes: a.routes.len(),
+    }
+}
+
+fn record(r: &RunResult) -> RunRecord {
+    RunRecord {
+        seed: r.seed,
+        ldi: r.ldi,
+        train_failures: r.train_failures,
+        early_failures: r.early_failures,
+        test_failures: r.test_failures,
+        test_reached: r.test_reached,
+        test_routes: r.test_routes,
+        test_distance_cm: r.test_distance_cm,
+        episodes: if r.episodes.is_empty() {
+            None
+        } else {
+            Some(Series {
+                failures: r.episodes.iter().map(|e| e.failures).collect(),
+                steps: r.episodes.iter().map(|e| e.steps).collect(),
+            })
+        },
+    }
+}
+
+fn trace(rows: &[[f64; N_CAND]]) -> Option<Trace> {
+    if rows.is_empty() {
+        return None;
+    }
+    let stride = rows.len().div_ceil(TRACE_POINTS).max(1);
+    let mut steps = Vec::new();
+    let mut worths = Vec::new();
+    for (t, w) in rows.iter().enumerate() {
+        if t % stride == 0 || t + 1 == rows.len() {
+            steps.push(t as u64);
+            worths.push(*w);
+        }
+    }
+    Some(Trace { steps, worths })
+}
+
+fn round(v: f64, k: f64) -> f64 {
+    (v * k).round() / k
+}
+
+/// The means of a method's runs.
+pub fn means(runs: &[RunRecord]) -> MeanRecord {
+    let m = |f: &dyn Fn(&RunRecord) -> Option<f64>| {
+        let v: Vec<f64> = runs.iter().filter_map(f).collect();
+        if v.is_empty() { None } else { Some(stats::mean(&v)) }
+    };
+    MeanRecord {
+        ldi: m(&|r| r.ldi.map(f64::from)),
+        train_failures: m(&|r| r.train_failures.map(f64::from)),
+        early_failures: m(&|r| r.early_failures.map(f64::from)),
+        test_failures: m(&|r| Some(f64::from(r.test_failures))),
+        test_reached: m(&|r| Some(f64::from(r.test_reached))),
+        test_distance_cm: m(&|r| r.test_distance_cm),
+    }
+}
+
+/// Labels for the report: how the inputs were named on the command line.
+#[derive(Debug, Clone)]
+pub struct Labels {
+    pub train: String,
+    pub tests: Vec<String>,
+    pub demos: String,
+    /// FNV-1a of the demonstration file's bytes.
+    pub demos_hash: Option<u64>,
+}
+
+impl Report {
+    /// The report of a batch (or a slice of one).
+    pub fn new(exp: &Experiment, b: &BatchResult, labels: &Labels) -> Report {
+        let mut methods = IndexMap::new();
+        for mr in &b.methods {
+            let runs: Vec<RunRecord> = mr.runs.iter().map(record).collect();
+            let first = mr.runs.first().filter(|_| b.first_run == 0);
+            let rule23 = first.and_then(|r| trace(&r.rule23));
+            let test_paths = first.map(|r| {
+                r.tests
+                    .iter()
+                    .map(|t| PathRecord {
+                        arena: t.arena.clone(),
+                        route: t.route,
+                        reached: t.reached,
+                        failures: t.failures,
+                        distance_cm: t.distance_cm,
+                        path: t.path.iter().map(|p| [round(p[0], 1000.0), round(p[1], 1000.0)]).collect(),
+                    })
+                    .collect()
+            });
+            methods.insert(mr.method.name().to_string(), MethodRecord { mean: means(&runs), runs, rule23, test_paths });
+        }
+        let supervised = b.methods.iter().any(|m| m.method.supervised());
+        Report {
+            seed: b.seed,
+            runs: b.runs,
+            first_run: (b.first_run != 0).then_some(b.first_run),
+            methods,
+            config: (*exp.cfg).clone(),
+            train_arena: arena_info(&exp.train, &labels.train),
+            test_arenas: exp.tests.iter().zip(&labels.tests).map(|(a, l)| arena_info(a, l)).collect(),
+            demos: supervised.then(|| DemoInfo {
+                path: labels.demos.clone(),
+                hash: format!("{:016x}", labels.demos_hash.unwrap_or(0)),
+                pairs: exp.pairs.len(),
+            }),
+            lse: b.methods.iter().any(|m| m.method == Method::Lse).then_some(LseInfo {
+                rank: exp.lse.rank,
+                condition: exp.lse.condition,
+                rmse_deg: exp.lse.rmse,
+            }),
+        }
+    }
+
+    /// The method records in order, with their parsed method.
+    pub fn iter(&self) -> impl Iterator<Item = (Method, &MethodRecord)> {
+        self.methods.iter().filter_map(|(k, v)| k.parse::<Method>().ok().map(|m| (m, v)))
+    }
+
+    pub fn method(&self, m: Method) -> Option<&MethodRecord> {
+        self.methods.get(m.name())
+    }
+
+    pub fn test_routes(&self) -> usize {
+        self.test_arenas.iter().map(|a| a.routes).sum()
+    }
+
+    /// The engine issue's JSON: runs and means, no series.
+    pub fn compact_json(&self) -> serde_json::Value {
+        let mut methods = serde_json::Map::new();
+        for (name, m) in &self.methods {
+            let runs: Vec<RunRecord> = m.runs.iter().map(|r| RunRecord { episodes: None, ..r.clone() }).collect();
+            methods.insert(name.clone(), serde_json::json!({ "runs": runs, "mean": m.mean }));
+        }
+        serde_json::json!({ "seed": self.seed, "runs": self.runs, "methods": methods })
+    }
+
+    /// Reads a `results.json`.
+    pub fn load(path: &Path) -> Result<Report, InputError> {
+        let text = read_text_with_limit(path, 1 << 30)?;
+        serde_json::from_str(&text).map_err(|e| InputError {
+            path: path.to_path_buf(),
+            line: Some(e.line()),
+            column: Some(e.column()),
+            message: format!("not a results.json of sfsl: {e}"),
+        })
+    }
+
+    /// Combines slices of one batch (same seed, configuration, inputs and methods,
+    /// contiguous run ranges) into the report of the whole batch.
+    pub fn merge(mut parts: Vec<(std::path::PathBuf, Report)>) -> Result<Report, InputError> {
+        if parts.is_empty() {
+            return Err(InputError::invalid(Path::new("."), "no slice to merge"));
+        }
+        parts.sort_by_key(|(_, r)| r.first_run.unwrap_or(0));
+        let base = parts[0].1.clone();
+        let mut expected = 0u32;
+        for (path, r) in &parts {
+            let start = r.first_run.unwrap_or(0);
+            if start != expected {
+                return Err(InputError::invalid(
+                    path,
+                    format!("runs {}..{} do not follow the runs merged so far (0..{expected})", start, start + r.runs),
+                ));
+            }
+            let same = r.seed == base.seed
+                && r.config == base.config
+                && r.train_arena == base.train_arena
+                && r.test_arenas == base.test_arenas
+                && r.demos == base.demos
+                && r.methods.keys().eq(base.methods.keys());
+            if !same {
+                return Err(InputError::invalid(
+                    path,
+                    "is a slice of a different batch (seed, configuration, inputs or methods differ)",
+                ));
+            }
+            expected = start + r.runs;
+        }
+        let mut out = base;
+        out.first_run = None;
+        out.runs = expected;
+        for (name, m) in out.methods.iter_mut() {
+            m.runs.clear();
+            for (_, r) in &parts {
+                m.runs.extend(r.methods[name].runs.iter().cloned());
+                if r.first_run.unwrap_or(0) == 0 {
+                    m.rule23 = r.methods[name].rule23.clone();
+                    m.test_paths = r.methods[name].test_paths.clone();
+                }
+            }
+            m.mean = means(&m.runs);
+        }
+        Ok(out)
+    }
+}
+
+/// FNV-1a of a file, for the report (0 when it cannot be read).
+pub fn file_hash(path: &Path) -> Option<u64> {
+    std::fs::read(path).ok().map(|b| fnv1a(&b))
+}

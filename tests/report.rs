@@ -1,0 +1,127 @@
+//! `--batch --out`: the report, the JSON and the figures; slices merged; reproducibility.
+
+use std::path::Path;
+use std::process::Command;
+
+fn sfsl(args: &[&str], threads: &str) -> std::process::Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_sfsl"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env("RAYON_NUM_THREADS", threads)
+        .args(args)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+/// The files of a directory, compared by name and a digest (so a failure names files,
+/// not megabytes of bytes).
+fn files(dir: &Path) -> Vec<(String, usize, u64)> {
+    raw_files(dir).into_iter().map(|(n, b)| (n, b.len(), sfsl::sim::arena::fnv1a(&b))).collect()
+}
+
+fn raw_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn thirty_runs_make_report_json_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rep");
+    sfsl(&["--batch", "--runs", "30", "--out", out.to_str().unwrap()], "2");
+    let names: Vec<String> = files(&out).into_iter().map(|(n, _, _)| n).collect();
+    for f in [
+        "results.json",
+        "report.md",
+        "learning-curves.svg",
+        "distributions.svg",
+        "rule23-sfsl.svg",
+        "rule23-fsl.svg",
+        "rule23-sfsl-p.svg",
+        "paths-test-1.svg",
+        "paths-test-2.svg",
+    ] {
+        assert!(names.contains(&f.to_string()), "{f} missing from {names:?}");
+    }
+    assert!(!names.iter().any(|n| n.contains(".tmp")), "a temporary file was left: {names:?}");
+    for (n, bytes) in raw_files(&out) {
+        if n.ends_with(".svg") {
+            let text = String::from_utf8(bytes).unwrap();
+            let doc = roxmltree::Document::parse(&text).unwrap_or_else(|e| panic!("{n} is not XML: {e}"));
+            assert_eq!(doc.root_element().tag_name().name(), "svg");
+            assert!(doc.descendants().filter(|d| d.has_tag_name("text")).count() > 3, "{n} has no labels");
+        }
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // Every mean of Table 1 in report.md is the mean of results.json.
+    let keys = ["ldi", "train_failures", "early_failures", "test_failures", "test_distance_cm", "test_reached"];
+    for (name, label) in [("sfsl", "SFSL"), ("fsl", "FSL"), ("lse", "LSE"), ("sfsl-p", "SFSL-P")] {
+        let row =
+            md.lines().find(|l| l.starts_with(&format!("| {label} |"))).unwrap_or_else(|| panic!("no row {label}"));
+        let cells: Vec<&str> = row.split('|').map(str::trim).filter(|c| !c.is_empty()).skip(1).collect();
+        assert_eq!(cells.len(), keys.len(), "{row}");
+        for (cell, key) in cells.iter().zip(keys) {
+            let mean = &json["methods"][name]["mean"][key];
+            if mean.is_null() {
+                assert_eq!(*cell, "-", "{label} {key}");
+            } else {
+                let first = cell.split_whitespace().next().unwrap();
+                assert_eq!(first, format!("{:.2}", mean.as_f64().unwrap()), "{label} {key}: {row}");
+            }
+        }
+        assert_eq!(json["methods"][name]["runs"].as_array().unwrap().len(), 30);
+    }
+    // Per-episode series and the rule-23 trajectory are in results.json.
+    let run0 = &json["methods"]["sfsl"]["runs"][0];
+    let eps = run0["episodes"]["failures"].as_array().unwrap();
+    assert_eq!(eps.len() as u64, run0["ldi"].as_u64().unwrap());
+    let fr1: u64 = eps.iter().map(|v| v.as_u64().unwrap()).sum();
+    assert_eq!(fr1, run0["train_failures"].as_u64().unwrap());
+    assert!(json["methods"]["fsl"]["rule23"]["worths"][0].as_array().unwrap().iter().all(|w| w.as_f64() == Some(0.0)));
+    assert!(json["methods"]["lse"]["rule23"].is_null());
+    assert!(md.contains("## SFSL against FSL") && md.contains("Mann-Whitney"));
+    assert!(md.contains("![") && md.contains("learning-curves.svg"));
+    assert!(md.contains("[fsl]") && md.contains("temperature"), "the configuration is in the report");
+}
+
+#[test]
+fn merged_slices_equal_one_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
+    sfsl(&["--batch", "--runs", "6", "--seed", "4", "--out", &p("whole")], "2");
+    sfsl(&["--batch", "--seed", "4", "--run-range", "0..2", "--out", &p("a")], "2");
+    sfsl(&["--batch", "--seed", "4", "--run-range", "2..6", "--out", &p("b")], "1");
+    let o = sfsl(&["merge", &p("b"), &p("a"), "--out", &p("merged")], "2");
+    assert!(String::from_utf8_lossy(&o.stdout).contains("Table 1: 6 runs"));
+    assert_eq!(files(&dir.path().join("whole")), files(&dir.path().join("merged")));
+    // A gap is refused.
+    let o = Command::new(env!("CARGO_BIN_EXE_sfsl"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["merge", &p("b"), "--out", &p("bad")])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("do not follow"));
+}
+
+#[test]
+fn same_command_same_bytes_on_one_and_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for (k, threads) in ["1", "2", "2"].iter().enumerate() {
+        let d = dir.path().join(format!("r{k}"));
+        let o =
+            sfsl(&["--batch", "--runs", "4", "--methods", "sfsl,fsl,fql,init", "--out", d.to_str().unwrap()], threads);
+        outs.push((o.stdout, files(&d)));
+    }
+    assert_eq!(outs[0], outs[1]);
+    assert_eq!(outs[1], outs[2]);
+}
