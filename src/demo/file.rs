@@ -11,7 +11,7 @@
 //! header and every row and names the file and line of the first bad one.
 
 use std::fs::{File, OpenOptions};
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use crate::control::Behaviour;
@@ -45,29 +45,32 @@ impl DemoRow {
         Pair { groups: self.groups, theta_deg: self.theta_deg, action_deg: self.action_deg }
     }
 
-    fn to_line(self) -> String {
-        format!(
-            "{},{:.3},{:.3},{:.2},{:.1},{:.1},{:.1},{:.3},{:.3},{}\n",
-            self.t,
-            self.x_cm,
-            self.y_cm,
-            self.heading_deg,
-            self.groups.left,
-            self.groups.front,
-            self.groups.right,
-            self.theta_deg,
-            self.action_deg,
-            self.mode.as_str()
-        )
+    fn fields(&self) -> [String; 10] {
+        [
+            format!("{}", self.t),
+            format!("{:.3}", self.x_cm),
+            format!("{:.3}", self.y_cm),
+            format!("{:.2}", self.heading_deg),
+            format!("{:.1}", self.groups.left),
+            format!("{:.1}", self.groups.front),
+            format!("{:.1}", self.groups.right),
+            format!("{:.3}", self.theta_deg),
+            format!("{:.3}", self.action_deg),
+            self.mode.as_str().to_string(),
+        ]
     }
 }
 
 /// Appends rows to a demonstration file, flushing each.
 #[derive(Debug)]
 pub struct DemoWriter {
-    file: File,
+    out: csv::Writer<File>,
     path: PathBuf,
     rows: usize,
+}
+
+fn csv_writer(file: File) -> csv::Writer<File> {
+    csv::WriterBuilder::new().has_headers(false).from_writer(file)
 }
 
 impl DemoWriter {
@@ -76,10 +79,11 @@ impl DemoWriter {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
         }
-        let mut file = File::create(path).map_err(|e| io_error(path, &e))?;
-        file.write_all(format!("{}\n", HEADER.join(",")).as_bytes()).map_err(|e| io_error(path, &e))?;
-        file.sync_data().ok();
-        Ok(DemoWriter { file, path: path.to_path_buf(), rows: 0 })
+        let file = File::create(path).map_err(|e| io_error(path, &e))?;
+        let mut out = csv_writer(file);
+        out.write_record(HEADER).map_err(|e| csv_io(path, e))?;
+        out.flush().map_err(|e| io_error(path, &e))?;
+        Ok(DemoWriter { out, path: path.to_path_buf(), rows: 0 })
     }
 
     /// Opens `path` for appending after checking its header (and every row); creates it
@@ -102,13 +106,13 @@ impl DemoWriter {
             }
         }
         let n = rows.len();
-        Ok((DemoWriter { file, path: path.to_path_buf(), rows: n }, rows))
+        Ok((DemoWriter { out: csv_writer(file), path: path.to_path_buf(), rows: n }, rows))
     }
 
     /// Writes one row and flushes it to the operating system.
     pub fn write(&mut self, row: &DemoRow) -> Result<(), InputError> {
-        self.file.write_all(row.to_line().as_bytes()).map_err(|e| io_error(&self.path, &e))?;
-        self.file.flush().map_err(|e| io_error(&self.path, &e))?;
+        self.out.write_record(row.fields()).map_err(|e| csv_io(&self.path, e))?;
+        self.out.flush().map_err(|e| io_error(&self.path, &e))?;
         self.rows += 1;
         Ok(())
     }
@@ -133,47 +137,53 @@ pub fn read(path: &Path) -> Result<Vec<DemoRow>, InputError> {
         return Err(InputError::invalid(path, format!("file is larger than the limit of {MAX_DEMO_BYTES} bytes")));
     }
     let file = File::open(path).map_err(|e| io_error(path, &e))?;
-    parse(path, BufReader::new(file.take(MAX_DEMO_BYTES + 1)))
+    parse(path, file.take(MAX_DEMO_BYTES + 1))
+}
+
+fn csv_io(path: &Path, e: csv::Error) -> InputError {
+    let line = e.position().map(|p| p.line() as usize);
+    let message = match e.into_kind() {
+        csv::ErrorKind::Io(io) => return io_error(path, &io),
+        csv::ErrorKind::Utf8 { .. } => "line is not valid UTF-8".to_string(),
+        other => format!("{other:?}"),
+    };
+    InputError { path: path.to_path_buf(), line, column: None, message }
 }
 
 /// Parses demonstration text from a reader; `path` names the source in messages.
-pub fn parse<R: BufRead>(path: &Path, mut reader: R) -> Result<Vec<DemoRow>, InputError> {
+pub fn parse<R: Read>(path: &Path, reader: R) -> Result<Vec<DemoRow>, InputError> {
+    let mut rdr = csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(reader);
+    let mut record = csv::StringRecord::new();
     let mut rows = Vec::new();
-    let mut line = Vec::new();
-    let mut n = 0usize;
+    let mut header_seen = false;
     loop {
-        line.clear();
-        // Bounded line length: a file of one huge line fails without a huge buffer.
-        let got = (&mut reader).take(4096).read_until(b'\n', &mut line).map_err(|e| io_error(path, &e))?;
-        if got == 0 {
-            break;
+        match rdr.read_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => return Err(csv_io(path, e)),
         }
-        n += 1;
-        if line.len() >= 4096 && line.last() != Some(&b'\n') {
-            return Err(InputError::at_line(path, n, "line is longer than 4096 bytes"));
-        }
-        let text = std::str::from_utf8(&line).map_err(|_| InputError::at_line(path, n, "line is not valid UTF-8"))?;
-        let text = text.trim_end_matches(['\n', '\r']);
-        if n == 1 {
-            let found: Vec<&str> = text.split(',').map(str::trim).collect();
-            if found != HEADER {
+        let n = record.position().map_or(0, |p| p.line() as usize);
+        if !header_seen {
+            header_seen = true;
+            if !record.iter().eq(HEADER.iter().copied()) {
+                let found = record.iter().collect::<Vec<_>>().join(",");
                 return Err(InputError::at_line(
                     path,
-                    1,
-                    format!("header must be `{}`, found `{}`", HEADER.join(","), truncate(text, 120)),
+                    n,
+                    format!("header must be `{}`, found `{}`", HEADER.join(","), truncate(&found, 120)),
                 ));
             }
             continue;
         }
-        if text.trim().is_empty() {
+        if record.len() == 1 && record[0].is_empty() {
             continue;
         }
         if rows.len() >= MAX_DEMO_ROWS {
             return Err(InputError::at_line(path, n, format!("more than {MAX_DEMO_ROWS} rows")));
         }
-        rows.push(parse_row(text).map_err(|m| InputError::at_line(path, n, m))?);
+        rows.push(parse_row(&record).map_err(|m| InputError::at_line(path, n, m))?);
     }
-    if n == 0 {
+    if !header_seen {
         return Err(InputError::invalid(path, format!("file is empty; expected the header `{}`", HEADER.join(","))));
     }
     Ok(rows)
@@ -183,8 +193,8 @@ fn truncate(s: &str, n: usize) -> String {
     if s.chars().count() <= n { s.to_string() } else { format!("{}...", s.chars().take(n).collect::<String>()) }
 }
 
-fn parse_row(text: &str) -> Result<DemoRow, String> {
-    let cols: Vec<&str> = text.split(',').map(str::trim).collect();
+fn parse_row(record: &csv::StringRecord) -> Result<DemoRow, String> {
+    let cols: Vec<&str> = record.iter().collect();
     if cols.len() != HEADER.len() {
         return Err(format!("expected {} columns, found {}", HEADER.len(), cols.len()));
     }
@@ -280,8 +290,9 @@ mod tests {
 
     #[test]
     fn long_lines_and_binary_are_rejected() {
-        let e = p(&format!("{H}{}\n", "1".repeat(10_000))).unwrap_err();
-        assert!(e.message.contains("longer"), "{e}");
+        let e = p(&format!("{H}{}\n", "1".repeat(100_000))).unwrap_err();
+        assert!(e.message.contains("columns"), "{e}");
+        assert_eq!(e.line, Some(2));
         let mut bytes = H.as_bytes().to_vec();
         bytes.extend_from_slice(&[0xff, 0xfe, b'\n']);
         let e = parse(Path::new("d.csv"), &bytes[..]).unwrap_err();
