@@ -151,6 +151,15 @@ fn bad_demos_and_configs_and_flags() {
         vec!["--batch", "--seed", "-1"],
         vec!["--batch", "--arena", "no/such/file.toml"],
         vec!["--batch", "--demos", "."],
+        vec!["--batch", "--runs", "10000000"],
+        vec!["--batch", "--run-range", "5..2"],
+        vec!["--batch", "--run-range", "x..2"],
+        vec!["--batch", "--config", "/no/such.toml"],
+        vec!["sweep", "--param", "lambda=1,2"],
+        vec!["sweep", "--param", "temperature=0,1"],
+        vec!["demo", "--samples", "0", "--out", "/tmp/x.csv"],
+        vec!["train", "--method", "lse"],
+        vec!["merge", "/no/such/dir", "--out", "/tmp/m"],
     ] {
         let o = run(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -160,4 +169,24 @@ fn bad_demos_and_configs_and_flags() {
     assert!(stderr(&o).contains("no/such/file.toml: no such file"), "{}", stderr(&o));
     let o = run(&["--batch", "--demos", "."]);
     assert!(stderr(&o).contains("directory"), "{}", stderr(&o));
+    let o = run(&["--batch", "--runs", "10000000"]);
+    assert!(stderr(&o).contains("10000000") && stderr(&o).contains("--runs"), "{}", stderr(&o));
+    let o = run(&["sweep", "--param", "lambda=1,2"]);
+    assert!(stderr(&o).contains("unknown parameter `lambda`"), "{}", stderr(&o));
+}
+
+#[test]
+fn unwritable_outputs_are_errors_not_panics() {
+    for args in [
+        vec!["--batch", "--runs", "1", "--methods", "fsl", "--out", "/proc/sfsl/out"],
+        vec!["--batch", "--runs", "1", "--methods", "fsl", "--json", "/proc/sfsl.json"],
+        vec!["demo", "--samples", "5", "--out", "/proc/sfsl/demo.csv"],
+    ] {
+        let o = run(&args);
+        assert!(matches!(o.status.code(), Some(1) | Some(2)), "{args:?}: {:?}", o.status);
+        assert!(stderr(&o).contains("/proc/sfsl"), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"));
+    }
+    let o = run(&["--batch", "--runs", "1", "--methods", "fsl", "--out", "/proc/sfsl/out"]);
+    assert_eq!(o.status.code(), Some(1), "an unwritable output is not bad input");
 }
