@@ -267,7 +267,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let cfg = load_config(&common)?;
             let arena = load_arena(&arena, &cfg)?;
             let t = Instant::now();
-            let s = write_demo(arena, cfg, samples as usize, seed, &out)?;
+            let s = write_demo(arena, cfg, samples as usize, seed, &out).map_err(|e| match e {
+                sfsl::demo::supervisor::DemoError::Input(e) => Failure::Input(e),
+                sfsl::demo::supervisor::DemoError::Write(e) => Failure::Other(e.to_string()),
+            })?;
             eprintln!(
                 "wrote {}: {} rows ({} avoid, {} seek), {} goals reached, {} failures, in {:.2} s",
                 out.display(),

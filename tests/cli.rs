@@ -187,6 +187,12 @@ fn unwritable_outputs_are_errors_not_panics() {
         assert!(stderr(&o).contains("/proc/sfsl"), "{args:?}: {}", stderr(&o));
         assert!(!stderr(&o).contains("panicked"));
     }
-    let o = run(&["--batch", "--runs", "1", "--methods", "fsl", "--out", "/proc/sfsl/out"]);
-    assert_eq!(o.status.code(), Some(1), "an unwritable output is not bad input");
+    for args in [
+        vec!["--batch", "--runs", "1", "--methods", "fsl", "--out", "/proc/sfsl/out"],
+        vec!["demo", "--samples", "5", "--out", "/proc/sfsl/demo.csv"],
+    ] {
+        let o = run(&args);
+        assert_eq!(o.status.code(), Some(1), "an unwritable output is not bad input: {args:?}");
+        assert!(stderr(&o).contains("cannot create"), "{}", stderr(&o));
+    }
 }

@@ -77,7 +77,8 @@ impl DemoWriter {
     /// Creates `path` (truncating) and writes the header.
     pub fn create(path: &Path) -> Result<DemoWriter, InputError> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| io_error(dir, &e))?;
+            std::fs::create_dir_all(dir)
+                .map_err(|e| InputError::invalid(dir, format!("cannot create the directory: {e}")))?;
         }
         let file = File::create(path).map_err(|e| io_error(path, &e))?;
         let mut out = csv_writer(file);

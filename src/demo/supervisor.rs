@@ -147,6 +147,15 @@ pub fn drive(
     Ok(sum)
 }
 
+/// Why `sfsl demo` stopped.
+#[derive(Debug)]
+pub enum DemoError {
+    /// The arena or configuration does not allow it (bad input).
+    Input(InputError),
+    /// The output could not be written.
+    Write(InputError),
+}
+
 /// `sfsl demo`: drives and writes a demonstration file.
 pub fn write_demo(
     arena: Arc<Arena>,
@@ -154,9 +163,19 @@ pub fn write_demo(
     samples: usize,
     seed: u64,
     out: &Path,
-) -> Result<DemoSummary, InputError> {
-    let mut w = DemoWriter::create(out)?;
-    drive(arena, cfg, samples, seed, |row| w.write(row))
+) -> Result<DemoSummary, DemoError> {
+    let mut w = DemoWriter::create(out).map_err(DemoError::Write)?;
+    let mut write_err = None;
+    let res = drive(arena, cfg, samples, seed, |row| {
+        w.write(row).inspect_err(|e| {
+            write_err = Some(e.clone());
+        })
+    });
+    match (res, write_err) {
+        (_, Some(e)) => Err(DemoError::Write(e)),
+        (Err(e), None) => Err(DemoError::Input(e)),
+        (Ok(s), None) => Ok(s),
+    }
 }
 
 #[cfg(test)]
