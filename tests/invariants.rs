@@ -118,3 +118,103 @@ fn a_million_steps_over_random_worlds() {
         .unwrap();
     assert!(total.into_inner() >= 1_000_000);
 }
+
+mod controller {
+    use proptest::prelude::*;
+    use rand::SeedableRng;
+    use sfsl::config::FuzzyConfig;
+    use sfsl::control::{Firing, Inputs};
+    use sfsl::learn::fsl::{self, N_CAND, Worths};
+    use sfsl::learn::init;
+    use sfsl::learn::{CANDIDATES, Pair};
+    use sfsl::sim::Groups;
+
+    /// Sensor values, including the corners 0 and 3500 and the thresholds.
+    fn sensor() -> impl Strategy<Value = f64> {
+        prop_oneof![Just(0.0), Just(3500.0), Just(156.25), Just(625.0), Just(2500.0), 0.0..=3500.0f64]
+    }
+
+    fn theta() -> impl Strategy<Value = f64> {
+        prop_oneof![Just(-180.0), Just(0.0), Just(180.0), -180.0..=180.0f64]
+    }
+
+    fn worth() -> impl Strategy<Value = f64> {
+        prop_oneof![Just(0.0), Just(1e12), Just(-1e12), -1e12..1e12f64, -1.0..1.0f64]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, ..ProptestConfig::default() })]
+
+        #[test]
+        fn firing_strengths_are_a_partition_of_unity(l in sensor(), f in sensor(), r in sensor(), t in theta()) {
+            let firing = Firing::new(&Inputs::new(&Groups { left: l, front: f, right: r }, t), &FuzzyConfig::default());
+            prop_assert!(firing.len >= 1 && firing.len <= 16);
+            let mut sum = 0.0;
+            for (_, mu) in firing.iter() {
+                prop_assert!(mu > 0.0 && mu <= 1.0);
+                sum += mu;
+            }
+            prop_assert!((sum - 1.0).abs() < 1e-12);
+        }
+
+        #[test]
+        fn output_stays_within_candidates(l in sensor(), f in sensor(), r in sensor(), t in theta(),
+                                          ws in prop::collection::vec(worth(), 24 * N_CAND), seed in any::<u64>()) {
+            let firing = Firing::new(&Inputs::new(&Groups { left: l, front: f, right: r }, t), &FuzzyConfig::default());
+            let mut w = Worths::default();
+            for (k, v) in ws.iter().enumerate() {
+                w.0[k / N_CAND][k % N_CAND] = *v;
+            }
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            for c in [fsl::choose(&w, &firing, 1e-4, &mut rng), fsl::greedy(&w, &firing, &mut rng)] {
+                prop_assert!((-45.0..=45.0).contains(&c.action), "{}", c.action);
+                prop_assert!(c.q.is_finite());
+            }
+        }
+
+        #[test]
+        fn softmax_and_updates_stay_finite(ws in prop::collection::vec(worth(), N_CAND),
+                                           t in prop_oneof![Just(1e-12), Just(1e-4), Just(1.0), Just(1e12), 1e-12..1e3f64],
+                                           mu in prop_oneof![Just(1e-9), Just(1.0), 1e-9..=1.0f64],
+                                           reward in -1.0..=1.0f64, seed in any::<u64>()) {
+            let row: [f64; N_CAND] = ws.clone().try_into().unwrap();
+            let p = fsl::softmax(mu, &row, t);
+            prop_assert!(p.iter().all(|v| v.is_finite() && *v >= 0.0));
+            prop_assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-9);
+            let firing = Firing::new(&Inputs { left: 0.3, front: 0.6, right: 1.0, theta: 0.4 }, &FuzzyConfig::default());
+            let mut w = Worths::default();
+            for (rule, _) in firing.iter() {
+                w.0[rule] = row;
+            }
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            for step in 0..50 {
+                let c = fsl::choose(&w, &firing, t, &mut rng);
+                let next = fsl::choose(&w, &firing, t, &mut rng);
+                let q_next = if step % 2 == 0 { next.q } else { fsl::greedy_value(&w, &firing) };
+                fsl::td_update(&mut w, &c, reward, q_next, 0.9, 0.4);
+                prop_assert!(w.is_finite());
+            }
+        }
+
+        #[test]
+        fn initialisation_counts_and_worths(pairs in prop::collection::vec(
+            (sensor(), sensor(), sensor(), theta(), -45.0..=45.0f64), 0..200)) {
+            let pairs: Vec<Pair> = pairs
+                .into_iter()
+                .map(|(l, f, r, t, y)| Pair { groups: Groups { left: l, front: f, right: r }, theta_deg: t, action_deg: y })
+                .collect();
+            let cfg = FuzzyConfig::default();
+            let c = init::count(&pairs, &cfg, 4);
+            let expected: u64 = pairs
+                .iter()
+                .map(|p| Firing::new(&Inputs::new(&p.groups, p.theta_deg), &cfg).len.min(4) as u64)
+                .sum();
+            prop_assert_eq!(c.total(), expected);
+            let w = init::paper_worths(&c);
+            prop_assert!(w.0.iter().flatten().all(|v| v.is_finite() && (0.0..=1.0).contains(v)));
+            let s = init::scaled_worths(&c, 1.0);
+            prop_assert!(s.0.iter().flatten().all(|v| (0.0..=1.0).contains(v)));
+            prop_assert_eq!(CANDIDATES.len(), N_CAND);
+        }
+    }
+}

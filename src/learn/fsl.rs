@@ -60,6 +60,8 @@ impl Choice {
             action += mu * CANDIDATES[j];
             q += mu * w.0[rule][j];
         }
+        // A convex combination of the candidates, up to rounding: keep it in their range.
+        let action = action.clamp(CANDIDATES[0], CANDIDATES[N_CAND - 1]);
         Choice { firing, picks, action, q }
     }
 
