@@ -84,7 +84,16 @@ pub fn softmax(mu: f64, w: &[f64; N_CAND], temperature: f64) -> [f64; N_CAND] {
     let mut p = [0.0; N_CAND];
     let mut sum = 0.0;
     for j in 0..N_CAND {
-        p[j] = (z[j] - max).exp();
+        let d = z[j] - max;
+        // exp underflows to 0 below -745; at small temperatures most terms do, and
+        // equal worths (d = 0) are common: skip the call for both.
+        p[j] = if d == 0.0 {
+            1.0
+        } else if d < -745.0 {
+            0.0
+        } else {
+            d.exp()
+        };
         sum += p[j];
     }
     for v in &mut p {

@@ -263,6 +263,15 @@ impl Geometry {
                 continue;
             }
             for k in 0..n {
+                // Skip the cast when the ray segment misses the shape's bounding circle.
+                let (o, d) = rays[k];
+                let (cx, cy) = (b.bound_center[0] - o[0], b.bound_center[1] - o[1]);
+                let along = cx * d[0] + cy * d[1];
+                let r = b.bound_radius;
+                let len = f64::from(best[k]);
+                if along < -r || along > len + r || cx * cx + cy * cy - along * along > r * r {
+                    continue;
+                }
                 if let Some(t) = b.ray(&casts[k], best[k]) {
                     best[k] = t;
                     out[k] = Some(f64::from(t));
@@ -271,19 +280,25 @@ impl Geometry {
         }
     }
 
-    /// Sweeps the robot's disk from `center` along `angle` (world radians) for `len` cm,
+    /// Sweeps the robot's disk from `center` along the unit vector `dir` for `len` cm,
     /// stopping [`SKIN_CM`] short of the first solid.
-    pub fn sweep(&self, center: [f64; 2], angle: f64, len: f64) -> Sweep {
+    pub fn sweep(&self, center: [f64; 2], dir: [f64; 2], len: f64) -> Sweep {
         if len <= 0.0 {
             return Sweep { travelled: 0.0, contact: false };
         }
-        let dir = Vector::new(angle.cos() as f32, angle.sin() as f32);
+        let [ca, sa] = dir;
         let origin = Point::new(center[0] as f32, center[1] as f32);
-        let ray = Ray::new(origin, dir);
+        let ray = Ray::new(origin, Vector::new(ca as f32, sa as f32));
         let mut toi = f64::INFINITY;
         for &i in self.candidates(center, len + self.robot_radius) {
             let b = &self.bodies[i as usize];
             if !within(b.bound_center, center, b.bound_radius + len + self.robot_radius + 1.0) {
+                continue;
+            }
+            // The distance to a shape changes by at most the distance moved: a shape
+            // farther than radius + len cannot be touched, and needs no cast.
+            let d0 = f64::from(b.distance(&origin));
+            if d0 >= self.robot_radius + len + 2.0 * SKIN_CM {
                 continue;
             }
             let probe = len + SKIN_CM;
@@ -291,9 +306,8 @@ impl Geometry {
                 let mut t = f64::from(t);
                 if t <= 0.0 {
                     // Touching already: block the move only if it goes deeper.
-                    let ahead =
-                        Point::new((center[0] + angle.cos() * 1e-2) as f32, (center[1] + angle.sin() * 1e-2) as f32);
-                    if b.distance(&ahead) >= b.distance(&origin) {
+                    let ahead = Point::new((center[0] + ca * 1e-2) as f32, (center[1] + sa * 1e-2) as f32);
+                    if f64::from(b.distance(&ahead)) >= d0 {
                         continue;
                     }
                     t = 0.0;
@@ -310,7 +324,7 @@ impl Geometry {
             if travelled <= 0.0 {
                 break;
             }
-            let end = [center[0] + travelled * angle.cos(), center[1] + travelled * angle.sin()];
+            let end = [center[0] + travelled * ca, center[1] + travelled * sa];
             let deficit = self.robot_radius + SKIN_CM / 2.0 - self.clearance_among(end, ids);
             if deficit <= 0.0 {
                 return Sweep { travelled, contact };
@@ -394,16 +408,16 @@ mod tests {
     fn sweep_stops_at_contact() {
         let g = one_box();
         // Centre at x = 50, the box face at 55, radius 3.5: contact after 1.5 cm.
-        let s = g.sweep([50.0, 40.0], 0.0, 4.0);
+        let s = g.sweep([50.0, 40.0], [1.0, 0.0], 4.0);
         assert!(s.contact);
         assert!((s.travelled - (1.5 - SKIN_CM)).abs() < 1e-3, "{s:?}");
-        let s = g.sweep([50.0, 40.0], 0.0, 1.0);
+        let s = g.sweep([50.0, 40.0], [1.0, 0.0], 1.0);
         assert!(!s.contact);
         assert_eq!(s.travelled, 1.0);
         // After contact, moving away is free and moving in is blocked.
         let c = [50.0 + 1.5 - SKIN_CM, 40.0];
-        assert!(!g.sweep(c, std::f64::consts::PI, 1.0).contact);
-        let s = g.sweep(c, 0.0, 1.0);
+        assert!(!g.sweep(c, [-1.0, 0.0], 1.0).contact);
+        let s = g.sweep(c, [1.0, 0.0], 1.0);
         assert!(s.contact && s.travelled < 1e-3);
     }
 
@@ -412,12 +426,12 @@ mod tests {
         let g = one_box();
         // Passing the corner (65, 45) at a lateral distance of 3 cm < 3.5: contact where
         // |centre - corner| = 3.5.
-        let s = g.sweep([70.0, 48.0], std::f64::consts::PI, 20.0);
+        let s = g.sweep([70.0, 48.0], [-1.0, 0.0], 20.0);
         assert!(s.contact);
         let x = 65.0 + (3.5f64 * 3.5 - 3.0 * 3.0).sqrt();
         assert!((70.0 - s.travelled - SKIN_CM - x).abs() < 1e-4, "{s:?}");
         // Passing at 4 cm: no contact.
-        assert!(!g.sweep([70.0, 49.0], std::f64::consts::PI, 20.0).contact);
+        assert!(!g.sweep([70.0, 49.0], [-1.0, 0.0], 20.0).contact);
     }
 
     #[test]

@@ -97,10 +97,11 @@ impl World {
 
     /// Moves along the heading by `len` cm (negative: backwards), stopping at contact.
     pub fn translate(&mut self, len: f64) -> Motion {
-        let dir = if len >= 0.0 { self.pose.heading } else { self.pose.heading + std::f64::consts::PI };
+        let (s, c) = self.pose.heading.sin_cos();
+        let dir = if len >= 0.0 { [c, s] } else { [-c, -s] };
         let sweep = self.arena.geometry.sweep(self.pose.pos(), dir, len.abs());
-        self.pose.x += sweep.travelled * dir.cos();
-        self.pose.y += sweep.travelled * dir.sin();
+        self.pose.x += sweep.travelled * dir[0];
+        self.pose.y += sweep.travelled * dir[1];
         let signed = sweep.travelled * len.signum();
         self.encoders.add(&self.cfg.robot, signed, signed);
         Motion { contact: sweep.contact, travelled: sweep.travelled }
