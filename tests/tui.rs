@@ -182,3 +182,28 @@ fn a_million_learning_steps_stay_bounded() {
     assert!(!l.learning.done);
     assert!(l.learning.runner.policy.worths().unwrap().is_finite());
 }
+
+#[test]
+fn the_screen_shows_what_the_batch_reports() {
+    // One engine, two faces: learning seed 1 on screen gives run 1 of `--batch --seed 1`.
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    let l = a.learn.as_mut().unwrap();
+    while !l.learning.done {
+        step_learning(l, 10_000, None);
+    }
+    let (ldi, fr1, early) = (l.learning.ldi(), l.learning.total_failures, l.learning.early_failures);
+    key(&mut a, KeyCode::Char('e'));
+    let t = a.test.as_ref().unwrap();
+    let test_failures: u32 = t.results.iter().map(|(_, r)| r.failures).sum();
+    let reached = t.results.iter().filter(|(_, r)| r.reached).count() as u32;
+
+    let cfg = a.cfg.clone();
+    let rows = sfsl::demo::file::read(&root("demos/training.csv")).unwrap();
+    let exp =
+        sfsl::experiment::Experiment::new(cfg, a.arena.clone(), a.tests.clone(), &root("demos/training.csv"), &rows);
+    let r = sfsl::experiment::run_one(&exp, Method::Sfsl, 1, false);
+    assert_eq!((Some(ldi), Some(fr1), Some(early)), (r.ldi, r.train_failures, r.early_failures));
+    assert_eq!((test_failures, reached), (r.test_failures, r.test_reached));
+}
