@@ -99,6 +99,8 @@ fn cell(s: &Summary) -> String {
 pub fn fmt_p(p: f64) -> String {
     if p.is_nan() {
         "n/a".into()
+    } else if p < 1e-16 {
+        "<1e-16".into()
     } else if p < 1e-3 {
         format!("{p:.1e}")
     } else {

@@ -157,7 +157,7 @@ fn split_side(area: Rect, side: u16) -> (Rect, Rect) {
 
 fn teleop(app: &App, area: Rect, buf: &mut Buffer) {
     let t = &app.teleop;
-    let (left, right) = split_side(area, 40);
+    let (left, right) = split_side(area, 46);
     let rec = match (&t.writer, t.recording) {
         (Some(_), true) => format!("recording → {}", t.label),
         (Some(_), false) => format!("recording paused → {}", t.label),
