@@ -203,7 +203,7 @@ fn the_screen_shows_what_the_batch_reports() {
     let rows = sfsl::demo::file::read(&root("demos/training.csv")).unwrap();
     let exp =
         sfsl::experiment::Experiment::new(cfg, a.arena.clone(), a.tests.clone(), &root("demos/training.csv"), &rows);
-    let r = sfsl::experiment::run_one(&exp, Method::Sfsl, 1, false);
+    let r = sfsl::experiment::run_one(&exp, Method::Sfsl, 1, false).summary;
     assert_eq!((Some(ldi), Some(fr1), Some(early)), (r.ldi, r.train_failures, r.early_failures));
     assert_eq!((test_failures, reached), (r.test_failures, r.test_reached));
 }

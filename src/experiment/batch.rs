@@ -5,12 +5,12 @@
 //! same whatever the number of threads.
 
 use rayon::prelude::*;
-use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::episode::{EpisodeRecord, Learning, RouteResult, run_route};
 use super::methods::Method;
+use super::results::RunSummary;
 use super::seeds::{rng_for, stream};
 use crate::config::{Config, RowSelection};
 use crate::control::Behaviour;
@@ -62,22 +62,12 @@ impl Experiment {
 }
 
 /// The result of one run of one method.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
-    pub seed: u64,
-    pub ldi: Option<u32>,
-    pub train_failures: Option<u32>,
-    pub early_failures: Option<u32>,
-    pub test_failures: u32,
-    pub test_reached: u32,
-    pub test_routes: u32,
-    pub test_distance_cm: Option<f64>,
-    #[serde(skip)]
+    pub summary: RunSummary,
     pub episodes: Vec<EpisodeRecord>,
-    #[serde(skip)]
     pub tests: Vec<RouteResult>,
     /// Rule 23's worths after each learning step (only when traced).
-    #[serde(skip)]
     pub rule23: Vec<[f64; N_CAND]>,
 }
 
@@ -121,14 +111,16 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, trace: bool) -> RunR
         None => (None, None, None, Vec::new(), Vec::new()),
     };
     RunResult {
-        seed,
-        ldi,
-        train_failures,
-        early_failures,
-        test_failures: tests.iter().map(|t| t.failures).sum(),
-        test_reached: reached.len() as u32,
-        test_routes: tests.len() as u32,
-        test_distance_cm,
+        summary: RunSummary {
+            seed,
+            ldi,
+            train_failures,
+            early_failures,
+            test_failures: tests.iter().map(|t| t.failures).sum(),
+            test_reached: reached.len() as u32,
+            test_routes: tests.len() as u32,
+            test_distance_cm,
+        },
         episodes,
         tests,
         rule23,

@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 
 use super::methods::Method;
-use super::results::{MethodRecord, Report, RunRecord};
+use super::results::{MethodRecord, Report, RunSummary};
 use super::stats::{Summary, mann_whitney, mean, summarize, welch};
 
 /// The paper's Table 1 (five runs on a real e-puck): LDI, FR1, FR2, distance.
@@ -64,7 +64,7 @@ impl Metric {
     }
 
     /// The value of one run, if it has one.
-    pub fn of(self, r: &RunRecord) -> Option<f64> {
+    pub fn of(self, r: &RunSummary) -> Option<f64> {
         match self {
             Metric::Ldi => r.ldi.map(f64::from),
             Metric::TrainFailures => r.train_failures.map(f64::from),
@@ -76,7 +76,7 @@ impl Metric {
     }
 
     pub fn values(self, m: &MethodRecord) -> Vec<f64> {
-        m.runs.iter().filter_map(|r| self.of(r)).collect()
+        m.runs.iter().filter_map(|r| self.of(&r.summary)).collect()
     }
 
     /// Whether lower is better.
@@ -188,7 +188,7 @@ pub fn table(r: &Report) -> String {
             info.rank,
             info.condition,
             info.rmse_deg,
-            lse.runs.iter().map(|r| r.test_failures).sum::<u32>(),
+            lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
             lse.runs.len()
         );
     }
@@ -308,7 +308,7 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
             info.rank,
             info.condition,
             info.rmse_deg,
-            lse.runs.iter().map(|r| r.test_failures).sum::<u32>(),
+            lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
             lse.runs.len()
         );
     }

@@ -25,17 +25,29 @@ pub struct Series {
     pub steps: Vec<u32>,
 }
 
-/// One run, as in the engine issue's JSON (plus its series in `results.json`).
+/// The metrics of one run, as in the engine issue's JSON.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunRecord {
+pub struct RunSummary {
     pub seed: u64,
+    /// Learning Duration Index; None for methods without learning.
     pub ldi: Option<u32>,
+    /// Failure Rate 1: failures during learning.
     pub train_failures: Option<u32>,
+    /// Failures of the first `protocol.early_episodes` learning episodes.
     pub early_failures: Option<u32>,
+    /// Failure Rate 2: failures in the greedy test runs.
     pub test_failures: u32,
     pub test_reached: u32,
     pub test_routes: u32,
+    /// Mean traversed distance of the reached test routes.
     pub test_distance_cm: Option<f64>,
+}
+
+/// One run in `results.json`: its metrics and its per-episode series.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    #[serde(flatten)]
+    pub summary: RunSummary,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub episodes: Option<Series>,
 }
@@ -136,14 +148,7 @@ fn arena_info(a: &crate::sim::Arena, label: &str) -> ArenaInfo {
 
 fn record(r: &RunResult) -> RunRecord {
     RunRecord {
-        seed: r.seed,
-        ldi: r.ldi,
-        train_failures: r.train_failures,
-        early_failures: r.early_failures,
-        test_failures: r.test_failures,
-        test_reached: r.test_reached,
-        test_routes: r.test_routes,
-        test_distance_cm: r.test_distance_cm,
+        summary: r.summary.clone(),
         episodes: if r.episodes.is_empty() {
             None
         } else {
@@ -177,8 +182,8 @@ fn round(v: f64, k: f64) -> f64 {
 
 /// The means of a method's runs.
 pub fn means(runs: &[RunRecord]) -> MeanRecord {
-    let m = |f: &dyn Fn(&RunRecord) -> Option<f64>| {
-        let v: Vec<f64> = runs.iter().filter_map(f).collect();
+    let m = |f: &dyn Fn(&RunSummary) -> Option<f64>| {
+        let v: Vec<f64> = runs.iter().map(|r| &r.summary).filter_map(f).collect();
         if v.is_empty() { None } else { Some(stats::mean(&v)) }
     };
     MeanRecord {
@@ -263,7 +268,7 @@ impl Report {
     pub fn compact_json(&self) -> serde_json::Value {
         let mut methods = serde_json::Map::new();
         for (name, m) in &self.methods {
-            let runs: Vec<RunRecord> = m.runs.iter().map(|r| RunRecord { episodes: None, ..r.clone() }).collect();
+            let runs: Vec<&RunSummary> = m.runs.iter().map(|r| &r.summary).collect();
             methods.insert(name.clone(), serde_json::json!({ "runs": runs, "mean": m.mean }));
         }
         serde_json::json!({ "seed": self.seed, "runs": self.runs, "methods": methods })
