@@ -5,33 +5,17 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use std::path::Path;
-use std::sync::Arc;
 use std::time::Instant;
 
 use sfsl::config::Config;
-use sfsl::experiment::Method;
-use sfsl::sim::Arena;
+use sfsl::tui::App;
 use sfsl::tui::app::step_learning;
-use sfsl::tui::{App, Setup};
+
+#[path = "../tests/common/mod.rs"]
+mod common;
 
 fn learning_app() -> App {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let cfg = Arc::new(Config::default());
-    let load = |p: &str| Arc::new(Arena::load(&root.join(p), cfg.robot.radius_cm).unwrap());
-    let mut app = App::new(Setup {
-        arena: load("arenas/training.toml"),
-        arena_label: "arenas/training.toml".into(),
-        tests: vec![load("arenas/test-1.toml"), load("arenas/test-2.toml")],
-        demos_path: root.join("demos/training.csv"),
-        demos_label: "demos/training.csv".into(),
-        seed: 1,
-        method: Method::Sfsl,
-        writer: None,
-        record_label: String::new(),
-        existing_rows: Vec::new(),
-        cfg,
-    });
+    let mut app = common::app_with(Config::default(), None);
     app.on_key(KeyEvent::new(KeyCode::Char('l'), KeyModifiers::NONE), Instant::now());
     app.on_key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE), Instant::now());
     step_learning(app.learn.as_mut().unwrap(), 20_000, None);

@@ -64,24 +64,11 @@ struct BatchArgs {
     /// Run the paper's experiment headless and print Table 1.
     #[arg(long)]
     batch: bool,
-    /// Training arena.
-    #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
-    arena: PathBuf,
-    /// Test arena (repeat for several); default arenas/test-1.toml and arenas/test-2.toml.
-    #[arg(long = "test-arena", value_name = "PATH")]
-    test_arena: Vec<PathBuf>,
-    /// Demonstration file.
-    #[arg(long, value_name = "PATH", default_value = "demos/training.csv")]
-    demos: PathBuf,
+    #[command(flatten)]
+    exp: ExpArgs,
     /// Independent runs per method.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100_000))]
     runs: u32,
-    /// Seed of the first run (run i uses seed + i).
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    /// Comma-separated methods (sfsl, fsl, lse, sfsl-p, sfsl-scaled, fsl-p, sfsl-p-shuffled, fql, sfql, init).
-    #[arg(long, value_name = "LIST", default_value = "sfsl,fsl,lse,sfsl-p", value_parser = parse_methods)]
-    methods: MethodList,
     /// Write the results as JSON (runs and means).
     #[arg(long, value_name = "PATH")]
     json: Option<PathBuf>,
@@ -91,8 +78,39 @@ struct BatchArgs {
     /// Compute only runs A..B (0-based, end excluded) of the batch; `sfsl merge` joins slices.
     #[arg(long, value_name = "A..B", value_parser = parse_range)]
     run_range: Option<(u32, u32)>,
+}
+
+/// The inputs of an experiment, shared by `--batch` and `sweep`.
+#[derive(Args, Debug)]
+struct ExpArgs {
+    /// Training arena.
+    #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
+    arena: PathBuf,
+    /// Test arena (repeat for several); default arenas/test-1.toml and arenas/test-2.toml.
+    #[arg(long = "test-arena", value_name = "PATH")]
+    test_arena: Vec<PathBuf>,
+    /// Demonstration file.
+    #[arg(long, value_name = "PATH", default_value = "demos/training.csv")]
+    demos: PathBuf,
+    /// Seed of the first run (run i uses seed + i).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Comma-separated methods (sfsl, fsl, lse, sfsl-p, sfsl-scaled, fsl-p, sfsl-p-shuffled, fql, sfql, init);
+    /// default sfsl,fsl,lse,sfsl-p (sweep: sfsl,fsl).
+    #[arg(long, value_name = "LIST", value_parser = parse_methods)]
+    methods: Option<MethodList>,
     #[command(flatten)]
     common: Common,
+}
+
+impl ExpArgs {
+    fn methods_or(&self, default: &[Method]) -> Vec<Method> {
+        self.methods.as_ref().map_or_else(|| default.to_vec(), |m| m.0.clone())
+    }
+
+    fn load(&self, methods: &[Method]) -> Result<Inputs, Failure> {
+        Inputs::load(&self.arena, &self.test_arena, &self.demos, &self.common, methods.iter().any(|m| m.supervised()))
+    }
 }
 
 fn parse_range(s: &str) -> Result<(u32, u32), String> {
@@ -172,23 +190,14 @@ enum Cmd {
         /// (temperature, alpha0, gamma, tau, b, k, near_full, seek_max_turn, scaled_k) or demos.
         #[arg(long = "param", value_name = "NAME=VALUES", required = true, value_parser = parse_param)]
         params: Vec<sfsl::experiment::sweep::Param>,
-        #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
-        arena: PathBuf,
-        #[arg(long = "test-arena", value_name = "PATH")]
-        test_arena: Vec<PathBuf>,
-        #[arg(long, value_name = "PATH", default_value = "demos/training.csv")]
-        demos: PathBuf,
+        #[command(flatten)]
+        exp: ExpArgs,
+        /// Runs per method and cell.
         #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(1..=100_000))]
         runs: u32,
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        #[arg(long, value_name = "LIST", default_value = "sfsl,fsl", value_parser = parse_methods)]
-        methods: MethodList,
         /// Write sweep.md, sweep.json and a heat map per metric here.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
-        #[command(flatten)]
-        common: Common,
     },
     /// Print control steps per second (simulation alone, and with FSL learning).
     Bench {
@@ -304,15 +313,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         Some(Cmd::Train { arena, method, ws }) => workbench(&arena, &ws, None, method, true),
         Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
-        Some(Cmd::Sweep { params, arena, test_arena, demos, runs, seed, methods, out, common }) => {
-            let inputs = Inputs::load(&arena, &test_arena, &demos, &common, methods.0.iter().any(|m| m.supervised()))?;
-            sweep(inputs, &params, &methods.0, seed, runs, out.as_deref())
+        Some(Cmd::Sweep { params, exp, runs, out }) => {
+            let methods = exp.methods_or(&[Method::Sfsl, Method::Fsl]);
+            let inputs = exp.load(&methods)?;
+            sweep(inputs, &params, &methods, exp.seed, runs, out.as_deref())
         }
         None if cli.batch.batch => batch(cli.batch),
         None => {
-            let b = cli.batch;
-            let ws = Workbench { demos: b.demos, seed: b.seed, test_arena: b.test_arena, common: b.common };
-            workbench(&b.arena, &ws, Some(new_recording_path()), Method::Sfsl, false)
+            let e = cli.batch.exp;
+            let ws = Workbench { demos: e.demos, seed: e.seed, test_arena: e.test_arena, common: e.common };
+            workbench(&e.arena, &ws, Some(new_recording_path()), Method::Sfsl, false)
         }
     }
 }
@@ -378,7 +388,7 @@ fn workbench(
         }
         None => (None, Vec::new(), String::new()),
     };
-    let mut app = sfsl::tui::App::new(sfsl::tui::Setup {
+    let workspace = sfsl::tui::app::Workspace {
         cfg,
         arena_label: arena_path.display().to_string(),
         arena,
@@ -386,6 +396,9 @@ fn workbench(
         demos_label: ws.demos.display().to_string(),
         demos_path,
         seed: ws.seed,
+    };
+    let mut app = sfsl::tui::App::new(sfsl::tui::Setup {
+        ws: workspace,
         method,
         writer,
         record_label: label,
@@ -466,8 +479,8 @@ fn progress_bar(total: u64, what: &str) -> indicatif::ProgressBar {
 }
 
 fn batch(a: BatchArgs) -> Result<(), Failure> {
-    let methods = a.methods.0.clone();
-    let inputs = Inputs::load(&a.arena, &a.test_arena, &a.demos, &a.common, methods.iter().any(|m| m.supervised()))?;
+    let methods = a.exp.methods_or(&Method::DEFAULT);
+    let inputs = a.exp.load(&methods)?;
     let exp = inputs.experiment((*inputs.cfg).clone(), &inputs.rows);
     let (first, runs) = match a.run_range {
         Some((s, e)) => (s, e - s),
@@ -475,7 +488,7 @@ fn batch(a: BatchArgs) -> Result<(), Failure> {
     };
     let t = Instant::now();
     let pb = progress_bar(u64::from(runs) * methods.len() as u64, "batch");
-    let result = run_batch(&exp, &methods, a.seed, first, runs, a.out.is_some(), &|| pb.inc(1));
+    let result = run_batch(&exp, &methods, a.exp.seed, first, runs, a.out.is_some(), &|| pb.inc(1));
     pb.finish_and_clear();
     let elapsed = t.elapsed().as_secs_f64();
     let report = Report::new(&exp, &result, &inputs.labels);

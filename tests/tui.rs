@@ -4,38 +4,16 @@
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
-use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::time::Instant;
 
 use sfsl::config::Config;
 use sfsl::demo::DemoWriter;
 use sfsl::experiment::Method;
-use sfsl::sim::Arena;
 use sfsl::tui::app::{HISTORY_POINTS, TRAIL_POINTS, step_learning};
-use sfsl::tui::{App, Screen, Setup};
+use sfsl::tui::{App, Screen};
 
-fn root(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
-fn app_with(cfg: Config, writer: Option<DemoWriter>) -> App {
-    let cfg = Arc::new(cfg);
-    let load = |p: &str| Arc::new(Arena::load(&root(p), cfg.robot.radius_cm).unwrap());
-    App::new(Setup {
-        arena: load("arenas/training.toml"),
-        arena_label: "arenas/training.toml".into(),
-        tests: vec![load("arenas/test-1.toml"), load("arenas/test-2.toml")],
-        demos_path: root("demos/training.csv"),
-        demos_label: "demos/training.csv".into(),
-        seed: 1,
-        method: Method::Sfsl,
-        writer,
-        record_label: "demos/recording.csv".into(),
-        existing_rows: Vec::new(),
-        cfg,
-    })
-}
+mod common;
+use common::{app_with, root};
 
 fn app() -> App {
     app_with(Config::default(), None)
@@ -199,10 +177,15 @@ fn the_screen_shows_what_the_batch_reports() {
     let test_failures: u32 = t.results.iter().map(|(_, r)| r.failures).sum();
     let reached = t.results.iter().filter(|(_, r)| r.reached).count() as u32;
 
-    let cfg = a.cfg.clone();
+    let cfg = a.ws.cfg.clone();
     let rows = sfsl::demo::file::read(&root("demos/training.csv")).unwrap();
-    let exp =
-        sfsl::experiment::Experiment::new(cfg, a.arena.clone(), a.tests.clone(), &root("demos/training.csv"), &rows);
+    let exp = sfsl::experiment::Experiment::new(
+        cfg,
+        a.ws.arena.clone(),
+        a.ws.tests.clone(),
+        &root("demos/training.csv"),
+        &rows,
+    );
     let r = sfsl::experiment::run_one(&exp, Method::Sfsl, 1, false).summary;
     assert_eq!((Some(ldi), Some(fr1), Some(early)), (r.ldi, r.train_failures, r.early_failures));
     assert_eq!((test_failures, reached), (r.test_failures, r.test_reached));

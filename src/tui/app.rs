@@ -161,16 +161,25 @@ pub struct TestState {
     pub after_learning: bool,
 }
 
-/// Everything the workbench knows.
-#[derive(Debug)]
-pub struct App {
+/// What the workbench works on: the model, the arenas, the demonstrations, the seed.
+#[derive(Debug, Clone)]
+pub struct Workspace {
     pub cfg: Arc<Config>,
     pub arena: Arc<Arena>,
+    /// How the arena was named on the command line (shown in titles).
     pub arena_label: String,
+    /// The arenas of the greedy test (`e`).
     pub tests: Vec<Arc<Arena>>,
+    /// The demonstrations learned from when the recording has none.
     pub demos_path: PathBuf,
     pub demos_label: String,
     pub seed: u64,
+}
+
+/// Everything the workbench knows.
+#[derive(Debug)]
+pub struct App {
+    pub ws: Workspace,
     pub method: Method,
     pub screen: Screen,
     pub help: bool,
@@ -188,13 +197,7 @@ pub struct App {
 /// What the workbench opens with.
 #[derive(Debug)]
 pub struct Setup {
-    pub cfg: Arc<Config>,
-    pub arena: Arc<Arena>,
-    pub arena_label: String,
-    pub tests: Vec<Arc<Arena>>,
-    pub demos_path: PathBuf,
-    pub demos_label: String,
-    pub seed: u64,
+    pub ws: Workspace,
     pub method: Method,
     /// The recording, its label and the rows already in it.
     pub writer: Option<DemoWriter>,
@@ -204,10 +207,11 @@ pub struct Setup {
 
 impl App {
     pub fn new(s: Setup) -> App {
-        let mut rng = rng_for(s.seed, &[0x7e1e_0b0b]);
-        let (start, goal) = random_start_goal(&s.arena, &s.cfg, &mut rng)
-            .unwrap_or((Pose { x: s.arena.width / 2.0, y: s.arena.height / 2.0, heading: 0.0 }, [0.0, 0.0]));
-        let mut world = World::new(s.arena.clone(), s.cfg.clone(), start);
+        let ws = s.ws;
+        let mut rng = rng_for(ws.seed, &[0x7e1e_0b0b]);
+        let (start, goal) = random_start_goal(&ws.arena, &ws.cfg, &mut rng)
+            .unwrap_or((Pose { x: ws.arena.width / 2.0, y: ws.arena.height / 2.0, heading: 0.0 }, [0.0, 0.0]));
+        let mut world = World::new(ws.arena.clone(), ws.cfg.clone(), start);
         let groups = world.sense(&mut rng);
         let mut trail = Bounded::new(TRAIL_POINTS);
         trail.push(start.pos());
@@ -231,13 +235,7 @@ impl App {
             flash: 0,
         };
         App {
-            cfg: s.cfg,
-            arena: s.arena,
-            arena_label: s.arena_label,
-            tests: s.tests,
-            demos_path: s.demos_path,
-            demos_label: s.demos_label,
-            seed: s.seed,
+            ws,
             method: s.method,
             screen: Screen::Teleop,
             help: false,
@@ -388,7 +386,7 @@ impl App {
         match k.code {
             KeyCode::Tab | KeyCode::Right | KeyCode::Left => {
                 if let Some(t) = &mut self.test {
-                    let n = self.tests.len().max(1);
+                    let n = self.ws.tests.len().max(1);
                     t.arena_index =
                         if k.code == KeyCode::Left { (t.arena_index + n - 1) % n } else { (t.arena_index + 1) % n };
                 }
@@ -491,19 +489,19 @@ impl App {
     fn build_init(&mut self, src: Source) -> bool {
         let (rows, label) = match src {
             Source::Recording => (self.teleop.rows.clone(), format!("{} (this recording)", self.teleop.label)),
-            Source::File => match crate::demo::file::read(&self.demos_path) {
-                Ok(r) => (r, self.demos_label.clone()),
+            Source::File => match crate::demo::file::read(&self.ws.demos_path) {
+                Ok(r) => (r, self.ws.demos_label.clone()),
                 Err(e) => {
                     self.status = format!("cannot learn from the demonstrations: {e}");
                     return false;
                 }
             },
         };
-        let pairs = pairs_of(&self.cfg, &rows);
-        let counts = init::count(&pairs, &self.cfg.fuzzy, self.cfg.init.top_rules);
-        let fit = lse::fit(&pairs, &self.cfg.fuzzy, self.cfg.lse.svd_cutoff);
-        let mut rng = rng_for(self.seed, &[stream::INIT]);
-        let policy = self.method.initial_policy(&self.cfg, &counts, &fit, &mut rng);
+        let pairs = pairs_of(&self.ws.cfg, &rows);
+        let counts = init::count(&pairs, &self.ws.cfg.fuzzy, self.ws.cfg.init.top_rules);
+        let fit = lse::fit(&pairs, &self.ws.cfg.fuzzy, self.ws.cfg.lse.svd_cutoff);
+        let mut rng = rng_for(self.ws.seed, &[stream::INIT]);
+        let policy = self.method.initial_policy(&self.ws.cfg, &counts, &fit, &mut rng);
         self.init = Some(InitState { source: src, label, pairs: pairs.len(), counts, method: self.method, policy });
         true
     }
@@ -514,7 +512,7 @@ impl App {
             return;
         }
         let Some(i) = &self.init else { return };
-        let learning = Learning::new(self.arena.clone(), self.cfg.clone(), i.policy.clone(), self.seed);
+        let learning = Learning::new(self.ws.arena.clone(), self.ws.cfg.clone(), i.policy.clone(), self.ws.seed);
         let mut history = WorthHistory::new(HISTORY_POINTS);
         if let Some(w) = learning.runner.policy.worths() {
             history.record(0, w);
@@ -539,21 +537,22 @@ impl App {
             pairs: npairs,
         });
         self.screen = Screen::Learn;
-        self.status = format!("{} learning from seed {}", self.method.label(), self.seed);
+        self.status = format!("{} learning from seed {}", self.method.label(), self.ws.seed);
     }
 
     /// The greedy test of the current worths on every route of every test arena.
     pub fn run_tests(&mut self) {
         let Some(l) = &self.learn else { return };
-        if self.tests.iter().all(|a| a.routes.is_empty()) {
+        if self.ws.tests.iter().all(|a| a.routes.is_empty()) {
             self.status = "no test arena with routes".into();
             return;
         }
         let policy = l.learning.runner.policy.to_greedy();
         let mut results = Vec::new();
-        for (ai, a) in self.tests.iter().enumerate() {
+        for (ai, a) in self.ws.tests.iter().enumerate() {
             for r in 0..a.routes.len() {
-                results.push((ai, run_route(a.clone(), self.cfg.clone(), policy.clone(), r, self.seed, ai as u64)));
+                results
+                    .push((ai, run_route(a.clone(), self.ws.cfg.clone(), policy.clone(), r, self.ws.seed, ai as u64)));
             }
         }
         self.test = Some(TestState { method: l.method, results, arena_index: 0, after_learning: l.learning.done });
@@ -611,7 +610,7 @@ impl App {
     pub fn learn_mu(&self, rule: usize) -> f64 {
         self.learn.as_ref().map_or(0.0, |l| {
             let r = &l.learning.runner;
-            Firing::new(&Inputs::new(&r.groups(), r.theta()), &self.cfg.fuzzy).mu_of(rule)
+            Firing::new(&Inputs::new(&r.groups(), r.theta()), &self.ws.cfg.fuzzy).mu_of(rule)
         })
     }
 }

@@ -163,13 +163,13 @@ fn teleop(app: &App, area: Rect, buf: &mut Buffer) {
         (Some(_), false) => format!("recording paused → {}", t.label),
         (None, _) => "not recording".to_string(),
     };
-    let title = format!(" sfsl · teleop · {} · {} · {} rows ", app.arena_label, rec, t.rows.len());
+    let title = format!(" sfsl · teleop · {} · {} · {} rows ", app.ws.arena_label, rec, t.rows.len());
     let block = Block::bordered().title(title);
     let inner = block.inner(left);
     block.render(left, buf);
     let mut trail = t.trail.items.iter().copied();
     ArenaView {
-        arena: &app.arena,
+        arena: &app.ws.arena,
         cache: &app.raster,
         robot: Some(t.world.pose),
         flash: t.flash > 0,
@@ -285,14 +285,14 @@ fn learn(app: &App, area: Rect, buf: &mut Buffer) {
     let Some(l) = &app.learn else { return };
     let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
     let (left, right) = split_side(area, side);
-    let title = format!(" sfsl · learning · {} · {} · seed {} ", l.method.label(), app.arena_label, app.seed);
+    let title = format!(" sfsl · learning · {} · {} · seed {} ", l.method.label(), app.ws.arena_label, app.ws.seed);
     let block = Block::bordered().title(title);
     let inner = block.inner(left);
     block.render(left, buf);
     let r = &l.learning.runner;
     let mut trail = l.trail.items.iter().copied();
     ArenaView {
-        arena: &app.arena,
+        arena: &app.ws.arena,
         cache: &app.raster,
         robot: Some(r.world.pose),
         flash: l.flash > 0,
@@ -313,7 +313,7 @@ fn learn(app: &App, area: Rect, buf: &mut Buffer) {
 }
 
 fn progress(app: &App, l: &LearnState, area: Rect, buf: &mut Buffer) {
-    let p = &app.cfg.protocol;
+    let p = &app.ws.cfg.protocol;
     let lr = &l.learning;
     let r = &lr.runner;
     let g = r.groups();
@@ -335,7 +335,7 @@ fn progress(app: &App, l: &LearnState, area: Rect, buf: &mut Buffer) {
     } else {
         "- (learning)".to_string()
     };
-    let alpha = crate::learn::fsl::learning_rate(app.cfg.fsl.alpha0, app.cfg.fsl.tau, r.learn_steps);
+    let alpha = crate::learn::fsl::learning_rate(app.ws.cfg.fsl.alpha0, app.ws.cfg.fsl.tau, r.learn_steps);
     let lines = vec![
         kv(&[
             ("episode", format!("{} / {}", lr.episode_number(), p.max_episodes)),
@@ -368,7 +368,7 @@ fn collisions(app: &App, l: &LearnState, area: Rect, buf: &mut Buffer) {
     kv(&[
         ("this episode", lr.runner.episode.failures.to_string()),
         ("total", lr.total_failures.to_string()),
-        (&format!("first {} episodes", app.cfg.protocol.early_episodes), lr.early_failures.to_string()),
+        (&format!("first {} episodes", app.ws.cfg.protocol.early_episodes), lr.early_failures.to_string()),
     ])
     .render(a, buf);
     let [label, bars] = Layout::horizontal([Constraint::Length(13), Constraint::Min(1)]).areas(b);
@@ -438,15 +438,15 @@ fn worth_chart(l: &LearnState, area: Rect, buf: &mut Buffer) {
 fn test(app: &App, area: Rect, buf: &mut Buffer) {
     let Some(t) = &app.test else { return };
     let (left, right) = split_side(area, 52);
-    let ai = t.arena_index.min(app.tests.len().saturating_sub(1));
-    let arena = &app.tests[ai];
+    let ai = t.arena_index.min(app.ws.tests.len().saturating_sub(1));
+    let arena = &app.ws.tests[ai];
     let when = if t.after_learning { "after learning" } else { "learning not finished" };
     let title = format!(
         " sfsl · greedy test · {} · {} ({}/{}) · {when} ",
         t.method.label(),
         arena.name,
         ai + 1,
-        app.tests.len()
+        app.ws.tests.len()
     );
     let block = Block::bordered().title(title);
     let inner = block.inner(left);
@@ -489,7 +489,7 @@ fn test(app: &App, area: Rect, buf: &mut Buffer) {
         lines.push(Line::from(Span::styled(
             format!(
                 " {:<8}{:>6}{:>8}{:>10}{:>7}{:>9.1} cm",
-                app.tests[*a].name,
+                app.ws.tests[*a].name,
                 r.route + 1,
                 if r.reached { "yes" } else { "no" },
                 r.failures,

@@ -1,0 +1,43 @@
+//! What the workbench tests and benchmarks share: the shipped arenas and demonstrations
+//! opened the way `sfsl` opens them, with labels that do not depend on the machine.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use sfsl::config::Config;
+use sfsl::demo::DemoWriter;
+use sfsl::experiment::Method;
+use sfsl::sim::Arena;
+use sfsl::tui::app::Workspace;
+use sfsl::tui::{App, Setup};
+
+pub fn root(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
+}
+
+/// The shipped arenas and demonstrations, seed 1.
+pub fn workspace(cfg: Config) -> Workspace {
+    let cfg = Arc::new(cfg);
+    let load = |p: &str| Arc::new(Arena::load(&root(p), cfg.robot.radius_cm).unwrap());
+    Workspace {
+        arena: load("arenas/training.toml"),
+        arena_label: "arenas/training.toml".into(),
+        tests: vec![load("arenas/test-1.toml"), load("arenas/test-2.toml")],
+        demos_path: root("demos/training.csv"),
+        demos_label: "demos/training.csv".into(),
+        seed: 1,
+        cfg,
+    }
+}
+
+/// The workbench in teleop, recording through `writer` (shown as demos/recording.csv).
+pub fn app_with(cfg: Config, writer: Option<DemoWriter>) -> App {
+    App::new(Setup {
+        ws: workspace(cfg),
+        method: Method::Sfsl,
+        writer,
+        record_label: "demos/recording.csv".into(),
+        existing_rows: Vec::new(),
+    })
+}
