@@ -134,18 +134,23 @@ fn learning_panel(area: &Area, report: &Report, steps: bool) -> Result<(), Strin
     Ok(())
 }
 
-/// Learning curves: failures and steps per episode, each learning method.
-pub fn learning_curves(report: &Report) -> Result<String, String> {
+/// Two panels side by side in one SVG of `height` pixels.
+fn side_by_side(height: u32, panel: impl Fn(&Area, bool) -> Result<(), String>) -> Result<String, String> {
     let mut s = String::new();
     {
-        let root = SVGBackend::with_string(&mut s, (1100, 440)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut s, (1100, height)).into_drawing_area();
         root.fill(&WHITE).map_err(err)?;
         let (a, b) = root.split_horizontally(550);
-        learning_panel(&a, report, false)?;
-        learning_panel(&b, report, true)?;
+        panel(&a, false)?;
+        panel(&b, true)?;
         root.present().map_err(err)?;
     }
     Ok(s)
+}
+
+/// Learning curves: failures and steps per episode, each learning method.
+pub fn learning_curves(report: &Report) -> Result<String, String> {
+    side_by_side(440, |area, steps| learning_panel(area, report, steps))
 }
 
 /// Fig. 10: rule 23's 13 candidate worths over learning steps, run 0 of `m`.
@@ -360,16 +365,9 @@ fn strip_panel(area: &Area, report: &Report, metric: Metric) -> Result<(), Strin
 
 /// The distributions of LDI and Failure Rate 1 per learning method.
 pub fn distributions(report: &Report) -> Result<String, String> {
-    let mut s = String::new();
-    {
-        let root = SVGBackend::with_string(&mut s, (1100, 420)).into_drawing_area();
-        root.fill(&WHITE).map_err(err)?;
-        let (a, b) = root.split_horizontally(550);
-        strip_panel(&a, report, Metric::Ldi)?;
-        strip_panel(&b, report, Metric::TrainFailures)?;
-        root.present().map_err(err)?;
-    }
-    Ok(s)
+    side_by_side(420, |area, second| {
+        strip_panel(area, report, if second { Metric::TrainFailures } else { Metric::Ldi })
+    })
 }
 
 /// Every figure of a report: (file name, caption, SVG text).
