@@ -190,3 +190,32 @@ fn the_screen_shows_what_the_batch_reports() {
     assert_eq!((Some(ldi), Some(fr1), Some(early)), (r.ldi, r.train_failures, r.early_failures));
     assert_eq!((test_failures, reached), (r.test_failures, r.test_reached));
 }
+
+#[test]
+fn real_time_teleop_steers_by_held_keys_at_ten_hertz() {
+    let dir = tempfile::tempdir().unwrap();
+    let writer = DemoWriter::create(&dir.path().join("rt.csv")).unwrap();
+    let mut a = app_with(Config::default(), Some(writer));
+    let t0 = Instant::now();
+    a.on_key(KeyEvent::new(KeyCode::Char('t'), KeyModifiers::NONE), t0);
+    assert!(a.teleop.realtime);
+    let ms = |n: u64| t0 + std::time::Duration::from_millis(n);
+    // Left held (its repeats arrive every 30 ms) for 300 ms, then nothing.
+    for k in 0..10 {
+        a.on_key(KeyEvent::new_with_kind(KeyCode::Left, KeyModifiers::NONE, KeyEventKind::Repeat), ms(30 * k + 1));
+        a.tick(ms(30 * k + 2));
+    }
+    // Ticks at 100 ms steps: a row each, straight once the key is no longer reported.
+    for k in 4..8 {
+        a.tick(ms(100 * k));
+    }
+    let rows: Vec<f64> = a.teleop.rows.iter().map(|r| r.action_deg).collect();
+    assert_eq!(rows.len(), 6, "{rows:?}");
+    assert!(rows[..3].iter().all(|&v| v == -15.0), "{rows:?}");
+    assert_eq!(*rows.last().unwrap(), 0.0, "{rows:?}");
+    // A key release (kitty protocol) stops the turn at once.
+    a.on_key(KeyEvent::new(KeyCode::Right, KeyModifiers::NONE), ms(801));
+    a.on_key(KeyEvent::new_with_kind(KeyCode::Right, KeyModifiers::NONE, KeyEventKind::Release), ms(802));
+    a.tick(ms(900));
+    assert_eq!(a.teleop.rows.last().unwrap().action_deg, 0.0);
+}
