@@ -184,12 +184,19 @@ pub fn table(r: &Report) -> String {
     if let (Some(lse), Some(info)) = (r.method(Method::Lse), &r.lse) {
         let _ = writeln!(
             out,
-            "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs",
+            "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
+             LSE head-on (Fig. 1): in {} pairs with an obstacle ahead only, the supervisor turned hard left {} times and hard right {}; \
+             on those inputs the fit turns {:.1} deg on average and less than 20 deg in {}",
             info.rank,
             info.condition,
             info.rmse_deg,
             lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
-            lse.runs.len()
+            lse.runs.len(),
+            info.head_on.pairs,
+            info.head_on.left,
+            info.head_on.right,
+            info.head_on.mean_abs_output,
+            info.head_on.fit_soft
         );
     }
     out
@@ -304,12 +311,19 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
         let _ = writeln!(
             o,
             "\nThe least-squares fit (LSE): rank {} of 24, condition number {:.3e}, RMS residual {:.1}° over the pairs; \
-             {} test failures in {} runs.",
+             {} test failures in {} runs. Fig. 1 in the data: in the {} pairs with an obstacle ahead only (goal within 30° \
+             of the heading), the supervisor turned hard left {} times and hard right {} times; on those inputs the fit \
+             turns {:.1}° on average, and less than 20° in {} of them.",
             info.rank,
             info.condition,
             info.rmse_deg,
             lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
-            lse.runs.len()
+            lse.runs.len(),
+            info.head_on.pairs,
+            info.head_on.left,
+            info.head_on.right,
+            info.head_on.mean_abs_output,
+            info.head_on.fit_soft
         );
     }
     if !figures.is_empty() {

@@ -118,6 +118,8 @@ pub struct LseInfo {
     pub rank: usize,
     pub condition: f64,
     pub rmse_deg: f64,
+    /// The head-on rule: left and right demonstrations and the fitted consequent.
+    pub head_on: crate::learn::lse::Inconsistency,
 }
 
 /// Everything a batch produced and was made from.
@@ -247,6 +249,12 @@ impl Report {
                 rank: exp.lse.rank,
                 condition: exp.lse.condition,
                 rmse_deg: exp.lse.rmse,
+                head_on: crate::learn::lse::inconsistency(
+                    &exp.pairs,
+                    &exp.lse,
+                    &exp.cfg.fuzzy,
+                    exp.cfg.sensors.detect_threshold,
+                ),
             }),
         }
     }

@@ -59,6 +59,47 @@ pub fn fit(pairs: &[Pair], fuzzy: &FuzzyConfig, cutoff: f64) -> LseFit {
     LseFit { q, condition, rank: kept.len(), rmse }
 }
 
+/// Fig. 1 in the data: the head-on pairs (obstacle sensed ahead only, goal roughly
+/// ahead), how many the supervisor turned hard left and hard right (|y| >= 20 deg), and
+/// what the fitted controller outputs on those same inputs.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Inconsistency {
+    pub pairs: usize,
+    pub left: usize,
+    pub right: usize,
+    /// Mean |output| of the fit on those inputs (degrees).
+    pub mean_abs_output: f64,
+    /// Pairs where the fit turns by less than 20 degrees.
+    pub fit_soft: usize,
+}
+
+/// Head-on: S_front at or above `threshold`, both sides below it, |theta| < 30 deg.
+pub fn inconsistency(pairs: &[Pair], fit: &LseFit, fuzzy: &FuzzyConfig, threshold: f64) -> Inconsistency {
+    let mut out = Inconsistency { pairs: 0, left: 0, right: 0, mean_abs_output: 0.0, fit_soft: 0 };
+    let mut sum = 0.0;
+    for p in pairs {
+        let g = &p.groups;
+        if g.front < threshold || g.left >= threshold || g.right >= threshold || p.theta_deg.abs() >= 30.0 {
+            continue;
+        }
+        out.pairs += 1;
+        if p.action_deg <= -20.0 {
+            out.left += 1;
+        } else if p.action_deg >= 20.0 {
+            out.right += 1;
+        }
+        let a = fit.action(&Firing::new(&Inputs::new(g, p.theta_deg), fuzzy));
+        sum += a.abs();
+        if a.abs() < 20.0 {
+            out.fit_soft += 1;
+        }
+    }
+    if out.pairs > 0 {
+        out.mean_abs_output = sum / out.pairs as f64;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -88,5 +129,8 @@ mod tests {
         let firing = Firing::new(&Inputs::new(&pairs[0].groups, 0.0), &FuzzyConfig::default());
         assert!(f.action(&firing).abs() < 1e-9);
         assert!((f.rmse - 45.0).abs() < 1e-9);
+        let inc = inconsistency(&pairs, &f, &FuzzyConfig::default(), 100.0);
+        assert_eq!((inc.pairs, inc.left, inc.right, inc.fit_soft), (2, 1, 1, 2));
+        assert!(inc.mean_abs_output < 1e-9);
     }
 }
