@@ -209,8 +209,10 @@ impl App {
     pub fn new(s: Setup) -> App {
         let ws = s.ws;
         let mut rng = rng_for(ws.seed, &[0x7e1e_0b0b]);
-        let (start, goal) = random_start_goal(&ws.arena, &ws.cfg, &mut rng)
+        let (mut start, goal) = random_start_goal(&ws.arena, &ws.cfg, &mut rng)
             .unwrap_or((Pose { x: ws.arena.width / 2.0, y: ws.arena.height / 2.0, heading: 0.0 }, [0.0, 0.0]));
+        // A person starts facing the goal, as the test routes do.
+        start.heading = (goal[1] - start.y).atan2(goal[0] - start.x);
         let mut world = World::new(ws.arena.clone(), ws.cfg.clone(), start);
         let groups = world.sense(&mut rng);
         let mut trail = Bounded::new(TRAIL_POINTS);
