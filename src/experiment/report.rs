@@ -186,7 +186,7 @@ pub fn table(r: &Report) -> String {
             out,
             "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
              LSE head-on (Fig. 1): in {} pairs with an obstacle ahead only, the supervisor turned hard left {} times and hard right {}; \
-             on those inputs the fit turns {:.1} deg on average and less than 20 deg in {}",
+             on those inputs the fit turns {:.1} deg on average and less than 20 deg in {} of them",
             info.rank,
             info.condition,
             info.rmse_deg,
