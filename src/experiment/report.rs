@@ -181,25 +181,31 @@ pub fn table(r: &Report) -> String {
             out.push('\n');
         }
     }
-    if let (Some(lse), Some(info)) = (r.method(Method::Lse), &r.lse) {
-        let _ = writeln!(
-            out,
-            "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
-             LSE head-on (Fig. 1): in {} pairs with an obstacle ahead only, the supervisor turned hard left {} times and hard right {}; \
-             on those inputs the fit turns {:.1} deg on average and less than 20 deg in {} of them",
-            info.rank,
-            info.condition,
-            info.rmse_deg,
-            lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
-            lse.runs.len(),
-            info.head_on.pairs,
-            info.head_on.left,
-            info.head_on.right,
-            info.head_on.mean_abs_output,
-            info.head_on.fit_soft
-        );
+    if let Some(text) = lse_summary(r) {
+        let _ = writeln!(out, "{text}");
     }
     out
+}
+
+/// What the least-squares fit looked like, and Fig. 1 in the data (table and report).
+fn lse_summary(r: &Report) -> Option<String> {
+    let (lse, info) = (r.method(Method::Lse)?, r.lse.as_ref()?);
+    let h = &info.head_on;
+    Some(format!(
+        "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
+         LSE head-on (Fig. 1): in {} pairs with an obstacle ahead only, the supervisor turned hard left {} times and hard right {}; \
+         on those inputs the fit turns {:.1} deg on average and less than 20 deg in {} of them",
+        info.rank,
+        info.condition,
+        info.rmse_deg,
+        lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
+        lse.runs.len(),
+        h.pairs,
+        h.left,
+        h.right,
+        h.mean_abs_output,
+        h.fit_soft
+    ))
 }
 
 fn relative(a: &[f64], f: &[f64]) -> String {
@@ -307,24 +313,8 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
             }
         }
     }
-    if let (Some(lse), Some(info)) = (r.method(Method::Lse), &r.lse) {
-        let _ = writeln!(
-            o,
-            "\nThe least-squares fit (LSE): rank {} of 24, condition number {:.3e}, RMS residual {:.1}° over the pairs; \
-             {} test failures in {} runs. Fig. 1 in the data: in the {} pairs with an obstacle ahead only (goal within 30° \
-             of the heading), the supervisor turned hard left {} times and hard right {} times; on those inputs the fit \
-             turns {:.1}° on average, and less than 20° in {} of them.",
-            info.rank,
-            info.condition,
-            info.rmse_deg,
-            lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
-            lse.runs.len(),
-            info.head_on.pairs,
-            info.head_on.left,
-            info.head_on.right,
-            info.head_on.mean_abs_output,
-            info.head_on.fit_soft
-        );
+    if let Some(text) = lse_summary(r) {
+        let _ = writeln!(o, "\n{text}");
     }
     if !figures.is_empty() {
         let _ = writeln!(o, "\n## Figures\n");
