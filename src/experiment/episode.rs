@@ -95,8 +95,6 @@ pub struct Runner {
     /// Learning steps so far (the t of alpha_t).
     pub learn_steps: u64,
     pub episode: EpisodeStats,
-    /// The last choice made in an avoidance state (for display).
-    pub last_choice: Option<Choice>,
 }
 
 impl Runner {
@@ -114,7 +112,6 @@ impl Runner {
             theta: 0.0,
             learn_steps: 0,
             episode: EpisodeStats::default(),
-            last_choice: None,
         }
     }
 
@@ -125,7 +122,6 @@ impl Runner {
         self.start = pose;
         self.goal = goal;
         self.pending = None;
-        self.last_choice = None;
         self.episode = EpisodeStats::default();
         self.groups = self.world.sense(&mut self.rng);
         self.theta = goal_angle_deg(&self.world.pose, goal);
@@ -169,14 +165,9 @@ impl Runner {
                             None => fsl::choose(worths, &firing, cfg.fsl.temperature, &mut self.rng),
                         };
                         choice = Some(c);
-                        self.last_choice = Some(c);
                         c.action
                     }
-                    Policy::Greedy(worths) => {
-                        let c = fsl::greedy(worths, &firing, &mut self.rng);
-                        self.last_choice = Some(c);
-                        c.action
-                    }
+                    Policy::Greedy(worths) => fsl::greedy(worths, &firing, &mut self.rng).action,
                     Policy::Lse(fit) => fit.action(&firing),
                 }
             }

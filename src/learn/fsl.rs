@@ -30,11 +30,6 @@ impl Worths {
         &self.0[i]
     }
 
-    /// Largest |w|, to check the learner stays finite.
-    pub fn max_abs(&self) -> f64 {
-        self.0.iter().flatten().fold(0.0, |m, w| m.max(w.abs()))
-    }
-
     pub fn is_finite(&self) -> bool {
         self.0.iter().flatten().all(|w| w.is_finite())
     }
@@ -63,11 +58,6 @@ impl Choice {
         // A convex combination of the candidates, up to rounding: keep it in their range.
         let action = action.clamp(CANDIDATES[0], CANDIDATES[N_CAND - 1]);
         Choice { firing, picks, action, q }
-    }
-
-    /// The candidate picked by `rule` (0-based), if it fired.
-    pub fn pick_of(&self, rule: usize) -> Option<usize> {
-        self.firing.iter().position(|(r, _)| r == rule).map(|k| self.picks[k] as usize)
     }
 }
 

@@ -22,10 +22,6 @@ impl Counts {
     pub fn total(&self) -> u64 {
         self.0.iter().flatten().map(|&c| u64::from(c)).sum()
     }
-
-    pub fn rule_total(&self, i: usize) -> u32 {
-        self.0[i].iter().sum()
-    }
 }
 
 /// The candidate nearest `v` (ties to the first, i.e. smaller, candidate).

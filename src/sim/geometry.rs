@@ -198,18 +198,6 @@ impl Geometry {
         Geometry { width, height, robot_radius, reach, bodies, n_solids: solids.len(), nx, ny, offsets, items, all }
     }
 
-    pub fn width(&self) -> f64 {
-        self.width
-    }
-
-    pub fn height(&self) -> f64 {
-        self.height
-    }
-
-    pub fn robot_radius(&self) -> f64 {
-        self.robot_radius
-    }
-
     /// The shapes that can matter to a query from `p` reaching `extent` cm.
     fn candidates(&self, p: [f64; 2], extent: f64) -> &[u32] {
         let inside = p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= self.width && p[1] <= self.height;
