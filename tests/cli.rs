@@ -196,3 +196,17 @@ fn unwritable_outputs_are_errors_not_panics() {
         assert!(stderr(&o).contains("cannot create"), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn the_workbench_without_a_terminal_says_so_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("rec.csv");
+    let o = run(&["teleop", "--out", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("needs a terminal"), "{}", stderr(&o));
+    assert!(!out.exists(), "no recording is created when the screen cannot open");
+    // Bad input is still reported first, with status 2.
+    let o = run(&["train", "--demos", "no/such.csv"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("no/such.csv"));
+}
