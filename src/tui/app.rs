@@ -278,11 +278,11 @@ impl App {
             self.help = !self.help;
             return;
         }
-        if k.kind == KeyEventKind::Repeat && !(self.screen == Screen::Teleop && is_arrow(k.code)) {
-            // Only the joystick takes key repeats; a held `n` still steps (below).
-            if k.code != KeyCode::Char('n') {
-                return;
-            }
+        // Key repeats (kitty protocol) count only for the joystick's arrows and for `n`
+        // (a held `n` keeps single-stepping); a held `m` must not restart learning.
+        let repeatable = (self.screen == Screen::Teleop && is_arrow(k.code)) || k.code == KeyCode::Char('n');
+        if k.kind == KeyEventKind::Repeat && !repeatable {
+            return;
         }
         match self.screen {
             Screen::Teleop => self.teleop_key(k, now),
@@ -567,11 +567,9 @@ impl App {
     /// "fastest") and real-time teleop. Returns whether anything changed.
     pub fn tick(&mut self, now: Instant) -> bool {
         let mut changed = false;
-        for f in [&mut self.teleop.flash] {
-            if *f > 0 {
-                *f -= 1;
-                changed = true;
-            }
+        if self.teleop.flash > 0 {
+            self.teleop.flash -= 1;
+            changed = true;
         }
         if self.screen == Screen::Teleop && self.teleop.realtime {
             let due = self.teleop.last_tick.is_none_or(|t| now.duration_since(t) >= REALTIME_TICK);
