@@ -156,21 +156,21 @@ impl Runner {
         let mut choice = None;
         let command = match behaviour {
             Behaviour::Seek => seek_command(self.theta, cfg.control.seek_max_turn_deg),
-            Behaviour::Avoid => {
-                let firing = self.firing();
-                match &self.policy {
-                    Policy::Learn { worths, .. } => {
-                        let c = match self.pending.take() {
-                            Some(c) => c,
-                            None => fsl::choose(worths, &firing, cfg.fsl.temperature, &mut self.rng),
-                        };
-                        choice = Some(c);
-                        c.action
-                    }
-                    Policy::Greedy(worths) => fsl::greedy(worths, &firing, &mut self.rng).action,
-                    Policy::Lse(fit) => fit.action(&firing),
+            // The pick Sarsa made at this state as the previous update's next state, if
+            // any, already holds its firing strengths.
+            Behaviour::Avoid => match (&self.policy, self.pending.take()) {
+                (Policy::Learn { .. }, Some(c)) => {
+                    choice = Some(c);
+                    c.action
                 }
-            }
+                (Policy::Learn { worths, .. }, None) => {
+                    let c = fsl::choose(worths, &self.firing(), cfg.fsl.temperature, &mut self.rng);
+                    choice = Some(c);
+                    c.action
+                }
+                (Policy::Greedy(worths), _) => fsl::greedy(worths, &self.firing(), &mut self.rng).action,
+                (Policy::Lse(fit), _) => fit.action(&self.firing()),
+            },
         }
         .clamp(-45.0, 45.0);
 
