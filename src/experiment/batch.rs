@@ -55,10 +55,6 @@ impl Experiment {
         let lse = lse::fit(&pairs, &cfg.fuzzy, cfg.lse.svd_cutoff);
         Experiment { cfg, train, tests, demos_path: demos_path.to_path_buf(), pairs, counts, lse }
     }
-
-    pub fn test_routes(&self) -> usize {
-        self.tests.iter().map(|a| a.routes.len()).sum()
-    }
 }
 
 /// The result of one run of one method.

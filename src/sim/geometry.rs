@@ -210,29 +210,6 @@ impl Geometry {
         &self.items[self.offsets[k] as usize..self.offsets[k + 1] as usize]
     }
 
-    /// Distance along a ray from `origin` in direction `angle` (world radians) to the
-    /// first solid surface, if one is within `max_len`. `from` is a point within
-    /// `robot_radius` of the origin that selects the candidate shapes (the robot centre).
-    pub fn ray(&self, from: [f64; 2], origin: [f64; 2], angle: f64, max_len: f64) -> Option<f64> {
-        let extent = max_len + dist(from, origin);
-        let ray = Ray::new(
-            Point::new(origin[0] as f32, origin[1] as f32),
-            Vector::new(angle.cos() as f32, angle.sin() as f32),
-        );
-        let mut best: Option<f32> = None;
-        for &i in self.candidates(from, extent) {
-            let b = &self.bodies[i as usize];
-            if !within(b.bound_center, from, b.bound_radius + extent) {
-                continue;
-            }
-            let max = best.unwrap_or(max_len as f32);
-            if let Some(t) = b.ray(&ray, max) {
-                best = Some(t);
-            }
-        }
-        best.map(f64::from)
-    }
-
     /// Casts several rays from points around `from`, each `(origin, unit direction)`,
     /// writing the distances (or `None`) to `out`. Shares one candidate look-up.
     pub fn rays(&self, from: [f64; 2], rays: &[([f64; 2], [f64; 2])], max_len: f64, out: &mut [Option<f64>]) {
@@ -377,18 +354,25 @@ mod tests {
         Geometry::new(120.0, 80.0, &[Solid::rect([60.0, 40.0], [5.0, 5.0], 0.0)], 3.5)
     }
 
+    /// One ray through the production query.
+    fn ray(g: &Geometry, from: [f64; 2], angle: f64, max_len: f64) -> Option<f64> {
+        let mut out = [None];
+        g.rays(from, &[(from, [angle.cos(), angle.sin()])], max_len, &mut out);
+        out[0]
+    }
+
     #[test]
     fn ray_hits_box_face() {
         let g = one_box();
-        let d = g.ray([50.0, 40.0], [50.0, 40.0], 0.0, 10.0).unwrap();
+        let d = ray(&g, [50.0, 40.0], 0.0, 10.0).unwrap();
         assert!((d - 5.0).abs() < 1e-4, "{d}");
-        assert!(g.ray([50.0, 40.0], [50.0, 40.0], std::f64::consts::PI, 10.0).is_none());
+        assert!(ray(&g, [50.0, 40.0], std::f64::consts::PI, 10.0).is_none());
     }
 
     #[test]
     fn ray_hits_wall() {
         let g = one_box();
-        let d = g.ray([3.0, 40.0], [3.0, 40.0], std::f64::consts::PI, 10.0).unwrap();
+        let d = ray(&g, [3.0, 40.0], std::f64::consts::PI, 10.0).unwrap();
         assert!((d - 3.0).abs() < 1e-4, "{d}");
     }
 
@@ -447,17 +431,21 @@ mod tests {
             .collect();
         let g = Geometry::new(120.0, 80.0, &solids, 3.5);
         for k in 0..2000 {
+            // The sensors' query: eight rays from the body edge around the centre p.
             let p = [1.0 + (k as f64 * 7.3) % 118.0, 1.0 + (k as f64 * 3.7) % 78.0];
-            let a = k as f64 * 0.37;
-            let fast = g.ray(p, p, a, 5.0);
-            let mut slow: Option<f64> = None;
-            let ray = Ray::new(Point::new(p[0] as f32, p[1] as f32), Vector::new(a.cos() as f32, a.sin() as f32));
-            for b in &g.bodies {
-                if let Some(t) = b.ray(&ray, 5.0) {
-                    slow = Some(slow.map_or(f64::from(t), |s: f64| s.min(f64::from(t))));
-                }
+            let rays: Vec<([f64; 2], [f64; 2])> = (0..8)
+                .map(|s| {
+                    let a = k as f64 * 0.37 + s as f64 * 0.785;
+                    ([p[0] + 3.5 * a.cos(), p[1] + 3.5 * a.sin()], [a.cos(), a.sin()])
+                })
+                .collect();
+            let mut fast = [None; 8];
+            g.rays(p, &rays, 5.0, &mut fast);
+            for (s, &(o, d)) in rays.iter().enumerate() {
+                let cast = Ray::new(Point::new(o[0] as f32, o[1] as f32), Vector::new(d[0] as f32, d[1] as f32));
+                let slow = g.bodies.iter().filter_map(|b| b.ray(&cast, 5.0)).map(f64::from).reduce(f64::min);
+                assert_eq!(fast[s], slow, "at {p:?}, ray {s}");
             }
-            assert_eq!(fast, slow, "at {p:?} angle {a}");
         }
     }
 }
