@@ -107,6 +107,12 @@ pub fn sample_softmax<R: Rng + ?Sized>(mu: f64, w: &[f64; N_CAND], temperature: 
     p.iter().rposition(|&x| x > 0.0).unwrap_or(N_CAND - 1)
 }
 
+/// The first best candidate of a rule and its worth (for display; the policy breaks
+/// ties at random with [`argmax_random_tie`]).
+pub fn first_best(w: &[f64; N_CAND]) -> (usize, f64) {
+    w.iter().enumerate().fold((0, f64::NEG_INFINITY), |a, (j, &x)| if x > a.1 { (j, x) } else { a })
+}
+
 /// The best candidate of a rule, ties broken at random (taking the first would favour
 /// -45, the first candidate).
 pub fn argmax_random_tie<R: Rng + ?Sized>(w: &[f64; N_CAND], rng: &mut R) -> usize {

@@ -11,7 +11,7 @@ use ratatui::widgets::{Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph,
 use super::app::{App, LearnState, Screen, Source};
 use super::arena_view::{ArenaView, GOAL, PathLayer, START, TRAIL};
 use crate::control::describe_rule;
-use crate::learn::{CANDIDATES, N_CAND};
+use crate::learn::{CANDIDATES, N_CAND, fsl};
 
 /// Smallest terminal the workbench draws in.
 pub const MIN_SIZE: (u16, u16) = (60, 20);
@@ -164,24 +164,7 @@ fn teleop(app: &App, area: Rect, buf: &mut Buffer) {
         (None, _) => "not recording".to_string(),
     };
     let title = format!(" sfsl · teleop · {} · {} · {} rows ", app.ws.arena_label, rec, t.rows.len());
-    let block = Block::bordered().title(title);
-    let inner = block.inner(left);
-    block.render(left, buf);
-    let mut trail = t.trail.items.iter().copied();
-    ArenaView {
-        arena: &app.ws.arena,
-        cache: &app.raster,
-        robot: Some(t.world.pose),
-        flash: t.flash > 0,
-        percept: Some(&t.world.percept),
-        goal: Some(t.goal),
-        start: Some(t.start.pos()),
-        trail: &mut trail,
-        paths: &[],
-        starts: &[],
-        goals: &[],
-    }
-    .render(inner, buf);
+    live_arena(app, left, title, &t.world, t.flash > 0, t.goal, t.start.pos(), &t.trail, buf);
     let g = t.groups;
     let lines = vec![
         kv(&[
@@ -202,6 +185,39 @@ fn teleop(app: &App, area: Rect, buf: &mut Buffer) {
         Line::from(Span::styled("the rows recorded (or the demos file).", DIM)),
     ];
     Paragraph::new(lines).block(Block::bordered().title(" robot ")).render(right, buf);
+}
+
+/// A bordered panel with the robot driving in the workbench's arena (teleop, learning).
+#[allow(clippy::too_many_arguments)]
+fn live_arena(
+    app: &App,
+    area: Rect,
+    title: String,
+    world: &crate::sim::World,
+    flash: bool,
+    goal: [f64; 2],
+    start: [f64; 2],
+    trail: &super::history::Bounded<[f64; 2]>,
+    buf: &mut Buffer,
+) {
+    let block = Block::bordered().title(title);
+    let inner = block.inner(area);
+    block.render(area, buf);
+    let mut points = trail.items.iter().copied();
+    ArenaView {
+        arena: &app.ws.arena,
+        cache: &app.raster,
+        robot: Some(world.pose),
+        flash,
+        percept: Some(&world.percept),
+        goal: Some(goal),
+        start: Some(start),
+        trail: &mut points,
+        paths: &[],
+        starts: &[],
+        goals: &[],
+    }
+    .render(inner, buf);
 }
 
 fn kv(items: &[(&str, String)]) -> Line<'static> {
@@ -266,8 +282,7 @@ fn init(app: &App, area: Rect, buf: &mut Buffer) {
             spans.push(Span::styled(if v == 0 { format!("{:>5}", "·") } else { format!("{v:>5}") }, heat));
         }
         let row = &w.0[rule];
-        let (best, bw) =
-            row.iter().enumerate().fold((0, f64::NEG_INFINITY), |a, (j, &x)| if x > a.1 { (j, x) } else { a });
+        let (best, bw) = fsl::first_best(row);
         if total > 0 || bw != 0.0 {
             spans.push(Span::raw(format!("   {:>4.0}° {:+.3}", CANDIDATES[best], bw)));
         }
@@ -286,25 +301,8 @@ fn learn(app: &App, area: Rect, buf: &mut Buffer) {
     let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
     let (left, right) = split_side(area, side);
     let title = format!(" sfsl · learning · {} · {} · seed {} ", l.method.label(), app.ws.arena_label, app.ws.seed);
-    let block = Block::bordered().title(title);
-    let inner = block.inner(left);
-    block.render(left, buf);
     let r = &l.learning.runner;
-    let mut trail = l.trail.items.iter().copied();
-    ArenaView {
-        arena: &app.ws.arena,
-        cache: &app.raster,
-        robot: Some(r.world.pose),
-        flash: l.flash > 0,
-        percept: Some(&r.world.percept),
-        goal: Some(r.goal),
-        start: Some(r.start.pos()),
-        trail: &mut trail,
-        paths: &[],
-        starts: &[],
-        goals: &[],
-    }
-    .render(inner, buf);
+    live_arena(app, left, title, &r.world, l.flash > 0, r.goal, r.start.pos(), &l.trail, buf);
     let [prog, coll, chart] =
         Layout::vertical([Constraint::Length(9), Constraint::Length(5), Constraint::Min(8)]).areas(right);
     progress(app, l, prog, buf);
@@ -385,9 +383,7 @@ fn worth_chart(l: &LearnState, area: Rect, buf: &mut Buffer) {
     let inner = block.inner(area);
     block.render(area, buf);
     let [plot, legend] = Layout::horizontal([Constraint::Min(10), Constraint::Length(15)]).areas(inner);
-    let worths = l.learning.runner.policy.worths().cloned().unwrap_or_default();
-    let greedy =
-        worths.0[rule].iter().enumerate().fold((0, f64::NEG_INFINITY), |a, (j, &w)| if w > a.1 { (j, w) } else { a }).0;
+    let greedy = l.learning.runner.policy.worths().map_or(0, |w| fsl::first_best(w.rule(rule)).0);
     let (lo, hi) = l.history.range(rule);
     let (lo, hi) = if hi - lo < 1e-9 { (lo - 0.1, hi + 0.1) } else { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) };
     let xmax = (l.history.last_step.max(1)) as f64;
