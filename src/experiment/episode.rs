@@ -381,7 +381,7 @@ mod tests {
     use std::path::Path;
 
     fn arena() -> Arc<Arena> {
-        let text = "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [12.0, 12.0]\n[[route]]\nstart_cm = [10.0, 40.0]\ngoal_cm = [110.0, 40.0]\n";
+        let text = "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [12.0, 12.0]\n[[route]]\nstart_cm = [10.0, 40.0]\ngoal_cm = [110.0, 40.0]\n[[route]]\nstart_cm = [10.0, 20.0]\ngoal_cm = [110.0, 20.0]\n";
         Arc::new(Arena::parse(Path::new("t.toml"), text, 3.5).unwrap())
     }
 
@@ -422,14 +422,16 @@ mod tests {
     #[test]
     fn route_runs_are_greedy_and_measure_distance() {
         let cfg = Arc::new(Config::default());
-        let r = run_route(arena(), cfg, Policy::Greedy(Worths::default()), 0, 1, 0);
+        // Route 1 goes round the box: whatever the policy, the path is recorded step by step.
+        let r = run_route(arena(), cfg.clone(), Policy::Greedy(Worths::default()), 0, 1, 0);
         assert!(r.steps > 0);
-        assert!(r.distance_cm >= 0.0);
         assert_eq!(r.path.len() as u32, r.steps + 1);
-        if r.reached {
-            // At least the straight-line distance minus the goal radius (and the 0.9%
-            // of 0.013 over the true 0.01288 cm per pulse).
-            assert!(r.distance_cm >= 95.0 - 5.0, "{}", r.distance_cm);
-        }
+        // Route 2 is free: goal seeking alone drives straight in 1 cm steps until the
+        // centre is less than 5 cm from the goal (96 steps: at 95 it is exactly 5 cm
+        // away); 96 cm is 7453 whole pulses a wheel (77.64 a cm), times 0.013 cm.
+        let r = run_route(arena(), cfg, Policy::Greedy(Worths::default()), 1, 1, 0);
+        assert!(r.reached && r.failures == 0, "{r:?}");
+        assert_eq!(r.steps, 96);
+        assert!((r.distance_cm - 7453.0 * 0.013).abs() < 1e-9, "{}", r.distance_cm);
     }
 }
