@@ -7,9 +7,8 @@ use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::time::Instant;
 
-use sfsl::config::Config;
+use sfsl::Config;
 use sfsl::tui::App;
-use sfsl::tui::app::step_learning;
 
 #[path = "../tests/common/mod.rs"]
 mod common;
@@ -18,7 +17,7 @@ fn learning_app() -> App {
     let mut app = common::app_with(Config::default(), None);
     app.on_key(KeyEvent::new(KeyCode::Char('l'), KeyModifiers::NONE), Instant::now());
     app.on_key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE), Instant::now());
-    step_learning(app.learn.as_mut().unwrap(), 20_000, None);
+    app.advance_learning(20_000);
     app
 }
 

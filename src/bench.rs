@@ -1,19 +1,20 @@
 //! `sfsl bench`: control steps per second, single thread, in the training arena, for
-//! the simulation alone (sense and move under random commands, with the recoveries of
-//! the protocol) and for simulation plus FSL learning (the learning phase from w = 0,
-//! restarted when it ends). Each figure is the median of five timed repeats.
+//! the simulation alone (the task's environment under random commands, with the
+//! recoveries of the protocol) and for simulation plus FSL learning (the learning phase
+//! from w = 0, restarted when it ends). Each figure is the median of five timed repeats.
 
 use rand::Rng;
 use serde::Serialize;
 use std::sync::Arc;
 use std::time::Instant;
 
+use crate::agent::Method;
 use crate::config::Config;
-use crate::control::closeness;
-use crate::experiment::seeds::rng_for;
-use crate::experiment::{Algo, Learning, Policy};
-use crate::learn::Worths;
-use crate::sim::{Arena, World, random_start_goal};
+use crate::experiment::Learning;
+use crate::learn::Supervision;
+use crate::seeds::{rng_for, stream};
+use crate::sim::Arena;
+use crate::task::Env;
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
@@ -23,38 +24,44 @@ pub struct BenchResult {
     pub steps_per_repeat: u64,
 }
 
-/// Steps the simulation alone `n` times; returns a checksum so no work is optimised away.
-pub fn sim_steps(arena: &Arc<Arena>, cfg: &Arc<Config>, n: u64, seed: u64) -> f64 {
-    let mut rng = rng_for(seed, &[77]);
-    let (pose, _) = random_start_goal(arena, cfg, &mut rng).expect("the training arena has room");
-    let mut w = World::new(arena.clone(), cfg.clone(), pose);
+/// Steps the environment alone `n` times; returns a checksum so no work is optimised
+/// away.
+pub fn sim_steps(arena: &Arc<Arena>, cfg: &Config, n: u64, seed: u64) -> f64 {
+    let mut rng = rng_for(seed, &[stream::BENCH]);
+    let mut env = Env::new(arena.clone(), cfg);
+    let Some((pose, goal)) = env.draw_start_goal(&mut rng) else { return 0.0 };
+    env.reset(pose, goal, &mut rng);
     let mut sum = 0.0;
     for _ in 0..n {
         let cmd: f64 = rng.random_range(-45.0..45.0);
-        let m = w.act(cmd, cfg.robot.step_cm);
-        let g = w.sense(&mut rng);
-        if m.contact || closeness(&g) >= cfg.reward.failure_n {
-            w.recover(&mut rng);
+        let t = env.step(cmd, &mut rng);
+        if t.failure {
+            env.recover(&mut rng);
         }
-        sum += g.front;
+        sum += t.obs.groups.front;
     }
     sum
 }
 
-/// Steps FSL learning `n` control steps (restarting learning when it ends).
-pub fn learn_steps(arena: &Arc<Arena>, cfg: &Arc<Config>, n: u64, seed: u64) -> u64 {
-    let fresh = |s| {
-        Learning::new(arena.clone(), cfg.clone(), Policy::Learn { worths: Worths::default(), algo: Algo::Sarsa }, s)
-    };
-    let mut l = fresh(seed);
+/// A fresh FSL learning run (w = 0) with run seed `seed`.
+pub fn fresh_fsl(arena: &Arc<Arena>, cfg: &Config, seed: u64) -> Learning {
+    let mut rng = rng_for(seed, &[stream::INIT]);
+    let agent = Method::FSL.build(&Supervision::none(cfg), cfg, &mut rng);
+    Learning::new(arena.clone(), cfg, agent, seed)
+}
+
+/// Steps FSL learning `n` control steps (restarting learning when it ends); returns the
+/// learning steps made.
+pub fn learn_steps(arena: &Arc<Arena>, cfg: &Config, n: u64, seed: u64) -> u64 {
+    let mut l = fresh_fsl(arena, cfg, seed);
     let mut learned = 0;
     let mut s = seed;
     for _ in 0..n {
         match l.step() {
-            Some((info, _)) => learned += u64::from(info.learned),
+            Some(o) => learned += u64::from(o.learned),
             None => {
                 s += 1;
-                l = fresh(s);
+                l = fresh_fsl(arena, cfg, s);
             }
         }
     }
@@ -66,17 +73,18 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Runs both benchmarks.
-pub fn run(arena: Arc<Arena>, cfg: Arc<Config>, steps: u64, repeats: usize) -> BenchResult {
+/// Runs both benchmarks, `repeats` (at least one) times each, interleaved.
+pub fn run(arena: &Arc<Arena>, cfg: &Config, steps: u64, repeats: usize) -> BenchResult {
+    let repeats = repeats.max(1);
     let mut sim = Vec::new();
     let mut learn = Vec::new();
     // Interleaved repeats, so machine noise hits both alike.
     for k in 0..repeats {
         let t = Instant::now();
-        std::hint::black_box(sim_steps(&arena, &cfg, steps, k as u64));
+        std::hint::black_box(sim_steps(arena, cfg, steps, k as u64));
         sim.push(steps as f64 / t.elapsed().as_secs_f64());
         let t = Instant::now();
-        std::hint::black_box(learn_steps(&arena, &cfg, steps, k as u64));
+        std::hint::black_box(learn_steps(arena, cfg, steps, k as u64));
         learn.push(steps as f64 / t.elapsed().as_secs_f64());
     }
     BenchResult { sim_steps_per_s: median(sim), learn_steps_per_s: median(learn), repeats, steps_per_repeat: steps }

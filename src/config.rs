@@ -25,7 +25,7 @@ pub struct Config {
 }
 
 /// The e-puck (Section 3.1).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotConfig {
     pub radius_cm: f64,
@@ -52,7 +52,7 @@ impl Default for RobotConfig {
 }
 
 /// The IR sensors (Eq. 7 and the Webots table).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorConfig {
     /// Gaussian noise of the Webots table; `--no-noise` switches it off.
@@ -68,7 +68,7 @@ impl Default for SensorConfig {
 }
 
 /// Subsumption (Section 3.2).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControlConfig {
     /// Goal seeking rotates by clamp(theta, -max, +max).
@@ -82,7 +82,7 @@ impl Default for ControlConfig {
 }
 
 /// Membership functions (Fig. 8's defaults from SPEC.md).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FuzzyConfig {
     /// Near(x) = min(1, x / near_full): the normalised input at which Near is 1.
@@ -96,7 +96,7 @@ impl Default for FuzzyConfig {
 }
 
 /// Fuzzy Sarsa Learning (Eqs. 2-6).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FslConfig {
     pub gamma: f64,
@@ -123,7 +123,7 @@ pub enum AngleUnit {
 }
 
 /// The reward (Eqs. 10 and 11).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RewardConfig {
     pub delta_unit: AngleUnit,
@@ -150,7 +150,7 @@ impl Default for RewardConfig {
 }
 
 /// The learning and test protocol (Section 5).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ProtocolConfig {
     pub max_steps: u32,
@@ -190,7 +190,7 @@ pub enum RowSelection {
 }
 
 /// The supervised worth initialisation (Section 4).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct InitConfig {
     pub rows: RowSelection,
@@ -210,7 +210,7 @@ impl Default for InitConfig {
 }
 
 /// The least-squares baseline.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct LseConfig {
     /// Singular values below this fraction of the largest are cut off.
@@ -224,7 +224,7 @@ impl Default for LseConfig {
 }
 
 /// The scripted supervisor that makes demonstrations where no person is at hand.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SupervisorConfig {
     pub seek_max_turn_deg: f64,

@@ -1,9 +1,10 @@
-//! Errors of bad input, as values that name the file and, where known, line and column.
+//! The crate's one error type, [`Error`], and [`InputError`], the error of bad input
+//! that names the file and, where known, line and column.
 //!
-//! Every file the program reads (arena, demonstration, configuration) goes through
-//! [`read_text_limited`], so a huge file or a directory gets a message, never an
-//! allocation of its whole size or a panic. The binary maps [`InputError`] to exit
-//! status 2.
+//! Every file the program reads (arena, demonstration, configuration, results) goes
+//! through [`read_text_limited`], so a huge file or a directory gets a message, never an
+//! allocation of its whole size or a panic. [`Error::exit_code`] is the one place that
+//! says which failures are bad input (status 2) and which are not (status 1).
 
 use std::fmt;
 use std::io::Read;
@@ -12,6 +13,47 @@ use std::path::{Path, PathBuf};
 /// The largest input file read (arenas, configurations); demonstration files have
 /// their own, larger limit.
 pub const MAX_TEXT_BYTES: u64 = 1 << 20;
+
+/// Everything that can go wrong, as the binary reports it.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Bad input: a file or a value given by the user.
+    #[error(transparent)]
+    Input(#[from] InputError),
+    /// An output that could not be written (or a directory that could not be made).
+    #[error("{}: cannot {what}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        /// What was attempted: "create", "write", "create its directory"...
+        what: &'static str,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A figure that plotters could not draw.
+    #[error("figure {name}: {message}")]
+    Figure { name: String, message: String },
+    /// The terminal could not be set up or drawn to.
+    #[error("terminal: {0}")]
+    Terminal(#[source] std::io::Error),
+    /// The workbench was started without a terminal to draw on.
+    #[error("the workbench needs a terminal; use --batch for the headless experiment")]
+    NoTerminal,
+}
+
+impl Error {
+    /// The exit status: 2 for bad input, 1 for everything else.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Error::Input(_) => 2,
+            _ => 1,
+        }
+    }
+
+    /// An I/O failure on `path` while attempting `what`.
+    pub fn io(path: &Path, what: &'static str, source: std::io::Error) -> Error {
+        Error::Io { path: path.to_path_buf(), what, source }
+    }
+}
 
 /// A problem with a file or a value given by the user.
 #[derive(Debug, Clone, PartialEq)]

@@ -82,7 +82,7 @@ fn demo_writes_the_requested_avoid_rows() {
     let out = dir.path().join("d.csv");
     let o = run(&["demo", "--samples", "50", "--seed", "2", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let rows = sfsl::demo::file::read(&out).unwrap();
+    let rows = sfsl::demo::read(&out).unwrap();
     let avoid = rows.iter().filter(|r| r.mode == sfsl::control::Behaviour::Avoid).count();
     assert_eq!(avoid, 50);
     assert!(rows.len() > 50);

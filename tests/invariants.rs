@@ -1,6 +1,6 @@
-//! Invariants of the simulation over random worlds (proptest): the robot never overlaps
-//! a solid, never leaves the arena, its encoders only grow, and every sensor value is
-//! within [0, 3500]. A plain `cargo test` runs about 200,000 control steps; the ignored
+//! Invariants of the simulation over random worlds (proptest), driven through the task's
+//! environment with its recoveries: the robot never overlaps a solid, never leaves the
+//! arena, its encoders only grow, and every sensor value is within [0, 3500]. A plain `cargo test` runs about 200,000 control steps; the ignored
 //! heavy test (run by `.ci/run`) over a million.
 
 use proptest::prelude::*;
@@ -8,9 +8,8 @@ use rand::{Rng, SeedableRng};
 use std::path::Path;
 use std::sync::Arc;
 
-use sfsl::config::Config;
-use sfsl::control::closeness;
-use sfsl::sim::{Arena, Pose, World, random_free_point};
+use sfsl::sim::Arena;
+use sfsl::{Config, Env};
 
 #[derive(Debug, Clone)]
 enum Shape {
@@ -55,31 +54,27 @@ fn arena_text(shapes: &[Shape]) -> String {
 fn drive(shapes: &[Shape], seed: u64, steps: usize, step_cm: f64) -> usize {
     let mut cfg = Config::default();
     cfg.robot.step_cm = step_cm;
-    let cfg = Arc::new(cfg);
     let arena = Arc::new(Arena::parse(Path::new("random.toml"), &arena_text(shapes), 3.5).unwrap());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let Some(p) = random_free_point(&arena, &cfg, &mut rng) else {
+    let mut env = Env::new(arena, &cfg);
+    let Some((start, goal)) = env.draw_start_goal(&mut rng) else {
         return 0;
     };
-    let mut w = World::new(arena.clone(), cfg.clone(), Pose { x: p[0], y: p[1], heading: rng.random_range(-3.0..3.0) });
+    env.reset(start, goal, &mut rng);
     let mut prev = (0, 0);
     for _ in 0..steps {
         let cmd = rng.random_range(-45.0..=45.0);
-        let m = w.act(cmd, step_cm);
-        let g = w.sense(&mut rng);
-        if m.contact || closeness(&g) >= 2500.0 {
-            w.recover(&mut rng);
+        if env.step(cmd, &mut rng).failure {
+            env.recover(&mut rng);
         }
+        let w = env.world();
         let gap = w.gap();
-        assert!(gap >= -1e-3, "overlap of {gap} cm at {:?}", w.pose);
-        assert!(
-            w.pose.x > 0.0 && w.pose.x < 120.0 && w.pose.y > 0.0 && w.pose.y < 80.0,
-            "left the arena: {:?}",
-            w.pose
-        );
+        let pose = w.pose();
+        assert!(gap >= -1e-3, "overlap of {gap} cm at {pose:?}");
+        assert!(pose.x > 0.0 && pose.x < 120.0 && pose.y > 0.0 && pose.y < 80.0, "left the arena: {pose:?}");
         assert!(w.encoders.left >= prev.0 && w.encoders.right >= prev.1);
         prev = (w.encoders.left, w.encoders.right);
-        for v in w.percept.raw {
+        for v in w.percept().raw {
             assert!((0.0..=3500.0).contains(&v), "sensor value {v}");
         }
     }
@@ -123,7 +118,7 @@ mod controller {
     use proptest::prelude::*;
     use rand::SeedableRng;
     use sfsl::config::FuzzyConfig;
-    use sfsl::control::{Firing, Inputs};
+    use sfsl::control::fuzzy::{Antecedents, Firing, Inputs};
     use sfsl::learn::fsl::{self, N_CAND, Worths};
     use sfsl::learn::init;
     use sfsl::learn::{CANDIDATES, Pair};
@@ -147,7 +142,7 @@ mod controller {
 
         #[test]
         fn firing_strengths_are_a_partition_of_unity(l in sensor(), f in sensor(), r in sensor(), t in theta()) {
-            let firing = Firing::new(&Inputs::new(&Groups { left: l, front: f, right: r }, t), &FuzzyConfig::default());
+            let firing = Firing::new(&Inputs::new(&Groups { left: l, front: f, right: r }, t, 2500.0), &FuzzyConfig::default());
             prop_assert!(firing.len >= 1 && firing.len <= 16);
             let mut sum = 0.0;
             for (_, mu) in firing.iter() {
@@ -160,7 +155,7 @@ mod controller {
         #[test]
         fn output_stays_within_candidates(l in sensor(), f in sensor(), r in sensor(), t in theta(),
                                           ws in prop::collection::vec(worth(), 24 * N_CAND), seed in any::<u64>()) {
-            let firing = Firing::new(&Inputs::new(&Groups { left: l, front: f, right: r }, t), &FuzzyConfig::default());
+            let firing = Firing::new(&Inputs::new(&Groups { left: l, front: f, right: r }, t, 2500.0), &FuzzyConfig::default());
             let mut w = Worths::default();
             for (k, v) in ws.iter().enumerate() {
                 w.0[k / N_CAND][k % N_CAND] = *v;
@@ -203,11 +198,11 @@ mod controller {
                 .into_iter()
                 .map(|(l, f, r, t, y)| Pair { groups: Groups { left: l, front: f, right: r }, theta_deg: t, action_deg: y })
                 .collect();
-            let cfg = FuzzyConfig::default();
-            let c = init::count(&pairs, &cfg, 4);
+            let a = Antecedents::new(&sfsl::Config::default());
+            let c = init::count(&pairs, &a, 4);
             let expected: u64 = pairs
                 .iter()
-                .map(|p| Firing::new(&Inputs::new(&p.groups, p.theta_deg), &cfg).len.min(4) as u64)
+                .map(|p| a.firing(&p.groups, p.theta_deg).len.min(4) as u64)
                 .sum();
             prop_assert_eq!(c.total(), expected);
             let w = init::paper_worths(&c);

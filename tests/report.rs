@@ -17,7 +17,13 @@ fn sfsl(args: &[&str], threads: &str) -> std::process::Output {
 /// The files of a directory, compared by name and a digest (so a failure names files,
 /// not megabytes of bytes).
 fn files(dir: &Path) -> Vec<(String, usize, u64)> {
-    raw_files(dir).into_iter().map(|(n, b)| (n, b.len(), sfsl::sim::arena::fnv1a(&b))).collect()
+    use std::hash::{Hash, Hasher};
+    let digest = |b: &[u8]| {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        b.hash(&mut h);
+        h.finish()
+    };
+    raw_files(dir).into_iter().map(|(n, b)| (n, b.len(), digest(&b))).collect()
 }
 
 fn raw_files(dir: &Path) -> Vec<(String, Vec<u8>)> {

@@ -102,7 +102,7 @@ fn arrow_keys_record_one_row_each() {
     assert!(screen.contains("robot"));
     s.keys(&["q"]);
     s.wait_exit();
-    let rows = sfsl::demo::file::read(&out).unwrap();
+    let rows = sfsl::demo::read(&out).unwrap();
     assert_eq!(rows.len(), sent);
     assert_eq!(rows.iter().filter(|r| r.action_deg == 0.0).count(), 13);
     assert_eq!(rows.iter().filter(|r| r.action_deg == -15.0).count(), 2);
@@ -150,6 +150,6 @@ fn killed_mid_teleop_loses_no_shown_row() {
     while Path::new(&format!("/proc/{pid}")).exists() && t.elapsed() < Duration::from_secs(5) {
         std::thread::sleep(Duration::from_millis(20));
     }
-    let rows = sfsl::demo::file::read(&out).expect("the file still parses");
+    let rows = sfsl::demo::read(&out).expect("the file still parses");
     assert!(rows.len() >= shown, "{} rows in the file, {shown} shown", rows.len());
 }

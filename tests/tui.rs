@@ -6,11 +6,11 @@ use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::time::Instant;
 
-use sfsl::config::Config;
 use sfsl::demo::DemoWriter;
-use sfsl::experiment::Method;
-use sfsl::tui::app::{HISTORY_POINTS, TRAIL_POINTS, step_learning};
+use sfsl::tui::screens::learn::HISTORY_POINTS;
+use sfsl::tui::screens::teleop::TRAIL_POINTS;
 use sfsl::tui::{App, Screen};
+use sfsl::{Config, Method};
 
 mod common;
 use common::{app_with, root};
@@ -46,8 +46,8 @@ fn teleop_after_a_scripted_drive() {
         key(&mut a, KeyCode::Up);
     }
     key(&mut a, KeyCode::Down);
-    assert_eq!(a.teleop.rows.len(), 17, "five arrows, twelve Ups; Down records no row");
-    assert_eq!(a.teleop.turn(), 20.0);
+    assert_eq!(a.teleop().rows().len(), 17, "five arrows, twelve Ups; Down records no row");
+    assert_eq!(a.teleop().turn(), 20.0);
     insta::assert_snapshot!(draw(&a, 160, 50).backend());
 }
 
@@ -55,17 +55,17 @@ fn teleop_after_a_scripted_drive() {
 fn help_overlay() {
     let mut a = app();
     key(&mut a, KeyCode::Char('?'));
-    assert!(a.help);
+    assert!(a.showing_help());
     insta::assert_snapshot!(draw(&a, 120, 40).backend());
     key(&mut a, KeyCode::Esc);
-    assert!(!a.help && !a.quit);
+    assert!(!a.showing_help() && !a.quitting());
 }
 
 #[test]
 fn worth_initialisation_view() {
     let mut a = app();
     key(&mut a, KeyCode::Char('l'));
-    assert_eq!(a.screen, Screen::Init);
+    assert_eq!(a.screen(), Screen::Init);
     insta::assert_snapshot!(draw(&a, 160, 40).backend());
 }
 
@@ -74,10 +74,9 @@ fn learning_view_after_fixed_steps() {
     let mut a = app();
     key(&mut a, KeyCode::Char('l'));
     key(&mut a, KeyCode::Enter);
-    assert_eq!(a.screen, Screen::Learn);
-    let l = a.learn.as_mut().unwrap();
-    step_learning(l, 4000, None);
-    assert!(l.learning.runner.learn_steps > 0);
+    assert_eq!(a.screen(), Screen::Learn);
+    a.advance_learning(4000);
+    assert!(a.learning().unwrap().learning().agent().learning_steps() > 0);
     insta::assert_snapshot!(draw(&a, 160, 50).backend());
 }
 
@@ -86,10 +85,10 @@ fn greedy_test_view() {
     let mut a = app();
     key(&mut a, KeyCode::Char('l'));
     key(&mut a, KeyCode::Enter);
-    step_learning(a.learn.as_mut().unwrap(), 2000, None);
+    a.advance_learning(2000);
     key(&mut a, KeyCode::Char('e'));
-    assert_eq!(a.screen, Screen::Test);
-    assert_eq!(a.test.as_ref().unwrap().results.len(), 4);
+    assert_eq!(a.screen(), Screen::Test);
+    assert_eq!(a.test_results().unwrap().len(), 4);
     insta::assert_snapshot!(draw(&a, 160, 50).backend());
 }
 
@@ -114,12 +113,12 @@ fn switching_method_starts_a_fresh_run() {
     let mut a = app();
     key(&mut a, KeyCode::Char('l'));
     key(&mut a, KeyCode::Enter);
-    step_learning(a.learn.as_mut().unwrap(), 500, None);
+    a.advance_learning(500);
     key(&mut a, KeyCode::Char('m'));
-    let l = a.learn.as_ref().unwrap();
-    assert_eq!(l.method, Method::Fsl);
-    assert_eq!(l.learning.runner.learn_steps, 0);
-    assert!(l.learning.runner.policy.worths().unwrap().0.iter().flatten().all(|&w| w == 0.0));
+    let l = a.learning().unwrap();
+    assert_eq!(l.method(), Method::FSL);
+    assert_eq!(l.learning().agent().learning_steps(), 0);
+    assert!(l.learning().agent().worths().unwrap().0.iter().flatten().all(|&w| w == 0.0));
 }
 
 #[test]
@@ -127,15 +126,15 @@ fn keys_quit() {
     for code in [KeyCode::Char('q'), KeyCode::Esc] {
         let mut a = app();
         key(&mut a, code);
-        assert!(a.quit);
+        assert!(a.quitting());
     }
     let mut a = app();
     a.on_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL), Instant::now());
-    assert!(a.quit);
+    assert!(a.quitting());
     // A key release alone does nothing.
     let mut a = app();
     a.on_key(KeyEvent::new_with_kind(KeyCode::Char('q'), KeyModifiers::NONE, KeyEventKind::Release), Instant::now());
-    assert!(!a.quit);
+    assert!(!a.quitting());
 }
 
 #[test]
@@ -146,19 +145,20 @@ fn a_million_learning_steps_stay_bounded() {
     let mut a = app_with(cfg, None);
     key(&mut a, KeyCode::Char('l'));
     key(&mut a, KeyCode::Enter);
-    let l = a.learn.as_mut().unwrap();
     let mut steps = 0;
     while steps < 1_000_000 {
-        step_learning(l, 50_000, None);
+        a.advance_learning(50_000);
         steps += 50_000;
-        assert!(l.history.len() <= HISTORY_POINTS);
-        assert!(l.trail.len() <= TRAIL_POINTS);
-        assert!(l.episode_failures.len() <= l.episode_failures.cap());
+        let l = a.learning().unwrap();
+        assert!(l.history().len() <= HISTORY_POINTS);
+        assert!(l.trail().len() <= TRAIL_POINTS);
+        assert!(l.episode_failures().len() <= l.episode_failures().cap());
     }
-    assert!(l.learning.runner.learn_steps > 50_000);
-    assert!(l.history.len() > HISTORY_POINTS / 4);
-    assert!(!l.learning.done);
-    assert!(l.learning.runner.policy.worths().unwrap().is_finite());
+    let l = a.learning().unwrap();
+    assert!(l.learning().agent().learning_steps() > 50_000);
+    assert!(l.history().len() > HISTORY_POINTS / 4);
+    assert!(!l.learning().done());
+    assert!(l.learning().agent().worths().unwrap().is_finite());
 }
 
 #[test]
@@ -167,26 +167,26 @@ fn the_screen_shows_what_the_batch_reports() {
     let mut a = app();
     key(&mut a, KeyCode::Char('l'));
     key(&mut a, KeyCode::Enter);
-    let l = a.learn.as_mut().unwrap();
-    while !l.learning.done {
-        step_learning(l, 10_000, None);
+    while !a.learning().unwrap().learning().done() {
+        a.advance_learning(10_000);
     }
-    let (ldi, fr1, early) = (l.learning.ldi(), l.learning.total_failures, l.learning.early_failures);
+    let l = a.learning().unwrap().learning();
+    let (ldi, fr1, early) = (l.ldi(), l.total_failures(), l.early_failures());
     key(&mut a, KeyCode::Char('e'));
-    let t = a.test.as_ref().unwrap();
-    let test_failures: u32 = t.results.iter().map(|(_, r)| r.failures).sum();
-    let reached = t.results.iter().filter(|(_, r)| r.reached).count() as u32;
+    let t = a.test_results().unwrap();
+    let test_failures: u32 = t.iter().map(|r| r.failures).sum();
+    let reached = t.iter().filter(|r| r.reached).count() as u32;
 
-    let cfg = a.ws.cfg.clone();
-    let rows = sfsl::demo::file::read(&root("demos/training.csv")).unwrap();
+    let ws = a.workspace();
+    let rows = sfsl::demo::read(&root("demos/training.csv")).unwrap();
     let exp = sfsl::experiment::Experiment::new(
-        cfg,
-        a.ws.arena.clone(),
-        a.ws.tests.clone(),
+        ws.cfg.clone(),
+        ws.arena.clone(),
+        ws.tests.clone(),
         &root("demos/training.csv"),
         &rows,
     );
-    let r = sfsl::experiment::run_one(&exp, Method::Sfsl, 1, false).summary;
+    let r = sfsl::experiment::run_one(&exp, Method::SFSL, 1, false).summary;
     assert_eq!((Some(ldi), Some(fr1), Some(early)), (r.ldi, r.train_failures, r.early_failures));
     assert_eq!((test_failures, reached), (r.test_failures, r.test_reached));
 }
@@ -198,7 +198,7 @@ fn real_time_teleop_steers_by_held_keys_at_ten_hertz() {
     let mut a = app_with(Config::default(), Some(writer));
     let t0 = Instant::now();
     a.on_key(KeyEvent::new(KeyCode::Char('t'), KeyModifiers::NONE), t0);
-    assert!(a.teleop.realtime);
+    assert!(a.teleop().realtime());
     let ms = |n: u64| t0 + std::time::Duration::from_millis(n);
     // Left held (its repeats arrive every 30 ms) for 300 ms, then nothing.
     for k in 0..10 {
@@ -209,7 +209,7 @@ fn real_time_teleop_steers_by_held_keys_at_ten_hertz() {
     for k in 4..8 {
         a.tick(ms(100 * k));
     }
-    let rows: Vec<f64> = a.teleop.rows.iter().map(|r| r.action_deg).collect();
+    let rows: Vec<f64> = a.teleop().rows().iter().map(|r| r.action_deg).collect();
     assert_eq!(rows.len(), 6, "{rows:?}");
     assert!(rows[..3].iter().all(|&v| v == -15.0), "{rows:?}");
     assert_eq!(*rows.last().unwrap(), 0.0, "{rows:?}");
@@ -217,5 +217,5 @@ fn real_time_teleop_steers_by_held_keys_at_ten_hertz() {
     a.on_key(KeyEvent::new(KeyCode::Right, KeyModifiers::NONE), ms(801));
     a.on_key(KeyEvent::new_with_kind(KeyCode::Right, KeyModifiers::NONE, KeyEventKind::Release), ms(802));
     a.tick(ms(900));
-    assert_eq!(a.teleop.rows.last().unwrap().action_deg, 0.0);
+    assert_eq!(a.teleop().rows().last().unwrap().action_deg, 0.0);
 }

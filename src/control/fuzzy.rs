@@ -5,13 +5,44 @@
 //! Rule numbering (1-based, on screen and in files): rule = 1 + 8*t + 4*f + 2*r + l,
 //! with t in {0 Neg, 1 Zero, 2 Pos} for theta and f, r, l in {0 Far, 1 Near} for front,
 //! right and left. Inside the code rules are 0-based indices (rule - 1).
+//!
+//! [`Antecedents`] is the whole IF part in one value: the normalisation to the failure
+//! threshold of Eq. 11 (the reward's `failure_n`, so the two never disagree) and the
+//! membership functions.
 
-use crate::config::FuzzyConfig;
+use crate::config::{Config, FuzzyConfig};
 use crate::sim::Groups;
 
 pub const N_RULES: usize = 24;
 /// At most 2*2*2*2 rules fire at once (theta's triangles overlap pairwise).
 pub const MAX_FIRING: usize = 16;
+/// Rule 23, 0-based: (θ Pos, front Near, right Near, left Far), the rule whose worths
+/// Fig. 10 plots.
+pub const RULE_23: usize = rule_index(2, 1, 1, 0);
+
+/// The antecedent part of the controller: what turns a reading into firing strengths.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Antecedents {
+    pub fuzzy: FuzzyConfig,
+    /// The failure threshold of Eq. 11 that the inputs are normalised to.
+    pub failure_n: f64,
+}
+
+impl Antecedents {
+    pub fn new(cfg: &Config) -> Antecedents {
+        Antecedents { fuzzy: cfg.fuzzy, failure_n: cfg.reward.failure_n }
+    }
+
+    /// The normalised inputs of a reading.
+    pub fn inputs(&self, g: &Groups, theta_deg: f64) -> Inputs {
+        Inputs::new(g, theta_deg, self.failure_n)
+    }
+
+    /// The firing strengths of a reading.
+    pub fn firing(&self, g: &Groups, theta_deg: f64) -> Firing {
+        Firing::new(&self.inputs(g, theta_deg), &self.fuzzy)
+    }
+}
 
 /// The normalised controller inputs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,12 +55,12 @@ pub struct Inputs {
 }
 
 impl Inputs {
-    /// Normalises the sensor groups to the failure thresholds of Eq. 11 and theta to
-    /// [-1, 1]: x_side = min(4 S / 2500, 1), x_front = min(S / 2500, 1).
-    pub fn new(g: &Groups, theta_deg: f64) -> Inputs {
-        let side = |s: f64| (4.0 * s / 2500.0).clamp(0.0, 1.0);
+    /// Normalises the sensor groups to the failure threshold `n` of Eq. 11 (2500 by
+    /// default) and theta to [-1, 1]: x_side = min(4 S / n, 1), x_front = min(S / n, 1).
+    pub fn new(g: &Groups, theta_deg: f64, n: f64) -> Inputs {
+        let side = |s: f64| (4.0 * s / n).clamp(0.0, 1.0);
         let theta = if theta_deg.is_finite() { (theta_deg / 180.0).clamp(-1.0, 1.0) } else { 0.0 };
-        Inputs { left: side(g.left), front: (g.front / 2500.0).clamp(0.0, 1.0), right: side(g.right), theta }
+        Inputs { left: side(g.left), front: (g.front / n).clamp(0.0, 1.0), right: side(g.right), theta }
     }
 }
 
@@ -135,7 +166,7 @@ mod tests {
 
     #[test]
     fn rule_23_is_theta_pos_front_near_right_near_left_far() {
-        assert_eq!(rule_index(2, 1, 1, 0) + 1, 23);
+        assert_eq!(RULE_23 + 1, 23);
         assert_eq!(describe_rule(22), "θ Pos, front Near, right Near, left Far");
         assert_eq!(describe_rule(0), "θ Neg, front Far, right Far, left Far");
     }
@@ -143,8 +174,13 @@ mod tests {
     #[test]
     fn normalisation_follows_eq11_thresholds() {
         let g = Groups { left: 312.5, front: 1250.0, right: 1000.0 };
-        let x = Inputs::new(&g, 90.0);
+        let x = Inputs::new(&g, 90.0, 2500.0);
         assert_eq!((x.left, x.front, x.right, x.theta), (0.5, 0.5, 1.0, 0.5));
+        // A swept failure threshold moves the normalisation with it.
+        let mut cfg = Config::default();
+        cfg.reward.failure_n = 5000.0;
+        let x = Antecedents::new(&cfg).inputs(&g, 90.0);
+        assert_eq!((x.left, x.front, x.right), (0.25, 0.25, 0.8));
     }
 
     #[test]

@@ -14,10 +14,12 @@ use std::fs::{File, OpenOptions};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
+use crate::config::RowSelection;
 use crate::control::Behaviour;
-use crate::error::{InputError, io_error};
+use crate::error::{Error, InputError, io_error};
 use crate::learn::Pair;
-use crate::sim::Groups;
+use crate::sim::{Groups, Pose};
+use crate::task::Observation;
 
 pub const HEADER: [&str; 10] =
     ["t", "x_cm", "y_cm", "heading_deg", "s_left", "s_front", "s_right", "theta_deg", "action_deg", "mode"];
@@ -41,6 +43,20 @@ pub struct DemoRow {
 }
 
 impl DemoRow {
+    /// Row `t` of a drive: the robot at `pose` saw `obs` and was given `action_deg`.
+    pub fn new(t: usize, pose: Pose, obs: &Observation, action_deg: f64) -> DemoRow {
+        DemoRow {
+            t: t as f64,
+            x_cm: pose.x,
+            y_cm: pose.y,
+            heading_deg: pose.heading.to_degrees(),
+            groups: obs.groups,
+            theta_deg: obs.theta_deg,
+            action_deg,
+            mode: obs.behaviour,
+        }
+    }
+
     pub fn pair(&self) -> Pair {
         Pair { groups: self.groups, theta_deg: self.theta_deg, action_deg: self.action_deg }
     }
@@ -75,35 +91,35 @@ fn csv_writer(file: File) -> csv::Writer<File> {
 
 impl DemoWriter {
     /// Creates `path` (truncating) and writes the header.
-    pub fn create(path: &Path) -> Result<DemoWriter, InputError> {
+    pub fn create(path: &Path) -> Result<DemoWriter, Error> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| InputError::invalid(dir, format!("cannot create the directory: {e}")))?;
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the directory", e))?;
         }
-        let file = File::create(path).map_err(|e| io_error(path, &e))?;
+        let file = File::create(path).map_err(|e| Error::io(path, "create", e))?;
         let mut out = csv_writer(file);
-        out.write_record(HEADER).map_err(|e| csv_io(path, e))?;
-        out.flush().map_err(|e| io_error(path, &e))?;
+        out.write_record(HEADER).map_err(|e| csv_write(path, e))?;
+        out.flush().map_err(|e| Error::io(path, "write", e))?;
         Ok(DemoWriter { out, path: path.to_path_buf(), rows: 0 })
     }
 
     /// Opens `path` for appending after checking its header (and every row); creates it
     /// when it does not exist. Returns the writer and the rows already there.
-    pub fn append(path: &Path) -> Result<(DemoWriter, Vec<DemoRow>), InputError> {
+    pub fn append(path: &Path) -> Result<(DemoWriter, Vec<DemoRow>), Error> {
         if !path.exists() {
             return Ok((Self::create(path)?, Vec::new()));
         }
         let rows = read(path)?;
-        let mut file = OpenOptions::new().append(true).open(path).map_err(|e| io_error(path, &e))?;
+        let opened = |e| Error::io(path, "open for appending", e);
+        let mut file = OpenOptions::new().append(true).open(path).map_err(opened)?;
         // A file cut mid-row (a crash) gets its line ended before new rows.
-        let len = file.metadata().map_err(|e| io_error(path, &e))?.len();
+        let len = file.metadata().map_err(opened)?.len();
         if len > 0 {
             let mut last = [0u8; 1];
-            let mut f = File::open(path).map_err(|e| io_error(path, &e))?;
-            std::io::Seek::seek(&mut f, std::io::SeekFrom::End(-1)).map_err(|e| io_error(path, &e))?;
-            f.read_exact(&mut last).map_err(|e| io_error(path, &e))?;
+            let mut f = File::open(path).map_err(opened)?;
+            std::io::Seek::seek(&mut f, std::io::SeekFrom::End(-1)).map_err(opened)?;
+            f.read_exact(&mut last).map_err(opened)?;
             if last[0] != b'\n' {
-                file.write_all(b"\n").map_err(|e| io_error(path, &e))?;
+                file.write_all(b"\n").map_err(|e| Error::io(path, "write", e))?;
             }
         }
         let n = rows.len();
@@ -111,9 +127,9 @@ impl DemoWriter {
     }
 
     /// Writes one row and flushes it to the operating system.
-    pub fn write(&mut self, row: &DemoRow) -> Result<(), InputError> {
-        self.out.write_record(row.fields()).map_err(|e| csv_io(&self.path, e))?;
-        self.out.flush().map_err(|e| io_error(&self.path, &e))?;
+    pub fn write(&mut self, row: &DemoRow) -> Result<(), Error> {
+        self.out.write_record(row.fields()).map_err(|e| csv_write(&self.path, e))?;
+        self.out.flush().map_err(|e| Error::io(&self.path, "write", e))?;
         self.rows += 1;
         Ok(())
     }
@@ -139,6 +155,35 @@ pub fn read(path: &Path) -> Result<Vec<DemoRow>, InputError> {
     }
     let file = File::open(path).map_err(|e| io_error(path, &e))?;
     parse(path, file.take(MAX_DEMO_BYTES + 1))
+}
+
+fn csv_write(path: &Path, e: csv::Error) -> Error {
+    let source = match e.into_kind() {
+        csv::ErrorKind::Io(io) => io,
+        other => std::io::Error::other(format!("{other:?}")),
+    };
+    Error::io(path, "write", source)
+}
+
+/// The demonstration pairs of `rows` that the initialisation and the least-squares fit
+/// use: the avoid rows (the avoidance module's), or every row on request.
+pub fn pairs(rows: &[DemoRow], selection: RowSelection) -> Vec<Pair> {
+    rows.iter().filter(|r| selection == RowSelection::All || r.mode == Behaviour::Avoid).map(DemoRow::pair).collect()
+}
+
+/// A new recording's path under `dir`, named by the UTC time: `teleop-YYYY-MM-DD-HHMMSS.csv`,
+/// with a counter when that name is taken.
+pub fn new_recording_path(dir: &Path) -> PathBuf {
+    let now = humantime::format_rfc3339_seconds(std::time::SystemTime::now()).to_string();
+    // 2026-12-13T10:15:02Z -> 2026-12-13-101502
+    let stamp: String = now.trim_end_matches('Z').replacen('T', "-", 1).chars().filter(|&c| c != ':').collect();
+    let mut p = dir.join(format!("teleop-{stamp}.csv"));
+    let mut k = 2;
+    while p.exists() {
+        p = dir.join(format!("teleop-{stamp}-{k}.csv"));
+        k += 1;
+    }
+    p
 }
 
 fn csv_io(path: &Path, e: csv::Error) -> InputError {
@@ -326,6 +371,20 @@ mod tests {
         assert_eq!(back.len(), 2);
         assert_eq!(back[1].t, 1.0);
         let e = DemoWriter::append(dir.path()).unwrap_err();
-        assert!(e.message.contains("directory"), "{e}");
+        assert!(e.to_string().contains("directory") && e.exit_code() == 2, "{e}");
+    }
+
+    #[test]
+    fn recording_names_carry_the_utc_time_and_never_clash() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = new_recording_path(dir.path());
+        let name = a.file_name().unwrap().to_string_lossy().into_owned();
+        // teleop-YYYY-MM-DD-HHMMSS.csv
+        assert_eq!(name.len(), "teleop-2026-12-13-101502.csv".len(), "{name}");
+        assert!(name.starts_with("teleop-20") && name.ends_with(".csv"), "{name}");
+        assert!(name[7..24].chars().all(|c| c.is_ascii_digit() || c == '-'), "{name}");
+        std::fs::write(&a, "").unwrap();
+        let b = new_recording_path(dir.path());
+        assert_ne!(a, b);
     }
 }

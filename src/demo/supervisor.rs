@@ -6,17 +6,17 @@
 //! detected (Fig. 1's inconsistency), and it adds noise to every command.
 
 use rand::Rng;
-use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use std::path::Path;
 use std::sync::Arc;
 
 use super::file::{DemoRow, DemoWriter};
 use crate::config::Config;
-use crate::control::{Behaviour, Inputs, closeness};
-use crate::error::InputError;
-use crate::experiment::seeds::rng_for;
-use crate::sim::{Arena, World, goal_angle_deg, random_goal_from, random_start_goal};
+use crate::control::fuzzy::Antecedents;
+use crate::error::{Error, InputError};
+use crate::seeds::{rng_for, stream};
+use crate::sim::{Arena, Groups};
+use crate::task::Env;
 
 /// The supervisor's memory between steps.
 #[derive(Debug, Clone, Default)]
@@ -28,13 +28,7 @@ pub struct Supervisor {
 
 impl Supervisor {
     /// The command (degrees, controller convention) for the current percept.
-    pub fn command<R: Rng + ?Sized>(
-        &mut self,
-        cfg: &Config,
-        g: &crate::sim::Groups,
-        theta_deg: f64,
-        rng: &mut R,
-    ) -> f64 {
+    pub fn command<R: Rng + ?Sized>(&mut self, cfg: &Config, g: &Groups, theta_deg: f64, rng: &mut R) -> f64 {
         let s = &cfg.supervisor;
         let th = cfg.sensors.detect_threshold;
         let noise = |sd: f64, rng: &mut R| {
@@ -53,7 +47,7 @@ impl Supervisor {
             let side = *self.side.get_or_insert_with(|| if rng.random::<bool>() { 1.0 } else { -1.0 });
             side * s.avoid_turn_deg + noise(s.avoid_noise_deg, rng)
         } else if detected {
-            let x = Inputs::new(g, theta_deg);
+            let x = Antecedents::new(cfg).inputs(g, theta_deg);
             // Obstacle on the right (positive theta side) or on the left.
             let (free_sign, x_side) = if g.right >= g.left { (-1.0, x.right) } else { (1.0, x.left) };
             if theta_deg * free_sign > 0.0 {
@@ -79,20 +73,25 @@ pub struct DemoSummary {
 
 /// Drives the scripted supervisor in `arena` until `samples` avoid rows are recorded,
 /// writing every row (seek rows too) through `sink`.
+///
+/// The supervisor drives the task's [`Env`] in legs: at a goal it gets a new goal from
+/// where it stands, after the step limit a new start and goal; after a failure the env's
+/// recovery. It reads its sensors afresh before each command (the reading the failure
+/// test judged is the env's own), as a person at a joystick would look again.
 pub fn drive(
     arena: Arc<Arena>,
-    cfg: Arc<Config>,
+    cfg: &Config,
     samples: usize,
     seed: u64,
-    mut sink: impl FnMut(&DemoRow) -> Result<(), InputError>,
-) -> Result<DemoSummary, InputError> {
-    let mut rng: ChaCha8Rng = rng_for(seed, &[0x5e_ed, 1]);
+    mut sink: impl FnMut(&DemoRow) -> Result<(), Error>,
+) -> Result<DemoSummary, Error> {
+    let mut rng = rng_for(seed, &[stream::SUPERVISOR, stream::DRIVE]);
     let no_room = || InputError::invalid(&arena.source, "no free space for a start and a goal 40 cm apart");
-    let (pose, mut goal) = random_start_goal(&arena, &cfg, &mut rng).ok_or_else(no_room)?;
-    let mut world = World::new(arena.clone(), cfg.clone(), pose);
+    let mut env = Env::new(arena.clone(), cfg);
+    let (pose, goal) = env.draw_start_goal(&mut rng).ok_or_else(no_room)?;
+    env.reset(pose, goal, &mut rng);
     let mut sup = Supervisor::default();
     let mut sum = DemoSummary { rows: 0, avoid_rows: 0, goals: 0, failures: 0 };
-    let mut leg_steps = 0u32;
     let limit = (samples as u64 + 10) * 2000;
     let mut steps = 0u64;
     while sum.avoid_rows < samples {
@@ -101,88 +100,57 @@ pub fn drive(
             return Err(InputError::invalid(
                 &arena.source,
                 format!("the supervisor met obstacles only {} times in {limit} steps", sum.avoid_rows),
-            ));
+            )
+            .into());
         }
-        let g = world.sense(&mut rng);
-        let theta = goal_angle_deg(&world.pose, goal);
-        let mode = Behaviour::select(&g, cfg.sensors.detect_threshold);
-        let cmd = sup.command(&cfg, &g, theta, &mut rng);
-        sink(&DemoRow {
-            t: sum.rows as f64,
-            x_cm: world.pose.x,
-            y_cm: world.pose.y,
-            heading_deg: world.pose.heading.to_degrees(),
-            groups: g,
-            theta_deg: theta,
-            action_deg: cmd,
-            mode,
-        })?;
+        let obs = *env.observation();
+        let cmd = sup.command(cfg, &obs.groups, obs.theta_deg, &mut rng);
+        sink(&DemoRow::new(sum.rows, env.pose(), &obs, cmd))?;
         sum.rows += 1;
-        if mode == Behaviour::Avoid {
+        if obs.behaviour == crate::control::Behaviour::Avoid {
             sum.avoid_rows += 1;
         }
-        let m = world.act(cmd, cfg.robot.step_cm);
-        leg_steps += 1;
-        let after = world.sense(&mut rng);
-        if m.contact || closeness(&after) >= cfg.reward.failure_n {
+        let t = env.step(cmd, &mut rng);
+        if t.failure {
             sum.failures += 1;
-            world.recover(&mut rng);
+            env.recover(&mut rng);
             sup = Supervisor::default();
         }
-        let reached = (world.pose.x - goal[0]).hypot(world.pose.y - goal[1]) < cfg.protocol.goal_radius_cm;
+        let reached = env.at_goal();
         if reached {
             sum.goals += 1;
+            let g = env.draw_goal(&mut rng).ok_or_else(no_room)?;
+            env.set_goal(g);
+        } else if env.episode().steps >= cfg.protocol.max_steps {
+            let (p, g) = env.draw_start_goal(&mut rng).ok_or_else(no_room)?;
+            env.reset(p, g, &mut rng);
+            continue;
         }
-        if reached || leg_steps >= cfg.protocol.max_steps {
-            leg_steps = 0;
-            if reached {
-                goal = random_goal_from(&arena, &cfg, world.pose.pos(), &mut rng).ok_or_else(no_room)?;
-            } else {
-                let (p, g) = random_start_goal(&arena, &cfg, &mut rng).ok_or_else(no_room)?;
-                world.place(p);
-                goal = g;
-            }
+        if !t.failure {
+            env.observe(&mut rng);
         }
     }
     Ok(sum)
 }
 
-/// Why `sfsl demo` stopped.
-#[derive(Debug)]
-pub enum DemoError {
-    /// The arena or configuration does not allow it (bad input).
-    Input(InputError),
-    /// The output could not be written.
-    Write(InputError),
-}
-
-/// `sfsl demo`: drives and writes a demonstration file.
+/// `sfsl demo`: drives and writes a demonstration file. A bad arena is bad input; a
+/// file that cannot be written is not.
 pub fn write_demo(
     arena: Arc<Arena>,
-    cfg: Arc<Config>,
+    cfg: &Config,
     samples: usize,
     seed: u64,
     out: &Path,
-) -> Result<DemoSummary, DemoError> {
-    let mut w = DemoWriter::create(out).map_err(DemoError::Write)?;
-    let mut write_err = None;
-    let res = drive(arena, cfg, samples, seed, |row| {
-        w.write(row).inspect_err(|e| {
-            write_err = Some(e.clone());
-        })
-    });
-    match (res, write_err) {
-        (_, Some(e)) => Err(DemoError::Write(e)),
-        (Err(e), None) => Err(DemoError::Input(e)),
-        (Ok(s), None) => Ok(s),
-    }
+) -> Result<DemoSummary, Error> {
+    let mut w = DemoWriter::create(out)?;
+    drive(arena, cfg, samples, seed, |row| w.write(row))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::Groups;
     use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
 
     fn quiet_cfg() -> Config {
         let mut c = Config::default();

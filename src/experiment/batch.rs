@@ -5,56 +5,45 @@
 //! same whatever the number of threads.
 
 use rayon::prelude::*;
-use std::path::{Path, PathBuf};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::episode::{EpisodeRecord, Learning, RouteResult, run_route};
-use super::methods::Method;
-use super::results::RunSummary;
-use super::seeds::{rng_for, stream};
-use crate::config::{Config, RowSelection};
-use crate::control::Behaviour;
-use crate::demo::file::DemoRow;
-use crate::learn::Pair;
-use crate::learn::fsl::N_CAND;
-use crate::learn::init::{self, Counts};
-use crate::learn::lse::{self, LseFit};
+use super::protocol::{EpisodeRecord, Learning, RouteResult, run_tests};
+use crate::agent::{Agent, Method};
+use crate::config::Config;
+use crate::control::fuzzy::RULE_23;
+use crate::learn::{N_CAND, Supervision};
+use crate::seeds::{rng_for, stream};
 use crate::sim::Arena;
-
-/// Rule 23, 0-based: the rule whose worths Fig. 10 plots.
-pub const RULE_23: usize = 22;
 
 /// Everything a run needs, shared by all runs.
 #[derive(Debug, Clone)]
 pub struct Experiment {
-    pub cfg: Arc<Config>,
+    pub cfg: Config,
     pub train: Arc<Arena>,
     pub tests: Vec<Arc<Arena>>,
     pub demos_path: PathBuf,
-    /// The demonstration pairs used (avoid rows by default).
-    pub pairs: Vec<Pair>,
-    pub counts: Counts,
-    pub lse: LseFit,
+    /// The demonstration pairs used (avoid rows by default), their counts and fit.
+    pub supervision: Supervision,
 }
 
-impl Experiment {
-    /// Prepares the supervision (Fig. 5 counts and the least-squares fit) once.
-    pub fn new(
-        cfg: Arc<Config>,
-        train: Arc<Arena>,
-        tests: Vec<Arc<Arena>>,
-        demos_path: &Path,
-        rows: &[DemoRow],
-    ) -> Experiment {
-        let pairs: Vec<Pair> = rows
-            .iter()
-            .filter(|r| cfg.init.rows == RowSelection::All || r.mode == Behaviour::Avoid)
-            .map(DemoRow::pair)
-            .collect();
-        let counts = init::count(&pairs, &cfg.fuzzy, cfg.init.top_rules);
-        let lse = lse::fit(&pairs, &cfg.fuzzy, cfg.lse.svd_cutoff);
-        Experiment { cfg, train, tests, demos_path: demos_path.to_path_buf(), pairs, counts, lse }
-    }
+/// The metrics of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    pub seed: u64,
+    /// Learning Duration Index; None for methods without learning.
+    pub ldi: Option<u32>,
+    /// Failure Rate 1: failures during learning.
+    pub train_failures: Option<u32>,
+    /// Failures of the first `protocol.early_episodes` learning episodes.
+    pub early_failures: Option<u32>,
+    /// Failure Rate 2: failures in the greedy test runs.
+    pub test_failures: u32,
+    pub test_reached: u32,
+    pub test_routes: u32,
+    /// Mean traversed distance of the reached test routes.
+    pub test_distance_cm: Option<f64>,
 }
 
 /// The result of one run of one method.
@@ -67,60 +56,67 @@ pub struct RunResult {
     pub rule23: Vec<[f64; N_CAND]>,
 }
 
+/// What learning left: the learned agent and the protocol's measures.
+struct Learned {
+    ldi: u32,
+    train_failures: u32,
+    early_failures: u32,
+    episodes: Vec<EpisodeRecord>,
+    trace: Vec<[f64; N_CAND]>,
+}
+
+/// The agent a run of `method` with run seed `seed` starts from (the batch and the
+/// workbench's learning screen both start here).
+pub fn initial_agent(method: Method, supervision: &Supervision, cfg: &Config, seed: u64) -> Box<dyn Agent> {
+    let mut rng = rng_for(seed, &[stream::INIT]);
+    method.build(supervision, cfg, &mut rng)
+}
+
 /// Runs one method once with `seed`; `trace` records rule 23's worths.
 pub fn run_one(exp: &Experiment, method: Method, seed: u64, trace: bool) -> RunResult {
-    let mut rng = rng_for(seed, &[stream::INIT]);
-    let policy = method.initial_policy(&exp.cfg, &exp.counts, &exp.lse, &mut rng);
-    let (policy, learned) = if method.learns() {
-        let mut l = Learning::new(exp.train.clone(), exp.cfg.clone(), policy, seed);
-        let mut trace_rows = Vec::new();
+    let agent = initial_agent(method, &exp.supervision, &exp.cfg, seed);
+    let (agent, learned) = if method.learns() {
+        let mut l = Learning::new(exp.train.clone(), &exp.cfg, agent, seed);
+        let rule23 = |l: &Learning| *l.agent().worths().map_or(&[0.0; N_CAND], |w| w.rule(RULE_23));
+        let mut rows = Vec::new();
         if trace {
-            trace_rows.push(*l.runner.policy.worths().map_or(&[0.0; N_CAND], |w| w.rule(RULE_23)));
+            rows.push(rule23(&l));
         }
-        while let Some((info, _)) = l.step() {
-            if trace
-                && info.learned
-                && let Some(w) = l.runner.policy.worths()
-            {
-                trace_rows.push(*w.rule(RULE_23));
+        while let Some(o) = l.step() {
+            if trace && o.learned {
+                rows.push(rule23(&l));
             }
         }
-        let learned = (l.ldi(), l.total_failures, l.early_failures, l.records.clone(), trace_rows);
-        (l.runner.policy.to_greedy(), Some(learned))
+        let learned = Learned {
+            ldi: l.ldi(),
+            train_failures: l.total_failures(),
+            early_failures: l.early_failures(),
+            episodes: l.records().to_vec(),
+            trace: rows,
+        };
+        (l.into_agent(), Some(learned))
     } else {
-        (policy, None)
+        (agent, None)
     };
-    let mut tests = Vec::new();
-    for (ai, arena) in exp.tests.iter().enumerate() {
-        for r in 0..arena.routes.len() {
-            tests.push(run_route(arena.clone(), exp.cfg.clone(), policy.clone(), r, seed, ai as u64));
-        }
-    }
+    let tests = run_tests(&exp.tests, &exp.cfg, agent.as_ref(), seed);
     let reached: Vec<&RouteResult> = tests.iter().filter(|t| t.reached).collect();
     let test_distance_cm = if reached.is_empty() {
         None
     } else {
         Some(reached.iter().map(|t| t.distance_cm).sum::<f64>() / reached.len() as f64)
     };
-    let (ldi, train_failures, early_failures, episodes, rule23) = match learned {
-        Some((a, b, c, d, e)) => (Some(a), Some(b), Some(c), d, e),
-        None => (None, None, None, Vec::new(), Vec::new()),
+    let summary = RunSummary {
+        seed,
+        ldi: learned.as_ref().map(|l| l.ldi),
+        train_failures: learned.as_ref().map(|l| l.train_failures),
+        early_failures: learned.as_ref().map(|l| l.early_failures),
+        test_failures: tests.iter().map(|t| t.failures).sum(),
+        test_reached: reached.len() as u32,
+        test_routes: tests.len() as u32,
+        test_distance_cm,
     };
-    RunResult {
-        summary: RunSummary {
-            seed,
-            ldi,
-            train_failures,
-            early_failures,
-            test_failures: tests.iter().map(|t| t.failures).sum(),
-            test_reached: reached.len() as u32,
-            test_routes: tests.len() as u32,
-            test_distance_cm,
-        },
-        episodes,
-        tests,
-        rule23,
-    }
+    let (episodes, rule23) = learned.map_or((Vec::new(), Vec::new()), |l| (l.episodes, l.trace));
+    RunResult { summary, episodes, tests, rule23 }
 }
 
 /// All runs of one method.

@@ -1,16 +1,15 @@
-//! The experiment of Section 5: the episode loop and the learning protocol, the
-//! methods, runs over seeds, statistics and reports.
+//! Running the experiment of Section 5: the protocol (learning episodes, greedy tests)
+//! in [`protocol`], runs over seeds in [`batch`], the inputs and their checks in
+//! [`setup`], parameter grids in [`sweep`]. What the results become (tables, figures,
+//! reports) is [`crate::report`]'s.
 
 pub mod batch;
-pub mod episode;
-pub mod figures;
-pub mod methods;
-pub mod report;
-pub mod results;
-pub mod seeds;
-pub mod stats;
+pub mod protocol;
+pub mod setup;
 pub mod sweep;
 
-pub use batch::{BatchResult, Experiment, RunResult, run_batch, run_one};
-pub use episode::{Algo, EpisodeRecord, Learning, Policy, RouteResult, Runner, StepInfo, run_route};
-pub use methods::Method;
+pub use batch::{
+    BatchResult, Experiment, MethodResult, RunResult, RunSummary, initial_agent, run_batch, run_one, run_seed,
+};
+pub use protocol::{EpisodeRecord, Learning, RouteResult, StepOutcome, control_step, run_route, run_tests};
+pub use setup::{Inputs, Labels, Sources};

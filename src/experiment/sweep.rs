@@ -1,18 +1,13 @@
-//! `sfsl sweep`: the batch over a grid of parameters, one table of the methods' means
-//! (and of SFSL against FSL), and a heat map per metric.
+//! `sfsl sweep`: the batch over a grid of parameters. The table of the methods' means
+//! and the heat maps are the report's ([`crate::report::sweep`]).
 //!
 //! A parameter is any key of the configuration (`fsl.temperature`, `init.pessimistic_b`,
 //! ...) or one of the short names below; `demos=N` takes the first N demonstration
 //! pairs (avoid rows) of the file: how much supervision the learners need.
 
-use plotters::prelude::*;
-use std::fmt::Write as _;
-
-use super::batch::{Experiment, run_batch};
-use super::methods::Method;
-use super::report::{Metric, fmt_p};
-use super::results::{Labels, Report};
-use super::stats::{mean, welch};
+use super::batch::{BatchResult, Experiment, run_batch};
+use super::setup::Inputs;
+use crate::agent::Method;
 use crate::config::Config;
 use crate::demo::DemoRow;
 
@@ -94,17 +89,6 @@ fn unknown(key: &str) -> String {
     )
 }
 
-/// One cell of the grid.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct Cell {
-    pub values: Vec<String>,
-    /// Per method and metric: the mean over runs.
-    pub means: Vec<(String, Vec<Option<f64>>)>,
-    /// Welch p of SFSL against FSL for LDI and Failure Rate 1.
-    pub p_ldi: Option<f64>,
-    pub p_fr1: Option<f64>,
-}
-
 /// The first `n` pairs (avoid rows) of a demonstration, with the rows between them.
 pub fn first_pairs(rows: &[DemoRow], n: usize) -> Vec<DemoRow> {
     let mut k = 0;
@@ -121,174 +105,51 @@ pub fn first_pairs(rows: &[DemoRow], n: usize) -> Vec<DemoRow> {
     out
 }
 
-/// What a sweep runs.
+/// What a sweep runs: every cell of the grid of `params` over the experiment's inputs.
 pub struct Spec<'a> {
-    pub base: &'a Config,
+    pub inputs: &'a Inputs,
     pub params: &'a [Param],
-    pub rows: &'a [DemoRow],
     pub methods: &'a [Method],
     pub seed: u64,
     pub runs: u32,
-    pub labels: &'a Labels,
 }
 
-/// Runs the grid. `make` builds the experiment of a configuration and demonstrations.
+impl Spec<'_> {
+    /// The cells of the grid, the first parameter varying slowest.
+    pub fn cells(&self) -> Vec<Vec<String>> {
+        let mut grid: Vec<Vec<String>> = vec![Vec::new()];
+        for p in self.params {
+            grid = grid
+                .into_iter()
+                .flat_map(|prefix| p.values.iter().map(move |v| [prefix.clone(), vec![v.clone()]].concat()))
+                .collect();
+        }
+        grid
+    }
+}
+
+/// Runs the grid, handing each cell's values, experiment and batch to `cell` as it is
+/// done (the report summarises them; nothing is kept here).
 pub fn run(
     spec: &Spec,
-    make: &dyn Fn(Config, &[DemoRow]) -> Experiment,
     progress: &(dyn Fn() + Sync),
-) -> Result<Vec<Cell>, String> {
-    let mut grid: Vec<Vec<String>> = vec![Vec::new()];
-    for p in spec.params {
-        grid = grid
-            .into_iter()
-            .flat_map(|prefix| p.values.iter().map(move |v| [prefix.clone(), vec![v.clone()]].concat()))
-            .collect();
-    }
-    let mut cells = Vec::new();
-    for values in grid {
-        let mut cfg = spec.base.clone();
-        let mut demo_rows = spec.rows.to_vec();
+    cell: &mut dyn FnMut(&[String], &Experiment, &BatchResult),
+) -> Result<(), String> {
+    for values in spec.cells() {
+        let mut cfg = spec.inputs.cfg.clone();
+        let mut demo_rows = spec.inputs.rows.clone();
         for (p, v) in spec.params.iter().zip(&values) {
             if p.key == "demos" {
-                demo_rows = first_pairs(spec.rows, v.parse().unwrap_or(usize::MAX));
+                demo_rows = first_pairs(&spec.inputs.rows, v.parse().unwrap_or(usize::MAX));
             } else {
                 cfg = set(&cfg, &p.key, v)?;
             }
         }
-        let exp = make(cfg, &demo_rows);
+        let exp = spec.inputs.experiment(cfg, &demo_rows);
         let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, false, progress);
-        let r = Report::new(&exp, &b, spec.labels);
-        let means = r
-            .iter()
-            .map(|(m, mr)| (m.name().to_string(), Metric::ALL.iter().map(|x| mean_opt(&x.values(mr))).collect()))
-            .collect();
-        let p = |metric: Metric| {
-            let (a, f) = (r.method(Method::Sfsl)?, r.method(Method::Fsl)?);
-            welch(&metric.values(a), &metric.values(f)).map(|t| t.p)
-        };
-        cells.push(Cell { values, means, p_ldi: p(Metric::Ldi), p_fr1: p(Metric::TrainFailures) });
+        cell(&values, &exp, &b);
     }
-    Ok(cells)
-}
-
-fn mean_opt(v: &[f64]) -> Option<f64> {
-    if v.is_empty() { None } else { Some(mean(v)) }
-}
-
-/// The grid as a table (text, also valid Markdown).
-pub fn table(params: &[Param], cells: &[Cell], runs: u32) -> String {
-    let mut o = String::new();
-    let metrics = [Metric::Ldi, Metric::TrainFailures, Metric::EarlyFailures, Metric::TestFailures];
-    let methods: Vec<String> =
-        cells.first().map(|c| c.means.iter().map(|(m, _)| m.clone()).collect()).unwrap_or_default();
-    let _ = writeln!(o, "Sweep: {runs} runs per method and cell; means per method; p: Welch, SFSL against FSL\n");
-    let _ = write!(o, "|");
-    for p in params {
-        let _ = write!(o, " {} |", p.name);
-    }
-    for m in &methods {
-        for x in metrics {
-            let _ = write!(o, " {} {} |", m, x.key());
-        }
-    }
-    let has_p = methods.iter().any(|m| m == "sfsl") && methods.iter().any(|m| m == "fsl");
-    if has_p {
-        let _ = write!(o, " p ldi | p train_failures |");
-    }
-    let _ =
-        writeln!(o, "\n|{}", "---|".repeat(params.len() + methods.len() * metrics.len() + if has_p { 2 } else { 0 }));
-    for c in cells {
-        let _ = write!(o, "|");
-        for v in &c.values {
-            let _ = write!(o, " {v} |");
-        }
-        for (_, means) in &c.means {
-            for x in metrics {
-                let k = Metric::ALL.iter().position(|m| *m == x).unwrap_or(0);
-                let _ = write!(o, " {} |", means[k].map_or("-".into(), |v| format!("{v:.1}")));
-            }
-        }
-        if has_p {
-            let _ = write!(o, " {} | {} |", c.p_ldi.map_or("-".into(), fmt_p), c.p_fr1.map_or("-".into(), fmt_p));
-        }
-        o.push('\n');
-    }
-    o
-}
-
-/// A heat map of one metric: one panel per method, cells over the first two parameters.
-pub fn heat_map(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, String> {
-    let k = Metric::ALL.iter().position(|m| *m == metric).unwrap_or(0);
-    let methods: Vec<String> =
-        cells.first().map(|c| c.means.iter().map(|(m, _)| m.clone()).collect()).unwrap_or_default();
-    let xs = params.first().map_or(vec![String::new()], |p| p.values.clone());
-    let ys = params.get(1).map_or(vec![String::new()], |p| p.values.clone());
-    let (lo, hi) = cells
-        .iter()
-        .flat_map(|c| c.means.iter().filter_map(|(_, m)| m[k]))
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
-    let span = if hi > lo { hi - lo } else { 1.0 };
-    let mut s = String::new();
-    {
-        let pw = 120 + 90 * xs.len() as u32;
-        let ph = 110 + 50 * ys.len() as u32;
-        let root = SVGBackend::with_string(&mut s, (pw * methods.len().max(1) as u32, ph)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
-        let panels = root.split_evenly((1, methods.len().max(1)));
-        for (mi, (m, area)) in methods.iter().zip(panels.iter()).enumerate() {
-            let title = format!("{}: mean {} (darker is higher)", m, metric.title());
-            let mut chart = ChartBuilder::on(area)
-                .caption(title, ("sans-serif", 14))
-                .margin(10)
-                .x_label_area_size(40)
-                .y_label_area_size(60)
-                .build_cartesian_2d(0.0..xs.len() as f64, 0.0..ys.len() as f64)
-                .map_err(|e| format!("{e:?}"))?;
-            let xname = params.first().map_or(String::new(), |p| p.name.clone());
-            let yname = params.get(1).map_or(String::new(), |p| p.name.clone());
-            chart
-                .configure_mesh()
-                .disable_mesh()
-                .x_labels(xs.len() * 2 + 1)
-                .y_labels(ys.len() * 2 + 1)
-                .x_label_formatter(&|x| label_at(&xs, *x))
-                .y_label_formatter(&|y| label_at(&ys, *y))
-                .x_desc(xname)
-                .y_desc(yname)
-                .draw()
-                .map_err(|e| format!("{e:?}"))?;
-            for (ci, c) in cells.iter().enumerate() {
-                let (xi, yi) = (ci / ys.len(), ci % ys.len());
-                let Some(v) = c.means.get(mi).and_then(|(_, m)| m[k]) else { continue };
-                let t = (v - lo) / span;
-                let shade = (235.0 - 200.0 * t) as u8;
-                let color = RGBColor(shade, shade, 255);
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(xi as f64, yi as f64), (xi as f64 + 1.0, yi as f64 + 1.0)],
-                        color.filled(),
-                    )))
-                    .map_err(|e| format!("{e:?}"))?;
-                let text_color = if t > 0.6 { WHITE } else { BLACK };
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("{v:.1}"),
-                        (xi as f64 + 0.35, yi as f64 + 0.6),
-                        ("sans-serif", 13).into_font().color(&text_color),
-                    )))
-                    .map_err(|e| format!("{e:?}"))?;
-            }
-        }
-        root.present().map_err(|e| format!("{e:?}"))?;
-    }
-    Ok(s)
-}
-
-fn label_at(values: &[String], x: f64) -> String {
-    let k = x - 0.5;
-    let r = k.round();
-    if (k - r).abs() < 0.01 && r >= 0.0 { values.get(r as usize).cloned().unwrap_or_default() } else { String::new() }
+    Ok(())
 }
 
 #[cfg(test)]

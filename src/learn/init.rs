@@ -11,8 +11,7 @@ use rand::seq::SliceRandom;
 
 use super::Pair;
 use super::fsl::{CANDIDATES, N_CAND, Worths};
-use crate::config::FuzzyConfig;
-use crate::control::fuzzy::{Firing, Inputs, N_RULES};
+use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
 
 /// The counters c_ij of Fig. 5.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,10 +50,10 @@ pub fn count_pair(c: &mut Counts, firing: &Firing, y: f64, top: usize) {
 }
 
 /// Fig. 5 over all pairs.
-pub fn count(pairs: &[Pair], fuzzy: &FuzzyConfig, top: usize) -> Counts {
+pub fn count(pairs: &[Pair], antecedents: &Antecedents, top: usize) -> Counts {
     let mut c = Counts([[0; N_CAND]; N_RULES]);
     for p in pairs {
-        let f = Firing::new(&Inputs::new(&p.groups, p.theta_deg), fuzzy);
+        let f = antecedents.firing(&p.groups, p.theta_deg);
         count_pair(&mut c, &f, p.action_deg, top);
     }
     c

@@ -7,8 +7,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::Pair;
-use crate::config::FuzzyConfig;
-use crate::control::fuzzy::{Firing, Inputs, N_RULES};
+use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
 
 /// The fitted consequents and what the fit looked like.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,14 +29,14 @@ impl LseFit {
 }
 
 /// Fits the consequents; rules with no support get 0 (the minimum-norm solution).
-pub fn fit(pairs: &[Pair], fuzzy: &FuzzyConfig, cutoff: f64) -> LseFit {
+pub fn fit(pairs: &[Pair], antecedents: &Antecedents, cutoff: f64) -> LseFit {
     if pairs.is_empty() {
         return LseFit { q: [0.0; N_RULES], condition: f64::NAN, rank: 0, rmse: 0.0 };
     }
     let mut a = DMatrix::<f64>::zeros(pairs.len(), N_RULES);
     let mut y = DVector::<f64>::zeros(pairs.len());
     for (p, pair) in pairs.iter().enumerate() {
-        let f = Firing::new(&Inputs::new(&pair.groups, pair.theta_deg), fuzzy);
+        let f = antecedents.firing(&pair.groups, pair.theta_deg);
         for (r, m) in f.iter() {
             a[(p, r)] = m;
         }
@@ -74,7 +73,7 @@ pub struct Inconsistency {
 }
 
 /// Head-on: S_front at or above `threshold`, both sides below it, |theta| < 30 deg.
-pub fn inconsistency(pairs: &[Pair], fit: &LseFit, fuzzy: &FuzzyConfig, threshold: f64) -> Inconsistency {
+pub fn inconsistency(pairs: &[Pair], fit: &LseFit, antecedents: &Antecedents, threshold: f64) -> Inconsistency {
     let mut out = Inconsistency { pairs: 0, left: 0, right: 0, mean_abs_output: 0.0, fit_soft: 0 };
     let mut sum = 0.0;
     for p in pairs {
@@ -88,7 +87,7 @@ pub fn inconsistency(pairs: &[Pair], fit: &LseFit, fuzzy: &FuzzyConfig, threshol
         } else if p.action_deg >= 20.0 {
             out.right += 1;
         }
-        let a = fit.action(&Firing::new(&Inputs::new(g, p.theta_deg), fuzzy));
+        let a = fit.action(&antecedents.firing(g, p.theta_deg));
         sum += a.abs();
         if a.abs() < 20.0 {
             out.fit_soft += 1;
@@ -103,7 +102,12 @@ pub fn inconsistency(pairs: &[Pair], fit: &LseFit, fuzzy: &FuzzyConfig, threshol
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Config;
     use crate::sim::Groups;
+
+    fn ante() -> Antecedents {
+        Antecedents::new(&Config::default())
+    }
 
     fn pair(front: f64, right: f64, theta: f64, y: f64) -> Pair {
         Pair { groups: Groups { left: 0.0, front, right }, theta_deg: theta, action_deg: y }
@@ -113,7 +117,7 @@ mod tests {
     fn recovers_consistent_consequents() {
         // Corner inputs each fire one rule: the fit is exact.
         let pairs = vec![pair(2500.0, 625.0, 180.0, -45.0), pair(0.0, 0.0, 0.0, 5.0), pair(0.0, 0.0, 180.0, 20.0)];
-        let f = fit(&pairs, &FuzzyConfig::default(), 1e-3);
+        let f = fit(&pairs, &ante(), 1e-3);
         assert!((f.q[22] + 45.0).abs() < 1e-9);
         assert!((f.q[8] - 5.0).abs() < 1e-9);
         assert!((f.q[16] - 20.0).abs() < 1e-9);
@@ -125,11 +129,11 @@ mod tests {
     fn inconsistent_demonstrations_average_to_straight() {
         // Fig. 1: the same state demonstrated at -45 and +45.
         let pairs = vec![pair(2500.0, 0.0, 0.0, -45.0), pair(2500.0, 0.0, 0.0, 45.0)];
-        let f = fit(&pairs, &FuzzyConfig::default(), 1e-3);
-        let firing = Firing::new(&Inputs::new(&pairs[0].groups, 0.0), &FuzzyConfig::default());
+        let f = fit(&pairs, &ante(), 1e-3);
+        let firing = ante().firing(&pairs[0].groups, 0.0);
         assert!(f.action(&firing).abs() < 1e-9);
         assert!((f.rmse - 45.0).abs() < 1e-9);
-        let inc = inconsistency(&pairs, &f, &FuzzyConfig::default(), 100.0);
+        let inc = inconsistency(&pairs, &f, &ante(), 100.0);
         assert_eq!((inc.pairs, inc.left, inc.right, inc.fit_soft), (2, 1, 1, 2));
         assert!(inc.mean_abs_output < 1e-9);
     }

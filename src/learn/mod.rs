@@ -1,5 +1,6 @@
-//! The learners: FSL (Eqs. 2-6), the worth initialisation (Fig. 5, Eq. 8) and the
-//! least-squares baseline.
+//! The learners' mathematics: FSL (Eqs. 2-6) in [`fsl`], the worth initialisation
+//! (Fig. 5, Eq. 8) and the other starts in [`init`], the least-squares baseline in
+//! [`lse`]; and [`Supervision`], what demonstrations give them.
 
 pub mod fsl;
 pub mod init;
@@ -7,7 +8,11 @@ pub mod lse;
 
 pub use fsl::{CANDIDATES, Choice, N_CAND, Worths};
 
+use crate::config::Config;
+use crate::control::fuzzy::Antecedents;
 use crate::sim::Groups;
+use init::Counts;
+use lse::LseFit;
 
 /// One demonstration pair: the controller's raw inputs and the supervisor's rotation.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -15,4 +20,33 @@ pub struct Pair {
     pub groups: Groups,
     pub theta_deg: f64,
     pub action_deg: f64,
+}
+
+/// What a set of demonstration pairs gives the methods: Fig. 5's counts and the
+/// least-squares fit. The batch and the workbench's worth-initialisation screen both
+/// make it here, once per set of pairs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Supervision {
+    pub pairs: Vec<Pair>,
+    pub counts: Counts,
+    pub lse: LseFit,
+}
+
+impl Supervision {
+    pub fn new(pairs: Vec<Pair>, cfg: &Config) -> Supervision {
+        let a = Antecedents::new(cfg);
+        let counts = init::count(&pairs, &a, cfg.init.top_rules);
+        let lse = lse::fit(&pairs, &a, cfg.lse.svd_cutoff);
+        Supervision { pairs, counts, lse }
+    }
+
+    /// No demonstrations: the unsupervised methods' supervision.
+    pub fn none(cfg: &Config) -> Supervision {
+        Supervision::new(Vec::new(), cfg)
+    }
+
+    /// Fig. 1 in the data (see [`lse::inconsistency`]).
+    pub fn head_on(&self, cfg: &Config) -> lse::Inconsistency {
+        lse::inconsistency(&self.pairs, &self.lse, &Antecedents::new(cfg), cfg.sensors.detect_threshold)
+    }
 }

@@ -104,7 +104,7 @@ pub struct Arena {
     pub height: f64,
     pub solids: Vec<Solid>,
     pub routes: Vec<Route>,
-    pub geometry: Geometry,
+    pub(crate) geometry: Geometry,
 }
 
 impl Arena {

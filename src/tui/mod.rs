@@ -9,18 +9,83 @@
 pub mod app;
 pub mod arena_view;
 pub mod history;
-pub mod view;
+pub mod screens;
+pub mod widgets;
 
 pub use app::{App, Screen, Setup};
+pub use screens::Workspace;
 
 use ratatui::crossterm::event::{
     self, Event, KeyboardEnhancementFlags, PopKeyboardEnhancementFlags, PushKeyboardEnhancementFlags,
 };
 use ratatui::crossterm::execute;
 use ratatui::crossterm::terminal::supports_keyboard_enhancement;
-use std::io::stdout;
+use std::io::{IsTerminal, stdout};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+use crate::agent::Method;
+use crate::demo::{self, DemoWriter};
+use crate::error::Error;
+use crate::experiment::setup;
+
+/// What the command line asks of the workbench.
+#[derive(Debug, Clone)]
+pub struct Launch {
+    pub arena: PathBuf,
+    /// Test arenas for `e` (empty: the defaults).
+    pub tests: Vec<PathBuf>,
+    pub demos: PathBuf,
+    pub config: Option<PathBuf>,
+    pub no_noise: bool,
+    pub seed: u64,
+    /// The recording (appended to when it exists), or none.
+    pub record: Option<PathBuf>,
+    pub method: Method,
+    /// Open straight into live learning.
+    pub learn: bool,
+}
+
+/// Loads and checks the inputs (bad input is reported before the terminal is taken
+/// over), opens the recording, and runs the workbench until the user quits.
+pub fn launch(l: Launch) -> Result<(), Error> {
+    let cfg = setup::load_config(l.config.as_deref(), l.no_noise)?;
+    let arena = setup::load_arena(&l.arena, &cfg)?;
+    let tests = setup::load_tests(&setup::test_paths(&l.tests), &cfg, false)?;
+    let demos_path = setup::resolve(&l.demos);
+    if l.learn {
+        demo::read(&demos_path)?;
+    }
+    if !stdout().is_terminal() {
+        return Err(Error::NoTerminal);
+    }
+    let (writer, existing, label) = match &l.record {
+        Some(p) => {
+            let (w, rows) = DemoWriter::append(p)?;
+            (Some(w), rows, p.display().to_string())
+        }
+        None => (None, Vec::new(), String::new()),
+    };
+    let ws = Workspace {
+        cfg,
+        arena_label: l.arena.display().to_string(),
+        arena,
+        tests,
+        demos_label: l.demos.display().to_string(),
+        demos_path,
+        seed: l.seed,
+    };
+    let mut app = App::new(Setup { ws, method: l.method, writer, record_label: label, existing_rows: existing });
+    if l.learn {
+        app.start_learning();
+    }
+    run(app).map_err(Error::Terminal)?;
+    if let Some(p) = &l.record {
+        eprintln!("demonstrations recorded in {}", p.display());
+    }
+    Ok(())
+}
 
 /// Frame period: at most about 60 redraws a second.
 const FRAME: Duration = Duration::from_millis(16);
@@ -57,7 +122,7 @@ pub fn run(mut app: App) -> std::io::Result<()> {
 fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> std::io::Result<()> {
     let mut dirty = true;
     let mut next_frame = Instant::now();
-    while !app.quit {
+    while !app.quitting() {
         if dirty {
             terminal.draw(|f| f.render_widget(&*app, f.area()))?;
             dirty = false;
@@ -74,7 +139,7 @@ fn event_loop(terminal: &mut ratatui::DefaultTerminal, app: &mut App) -> std::io
                     _ => {}
                 }
                 dirty = true;
-                if app.quit || !event::poll(Duration::ZERO)? {
+                if app.quitting() || !event::poll(Duration::ZERO)? {
                     break;
                 }
             }

@@ -5,12 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use sfsl::config::Config;
 use sfsl::demo::DemoWriter;
-use sfsl::experiment::Method;
 use sfsl::sim::Arena;
-use sfsl::tui::app::Workspace;
-use sfsl::tui::{App, Setup};
+use sfsl::tui::{App, Setup, Workspace};
+use sfsl::{Config, Method};
 
 pub fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
@@ -18,7 +16,6 @@ pub fn root(p: &str) -> PathBuf {
 
 /// The shipped arenas and demonstrations, seed 1.
 pub fn workspace(cfg: Config) -> Workspace {
-    let cfg = Arc::new(cfg);
     let load = |p: &str| Arc::new(Arena::load(&root(p), cfg.robot.radius_cm).unwrap());
     Workspace {
         arena: load("arenas/training.toml"),
@@ -35,7 +32,7 @@ pub fn workspace(cfg: Config) -> Workspace {
 pub fn app_with(cfg: Config, writer: Option<DemoWriter>) -> App {
     App::new(Setup {
         ws: workspace(cfg),
-        method: Method::Sfsl,
+        method: Method::SFSL,
         writer,
         record_label: "demos/recording.csv".into(),
         existing_rows: Vec::new(),

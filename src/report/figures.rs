@@ -4,10 +4,11 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::methods::Method;
-use super::report::Metric;
 use super::results::Report;
 use super::stats;
+use super::table::Metric;
+use crate::agent::Method;
+use crate::error::Error;
 use crate::learn::CANDIDATES;
 use crate::sim::{Arena, Solid};
 
@@ -23,20 +24,22 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("drawing a figure: {e:?}")
 }
 
-/// A colour per method, stable across figures.
+/// A colour per method, stable across figures: the registry's order picks it from a
+/// ten-colour palette, so a new method gets one without a line here.
 pub fn method_color(m: Method) -> RGBColor {
-    match m {
-        Method::Sfsl => RGBColor(31, 119, 180),
-        Method::Fsl => RGBColor(214, 39, 40),
-        Method::Lse => RGBColor(127, 127, 127),
-        Method::SfslP => RGBColor(44, 160, 44),
-        Method::SfslScaled => RGBColor(23, 190, 207),
-        Method::FslP => RGBColor(255, 127, 14),
-        Method::SfslPShuffled => RGBColor(188, 189, 34),
-        Method::Fql => RGBColor(148, 103, 189),
-        Method::Sfql => RGBColor(140, 86, 75),
-        Method::Init => RGBColor(227, 119, 194),
-    }
+    const PALETTE: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(127, 127, 127),
+        RGBColor(44, 160, 44),
+        RGBColor(23, 190, 207),
+        RGBColor(255, 127, 14),
+        RGBColor(188, 189, 34),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+    ];
+    PALETTE[m.index() % PALETTE.len()]
 }
 
 /// Colours of the 13 candidate actions, from -45 (red) through 0 (grey) to 45 (blue).
@@ -370,37 +373,52 @@ pub fn distributions(report: &Report) -> Result<String, String> {
     })
 }
 
-/// Every figure of a report: (file name, caption, SVG text).
-pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<(String, String, String)>, String> {
+/// One figure of a report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    pub file: String,
+    pub caption: String,
+    pub svg: String,
+}
+
+fn figure(file: String, caption: String, svg: Result<String, String>) -> Result<Figure, Error> {
+    match svg {
+        Ok(svg) => Ok(Figure { file, caption, svg }),
+        Err(message) => Err(Error::Figure { name: file, message }),
+    }
+}
+
+/// Every figure of a report.
+pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<Figure>, Error> {
     let mut out = Vec::new();
     if report.iter().any(|(m, _)| m.learns()) {
-        out.push((
+        out.push(figure(
             "learning-curves.svg".to_string(),
             "Learning curves: failures and steps per episode, mean ± sd over the runs still learning, per method"
                 .to_string(),
-            learning_curves(report)?,
-        ));
-        out.push((
+            learning_curves(report),
+        )?);
+        out.push(figure(
             "distributions.svg".to_string(),
             "LDI and Failure Rate 1 of every run, per method".to_string(),
-            distributions(report)?,
-        ));
+            distributions(report),
+        )?);
     }
     for (m, _) in report.iter() {
-        if let Some(svg) = rule23(report, m)? {
-            out.push((
-                format!("rule23-{}.svg", m.name()),
-                format!("Fig. 10: rule 23's worths during learning, {} run 1", m.label()),
-                svg,
-            ));
+        let file = format!("rule23-{}.svg", m.name());
+        let caption = format!("Fig. 10: rule 23's worths during learning, {} run 1", m.label());
+        match rule23(report, m) {
+            Ok(None) => {}
+            Ok(Some(svg)) => out.push(Figure { file, caption, svg }),
+            Err(message) => return Err(Error::Figure { name: file, message }),
         }
     }
     for a in tests {
-        out.push((
+        out.push(figure(
             format!("paths-{}.svg", a.name),
             format!("Fig. 9: greedy test paths in {}, run 1 of each method", a.name),
-            test_paths(report, a)?,
-        ));
+            test_paths(report, a),
+        )?);
     }
     Ok(out)
 }

@@ -5,15 +5,17 @@
 
 use indexmap::IndexMap;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use super::batch::{BatchResult, Experiment, RunResult};
-use super::methods::Method;
 use super::stats;
+use crate::agent::Method;
 use crate::config::Config;
 use crate::error::{InputError, read_text_with_limit};
+use crate::experiment::setup::{Labels, load_arena};
+use crate::experiment::{BatchResult, Experiment, RunResult, RunSummary};
 use crate::learn::N_CAND;
-use crate::sim::arena::fnv1a;
+use crate::sim::Arena;
 
 /// Points kept of the rule-23 worth trajectory.
 pub const TRACE_POINTS: usize = 1500;
@@ -23,24 +25,6 @@ pub const TRACE_POINTS: usize = 1500;
 pub struct Series {
     pub failures: Vec<u32>,
     pub steps: Vec<u32>,
-}
-
-/// The metrics of one run, as in the engine issue's JSON.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunSummary {
-    pub seed: u64,
-    /// Learning Duration Index; None for methods without learning.
-    pub ldi: Option<u32>,
-    /// Failure Rate 1: failures during learning.
-    pub train_failures: Option<u32>,
-    /// Failures of the first `protocol.early_episodes` learning episodes.
-    pub early_failures: Option<u32>,
-    /// Failure Rate 2: failures in the greedy test runs.
-    pub test_failures: u32,
-    pub test_reached: u32,
-    pub test_routes: u32,
-    /// Mean traversed distance of the reached test routes.
-    pub test_distance_cm: Option<f64>,
 }
 
 /// One run in `results.json`: its metrics and its per-episode series.
@@ -198,16 +182,6 @@ pub fn means(runs: &[RunRecord]) -> MeanRecord {
     }
 }
 
-/// Labels for the report: how the inputs were named on the command line.
-#[derive(Debug, Clone)]
-pub struct Labels {
-    pub train: String,
-    pub tests: Vec<String>,
-    pub demos: String,
-    /// FNV-1a of the demonstration file's bytes.
-    pub demos_hash: Option<u64>,
-}
-
 impl Report {
     /// The report of a batch (or a slice of one).
     pub fn new(exp: &Experiment, b: &BatchResult, labels: &Labels) -> Report {
@@ -237,24 +211,19 @@ impl Report {
             runs: b.runs,
             first_run: (b.first_run != 0).then_some(b.first_run),
             methods,
-            config: (*exp.cfg).clone(),
+            config: exp.cfg.clone(),
             train_arena: arena_info(&exp.train, &labels.train),
             test_arenas: exp.tests.iter().zip(&labels.tests).map(|(a, l)| arena_info(a, l)).collect(),
             demos: supervised.then(|| DemoInfo {
                 path: labels.demos.clone(),
                 hash: format!("{:016x}", labels.demos_hash.unwrap_or(0)),
-                pairs: exp.pairs.len(),
+                pairs: exp.supervision.pairs.len(),
             }),
-            lse: b.methods.iter().any(|m| m.method == Method::Lse).then_some(LseInfo {
-                rank: exp.lse.rank,
-                condition: exp.lse.condition,
-                rmse_deg: exp.lse.rmse,
-                head_on: crate::learn::lse::inconsistency(
-                    &exp.pairs,
-                    &exp.lse,
-                    &exp.cfg.fuzzy,
-                    exp.cfg.sensors.detect_threshold,
-                ),
+            lse: b.methods.iter().any(|m| m.method == Method::LSE).then(|| LseInfo {
+                rank: exp.supervision.lse.rank,
+                condition: exp.supervision.lse.condition,
+                rmse_deg: exp.supervision.lse.rmse,
+                head_on: exp.supervision.head_on(&exp.cfg),
             }),
         }
     }
@@ -295,7 +264,7 @@ impl Report {
 
     /// Combines slices of one batch (same seed, configuration, inputs and methods,
     /// contiguous run ranges) into the report of the whole batch.
-    pub fn merge(mut parts: Vec<(std::path::PathBuf, Report)>) -> Result<Report, InputError> {
+    pub fn merge(mut parts: Vec<(PathBuf, Report)>) -> Result<Report, InputError> {
         if parts.is_empty() {
             return Err(InputError::invalid(Path::new("."), "no slice to merge"));
         }
@@ -340,9 +309,31 @@ impl Report {
         }
         Ok(out)
     }
-}
 
-/// FNV-1a of a file, for the report (0 when it cannot be read).
-pub fn file_hash(path: &Path) -> Option<u64> {
-    std::fs::read(path).ok().map(|b| fnv1a(&b))
+    /// Reads the `results.json` of every slice directory and merges them.
+    pub fn merge_dirs(dirs: &[PathBuf]) -> Result<Report, InputError> {
+        let mut parts = Vec::new();
+        for d in dirs {
+            let p = d.join("results.json");
+            parts.push((p.clone(), Report::load(&p)?));
+        }
+        Report::merge(parts)
+    }
+
+    /// The test arenas the report names, loaded from where the batch read them and
+    /// checked to be the same files (their figures need their solids).
+    pub fn load_test_arenas(&self) -> Result<Vec<Arc<Arena>>, InputError> {
+        let mut tests = Vec::new();
+        for info in &self.test_arenas {
+            let a = load_arena(Path::new(&info.path), &self.config)?;
+            if format!("{:016x}", a.content_hash) != info.hash {
+                return Err(InputError::invalid(
+                    &a.source,
+                    "differs from the test arena the slices were computed with",
+                ));
+            }
+            tests.push(a);
+        }
+        Ok(tests)
+    }
 }

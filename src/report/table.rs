@@ -2,9 +2,10 @@
 
 use std::fmt::Write as _;
 
-use super::methods::Method;
-use super::results::{MethodRecord, Report, RunSummary};
+use super::results::{MethodRecord, Report};
 use super::stats::{Summary, mann_whitney, mean, summarize, welch};
+use crate::agent::Method;
+use crate::experiment::RunSummary;
 
 /// The paper's Table 1 (five runs on a real e-puck): LDI, FR1, FR2, distance.
 pub const PAPER: [(&str, f64, f64, f64, f64); 2] =
@@ -110,7 +111,7 @@ pub fn fmt_p(p: f64) -> String {
 
 /// The learning methods compared with FSL, in report order.
 fn against_fsl(r: &Report) -> Vec<(Method, &MethodRecord)> {
-    r.iter().filter(|(m, _)| *m != Method::Fsl && m.learns()).collect()
+    r.iter().filter(|(m, _)| *m != Method::FSL && m.learns()).collect()
 }
 
 /// Table 1 as text: one row per method (means, with the 95% interval of the mean when
@@ -157,7 +158,7 @@ pub fn table(r: &Report) -> String {
             "all"
         );
     }
-    if let Some(fsl) = r.method(Method::Fsl) {
+    if let Some(fsl) = r.method(Method::FSL) {
         for (method, other) in against_fsl(r) {
             let _ = write!(out, "{} vs FSL (Welch):", method.label());
             for m in [Metric::Ldi, Metric::TrainFailures, Metric::EarlyFailures, Metric::TestFailures] {
@@ -189,7 +190,7 @@ pub fn table(r: &Report) -> String {
 
 /// What the least-squares fit looked like, and Fig. 1 in the data (table and report).
 fn lse_summary(r: &Report) -> Option<String> {
-    let (lse, info) = (r.method(Method::Lse)?, r.lse.as_ref()?);
+    let (lse, info) = (r.method(Method::LSE)?, r.lse.as_ref()?);
     let h = &info.head_on;
     Some(format!(
         "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
@@ -284,7 +285,7 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
             );
         }
     }
-    if let Some(fsl) = r.method(Method::Fsl) {
+    if let Some(fsl) = r.method(Method::FSL) {
         for (method, other) in against_fsl(r) {
             let _ = writeln!(o, "\n## {} against FSL\n", method.label());
             let _ = writeln!(

@@ -1,0 +1,239 @@
+//! Fuzzy Sarsa Learning (Section 2, Eqs. 2-6) as an agent, with the Fuzzy Q-Learning
+//! bootstrap (Jouffe 1998) that differs from it in one line, and the methods built on
+//! it: the paper's SFSL and FSL, SFSL-P, and the ablations and controls.
+//!
+//! A control step of an avoidance state: each firing rule picks a candidate by the
+//! softmax of Eq. 2 (the pick made when this state was the previous update's next state,
+//! as Sarsa requires), the output is Eq. 3. Learning from the transition: Q' = Q(s', a')
+//! for the pick a' at the next state (FQL: sum_i mu_i max_j w_ij), 0 at the goal or when
+//! the next state is goal seeking (the avoidance manoeuvre is over); then Eqs. 5-6.
+
+use super::{Agent, Controller, MethodInfo, Observation, SimRng, Transition};
+use crate::config::{Config, FslConfig};
+use crate::control::Behaviour;
+use crate::learn::fsl::{self, Choice, Worths};
+use crate::learn::init;
+
+/// The bootstrap of the critic-only learner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bootstrap {
+    /// Fuzzy Sarsa Learning: Q' = Q(s', a') for the picked a' (on-policy).
+    Sarsa,
+    /// Fuzzy Q-Learning: Q' = sum_i mu_i max_j w_ij (off-policy).
+    QLearning,
+}
+
+/// Softmax over worths, learning as it drives.
+#[derive(Debug, Clone)]
+pub struct FuzzySarsa {
+    worths: Worths,
+    bootstrap: Bootstrap,
+    fsl: FslConfig,
+    ctl: Controller,
+    /// The pick made at the next state by the last update, used by the next act.
+    pending: Option<Choice>,
+    /// The pick of the last act, when it was an avoidance step.
+    current: Option<Choice>,
+    learn_steps: u64,
+}
+
+impl FuzzySarsa {
+    pub fn new(worths: Worths, bootstrap: Bootstrap, cfg: &Config) -> FuzzySarsa {
+        FuzzySarsa {
+            worths,
+            bootstrap,
+            fsl: cfg.fsl,
+            ctl: Controller::new(cfg),
+            pending: None,
+            current: None,
+            learn_steps: 0,
+        }
+    }
+}
+
+impl Agent for FuzzySarsa {
+    fn act(&mut self, obs: &Observation, rng: &mut SimRng) -> f64 {
+        if obs.behaviour == Behaviour::Seek {
+            self.pending = None;
+            self.current = None;
+            return self.ctl.seek(obs);
+        }
+        let c = match self.pending.take() {
+            Some(c) => c,
+            None => fsl::choose(&self.worths, &self.ctl.firing(obs), self.fsl.temperature, rng),
+        };
+        self.current = Some(c);
+        c.action
+    }
+
+    fn learn(&mut self, t: &Transition, rng: &mut SimRng) {
+        let Some(c) = self.current.take() else { return };
+        let next_avoid = t.obs.behaviour == Behaviour::Avoid;
+        let q_next = if t.reached || !(next_avoid || self.fsl.bootstrap_seek) {
+            0.0
+        } else {
+            let f2 = self.ctl.firing(&t.obs);
+            match self.bootstrap {
+                Bootstrap::Sarsa => {
+                    let c2 = fsl::choose(&self.worths, &f2, self.fsl.temperature, rng);
+                    // After a failure the robot is moved before it acts again.
+                    if next_avoid && !t.failure && !t.truncated {
+                        self.pending = Some(c2);
+                    }
+                    c2.q
+                }
+                Bootstrap::QLearning => fsl::greedy_value(&self.worths, &f2),
+            }
+        };
+        let alpha = fsl::learning_rate(self.fsl.alpha0, self.fsl.tau, self.learn_steps);
+        fsl::td_update(&mut self.worths, &c, t.reward, q_next, self.fsl.gamma, alpha);
+        self.learn_steps += 1;
+    }
+
+    fn reset(&mut self) {
+        self.pending = None;
+        self.current = None;
+    }
+
+    fn greedy(&self) -> Box<dyn Agent> {
+        Box::new(super::Greedy::new(self.worths.clone(), self.ctl))
+    }
+
+    fn worths(&self) -> Option<&Worths> {
+        Some(&self.worths)
+    }
+
+    fn learning_steps(&self) -> u64 {
+        self.learn_steps
+    }
+}
+
+fn sarsa(worths: Worths, cfg: &Config) -> Box<dyn Agent> {
+    Box::new(FuzzySarsa::new(worths, Bootstrap::Sarsa, cfg))
+}
+
+pub(super) const SFSL: MethodInfo = MethodInfo {
+    name: "sfsl",
+    label: "SFSL",
+    about: "Eq. 8: w = c / (Σc)²",
+    learns: true,
+    supervised: true,
+    build: |s, cfg, _| sarsa(init::paper_worths(&s.counts), cfg),
+};
+
+pub(super) const FSL: MethodInfo = MethodInfo {
+    name: "fsl",
+    label: "FSL",
+    about: "FSL: w = 0 (counts shown for reference)",
+    learns: true,
+    supervised: false,
+    build: |_, cfg, _| sarsa(Worths::default(), cfg),
+};
+
+pub(super) const SFSL_P: MethodInfo = MethodInfo {
+    name: "sfsl-p",
+    label: "SFSL-P",
+    about: "SFSL-P: w = k c/Σc − b (1 − c/max c)",
+    learns: true,
+    supervised: true,
+    build: |s, cfg, _| sarsa(init::pessimistic_worths(&s.counts, cfg.init.pessimistic_k, cfg.init.pessimistic_b), cfg),
+};
+
+pub(super) const SFSL_SCALED: MethodInfo = MethodInfo {
+    name: "sfsl-scaled",
+    label: "SFSL-scaled",
+    about: "scaled Eq. 8: w = k c / Σc",
+    learns: true,
+    supervised: true,
+    build: |s, cfg, _| sarsa(init::scaled_worths(&s.counts, cfg.init.scaled_k), cfg),
+};
+
+pub(super) const FSL_P: MethodInfo = MethodInfo {
+    name: "fsl-p",
+    label: "FSL-P",
+    about: "control: every candidate of a demonstrated rule at −b",
+    learns: true,
+    supervised: true,
+    build: |s, cfg, _| sarsa(init::flat_pessimistic_worths(&s.counts, cfg.init.pessimistic_b), cfg),
+};
+
+pub(super) const SFSL_P_SHUFFLED: MethodInfo = MethodInfo {
+    name: "sfsl-p-shuffled",
+    label: "SFSL-P-shuffled",
+    about: "control: SFSL-P's worths permuted within each rule",
+    learns: true,
+    supervised: true,
+    build: |s, cfg, rng| {
+        let w = init::pessimistic_worths(&s.counts, cfg.init.pessimistic_k, cfg.init.pessimistic_b);
+        sarsa(init::shuffled(&w, rng), cfg)
+    },
+};
+
+pub(super) const FQL: MethodInfo = MethodInfo {
+    name: "fql",
+    label: "FQL",
+    about: "Fuzzy Q-Learning: w = 0",
+    learns: true,
+    supervised: false,
+    build: |_, cfg, _| Box::new(FuzzySarsa::new(Worths::default(), Bootstrap::QLearning, cfg)),
+};
+
+pub(super) const SFQL: MethodInfo = MethodInfo {
+    name: "sfql",
+    label: "SFQL",
+    about: "Fuzzy Q-Learning from Eq. 8: w = c / (Σc)²",
+    learns: true,
+    supervised: true,
+    build: |s, cfg, _| Box::new(FuzzySarsa::new(init::paper_worths(&s.counts), Bootstrap::QLearning, cfg)),
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Groups;
+    use crate::task::Observation;
+
+    fn avoid_obs(front: f64, theta: f64) -> Observation {
+        Observation {
+            raw: [0.0; 8],
+            groups: Groups { left: 0.0, front, right: 0.0 },
+            theta_deg: theta,
+            behaviour: Behaviour::Avoid,
+        }
+    }
+
+    fn transition(obs: Observation, reward: f64) -> Transition {
+        Transition { obs, action_deg: 0.0, reward, failure: false, contact: false, reached: false, truncated: false }
+    }
+
+    #[test]
+    fn seek_steps_are_goal_seeking_and_not_learned() {
+        let cfg = Config::default();
+        let mut a = FuzzySarsa::new(Worths::default(), Bootstrap::Sarsa, &cfg);
+        let mut rng = crate::seeds::rng_for(0, &[]);
+        let mut obs = avoid_obs(0.0, 37.0);
+        obs.behaviour = Behaviour::Seek;
+        assert_eq!(a.act(&obs, &mut rng), 20.0);
+        a.learn(&transition(obs, -0.05), &mut rng);
+        assert_eq!(a.learning_steps(), 0);
+    }
+
+    #[test]
+    fn sarsa_acts_on_the_pick_it_bootstrapped_from() {
+        // A corner input: front Near, theta Zero; one rule fires with mu = 1.
+        let cfg = Config::default();
+        let mut a = FuzzySarsa::new(Worths::default(), Bootstrap::Sarsa, &cfg);
+        let mut rng = crate::seeds::rng_for(3, &[]);
+        let s = avoid_obs(2500.0, 0.0);
+        a.act(&s, &mut rng);
+        a.learn(&transition(s, -0.5), &mut rng);
+        let pending = a.pending.expect("the next state is an avoidance state: a' is kept");
+        // Eq. 5 with dQ = -0.5 + 0.9 * 0 - 0 at alpha 0.4: the first pick's worth is -0.2.
+        assert!(a.worths.0.iter().flatten().any(|&w| (w + 0.2).abs() < 1e-12));
+        assert_eq!(a.act(&s, &mut rng), pending.action);
+        // A failure drops a': the robot is moved before it acts again.
+        a.learn(&Transition { failure: true, ..transition(s, -1.0) }, &mut rng);
+        assert!(a.pending.is_none());
+        assert_eq!(a.learning_steps(), 2);
+    }
+}

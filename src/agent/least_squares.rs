@@ -1,0 +1,41 @@
+//! The supervised baseline as an agent (Section 5, "conventional supervised learning"):
+//! a = sum_i mu_i q_i with the least-squares consequents of [`crate::learn::lse`],
+//! clamped to [-45, 45]; no reinforcement learning.
+
+use super::{Agent, Controller, MethodInfo, Observation, SimRng};
+use crate::control::Behaviour;
+use crate::learn::lse::LseFit;
+
+#[derive(Debug, Clone)]
+pub struct LeastSquares {
+    fit: LseFit,
+    ctl: Controller,
+}
+
+impl LeastSquares {
+    pub fn new(fit: LseFit, ctl: Controller) -> LeastSquares {
+        LeastSquares { fit, ctl }
+    }
+}
+
+impl Agent for LeastSquares {
+    fn act(&mut self, obs: &Observation, _rng: &mut SimRng) -> f64 {
+        match obs.behaviour {
+            Behaviour::Seek => self.ctl.seek(obs),
+            Behaviour::Avoid => self.fit.action(&self.ctl.firing(obs)),
+        }
+    }
+
+    fn greedy(&self) -> Box<dyn Agent> {
+        Box::new(self.clone())
+    }
+}
+
+pub(super) const LSE: MethodInfo = MethodInfo {
+    name: "lse",
+    label: "LSE",
+    about: "least squares: one consequent per rule, no RL",
+    learns: false,
+    supervised: true,
+    build: |s, cfg, _| Box::new(LeastSquares::new(s.lse.clone(), Controller::new(cfg))),
+};

@@ -1,0 +1,105 @@
+//! Agents: what chooses the rotation from an [`Observation`] and learns from the
+//! [`Transition`] that follows. The learning protocol ([`crate::experiment`]) drives an
+//! [`Env`](crate::task::Env) and an agent and knows neither's insides: an agent's state
+//! (worths, the pending Sarsa pick, traces) is the agent's.
+//!
+//! **Why a trait, not an enum.** A learner is one file: its agent type, its
+//! `impl Agent`, its [`MethodInfo`] entries and its tests, registered in [`REGISTRY`]
+//! below. An enum would put every learner's state and every learner's arm of every match
+//! in one type. The protocol holds a `Box<dyn Agent>`; two virtual calls a control step
+//! cost nothing beside the ray casts. The generator is the concrete [`SimRng`] rather
+//! than a generic parameter, so the trait is object safe and the random draws are not
+//! dispatched through a vtable.
+//!
+//! The agents here:
+//! - [`FuzzySarsa`]: Fuzzy Sarsa Learning (Eqs. 2-6) or, with the Q-learning bootstrap,
+//!   Fuzzy Q-Learning, from any start (w = 0, Eq. 8, SFSL-P...);
+//! - [`Greedy`]: the test phase's policy over learned worths (argmax per rule);
+//! - [`LeastSquares`]: the supervised baseline's consequents, no learning.
+//!
+//! Every one of them shares the architecture of Section 3.2 ([`Controller`]): goal seeking
+//! when nothing is sensed, the fuzzy module otherwise; only avoidance steps are learned.
+
+mod fuzzy_sarsa;
+mod greedy;
+mod least_squares;
+mod method;
+
+pub use fuzzy_sarsa::{Bootstrap, FuzzySarsa};
+pub use greedy::Greedy;
+pub use least_squares::LeastSquares;
+pub use method::{Method, MethodInfo, parse_list};
+
+use crate::config::Config;
+use crate::control::fuzzy::{Antecedents, Firing};
+use crate::control::seek_command;
+use crate::learn::Worths;
+pub use crate::seeds::SimRng;
+pub use crate::task::{Observation, Transition};
+
+/// A controller of the robot: acts on observations, and may learn from transitions.
+pub trait Agent: Send {
+    /// The rotation for this observation: degrees, controller convention (+ clockwise);
+    /// the environment clamps it to [-45, 45].
+    fn act(&mut self, obs: &Observation, rng: &mut SimRng) -> f64;
+
+    /// Learns from the transition that followed the last [`Agent::act`]. The default
+    /// learns nothing.
+    fn learn(&mut self, _t: &Transition, _rng: &mut SimRng) {}
+
+    /// Forgets what belongs to one episode (a pending pick, traces): called at the start
+    /// of every episode.
+    fn reset(&mut self) {}
+
+    /// The controller the test phase drives: greedy, not learning.
+    fn greedy(&self) -> Box<dyn Agent>;
+
+    /// The worths w_ij, for agents that have them (screens, traces, reports).
+    fn worths(&self) -> Option<&Worths> {
+        None
+    }
+
+    /// Learning updates made so far (the t of the learning rate).
+    fn learning_steps(&self) -> u64 {
+        0
+    }
+}
+
+/// Every method the batch and the workbench know, in this order in help and messages.
+/// A new learner is one file plus its entries here.
+pub(crate) const REGISTRY: &[MethodInfo] = &[
+    fuzzy_sarsa::SFSL,
+    fuzzy_sarsa::FSL,
+    least_squares::LSE,
+    fuzzy_sarsa::SFSL_P,
+    fuzzy_sarsa::SFSL_SCALED,
+    fuzzy_sarsa::FSL_P,
+    fuzzy_sarsa::SFSL_P_SHUFFLED,
+    fuzzy_sarsa::FQL,
+    fuzzy_sarsa::SFQL,
+    greedy::INIT,
+];
+
+/// The architecture every fuzzy agent shares (Section 3.2): goal seeking rotates by
+/// clamp(theta, +-20) when nothing is sensed; otherwise the fuzzy module's rules fire.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Controller {
+    pub antecedents: Antecedents,
+    pub seek_max_turn_deg: f64,
+}
+
+impl Controller {
+    pub fn new(cfg: &Config) -> Controller {
+        Controller { antecedents: Antecedents::new(cfg), seek_max_turn_deg: cfg.control.seek_max_turn_deg }
+    }
+
+    /// Goal seeking's rotation.
+    pub fn seek(&self, obs: &Observation) -> f64 {
+        seek_command(obs.theta_deg, self.seek_max_turn_deg)
+    }
+
+    /// The firing strengths of an observation.
+    pub fn firing(&self, obs: &Observation) -> Firing {
+        self.antecedents.firing(&obs.groups, obs.theta_deg)
+    }
+}

@@ -1,0 +1,340 @@
+//! The protocol of Section 5: an agent driving the task's environment, one control step
+//! at a time ([`control_step`]), in learning episodes until ten successive episodes
+//! reach the goal without a failure or 500 episodes ([`Learning`]), and in greedy test
+//! runs on fixed routes ([`run_tests`]). Both faces step these same functions: `--batch`
+//! runs them to the end, the terminal UI a few steps per frame.
+//!
+//! The order of one control step (Section 2's procedure, with subsumption):
+//! 1. the agent acts on the observation (goal seeking, or the rules' picks, Eqs. 2-3);
+//! 2. the environment rotates, moves one step stopping at contact, reads the sensors and
+//!    judges the move (Eq. 10, the failure and goal tests);
+//! 3. the agent learns from the transition (Eqs. 5-6), with the bootstrap at the contact
+//!    state after a failure;
+//! 4. after a failure the environment recovers: back up 5 cm, rotate at random.
+
+use std::sync::Arc;
+
+use crate::agent::Agent;
+use crate::config::Config;
+use crate::seeds::{SimRng, rng_for, stream};
+use crate::sim::{Arena, Pose};
+use crate::task::{Env, Transition};
+
+/// One control step of `agent` in `env`, learning or not, in the order above.
+pub fn control_step(env: &mut Env, agent: &mut dyn Agent, learn: bool, rng: &mut SimRng) -> Transition {
+    let action = agent.act(env.observation(), rng);
+    let t = env.step(action, rng);
+    if learn {
+        agent.learn(&t, rng);
+    }
+    if t.failure {
+        env.recover(rng);
+    }
+    t
+}
+
+/// One finished learning episode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct EpisodeRecord {
+    pub steps: u32,
+    pub failures: u32,
+    pub reached: bool,
+}
+
+impl EpisodeRecord {
+    /// Reached the goal with no failure.
+    pub fn success(&self) -> bool {
+        self.reached && self.failures == 0
+    }
+}
+
+/// What one step of [`Learning`] did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepOutcome {
+    pub transition: Transition,
+    /// Whether the agent made a learning update (an avoidance step).
+    pub learned: bool,
+    /// The record of the episode that ended at this step.
+    pub ended: Option<EpisodeRecord>,
+}
+
+/// The learning phase of Section 5: random episodes until `success_streak` successive
+/// failure-free episodes reach the goal, or `max_episodes`. LDI is the number of
+/// episodes run.
+pub struct Learning {
+    env: Env,
+    agent: Box<dyn Agent>,
+    rng: SimRng,
+    run_seed: u64,
+    records: Vec<EpisodeRecord>,
+    streak: u32,
+    total_failures: u32,
+    early_failures: u32,
+    done: bool,
+    max_episodes: u32,
+    success_streak: u32,
+    early_episodes: u32,
+}
+
+impl std::fmt::Debug for Learning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Learning")
+            .field("run_seed", &self.run_seed)
+            .field("episode", &self.episode_number())
+            .field("streak", &self.streak)
+            .field("total_failures", &self.total_failures)
+            .field("done", &self.done)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Learning {
+    /// Starts learning with `agent` in `arena`; episode k's start and goal come from the
+    /// run seed's `[EPISODE, k]` stream, the rest from its `POLICY` stream.
+    pub fn new(arena: Arc<Arena>, cfg: &Config, agent: Box<dyn Agent>, run_seed: u64) -> Learning {
+        let p = &cfg.protocol;
+        let mut l = Learning {
+            env: Env::new(arena, cfg),
+            agent,
+            rng: rng_for(run_seed, &[stream::POLICY]),
+            run_seed,
+            records: Vec::new(),
+            streak: 0,
+            total_failures: 0,
+            early_failures: 0,
+            done: false,
+            max_episodes: p.max_episodes,
+            success_streak: p.success_streak,
+            early_episodes: p.early_episodes,
+        };
+        l.begin_episode();
+        l
+    }
+
+    fn begin_episode(&mut self) {
+        let k = self.records.len() as u64;
+        let mut rng = rng_for(self.run_seed, &[stream::EPISODE, k]);
+        match self.env.draw_start_goal(&mut rng) {
+            Some((pose, goal)) => {
+                self.env.reset(pose, goal, &mut self.rng);
+                self.agent.reset();
+            }
+            None => self.done = true,
+        }
+    }
+
+    /// One control step; closes the episode and opens the next when it ends. `None`
+    /// once learning is over.
+    pub fn step(&mut self) -> Option<StepOutcome> {
+        if self.done {
+            return None;
+        }
+        let before = self.agent.learning_steps();
+        let t = control_step(&mut self.env, self.agent.as_mut(), true, &mut self.rng);
+        let learned = self.agent.learning_steps() != before;
+        if t.failure {
+            self.total_failures += 1;
+            if (self.records.len() as u32) < self.early_episodes {
+                self.early_failures += 1;
+            }
+        }
+        let mut ended = None;
+        if t.done() {
+            let e = self.env.episode();
+            let rec = EpisodeRecord { steps: e.steps, failures: e.failures, reached: e.reached };
+            self.records.push(rec);
+            self.streak = if rec.success() { self.streak + 1 } else { 0 };
+            if self.streak >= self.success_streak || self.records.len() as u32 >= self.max_episodes {
+                self.done = true;
+            } else {
+                self.begin_episode();
+            }
+            ended = Some(rec);
+        }
+        Some(StepOutcome { transition: t, learned, ended })
+    }
+
+    /// Runs to the end of learning.
+    pub fn run(&mut self) {
+        while self.step().is_some() {}
+    }
+
+    /// Learning Duration Index: episodes run (meaningful once done).
+    pub fn ldi(&self) -> u32 {
+        self.records.len() as u32
+    }
+
+    /// The 1-based number of the current (or, when done, the last) episode.
+    pub fn episode_number(&self) -> u32 {
+        if self.done { self.ldi() } else { self.ldi() + 1 }
+    }
+
+    pub fn env(&self) -> &Env {
+        &self.env
+    }
+
+    pub fn agent(&self) -> &dyn Agent {
+        self.agent.as_ref()
+    }
+
+    /// The learned agent (to test it, or to keep it).
+    pub fn into_agent(self) -> Box<dyn Agent> {
+        self.agent
+    }
+
+    pub fn records(&self) -> &[EpisodeRecord] {
+        &self.records
+    }
+
+    /// Successive failure-free episodes that reached the goal, up to now.
+    pub fn streak(&self) -> u32 {
+        self.streak
+    }
+
+    /// Failure Rate 1 so far.
+    pub fn total_failures(&self) -> u32 {
+        self.total_failures
+    }
+
+    /// Failures of the first `protocol.early_episodes` episodes.
+    pub fn early_failures(&self) -> u32 {
+        self.early_failures
+    }
+
+    pub fn done(&self) -> bool {
+        self.done
+    }
+}
+
+/// The result of one greedy test run on a route.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RouteResult {
+    pub arena: String,
+    /// The test arena's position in the list given.
+    pub arena_index: usize,
+    pub route: usize,
+    pub reached: bool,
+    pub failures: u32,
+    pub steps: u32,
+    pub distance_cm: f64,
+    /// The centre's path, one point per step.
+    pub path: Vec<[f64; 2]>,
+}
+
+/// Drives `agent` (not learning) along route `route` of `arena`, the test arena at
+/// position `arena_index`, with the run seed's `[TEST, arena_index, route]` stream.
+pub fn run_route(
+    arena: &Arc<Arena>,
+    cfg: &Config,
+    agent: &mut dyn Agent,
+    route: usize,
+    seed: u64,
+    arena_index: usize,
+) -> RouteResult {
+    let mut rng = rng_for(seed, &[stream::TEST, arena_index as u64, route as u64]);
+    let r = &arena.routes[route];
+    let mut env = Env::new(arena.clone(), cfg);
+    agent.reset();
+    env.reset(Pose { x: r.start[0], y: r.start[1], heading: r.start_heading() }, r.goal, &mut rng);
+    let mut path = vec![r.start];
+    loop {
+        let t = control_step(&mut env, agent, false, &mut rng);
+        path.push(env.pose().pos());
+        if t.done() {
+            break;
+        }
+    }
+    let e = env.episode();
+    RouteResult {
+        arena: arena.name.clone(),
+        arena_index,
+        route,
+        reached: e.reached,
+        failures: e.failures,
+        steps: e.steps,
+        distance_cm: env.distance_cm(),
+        path,
+    }
+}
+
+/// The greedy test phase: `agent`'s test policy on every route of every test arena.
+pub fn run_tests(tests: &[Arc<Arena>], cfg: &Config, agent: &dyn Agent, seed: u64) -> Vec<RouteResult> {
+    let mut out = Vec::new();
+    for (ai, arena) in tests.iter().enumerate() {
+        for r in 0..arena.routes.len() {
+            out.push(run_route(arena, cfg, agent.greedy().as_mut(), r, seed, ai));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::agent::{Bootstrap, FuzzySarsa, Greedy};
+    use crate::learn::Worths;
+    use std::path::Path;
+
+    fn arena() -> Arc<Arena> {
+        let text = "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [12.0, 12.0]\n[[route]]\nstart_cm = [10.0, 40.0]\ngoal_cm = [110.0, 40.0]\n[[route]]\nstart_cm = [10.0, 20.0]\ngoal_cm = [110.0, 20.0]\n";
+        Arc::new(Arena::parse(Path::new("t.toml"), text, 3.5).unwrap())
+    }
+
+    fn fsl(cfg: &Config) -> Box<dyn Agent> {
+        Box::new(FuzzySarsa::new(Worths::default(), Bootstrap::Sarsa, cfg))
+    }
+
+    #[test]
+    fn learning_is_reproducible_and_ends() {
+        let cfg = Config::default();
+        let run = || {
+            let mut l = Learning::new(arena(), &cfg, fsl(&cfg), 5);
+            l.run();
+            (l.ldi(), l.total_failures(), l.agent().worths().unwrap().clone())
+        };
+        let (a, b) = (run(), run());
+        assert_eq!(a, b);
+        assert!(a.0 >= 10 && a.0 <= 500);
+        assert!(a.2.is_finite());
+    }
+
+    #[test]
+    fn failures_are_learned_from_and_recovered() {
+        let cfg = Config::default();
+        let mut l = Learning::new(arena(), &cfg, fsl(&cfg), 9);
+        let mut saw_failure = false;
+        for _ in 0..20_000 {
+            let Some(o) = l.step() else { break };
+            assert!(l.env().world().gap() >= -1e-3);
+            if o.transition.failure {
+                saw_failure = true;
+                assert_eq!(o.transition.reward, -1.0);
+            }
+        }
+        assert!(saw_failure);
+        assert!(l.agent().learning_steps() > 0);
+        // Some worth moved below zero (avoidance returns are negative).
+        assert!(l.agent().worths().unwrap().0.iter().flatten().any(|&w| w < 0.0));
+    }
+
+    #[test]
+    fn route_runs_are_greedy_and_measure_distance() {
+        let cfg = Config::default();
+        let mut g = Greedy::new(Worths::default(), crate::agent::Controller::new(&cfg));
+        // Route 1 goes round the box: whatever the policy, the path is recorded step by step.
+        let r = run_route(&arena(), &cfg, &mut g, 0, 1, 0);
+        assert!(r.steps > 0);
+        assert_eq!(r.path.len() as u32, r.steps + 1);
+        // Route 2 is free: goal seeking alone drives straight in 1 cm steps until the
+        // centre is less than 5 cm from the goal (96 steps: at 95 it is exactly 5 cm
+        // away); 96 cm is 7453 whole pulses a wheel (77.64 a cm), times 0.013 cm.
+        let r = run_route(&arena(), &cfg, &mut g, 1, 1, 0);
+        assert!(r.reached && r.failures == 0, "{r:?}");
+        assert_eq!(r.steps, 96);
+        assert!((r.distance_cm - 7453.0 * 0.013).abs() < 1e-9, "{}", r.distance_cm);
+        // The test phase runs every route of every arena, in order.
+        let all = run_tests(&[arena(), arena()], &cfg, &g, 1);
+        let order: Vec<(usize, usize)> = all.iter().map(|r| (r.arena_index, r.route)).collect();
+        assert_eq!(order, vec![(0, 0), (0, 1), (1, 0), (1, 1)]);
+    }
+}

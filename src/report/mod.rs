@@ -1,0 +1,16 @@
+//! Reporting: what a batch's results become. [`Report`] is the data (`results.json`,
+//! what `sfsl merge` combines), [`table`] Table 1 and `report.md`, [`figures`] the SVG
+//! figures, [`stats`] the tests, [`sweep`] a sweep's table and heat maps, [`output`]
+//! the atomic writes. Reporting reads the running side's results
+//! ([`crate::experiment`]); running never imports reporting.
+
+pub mod figures;
+pub mod output;
+pub mod results;
+pub mod stats;
+pub mod sweep;
+pub mod table;
+
+pub use output::{write_atomic, write_json, write_report_dir};
+pub use results::Report;
+pub use table::{Metric, markdown, table};

@@ -1,0 +1,358 @@
+//! Live learning: the same [`Learning`] as `--batch` steps a few control steps a frame
+//! (or for a time budget at "fastest"), with the progress of the protocol, the
+//! collisions, and one rule's 13 worth curves (Fig. 10).
+
+use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::{KeyCode, KeyEvent};
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Sparkline, Widget};
+use std::time::{Duration, Instant};
+
+use super::{Action, Ctx, FLASH_FRAMES};
+use crate::agent::{Controller, Method};
+use crate::control::describe_rule;
+use crate::experiment::Learning;
+use crate::learn::{CANDIDATES, N_CAND, fsl};
+use crate::tui::history::{Bounded, WorthHistory};
+use crate::tui::widgets::{DIM, LABEL, LiveArena, kv, split_side};
+
+use super::teleop::TRAIL_POINTS;
+
+/// Steps per frame of the speed control.
+pub const SPEEDS: [u32; 13] = [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096];
+/// Points kept per worth line of the chart.
+pub const HISTORY_POINTS: usize = 1024;
+/// Episodes kept for the per-episode collision bars.
+pub const EPISODE_POINTS: usize = 1000;
+/// Time spent learning per frame at "fastest".
+pub const FAST_BUDGET: Duration = Duration::from_millis(14);
+
+/// One colour per candidate action, -45 ... 45.
+pub const CANDIDATE_COLORS: [Color; N_CAND] = [
+    Color::Red,
+    Color::LightRed,
+    Color::Yellow,
+    Color::LightYellow,
+    Color::Green,
+    Color::LightGreen,
+    Color::White,
+    Color::LightCyan,
+    Color::Cyan,
+    Color::LightBlue,
+    Color::Blue,
+    Color::LightMagenta,
+    Color::Magenta,
+];
+
+/// How the run was set up, and how fast it goes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pace {
+    pub rule: usize,
+    pub speed_index: usize,
+    pub fastest: bool,
+}
+
+/// The live learning screen's state.
+pub struct Learn {
+    method: Method,
+    learning: Learning,
+    history: WorthHistory,
+    rule: usize,
+    episode_failures: Bounded<u32>,
+    trail: Bounded<[f64; 2]>,
+    speed_index: usize,
+    fastest: bool,
+    paused: bool,
+    flash: u32,
+    source_label: String,
+    pairs: usize,
+}
+
+impl Learn {
+    /// A fresh view of `learning` (just started) of `method`, learning from `pairs`
+    /// demonstration pairs of `source_label`, at `pace`.
+    pub fn new(method: Method, learning: Learning, source_label: String, pairs: usize, pace: Pace) -> Learn {
+        let mut history = WorthHistory::new(HISTORY_POINTS);
+        if let Some(w) = learning.agent().worths() {
+            history.record(0, w);
+        }
+        let mut trail = Bounded::new(TRAIL_POINTS);
+        trail.push(learning.env().pose().pos());
+        Learn {
+            method,
+            learning,
+            history,
+            rule: pace.rule,
+            episode_failures: Bounded::new(EPISODE_POINTS),
+            trail,
+            speed_index: pace.speed_index,
+            fastest: pace.fastest,
+            paused: false,
+            flash: 0,
+            source_label,
+            pairs,
+        }
+    }
+
+    pub fn pace(&self) -> Pace {
+        Pace { rule: self.rule, speed_index: self.speed_index, fastest: self.fastest }
+    }
+
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    pub fn learning(&self) -> &Learning {
+        &self.learning
+    }
+
+    pub fn history(&self) -> &WorthHistory {
+        &self.history
+    }
+
+    pub fn trail(&self) -> &Bounded<[f64; 2]> {
+        &self.trail
+    }
+
+    pub fn episode_failures(&self) -> &Bounded<u32> {
+        &self.episode_failures
+    }
+
+    pub fn speed(&self) -> u32 {
+        SPEEDS[self.speed_index]
+    }
+
+    /// Steps learning up to `n` steps, stopping early at `deadline` (checked every 64).
+    pub fn advance(&mut self, n: u32, deadline: Option<Instant>) {
+        for k in 0..n {
+            if k % 64 == 63 && deadline.is_some_and(|d| Instant::now() >= d) {
+                break;
+            }
+            let Some(o) = self.learning.step() else { break };
+            if o.learned
+                && let Some(w) = self.learning.agent().worths()
+            {
+                self.history.record(self.learning.agent().learning_steps(), w);
+            }
+            if o.transition.failure {
+                self.flash = FLASH_FRAMES;
+            }
+            if let Some(rec) = o.ended {
+                self.episode_failures.push(rec.failures);
+                self.trail.clear();
+            }
+            self.trail.push(self.learning.env().pose().pos());
+        }
+    }
+
+    pub fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
+        match k.code {
+            KeyCode::Char(' ') => self.paused = !self.paused,
+            KeyCode::Char('n') => {
+                self.paused = true;
+                self.advance(1, None);
+            }
+            KeyCode::Char('+') | KeyCode::Char('=') => {
+                self.fastest = false;
+                self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1);
+            }
+            KeyCode::Char('-') => {
+                self.fastest = false;
+                self.speed_index = self.speed_index.saturating_sub(1);
+            }
+            KeyCode::Char('f') => self.fastest = !self.fastest,
+            KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
+            KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
+            KeyCode::Char('m') => return Some(Action::RestartWith(super::init::next_method(self.method))),
+            KeyCode::Char('e') => return Some(Action::RunTests),
+            KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
+            _ => {}
+        }
+        None
+    }
+
+    /// Learns for this frame (a number of steps, or the time budget at "fastest").
+    pub fn tick(&mut self, now: Instant) -> bool {
+        let mut changed = false;
+        if self.flash > 0 {
+            self.flash -= 1;
+            changed = true;
+        }
+        if !self.paused && !self.learning.done() {
+            let n = if self.fastest { u32::MAX } else { self.speed() };
+            self.advance(n, Some(now + FAST_BUDGET));
+            changed = true;
+        }
+        changed
+    }
+
+    pub const KEYS: [(&'static str, &'static str); 10] = [
+        ("space", "pause"),
+        ("n", "step"),
+        ("+/-", "speed"),
+        ("f", "fastest"),
+        ("< >", "rule"),
+        ("m", "SFSL/FSL/SFSL-P"),
+        ("e", "test"),
+        ("b", "teleop"),
+        ("?", "keys"),
+        ("q", "quit"),
+    ];
+
+    pub const HELP: [&'static str; 3] = [
+        "",
+        "The chart is Fig. 10: the worths of one rule's 13",
+        "candidates over learning steps; bold: the greedy pick.",
+    ];
+
+    pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
+        let (left, right) = split_side(area, side);
+        let title =
+            format!(" sfsl · learning · {} · {} · seed {} ", self.method.label(), ctx.ws.arena_label, ctx.ws.seed);
+        let env = self.learning.env();
+        LiveArena {
+            title,
+            env,
+            flash: self.flash > 0,
+            start: env.start().pos(),
+            trail: &self.trail,
+            cache: ctx.raster,
+        }
+        .render(left, buf);
+        let [prog, coll, chart] =
+            Layout::vertical([Constraint::Length(9), Constraint::Length(5), Constraint::Min(8)]).areas(right);
+        self.progress(ctx, prog, buf);
+        self.collisions(ctx, coll, buf);
+        self.worth_chart(chart, buf);
+    }
+
+    fn progress(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let cfg = &ctx.ws.cfg;
+        let p = &cfg.protocol;
+        let lr = &self.learning;
+        let env = lr.env();
+        let obs = env.observation();
+        let g = obs.groups;
+        let speed = if self.paused {
+            "paused".to_string()
+        } else if self.fastest {
+            "fastest".to_string()
+        } else {
+            format!("×{}", self.speed())
+        };
+        let ldi = if lr.done() {
+            format!(
+                "{} (done: FR1 {}, first {} episodes {})",
+                lr.ldi(),
+                lr.total_failures(),
+                p.early_episodes,
+                lr.early_failures()
+            )
+        } else {
+            "- (learning)".to_string()
+        };
+        let steps = lr.agent().learning_steps();
+        let alpha = fsl::learning_rate(cfg.fsl.alpha0, cfg.fsl.tau, steps);
+        let mu = Controller::new(cfg).firing(obs).mu_of(self.rule);
+        let lines = vec![
+            kv(&[
+                ("episode", format!("{} / {}", lr.episode_number(), p.max_episodes)),
+                ("step", format!("{} / {}", env.episode().steps, p.max_steps)),
+            ]),
+            kv(&[("streak", format!("{} / {} failure-free episodes", lr.streak(), p.success_streak))]),
+            kv(&[("LDI", ldi)]),
+            kv(&[
+                ("behaviour", obs.behaviour.as_str().to_string()),
+                (&format!("rule {} μ", self.rule + 1), format!("{mu:.2}")),
+            ]),
+            kv(&[
+                ("S_left", format!("{:.0}", g.left)),
+                ("S_front", format!("{:.0}", g.front)),
+                ("S_right", format!("{:.0}", g.right)),
+                ("θ", format!("{:+.0}°", obs.theta_deg)),
+            ]),
+            kv(&[("learning steps", steps.to_string()), ("α", format!("{alpha:.3}")), ("speed", speed)]),
+            Line::from(Span::styled(format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label), DIM)),
+        ];
+        Paragraph::new(lines).block(Block::bordered().title(" progress ")).render(area, buf);
+    }
+
+    fn collisions(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let lr = &self.learning;
+        let block = Block::bordered().title(" collisions ");
+        let inner = block.inner(area);
+        block.render(area, buf);
+        let [a, b] = Layout::vertical([Constraint::Length(1), Constraint::Min(1)]).areas(inner);
+        kv(&[
+            ("this episode", lr.env().episode().failures.to_string()),
+            ("total", lr.total_failures().to_string()),
+            (&format!("first {} episodes", ctx.ws.cfg.protocol.early_episodes), lr.early_failures().to_string()),
+        ])
+        .render(a, buf);
+        let [label, bars] = Layout::horizontal([Constraint::Length(13), Constraint::Min(1)]).areas(b);
+        Paragraph::new(Span::styled(" per episode", LABEL)).render(label, buf);
+        let n = bars.width as usize;
+        let data: Vec<u64> = self.episode_failures.items.iter().rev().take(n).rev().map(|&f| u64::from(f)).collect();
+        Sparkline::default().data(&data).style(Style::new().fg(Color::Red)).render(bars, buf);
+    }
+
+    fn worth_chart(&self, area: Rect, buf: &mut Buffer) {
+        let rule = self.rule;
+        let title = format!(" rule {} ({}) ", rule + 1, describe_rule(rule));
+        let block = Block::bordered().title(title);
+        let inner = block.inner(area);
+        block.render(area, buf);
+        let [plot, legend] = Layout::horizontal([Constraint::Min(10), Constraint::Length(15)]).areas(inner);
+        let greedy = self.learning.agent().worths().map_or(0, |w| fsl::first_best(w.rule(rule)).0);
+        let (lo, hi) = self.history.range(rule);
+        let (lo, hi) =
+            if hi - lo < 1e-9 { (lo - 0.1, hi + 0.1) } else { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) };
+        let xmax = (self.history.last_step.max(1)) as f64;
+        let datasets: Vec<Dataset> = (0..N_CAND)
+            .map(|j| {
+                let mut st = Style::new().fg(CANDIDATE_COLORS[j]);
+                if j == greedy {
+                    st = st.add_modifier(Modifier::BOLD);
+                }
+                Dataset::default()
+                    .marker(Marker::Braille)
+                    .graph_type(GraphType::Line)
+                    .style(st)
+                    .data(&self.history.lines[rule][j])
+            })
+            .collect();
+        Chart::new(datasets)
+            .x_axis(Axis::default().bounds([0.0, xmax]).labels(vec![
+                Line::raw("0"),
+                Line::raw("step"),
+                Line::raw(format!("{xmax:.0}")),
+            ]))
+            .y_axis(Axis::default().bounds([lo, hi]).labels(vec![
+                Line::raw(format!("{lo:.2}")),
+                Line::raw(format!("{:.2}", (lo + hi) / 2.0)),
+                Line::raw(format!("{hi:.2}")),
+            ]))
+            .legend_position(None)
+            .render(plot, buf);
+        let mut lines = Vec::new();
+        for k in 0..7 {
+            let mut spans = Vec::new();
+            for j in [k, k + 7] {
+                if j < N_CAND {
+                    let mut st = Style::new().fg(CANDIDATE_COLORS[j]);
+                    if j == greedy {
+                        st = st.add_modifier(Modifier::BOLD | Modifier::REVERSED);
+                    }
+                    spans.push(Span::styled(format!("{:>3} ──", CANDIDATES[j]), st));
+                    spans.push(Span::raw(" "));
+                }
+            }
+            lines.push(Line::from(spans));
+        }
+        Paragraph::new(lines).render(legend, buf);
+    }
+}

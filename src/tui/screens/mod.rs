@@ -1,0 +1,62 @@
+//! The workbench's screens, one file each with its state, its keys and its drawing, as
+//! ratatui's demo2 gives each tab its own file: [`teleop`], [`init`] (Fig. 5), [`learn`]
+//! (live FSL, Fig. 10) and [`test`] (the greedy test). A screen answers a key with an
+//! [`Action`] when the answer needs the rest of the workbench; [`App`](super::App) does
+//! it.
+
+pub mod init;
+pub mod learn;
+pub mod teleop;
+pub mod test;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use super::arena_view::RasterCache;
+use crate::agent::Method;
+use crate::config::Config;
+use crate::sim::Arena;
+use init::Source;
+
+/// What the workbench works on: the model, the arenas, the demonstrations, the seed.
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    pub cfg: Config,
+    pub arena: Arc<Arena>,
+    /// How the arena was named on the command line (shown in titles).
+    pub arena_label: String,
+    /// The arenas of the greedy test (`e`).
+    pub tests: Vec<Arc<Arena>>,
+    /// The demonstrations learned from when the recording has none.
+    pub demos_path: PathBuf,
+    pub demos_label: String,
+    pub seed: u64,
+}
+
+/// Frames a failure flashes the robot.
+pub const FLASH_FRAMES: u32 = 6;
+
+/// What a screen draws from besides its own state.
+pub struct Ctx<'a> {
+    pub ws: &'a Workspace,
+    pub raster: &'a RasterCache,
+}
+
+/// What a screen asks of the workbench.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Action {
+    /// Back to teleop.
+    Teleop,
+    /// Back to the learning screen.
+    Learn,
+    /// The worth initialisation of the recording (if it has avoid rows) or the file.
+    OpenInit,
+    /// The worth initialisation of `method` from `source`.
+    Init { method: Method, source: Source },
+    /// A fresh learning run from the worth initialisation shown.
+    StartLearning,
+    /// A fresh learning run of another method from the same demonstrations.
+    RestartWith(Method),
+    /// The greedy test of the current worths.
+    RunTests,
+}

@@ -1,0 +1,320 @@
+//! Teleop: the keyboard joystick. Each arrow press is one control step of the task's
+//! environment and, while recording, one demonstration row (flushed as it is made). In
+//! real-time mode the robot moves at 10 Hz and held arrows steer.
+
+use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::{KeyCode, KeyEvent};
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Paragraph, Widget};
+use std::time::{Duration, Instant};
+
+use super::{Action, Ctx, FLASH_FRAMES};
+use crate::demo::file::MAX_DEMO_ROWS;
+use crate::demo::{DemoRow, DemoWriter};
+use crate::seeds::{SimRng, rng_for, stream};
+use crate::sim::Pose;
+use crate::task::Env;
+use crate::tui::history::Bounded;
+use crate::tui::widgets::{DIM, LiveArena, kv, split_side};
+
+/// Turn sizes of the keyboard joystick (degrees).
+pub const TURN_SIZES: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 30.0, 45.0];
+/// Trail points kept (one per step).
+pub const TRAIL_POINTS: usize = 4000;
+/// Real-time teleop tick.
+pub const REALTIME_TICK: Duration = Duration::from_millis(100);
+/// In real-time mode without key-release events, a key counts as held this long after
+/// its last press or repeat.
+pub const HOLD_TIMEOUT: Duration = Duration::from_millis(160);
+
+/// An arrow of the joystick.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dir {
+    Straight,
+    Left,
+    Right,
+}
+
+/// Whether a key is one of the joystick's steering arrows.
+pub fn is_arrow(c: KeyCode) -> bool {
+    matches!(c, KeyCode::Up | KeyCode::Left | KeyCode::Right)
+}
+
+/// The teleop screen's state.
+#[derive(Debug)]
+pub struct Teleop {
+    env: Env,
+    rng: SimRng,
+    /// Where `r` puts the robot back.
+    start: Pose,
+    writer: Option<DemoWriter>,
+    /// What the screen calls the recording (a path relative to the working directory).
+    label: String,
+    /// Rows in the file: those there before and those recorded now.
+    rows: Vec<DemoRow>,
+    recording: bool,
+    turn_index: usize,
+    realtime: bool,
+    /// The direction held in real-time mode and when it was last reported.
+    held: Option<(Dir, Instant)>,
+    last_tick: Option<Instant>,
+    collisions: u32,
+    goals: u32,
+    trail: Bounded<[f64; 2]>,
+    flash: u32,
+}
+
+impl Teleop {
+    /// The robot in `env`'s arena at a start drawn from the seed's teleop stream, facing
+    /// its goal (as the test routes do), recording through `writer` after `rows`.
+    pub fn new(mut env: Env, seed: u64, writer: Option<DemoWriter>, label: String, rows: Vec<DemoRow>) -> Teleop {
+        let mut rng = rng_for(seed, &[stream::TELEOP]);
+        let a = env.arena();
+        let (mut start, goal) = env
+            .draw_start_goal(&mut rng)
+            .unwrap_or((Pose { x: a.width / 2.0, y: a.height / 2.0, heading: 0.0 }, [0.0, 0.0]));
+        start.heading = (goal[1] - start.y).atan2(goal[0] - start.x);
+        env.reset(start, goal, &mut rng);
+        let mut trail = Bounded::new(TRAIL_POINTS);
+        trail.push(start.pos());
+        Teleop {
+            env,
+            rng,
+            start,
+            recording: writer.is_some(),
+            writer,
+            label,
+            rows,
+            turn_index: 2,
+            realtime: false,
+            held: None,
+            last_tick: None,
+            collisions: 0,
+            goals: 0,
+            trail,
+            flash: 0,
+        }
+    }
+
+    pub fn turn(&self) -> f64 {
+        TURN_SIZES[self.turn_index]
+    }
+
+    /// The rows of the recording, those there before included.
+    pub fn rows(&self) -> &[DemoRow] {
+        &self.rows
+    }
+
+    /// Rows recorded with mode `avoid`.
+    pub fn avoid_rows(&self) -> usize {
+        self.rows.iter().filter(|r| r.mode == crate::control::Behaviour::Avoid).count()
+    }
+
+    pub fn label(&self) -> &str {
+        &self.label
+    }
+
+    pub fn realtime(&self) -> bool {
+        self.realtime
+    }
+
+    pub fn env(&self) -> &Env {
+        &self.env
+    }
+
+    /// A key release: in real time, the held arrow is let go.
+    pub fn on_release(&mut self, code: KeyCode) {
+        if self.realtime && is_arrow(code) {
+            self.held = None;
+        }
+    }
+
+    pub fn on_key(&mut self, k: KeyEvent, now: Instant, status: &mut String) -> Option<Action> {
+        let dir = match k.code {
+            KeyCode::Up => Some(Dir::Straight),
+            KeyCode::Left => Some(Dir::Left),
+            KeyCode::Right => Some(Dir::Right),
+            _ => None,
+        };
+        if let Some(d) = dir {
+            if self.realtime {
+                self.held = Some((d, now));
+            } else {
+                self.step(d, status);
+            }
+            return None;
+        }
+        match k.code {
+            KeyCode::Down => {
+                let contact = self.env.back_up(1.0);
+                self.env.observe(&mut self.rng);
+                self.after_move(contact, status);
+            }
+            KeyCode::Char('[') => self.turn_index = self.turn_index.saturating_sub(1),
+            KeyCode::Char(']') => self.turn_index = (self.turn_index + 1).min(TURN_SIZES.len() - 1),
+            KeyCode::Char(' ') if self.writer.is_some() => {
+                self.recording = !self.recording;
+                *status = if self.recording { "recording resumed".into() } else { "recording paused".into() };
+            }
+            KeyCode::Char('t') => {
+                self.realtime = !self.realtime;
+                self.held = None;
+                self.last_tick = Some(now);
+                *status = if self.realtime {
+                    "real-time mode: hold the arrows to steer".into()
+                } else {
+                    "step mode: one press, one step".into()
+                };
+            }
+            KeyCode::Char('r') => self.reset(status),
+            KeyCode::Char('l') => return Some(Action::OpenInit),
+            _ => {}
+        }
+        None
+    }
+
+    /// One joystick step: records the state and the command, then moves.
+    pub fn step(&mut self, d: Dir, status: &mut String) {
+        let cmd = match d {
+            Dir::Straight => 0.0,
+            Dir::Left => -self.turn(),
+            Dir::Right => self.turn(),
+        };
+        let row = DemoRow::new(self.rows.len(), self.env.pose(), self.env.observation(), cmd);
+        if self.recording
+            && let Some(w) = &mut self.writer
+        {
+            match w.write(&row) {
+                Ok(()) => {
+                    if self.rows.len() < MAX_DEMO_ROWS {
+                        self.rows.push(row);
+                    }
+                }
+                Err(e) => {
+                    self.recording = false;
+                    self.writer = None;
+                    *status = format!("recording stopped: {e}");
+                }
+            }
+        }
+        let t = self.env.step(cmd, &mut self.rng);
+        self.after_move(t.contact, status);
+    }
+
+    fn after_move(&mut self, contact: bool, status: &mut String) {
+        if contact {
+            self.collisions += 1;
+            self.flash = FLASH_FRAMES;
+        }
+        self.trail.push(self.env.pose().pos());
+        if self.env.at_goal() {
+            self.goals += 1;
+            if let Some(g) = self.env.draw_goal(&mut self.rng) {
+                self.env.set_goal(g);
+            }
+            *status = format!("goal {} reached; a new goal is drawn", self.goals);
+        }
+    }
+
+    fn reset(&mut self, status: &mut String) {
+        let goal = self.env.draw_goal_from(self.start.pos(), &mut self.rng).unwrap_or(self.env.goal());
+        self.env.reset(self.start, goal, &mut self.rng);
+        self.trail.clear();
+        self.trail.push(self.start.pos());
+        *status = "back at the start, new goal".into();
+    }
+
+    /// Real time: a step every tick, steered by the arrow held. The flash counts down.
+    pub fn tick(&mut self, now: Instant, status: &mut String) -> bool {
+        let mut changed = false;
+        if self.flash > 0 {
+            self.flash -= 1;
+            changed = true;
+        }
+        if self.realtime && self.last_tick.is_none_or(|t| now.duration_since(t) >= REALTIME_TICK) {
+            self.last_tick = Some(now);
+            let d = match self.held {
+                Some((d, at)) if now.duration_since(at) <= HOLD_TIMEOUT => d,
+                _ => {
+                    self.held = None;
+                    Dir::Straight
+                }
+            };
+            self.step(d, status);
+            changed = true;
+        }
+        changed
+    }
+
+    /// Counts the flash down when another screen is up.
+    pub fn fade(&mut self) -> bool {
+        if self.flash > 0 {
+            self.flash -= 1;
+            return true;
+        }
+        false
+    }
+
+    pub const KEYS: [(&'static str, &'static str); 10] = [
+        ("↑", "straight"),
+        ("← →", "turn"),
+        ("↓", "back up"),
+        ("[ ]", "turn size"),
+        ("space", "pause rec"),
+        ("t", "real-time"),
+        ("r", "reset"),
+        ("l", "learn"),
+        ("?", "keys"),
+        ("q", "quit"),
+    ];
+
+    pub const HELP: [&'static str; 6] = [
+        "",
+        "Step mode: every arrow press is one control step and,",
+        "while recording, one demonstration row. Left turns",
+        "negative (the controller convention), Right positive.",
+        "Real-time (t): the robot moves at 10 Hz, held arrows steer.",
+        "Rows are flushed to the file as they are made.",
+    ];
+
+    pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let (left, right) = split_side(area, 46);
+        let rec = match (&self.writer, self.recording) {
+            (Some(_), true) => format!("recording → {}", self.label),
+            (Some(_), false) => format!("recording paused → {}", self.label),
+            (None, _) => "not recording".to_string(),
+        };
+        let title = format!(" sfsl · teleop · {} · {} · {} rows ", ctx.ws.arena_label, rec, self.rows.len());
+        LiveArena {
+            title,
+            env: &self.env,
+            flash: self.flash > 0,
+            start: self.start.pos(),
+            trail: &self.trail,
+            cache: ctx.raster,
+        }
+        .render(left, buf);
+        let obs = self.env.observation();
+        let g = obs.groups;
+        let lines = vec![
+            kv(&[
+                ("S_left", format!("{:.0}", g.left)),
+                ("S_front", format!("{:.0}", g.front)),
+                ("S_right", format!("{:.0}", g.right)),
+            ]),
+            kv(&[("theta", format!("{:+.0}°", obs.theta_deg)), ("behaviour", obs.behaviour.as_str().to_string())]),
+            kv(&[
+                ("turn size", format!("{:.0}°", self.turn())),
+                ("mode", if self.realtime { "real-time" } else { "step" }.to_string()),
+            ]),
+            kv(&[("collisions", self.collisions.to_string()), ("goals reached", self.goals.to_string())]),
+            kv(&[("rows", self.rows.len().to_string()), ("avoid rows", self.avoid_rows().to_string())]),
+            Line::raw(""),
+            Line::from(Span::styled("Drive to the goal G; in front of an", DIM)),
+            Line::from(Span::styled("obstacle, turn away. `l` learns from", DIM)),
+            Line::from(Span::styled("the rows recorded (or the demos file).", DIM)),
+        ];
+        Paragraph::new(lines).block(Block::bordered().title(" robot ")).render(right, buf);
+    }
+}

@@ -1,0 +1,141 @@
+//! The greedy test (Section 5's test phase) of the learned worths on every route of
+//! every test arena: the same [`run_tests`](crate::experiment::run_tests) as the batch,
+//! the paths drawn per arena and the route table beside them.
+
+use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::{KeyCode, KeyEvent};
+use ratatui::layout::Rect;
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Paragraph, Widget};
+
+use super::{Action, Ctx};
+use crate::agent::Method;
+use crate::experiment::RouteResult;
+use crate::tui::arena_view::{ArenaView, GOAL, PathLayer, START, TRAIL};
+use crate::tui::widgets::{LABEL, kv, split_side};
+
+/// The test screen's state.
+#[derive(Debug, Clone)]
+pub struct Test {
+    method: Method,
+    results: Vec<RouteResult>,
+    arena_index: usize,
+    /// Learning had ended when the test ran.
+    after_learning: bool,
+}
+
+impl Test {
+    pub fn new(method: Method, results: Vec<RouteResult>, after_learning: bool) -> Test {
+        Test { method, results, arena_index: 0, after_learning }
+    }
+
+    pub fn results(&self) -> &[RouteResult] {
+        &self.results
+    }
+
+    pub fn on_key(&mut self, k: KeyEvent, arenas: usize) -> Option<Action> {
+        match k.code {
+            KeyCode::Tab | KeyCode::Right | KeyCode::Left => {
+                let n = arenas.max(1);
+                self.arena_index =
+                    if k.code == KeyCode::Left { (self.arena_index + n - 1) % n } else { (self.arena_index + 1) % n };
+                None
+            }
+            KeyCode::Char('e') => Some(Action::RunTests),
+            KeyCode::Char('b') | KeyCode::Backspace | KeyCode::Enter => Some(Action::Learn),
+            _ => None,
+        }
+    }
+
+    pub const KEYS: [(&'static str, &'static str); 5] =
+        [("tab", "next arena"), ("e", "test again"), ("b", "back to learning"), ("?", "keys"), ("q", "quit")];
+
+    pub const HELP: [&'static str; 2] = ["", "Greedy policy, no learning, on each test route."];
+
+    pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let tests = &ctx.ws.tests;
+        let (left, right) = split_side(area, 52);
+        let ai = self.arena_index.min(tests.len().saturating_sub(1));
+        let arena = &tests[ai];
+        let when = if self.after_learning { "after learning" } else { "learning not finished" };
+        let title = format!(
+            " sfsl · greedy test · {} · {} ({}/{}) · {when} ",
+            self.method.label(),
+            arena.name,
+            ai + 1,
+            tests.len()
+        );
+        let block = Block::bordered().title(title);
+        let inner = block.inner(left);
+        block.render(left, buf);
+        let mine: Vec<&RouteResult> = self.results.iter().filter(|r| r.arena_index == ai).collect();
+        let glyphs = ['.', ',', ':', ';'];
+        let layers: Vec<PathLayer> = mine
+            .iter()
+            .enumerate()
+            .map(|(k, r)| PathLayer {
+                points: &r.path,
+                glyph: glyphs[k % glyphs.len()],
+                style: if k % 2 == 0 { TRAIL } else { Style::new().fg(Color::Magenta) },
+            })
+            .collect();
+        let goals: Vec<[f64; 2]> = arena.routes.iter().map(|r| r.goal).collect();
+        let starts: Vec<[f64; 2]> = arena.routes.iter().map(|r| r.start).collect();
+        let mut none = std::iter::empty();
+        ArenaView {
+            arena,
+            cache: ctx.raster,
+            robot: None,
+            flash: false,
+            percept: None,
+            goal: None,
+            start: None,
+            trail: &mut none,
+            paths: &layers,
+            starts: &starts,
+            goals: &goals,
+        }
+        .render(inner, buf);
+        let mut lines = vec![Line::from(Span::styled(
+            format!(" {:<8}{:>6}{:>8}{:>10}{:>7}{:>12}", "arena", "route", "reached", "failures", "steps", "distance"),
+            LABEL,
+        ))];
+        for r in &self.results {
+            let st = if r.arena_index == ai { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
+            lines.push(Line::from(Span::styled(
+                format!(
+                    " {:<8}{:>6}{:>8}{:>10}{:>7}{:>9.1} cm",
+                    r.arena,
+                    r.route + 1,
+                    if r.reached { "yes" } else { "no" },
+                    r.failures,
+                    r.steps,
+                    r.distance_cm
+                ),
+                st,
+            )));
+        }
+        let reached: Vec<&RouteResult> = self.results.iter().filter(|r| r.reached).collect();
+        let fails: u32 = self.results.iter().map(|r| r.failures).sum();
+        lines.push(Line::raw(""));
+        lines.push(kv(&[
+            ("Failure Rate 2", fails.to_string()),
+            ("reached", format!("{} / {}", reached.len(), self.results.len())),
+        ]));
+        if !reached.is_empty() {
+            let d = reached.iter().map(|r| r.distance_cm).sum::<f64>() / reached.len() as f64;
+            lines.push(kv(&[("Avg. Distance", format!("{d:.1} cm"))]));
+        }
+        lines.push(Line::raw(""));
+        lines.push(Line::from(vec![
+            Span::styled(" S", START),
+            Span::raw(" start  "),
+            Span::styled("G", GOAL),
+            Span::raw(" goal  "),
+            Span::styled(". ,", TRAIL),
+            Span::raw(" paths of routes 1, 2"),
+        ]));
+        Paragraph::new(lines).block(Block::bordered().title(" routes ")).render(right, buf);
+    }
+}
