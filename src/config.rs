@@ -106,11 +106,14 @@ pub struct FslConfig {
     pub temperature: f64,
     /// Bootstrap from the rules at a goal-seeking next state instead of Q' = 0.
     pub bootstrap_seek: bool,
+    /// The trace decay of Fuzzy Sarsa(λ) (`fsl-lambda`, `sfsl-lambda`): traces fall by
+    /// gamma * lambda a learning step; 0 is FSL.
+    pub lambda: f64,
 }
 
 impl Default for FslConfig {
     fn default() -> Self {
-        Self { gamma: 0.9, alpha0: 0.4, tau: 1000.0, temperature: 1e-4, bootstrap_seek: false }
+        Self { gamma: 0.9, alpha0: 0.4, tau: 1000.0, temperature: 1e-4, bootstrap_seek: false, lambda: 0.7 }
     }
 }
 
@@ -305,8 +308,10 @@ impl Config {
         if self.robot.step_cm > 10.0 || self.protocol.backup_cm > 20.0 {
             return Err("robot.step_cm must be <= 10 and protocol.backup_cm <= 20".into());
         }
-        if !(0.0..=1.0).contains(&self.fsl.gamma) {
-            return Err(format!("fsl.gamma must be within [0, 1], got {}", self.fsl.gamma));
+        for (name, v) in [("fsl.gamma", self.fsl.gamma), ("fsl.lambda", self.fsl.lambda)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("{name} must be within [0, 1], got {v}"));
+            }
         }
         if self.protocol.max_steps == 0 || self.protocol.max_episodes == 0 {
             return Err("protocol.max_steps and protocol.max_episodes must be at least 1".into());

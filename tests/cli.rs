@@ -135,7 +135,7 @@ fn bad_demos_and_configs_and_flags() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("d.csv:2: action_deg = 90"), "{}", stderr(&o));
 
-    let c = write(dir.path(), "c.toml", "[fsl]\ngamma = 0.9\nlambda = 0.5\n");
+    let c = write(dir.path(), "c.toml", "[fsl]\ngamma = 0.9\nepsilon = 0.5\n");
     let o = run(&["--batch", "--runs", "1", "--config", c.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("c.toml:3:1") && stderr(&o).contains("unknown field"), "{}", stderr(&o));
