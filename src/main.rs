@@ -113,9 +113,7 @@ struct ExpArgs {
     /// Seed of the first run (run i uses seed + i).
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// Comma-separated methods (sfsl, fsl, lse, sfsl-p, sfsl-scaled, fsl-p, sfsl-p-shuffled, fql, sfql, init);
-    /// default sfsl,fsl,lse,sfsl-p (sweep: sfsl,fsl).
-    #[arg(long, value_name = "LIST", value_parser = parse_methods)]
+    #[arg(long, value_name = "LIST", value_parser = parse_methods, help = methods_help())]
     methods: Option<MethodList>,
     #[command(flatten)]
     common: Common,
@@ -154,6 +152,12 @@ fn parse_range(s: &str) -> Result<(u32, u32), String> {
 /// A comma-separated list of methods, as one flag value.
 #[derive(Debug, Clone)]
 struct MethodList(Vec<Method>);
+
+/// The `--methods` help, from the registry (a new method appears without a line here).
+fn methods_help() -> String {
+    let names: Vec<&str> = Method::all().map(Method::name).collect();
+    format!("Comma-separated methods ({}); default sfsl,fsl,lse,sfsl-p (sweep: sfsl,fsl)", names.join(", "))
+}
 
 fn parse_methods(s: &str) -> Result<MethodList, String> {
     parse_list(s).map(MethodList)
