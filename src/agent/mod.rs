@@ -14,6 +14,7 @@
 //! The agents here:
 //! - [`FuzzySarsa`]: Fuzzy Sarsa Learning (Eqs. 2-6) or, with the Q-learning bootstrap,
 //!   Fuzzy Q-Learning, from any start (w = 0, Eq. 8, SFSL-P...);
+//! - [`SarsaLambda`]: Fuzzy Sarsa(λ) with replacing eligibility traces;
 //! - [`Greedy`]: the test phase's policy over learned worths (argmax per rule);
 //! - [`LeastSquares`]: the supervised baseline's consequents, no learning.
 //!
@@ -24,11 +25,13 @@ mod fuzzy_sarsa;
 mod greedy;
 mod least_squares;
 mod method;
+mod sarsa_lambda;
 
 pub use fuzzy_sarsa::{Bootstrap, FuzzySarsa};
 pub use greedy::Greedy;
 pub use least_squares::LeastSquares;
 pub use method::{Method, MethodInfo, parse_list};
+pub use sarsa_lambda::SarsaLambda;
 
 use crate::config::Config;
 use crate::control::fuzzy::{Antecedents, Firing};
@@ -78,6 +81,8 @@ pub(crate) const REGISTRY: &[MethodInfo] = &[
     fuzzy_sarsa::FQL,
     fuzzy_sarsa::SFQL,
     greedy::INIT,
+    sarsa_lambda::FSL_LAMBDA,
+    sarsa_lambda::SFSL_LAMBDA,
 ];
 
 /// The architecture every fuzzy agent shares (Section 3.2): goal seeking rotates by
