@@ -105,7 +105,7 @@ impl InputError {
 }
 
 /// 1-based line and column (in characters) of a byte offset.
-pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let offset = offset.min(text.len());
     let mut cut = offset;
     while !text.is_char_boundary(cut) {
@@ -142,7 +142,7 @@ pub fn read_text_with_limit(path: &Path, limit: u64) -> Result<String, InputErro
     })
 }
 
-pub fn io_error(path: &Path, e: &std::io::Error) -> InputError {
+pub(crate) fn io_error(path: &Path, e: &std::io::Error) -> InputError {
     let what = match e.kind() {
         std::io::ErrorKind::NotFound => "no such file".to_string(),
         std::io::ErrorKind::PermissionDenied => "permission denied".to_string(),
@@ -162,6 +162,19 @@ mod tests {
         assert_eq!(line_col(t, 4), (2, 2));
         assert_eq!(line_col(t, 7), (3, 1));
         assert_eq!(line_col(t, 100), (3, 2));
+    }
+
+    #[test]
+    fn bad_input_exits_2_and_the_rest_1() {
+        let input = Error::from(InputError::at_line(Path::new("d.csv"), 3, "bad row"));
+        assert_eq!((input.exit_code(), input.to_string()), (2, "d.csv:3: bad row".to_string()));
+        let denied = std::io::Error::from(std::io::ErrorKind::PermissionDenied);
+        let io = Error::io(Path::new("out/r.json"), "write", denied);
+        assert_eq!(io.exit_code(), 1);
+        assert!(io.to_string().starts_with("out/r.json: cannot write: "), "{io}");
+        let fig = Error::Figure { name: "a.svg".into(), message: "no room".into() };
+        assert_eq!((fig.exit_code(), fig.to_string()), (1, "figure a.svg: no room".to_string()));
+        assert_eq!(Error::NoTerminal.exit_code(), 1);
     }
 
     #[test]

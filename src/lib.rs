@@ -2,43 +2,42 @@
 //!
 //! One engine, two faces. The engine is this library; the faces are the headless batch
 //! (Table 1) and the terminal workbench ([`tui`]), and both step the same
-//! [`Learning`](experiment::Learning) on the same [`Env`](task::Env).
+//! [`Learning`](experiment::Learning) on the same [`Env`].
 //!
 //! # What to call for what
-//! - **Run the task yourself** (Gymnasium's contract): [`Env::new`](task::Env::new) on an
+//! - **Run the task yourself** (Gymnasium's contract): [`Env::new`] on an
 //!   [`Arena`](sim::Arena) (`Arena::load` reads the TOML files of `arenas/`), then
-//!   [`Env::reset`](task::Env::reset) → [`Observation`](task::Observation) and
-//!   [`Env::step`](task::Env::step) → [`Transition`](task::Transition);
-//!   [`Env::recover`](task::Env::recover) after a failure.
-//! - **Write an agent**: implement [`Agent`](agent::Agent) (`act`, and `learn` if it
+//!   [`Env::reset`] → [`Observation`] and [`Env::step`] → [`Transition`];
+//!   [`Env::recover`] after a failure.
+//! - **Write an agent**: implement [`Agent`] (`act`, and `learn` if it
 //!   learns); [`Controller`](agent::Controller) gives the paper's subsumption and fuzzy
 //!   antecedents. `examples/custom_agent.rs` does it outside the crate.
 //! - **Run the protocol of Section 5**: [`Learning::new`](experiment::Learning::new)
 //!   with a `Box<dyn Agent>`, then `step` or `run` (LDI, Failure Rate 1, early failures);
 //!   [`run_tests`](experiment::run_tests) for the greedy test routes.
-//! - **Use the paper's methods**: [`Method`](agent::Method) (`"sfsl".parse()`), built from
+//! - **Use the paper's methods**: [`Method`] (`"sfsl".parse()`), built from
 //!   the demonstrations' [`Supervision`](learn::Supervision) by
 //!   [`initial_agent`](experiment::initial_agent); [`demo::read`] and
 //!   [`demo::supervision`] turn a demonstration file into it.
 //! - **Reproduce Table 1**: [`Inputs::load`](experiment::Inputs::load),
 //!   [`run_batch`](experiment::run_batch), then [`Report::new`](report::Report::new) and
-//!   [`report::table`] or [`report::write_report_dir`].
+//!   [`report::table()`] or [`report::write_report_dir`].
 //! - **Record demonstrations**: [`demo::DemoWriter`], or the scripted supervisor
 //!   ([`demo::write_demo`]).
 //!
 //! # Where the paper lives
 //! Eqs. 2-6 in [`learn::fsl`] (as an agent: [`agent::FuzzySarsa`]), Fig. 5 and Eq. 8 in
 //! [`learn::init`], the least-squares baseline in [`learn::lse`], Eq. 7 in [`sim::ir`],
-//! Eqs. 10-11 in [`control::reward`], the subsumption of Section 3.2 in
+//! Eqs. 10-11 in [`control::reward`](mod@control::reward), the subsumption of Section 3.2 in
 //! [`control::behaviour`], the fuzzy rules in [`control::fuzzy`], the task and its rules
 //! in [`task`], the protocol of Section 5 in [`experiment::protocol`], Table 1 in
-//! [`report::table`].
+//! [`report::table`](mod@report::table).
 //!
 //! # The house, bottom up
 //! [`seeds`], [`config`] and [`error`] under everything; [`sim`] (the world), [`control`]
 //! (pure functions of a reading), [`task`] (the environment), [`learn`] (the
 //! mathematics), [`demo`] (demonstrations), [`agent`] (the learners), [`experiment`]
-//! (running), [`report`] (what results become), [`tui`] and [`bench`] (faces). Every
+//! (running), [`report`] (what results become), [`tui`] and [`bench`](mod@bench) (faces). Every
 //! arrow points down.
 
 #![forbid(unsafe_code)]

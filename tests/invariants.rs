@@ -72,8 +72,9 @@ fn drive(shapes: &[Shape], seed: u64, steps: usize, step_cm: f64) -> usize {
         let pose = w.pose();
         assert!(gap >= -1e-3, "overlap of {gap} cm at {pose:?}");
         assert!(pose.x > 0.0 && pose.x < 120.0 && pose.y > 0.0 && pose.y < 80.0, "left the arena: {pose:?}");
-        assert!(w.encoders.left >= prev.0 && w.encoders.right >= prev.1);
-        prev = (w.encoders.left, w.encoders.right);
+        let enc = w.encoders();
+        assert!(enc.left >= prev.0 && enc.right >= prev.1);
+        prev = (enc.left, enc.right);
         for v in w.percept().raw {
             assert!((0.0..=3500.0).contains(&v), "sensor value {v}");
         }

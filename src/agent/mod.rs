@@ -4,7 +4,7 @@
 //! (worths, the pending Sarsa pick, traces) is the agent's.
 //!
 //! **Why a trait, not an enum.** A learner is one file: its agent type, its
-//! `impl Agent`, its [`MethodInfo`] entries and its tests, registered in [`REGISTRY`]
+//! `impl Agent`, its [`MethodInfo`] entries and its tests, registered in the registry
 //! below. An enum would put every learner's state and every learner's arm of every match
 //! in one type. The protocol holds a `Box<dyn Agent>`; two virtual calls a control step
 //! cost nothing beside the ray casts. The generator is the concrete [`SimRng`] rather

@@ -4,7 +4,7 @@
 //! Fig. 5: for each demonstration pair (x_p, y_p), take the four rules with the highest
 //! strength, d_1..d_4 (descending; ties by rule number; fewer when fewer fire). With
 //! y' = y_p, for l = 1..4: k_l = the candidate of rule d_l nearest y' / mu_dl (ties to
-//! the smaller candidate), c[d_l][k_l] += 1, y' -= mu_dl * o_k_l.
+//! the smaller candidate), `c[d_l][k_l] += 1`, y' -= mu_dl * o_k_l.
 
 use rand::Rng;
 use rand::seq::SliceRandom;

@@ -1,5 +1,5 @@
 //! Reporting: what a batch's results become. [`Report`] is the data (`results.json`,
-//! what `sfsl merge` combines), [`table`] Table 1 and `report.md`, [`figures`] the SVG
+//! what `sfsl merge` combines), [`table`](mod@table) Table 1 and `report.md`, [`figures`] the SVG
 //! figures, [`stats`] the tests, [`sweep`] a sweep's table and heat maps, [`output`]
 //! the atomic writes. Reporting reads the running side's results
 //! ([`crate::experiment`]); running never imports reporting.

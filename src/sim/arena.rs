@@ -268,7 +268,7 @@ fn check_finite(v: &[f64; 2], what: &str) -> Result<(), String> {
 }
 
 /// FNV-1a, 64 bits: a stable content hash for reports (not for security).
-pub fn fnv1a(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in bytes {
         h ^= u64::from(*b);

@@ -41,7 +41,7 @@ pub struct World {
     /// sin and cos of the heading, computed once per rotation (the move and the
     /// sensors of a step both need them).
     heading_sc: (f64, f64),
-    pub encoders: Encoders,
+    encoders: Encoders,
     percept: Percept,
 }
 
@@ -83,6 +83,16 @@ impl World {
 
     pub fn pose(&self) -> Pose {
         self.pose
+    }
+
+    /// The wheel encoders' counts since they were last cleared.
+    pub fn encoders(&self) -> Encoders {
+        self.encoders
+    }
+
+    /// Clears the encoders (an episode starts).
+    pub fn clear_encoders(&mut self) {
+        self.encoders = Encoders::default();
     }
 
     /// Places the robot (resets nothing else).
@@ -204,6 +214,6 @@ mod tests {
         let m = w.act(0.0, 40.0);
         assert!(m.contact);
         assert!(w.gap() >= 0.0 && w.gap() < 0.01, "{}", w.gap());
-        assert!(w.encoders.left > 0);
+        assert!(w.encoders().left > 0);
     }
 }

@@ -110,7 +110,7 @@ impl Env {
     /// sensors read.
     pub fn reset<R: Rng + ?Sized>(&mut self, start: Pose, goal: [f64; 2], rng: &mut R) -> Observation {
         self.world.place(start);
-        self.world.encoders = Default::default();
+        self.world.clear_encoders();
         self.start = start;
         self.goal = goal;
         self.episode = EpisodeStats::default();

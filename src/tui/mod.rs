@@ -6,13 +6,15 @@
 //! something changed. The terminal is restored on every exit and on a panic: raw mode,
 //! the alternate screen and any keyboard enhancement flags pushed.
 
-pub mod app;
-pub mod arena_view;
-pub mod history;
+mod app;
+mod arena_view;
+mod history;
 pub mod screens;
-pub mod widgets;
+mod widgets;
 
-pub use app::{App, Screen, Setup};
+pub use app::{App, MIN_SIZE, Screen, Setup};
+pub use arena_view::{ArenaView, RasterCache};
+pub use history::{Bounded, WorthHistory};
 pub use screens::Workspace;
 
 use ratatui::crossterm::event::{

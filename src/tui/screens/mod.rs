@@ -1,6 +1,6 @@
 //! The workbench's screens, one file each with its state, its keys and its drawing, as
 //! ratatui's demo2 gives each tab its own file: [`teleop`], [`init`] (Fig. 5), [`learn`]
-//! (live FSL, Fig. 10) and [`test`] (the greedy test). A screen answers a key with an
+//! (live FSL, Fig. 10) and [`test`](mod@test) (the greedy test). A screen answers a key with an
 //! [`Action`] when the answer needs the rest of the workbench; [`App`](super::App) does
 //! it.
 
