@@ -1,4 +1,4 @@
-//! Every parameter of the model (`SPEC.md`), with its default, loadable from TOML.
+//! Every parameter of the model (`docs/model.md`), with its default, loadable from TOML.
 //!
 //! `--config PATH` reads a file of the same shape as [`Config`]; every section and key
 //! is optional, unknown keys are rejected with the file, line and column.
@@ -81,7 +81,7 @@ impl Default for ControlConfig {
     }
 }
 
-/// Membership functions (Fig. 8's defaults from SPEC.md).
+/// Membership functions (Fig. 8 is not in the paper's text; `docs/model.md`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FuzzyConfig {

@@ -23,80 +23,115 @@ pub enum Bootstrap {
     QLearning,
 }
 
-/// Softmax over worths, learning as it drives.
+/// The softmax picking every Sarsa learner shares: goal seeking when nothing is sensed,
+/// the rules' picks of Eq. 2 otherwise, and the on-policy bookkeeping (an act uses the
+/// pick that the last update bootstrapped from).
 #[derive(Debug, Clone)]
-pub struct FuzzySarsa {
-    worths: Worths,
-    bootstrap: Bootstrap,
+pub(super) struct Picker {
     fsl: FslConfig,
     ctl: Controller,
     /// The pick made at the next state by the last update, used by the next act.
     pending: Option<Choice>,
     /// The pick of the last act, when it was an avoidance step.
     current: Option<Choice>,
-    learn_steps: u64,
 }
 
-impl FuzzySarsa {
-    pub fn new(worths: Worths, bootstrap: Bootstrap, cfg: &Config) -> FuzzySarsa {
-        FuzzySarsa {
-            worths,
-            bootstrap,
-            fsl: cfg.fsl,
-            ctl: Controller::new(cfg),
-            pending: None,
-            current: None,
-            learn_steps: 0,
-        }
+impl Picker {
+    pub(super) fn new(cfg: &Config) -> Picker {
+        Picker { fsl: cfg.fsl, ctl: Controller::new(cfg), pending: None, current: None }
     }
-}
 
-impl Agent for FuzzySarsa {
-    fn act(&mut self, obs: &Observation, rng: &mut SimRng) -> f64 {
+    pub(super) fn fsl(&self) -> &FslConfig {
+        &self.fsl
+    }
+
+    pub(super) fn controller(&self) -> Controller {
+        self.ctl
+    }
+
+    /// The rotation for `obs` over worths `w`.
+    pub(super) fn act(&mut self, w: &Worths, obs: &Observation, rng: &mut SimRng) -> f64 {
         if obs.behaviour == Behaviour::Seek {
-            self.pending = None;
-            self.current = None;
+            self.clear();
             return self.ctl.seek(obs);
         }
         let c = match self.pending.take() {
             Some(c) => c,
-            None => fsl::choose(&self.worths, &self.ctl.firing(obs), self.fsl.temperature, rng),
+            None => fsl::choose(w, &self.ctl.firing(obs), self.fsl.temperature, rng),
         };
         self.current = Some(c);
         c.action
     }
 
+    /// The pick of the last act, if it was an avoidance step (a learning step).
+    pub(super) fn take_current(&mut self) -> Option<Choice> {
+        self.current.take()
+    }
+
+    /// Whether the transition bootstraps (Q' != 0 by definition): not at the goal, and
+    /// the next state is an avoidance state (or `fsl.bootstrap_seek`).
+    pub(super) fn bootstraps(&self, t: &Transition) -> bool {
+        !t.reached && (t.obs.behaviour == Behaviour::Avoid || self.fsl.bootstrap_seek)
+    }
+
+    /// Sarsa's Q(s', a'): a' drawn at the next state and kept for the next act, unless
+    /// the robot is moved before it acts again (a failure, the step limit, goal seeking).
+    pub(super) fn sarsa_next(&mut self, w: &Worths, t: &Transition, rng: &mut SimRng) -> f64 {
+        let c2 = fsl::choose(w, &self.ctl.firing(&t.obs), self.fsl.temperature, rng);
+        if t.obs.behaviour == Behaviour::Avoid && !t.failure && !t.truncated {
+            self.pending = Some(c2);
+        }
+        c2.q
+    }
+
+    pub(super) fn clear(&mut self) {
+        self.pending = None;
+        self.current = None;
+    }
+}
+
+/// Softmax over worths, learning as it drives.
+#[derive(Debug, Clone)]
+pub struct FuzzySarsa {
+    worths: Worths,
+    bootstrap: Bootstrap,
+    picker: Picker,
+    learn_steps: u64,
+}
+
+impl FuzzySarsa {
+    pub fn new(worths: Worths, bootstrap: Bootstrap, cfg: &Config) -> FuzzySarsa {
+        FuzzySarsa { worths, bootstrap, picker: Picker::new(cfg), learn_steps: 0 }
+    }
+}
+
+impl Agent for FuzzySarsa {
+    fn act(&mut self, obs: &Observation, rng: &mut SimRng) -> f64 {
+        self.picker.act(&self.worths, obs, rng)
+    }
+
     fn learn(&mut self, t: &Transition, rng: &mut SimRng) {
-        let Some(c) = self.current.take() else { return };
-        let next_avoid = t.obs.behaviour == Behaviour::Avoid;
-        let q_next = if t.reached || !(next_avoid || self.fsl.bootstrap_seek) {
+        let Some(c) = self.picker.take_current() else { return };
+        let q_next = if !self.picker.bootstraps(t) {
             0.0
         } else {
-            let f2 = self.ctl.firing(&t.obs);
             match self.bootstrap {
-                Bootstrap::Sarsa => {
-                    let c2 = fsl::choose(&self.worths, &f2, self.fsl.temperature, rng);
-                    // After a failure the robot is moved before it acts again.
-                    if next_avoid && !t.failure && !t.truncated {
-                        self.pending = Some(c2);
-                    }
-                    c2.q
-                }
-                Bootstrap::QLearning => fsl::greedy_value(&self.worths, &f2),
+                Bootstrap::Sarsa => self.picker.sarsa_next(&self.worths, t, rng),
+                Bootstrap::QLearning => fsl::greedy_value(&self.worths, &self.picker.controller().firing(&t.obs)),
             }
         };
-        let alpha = fsl::learning_rate(self.fsl.alpha0, self.fsl.tau, self.learn_steps);
-        fsl::td_update(&mut self.worths, &c, t.reward, q_next, self.fsl.gamma, alpha);
+        let f = self.picker.fsl();
+        let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
+        fsl::td_update(&mut self.worths, &c, t.reward, q_next, f.gamma, alpha);
         self.learn_steps += 1;
     }
 
     fn reset(&mut self) {
-        self.pending = None;
-        self.current = None;
+        self.picker.clear();
     }
 
     fn greedy(&self) -> Box<dyn Agent> {
-        Box::new(super::Greedy::new(self.worths.clone(), self.ctl))
+        Box::new(super::Greedy::new(self.worths.clone(), self.picker.controller()))
     }
 
     fn worths(&self) -> Option<&Worths> {
@@ -227,13 +262,13 @@ mod tests {
         let s = avoid_obs(2500.0, 0.0);
         a.act(&s, &mut rng);
         a.learn(&transition(s, -0.5), &mut rng);
-        let pending = a.pending.expect("the next state is an avoidance state: a' is kept");
+        let pending = a.picker.pending.expect("the next state is an avoidance state: a' is kept");
         // Eq. 5 with dQ = -0.5 + 0.9 * 0 - 0 at alpha 0.4: the first pick's worth is -0.2.
         assert!(a.worths.0.iter().flatten().any(|&w| (w + 0.2).abs() < 1e-12));
         assert_eq!(a.act(&s, &mut rng), pending.action);
         // A failure drops a': the robot is moved before it acts again.
         a.learn(&Transition { failure: true, ..transition(s, -1.0) }, &mut rng);
-        assert!(a.pending.is_none());
+        assert!(a.picker.pending.is_none());
         assert_eq!(a.learning_steps(), 2);
     }
 }

@@ -19,8 +19,9 @@
 //! This learner is one file plus its two entries in the registry
 //! ([`super::REGISTRY`]); `lambda` is `[fsl] lambda` of the configuration.
 
-use super::{Agent, Controller, MethodInfo, Observation, SimRng, Transition};
-use crate::config::{Config, FslConfig};
+use super::fuzzy_sarsa::Picker;
+use super::{Agent, MethodInfo, Observation, SimRng, Transition};
+use crate::config::Config;
 use crate::control::Behaviour;
 use crate::control::fuzzy::N_RULES;
 use crate::learn::fsl::{self, Choice, N_CAND, Worths};
@@ -65,72 +66,40 @@ pub fn trace_update(w: &mut Worths, e: &mut Traces, c: &Choice, target: f64, alp
 pub struct SarsaLambda {
     worths: Worths,
     traces: Box<Traces>,
-    fsl: FslConfig,
-    ctl: Controller,
-    /// The pick made at the next state by the last update, used by the next act.
-    pending: Option<Choice>,
-    /// The pick of the last act, when it was an avoidance step.
-    current: Option<Choice>,
+    picker: Picker,
     learn_steps: u64,
 }
 
 impl SarsaLambda {
     pub fn new(worths: Worths, cfg: &Config) -> SarsaLambda {
-        SarsaLambda {
-            worths,
-            traces: Box::new([[0.0; N_CAND]; N_RULES]),
-            fsl: cfg.fsl,
-            ctl: Controller::new(cfg),
-            pending: None,
-            current: None,
-            learn_steps: 0,
-        }
+        SarsaLambda { worths, traces: Box::new([[0.0; N_CAND]; N_RULES]), picker: Picker::new(cfg), learn_steps: 0 }
     }
 }
 
 impl Agent for SarsaLambda {
     fn act(&mut self, obs: &Observation, rng: &mut SimRng) -> f64 {
-        if obs.behaviour == Behaviour::Seek {
-            self.pending = None;
-            self.current = None;
-            return self.ctl.seek(obs);
-        }
-        let c = match self.pending.take() {
-            Some(c) => c,
-            None => fsl::choose(&self.worths, &self.ctl.firing(obs), self.fsl.temperature, rng),
-        };
-        self.current = Some(c);
-        c.action
+        self.picker.act(&self.worths, obs, rng)
     }
 
     fn learn(&mut self, t: &Transition, rng: &mut SimRng) {
-        let Some(c) = self.current.take() else { return };
-        let next_avoid = t.obs.behaviour == Behaviour::Avoid;
-        let bootstraps = !t.reached && (next_avoid || self.fsl.bootstrap_seek);
-        let q_next = if bootstraps {
-            let c2 = fsl::choose(&self.worths, &self.ctl.firing(&t.obs), self.fsl.temperature, rng);
-            if next_avoid && !t.failure && !t.truncated {
-                self.pending = Some(c2);
-            }
-            c2.q
-        } else {
-            0.0
-        };
-        let cut = !bootstraps || !next_avoid || t.failure || t.truncated;
-        let decay = (!cut).then_some(self.fsl.gamma * self.fsl.lambda);
-        let alpha = fsl::learning_rate(self.fsl.alpha0, self.fsl.tau, self.learn_steps);
-        trace_update(&mut self.worths, &mut self.traces, &c, t.reward + self.fsl.gamma * q_next, alpha, decay);
+        let Some(c) = self.picker.take_current() else { return };
+        let bootstraps = self.picker.bootstraps(t);
+        let q_next = if bootstraps { self.picker.sarsa_next(&self.worths, t, rng) } else { 0.0 };
+        let cut = !bootstraps || t.obs.behaviour != Behaviour::Avoid || t.failure || t.truncated;
+        let f = self.picker.fsl();
+        let decay = (!cut).then_some(f.gamma * f.lambda);
+        let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
+        trace_update(&mut self.worths, &mut self.traces, &c, t.reward + f.gamma * q_next, alpha, decay);
         self.learn_steps += 1;
     }
 
     fn reset(&mut self) {
-        self.pending = None;
-        self.current = None;
+        self.picker.clear();
         *self.traces = [[0.0; N_CAND]; N_RULES];
     }
 
     fn greedy(&self) -> Box<dyn Agent> {
-        Box::new(super::Greedy::new(self.worths.clone(), self.ctl))
+        Box::new(super::Greedy::new(self.worths.clone(), self.picker.controller()))
     }
 
     fn worths(&self) -> Option<&Worths> {

@@ -1,4 +1,4 @@
-//! The scripted supervisor (SPEC.md, "Demonstrations"): a sensible driver that stands
+//! The scripted supervisor (`docs/model.md`, "Demonstrations"): a sensible driver that stands
 //! in for the paper's joystick where no person is at hand, and `sfsl demo`.
 //!
 //! Like a person it is inconsistent in front of an obstacle: for each encounter it picks

@@ -1,5 +1,5 @@
 //! The supervised worth initialisation (Section 4, Fig. 5, Eq. 8), its scaled variant,
-//! and SFSL-P (SPEC.md's last section) with its two controls.
+//! and SFSL-P (`docs/model.md`) with its two controls.
 //!
 //! Fig. 5: for each demonstration pair (x_p, y_p), take the four rules with the highest
 //! strength, d_1..d_4 (descending; ties by rule number; fewer when fewer fire). With

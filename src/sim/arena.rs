@@ -1,4 +1,4 @@
-//! Arenas: the TOML schema of `arenas/*.toml` and its validation (SPEC.md, "The arena").
+//! Arenas: the TOML schema of `arenas/*.toml` and its validation (`docs/model.md`, "Arenas").
 //!
 //! The schema is a contract other tools read too:
 //!
