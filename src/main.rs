@@ -59,11 +59,13 @@ struct Workbench {
 impl Workbench {
     fn launch(self, arena: PathBuf, record: Option<PathBuf>, method: Method, learn: bool) -> tui::Launch {
         tui::Launch {
-            arena,
-            tests: self.test_arena,
-            demos: self.demos,
-            config: self.common.config,
-            no_noise: self.common.no_noise,
+            inputs: Sources {
+                train: arena,
+                tests: self.test_arena,
+                demos: self.demos,
+                config: self.common.config,
+                no_noise: self.common.no_noise,
+            },
             seed: self.seed,
             record,
             method,

@@ -30,17 +30,14 @@ use std::time::{Duration, Instant};
 use crate::agent::Method;
 use crate::demo::{self, DemoWriter};
 use crate::error::Error;
-use crate::experiment::setup;
+use crate::experiment::setup::{self, Sources};
 
 /// What the command line asks of the workbench.
 #[derive(Debug, Clone)]
 pub struct Launch {
-    pub arena: PathBuf,
-    /// Test arenas for `e` (empty: the defaults).
-    pub tests: Vec<PathBuf>,
-    pub demos: PathBuf,
-    pub config: Option<PathBuf>,
-    pub no_noise: bool,
+    /// The arena driven in, the test arenas of `e`, the demonstrations learned from when
+    /// the recording has none, the configuration.
+    pub inputs: Sources,
     pub seed: u64,
     /// The recording (appended to when it exists), or none.
     pub record: Option<PathBuf>,
@@ -52,10 +49,11 @@ pub struct Launch {
 /// Loads and checks the inputs (bad input is reported before the terminal is taken
 /// over), opens the recording, and runs the workbench until the user quits.
 pub fn launch(l: Launch) -> Result<(), Error> {
-    let cfg = setup::load_config(l.config.as_deref(), l.no_noise)?;
-    let arena = setup::load_arena(&l.arena, &cfg)?;
-    let tests = setup::load_tests(&setup::test_paths(&l.tests), &cfg, false)?;
-    let demos_path = setup::resolve(&l.demos);
+    let src = &l.inputs;
+    let cfg = setup::load_config(src.config.as_deref(), src.no_noise)?;
+    let arena = setup::load_arena(&src.train, &cfg)?;
+    let tests = setup::load_tests(&setup::test_paths(&src.tests), &cfg, false)?;
+    let demos_path = setup::resolve(&src.demos);
     if l.learn {
         demo::read(&demos_path)?;
     }
@@ -71,10 +69,10 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     };
     let ws = Workspace {
         cfg,
-        arena_label: l.arena.display().to_string(),
+        arena_label: src.train.display().to_string(),
         arena,
         tests,
-        demos_label: l.demos.display().to_string(),
+        demos_label: src.demos.display().to_string(),
         demos_path,
         seed: l.seed,
     };
