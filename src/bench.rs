@@ -10,7 +10,7 @@ use std::time::Instant;
 
 use crate::agent::Method;
 use crate::config::Config;
-use crate::experiment::Learning;
+use crate::experiment::{Learning, initial_agent};
 use crate::learn::Supervision;
 use crate::seeds::{rng_for, stream};
 use crate::sim::Arena;
@@ -43,10 +43,9 @@ pub fn sim_steps(arena: &Arc<Arena>, cfg: &Config, n: u64, seed: u64) -> f64 {
     sum
 }
 
-/// A fresh FSL learning run (w = 0) with run seed `seed`.
+/// A fresh FSL learning run (w = 0) with run seed `seed`, as the batch starts one.
 pub fn fresh_fsl(arena: &Arc<Arena>, cfg: &Config, seed: u64) -> Learning {
-    let mut rng = rng_for(seed, &[stream::INIT]);
-    let agent = Method::FSL.build(&Supervision::none(cfg), cfg, &mut rng);
+    let agent = initial_agent(Method::FSL, &Supervision::none(cfg), cfg, seed);
     Learning::new(arena.clone(), cfg, agent, seed)
 }
 

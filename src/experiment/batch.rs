@@ -6,13 +6,14 @@
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::protocol::{EpisodeRecord, Learning, RouteResult, run_tests};
 use crate::agent::{Agent, Method};
 use crate::config::Config;
 use crate::control::fuzzy::RULE_23;
+use crate::demo::DemoRow;
 use crate::learn::{N_CAND, Supervision};
 use crate::seeds::{rng_for, stream};
 use crate::sim::Arena;
@@ -26,6 +27,21 @@ pub struct Experiment {
     pub demos_path: PathBuf,
     /// The demonstration pairs used (avoid rows by default), their counts and fit.
     pub supervision: Supervision,
+}
+
+impl Experiment {
+    /// Prepares the supervision of `rows` (Fig. 5's counts and the least-squares fit)
+    /// once for every run.
+    pub fn new(
+        cfg: Config,
+        train: Arc<Arena>,
+        tests: Vec<Arc<Arena>>,
+        demos_path: &Path,
+        rows: &[DemoRow],
+    ) -> Experiment {
+        let supervision = crate::demo::supervision(rows, &cfg);
+        Experiment { cfg, train, tests, demos_path: demos_path.to_path_buf(), supervision }
+    }
 }
 
 /// The metrics of one run.

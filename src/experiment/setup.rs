@@ -130,20 +130,6 @@ impl Inputs {
     }
 }
 
-impl Experiment {
-    /// Prepares the supervision (Fig. 5's counts and the least-squares fit) once.
-    pub fn new(
-        cfg: Config,
-        train: Arc<Arena>,
-        tests: Vec<Arc<Arena>>,
-        demos_path: &Path,
-        rows: &[DemoRow],
-    ) -> Experiment {
-        let supervision = demo::supervision(rows, &cfg);
-        Experiment { cfg, train, tests, demos_path: demos_path.to_path_buf(), supervision }
-    }
-}
-
 /// FNV-1a of a file, for the report (None when it cannot be read).
 pub fn file_hash(path: &Path) -> Option<u64> {
     std::fs::read(path).ok().map(|b| crate::sim::arena::fnv1a(&b))
