@@ -10,6 +10,7 @@ use std::time::Instant;
 
 use crate::agent::Method;
 use crate::config::Config;
+use crate::error::InputError;
 use crate::experiment::{Learning, initial_agent};
 use crate::learn::Supervision;
 use crate::seeds::{rng_for, stream};
@@ -72,8 +73,10 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-/// Runs both benchmarks, `repeats` (at least one) times each, interleaved.
-pub fn run(arena: &Arc<Arena>, cfg: &Config, steps: u64, repeats: usize) -> BenchResult {
+/// Runs both benchmarks, `repeats` (at least one) times each, interleaved; an arena where
+/// no episode can start is refused first.
+pub fn run(arena: &Arc<Arena>, cfg: &Config, steps: u64, repeats: usize) -> Result<BenchResult, InputError> {
+    Env::new(arena.clone(), cfg).check_room()?;
     let repeats = repeats.max(1);
     let mut sim = Vec::new();
     let mut learn = Vec::new();
@@ -86,5 +89,5 @@ pub fn run(arena: &Arc<Arena>, cfg: &Config, steps: u64, repeats: usize) -> Benc
         std::hint::black_box(learn_steps(arena, cfg, steps, k as u64));
         learn.push(steps as f64 / t.elapsed().as_secs_f64());
     }
-    BenchResult { sim_steps_per_s: median(sim), learn_steps_per_s: median(learn), repeats, steps_per_repeat: steps }
+    Ok(BenchResult { sim_steps_per_s: median(sim), learn_steps_per_s: median(learn), repeats, steps_per_repeat: steps })
 }

@@ -6,7 +6,8 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use crate::error::{InputError, read_text_limited};
+use crate::error::InputError;
+use crate::files::read_text_limited;
 
 /// The whole model configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -267,61 +268,98 @@ impl Config {
         Ok(cfg)
     }
 
-    /// Checks the values that would make the model meaningless.
+    /// Checks every key against its range ([`Config::ranges`]): the first key outside
+    /// its range is named with the range.
     pub fn validate(&self) -> Result<(), String> {
-        let positive = [
-            ("robot.radius_cm", self.robot.radius_cm),
-            ("robot.axle_cm", self.robot.axle_cm),
-            ("robot.wheel_diameter_cm", self.robot.wheel_diameter_cm),
-            ("robot.pulses_per_rev", self.robot.pulses_per_rev),
-            ("robot.cm_per_pulse", self.robot.cm_per_pulse),
-            ("robot.step_cm", self.robot.step_cm),
-            ("sensors.detect_threshold", self.sensors.detect_threshold),
-            ("fuzzy.near_full", self.fuzzy.near_full),
-            ("fsl.tau", self.fsl.tau),
-            ("fsl.temperature", self.fsl.temperature),
-            ("protocol.goal_radius_cm", self.protocol.goal_radius_cm),
-        ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} must be a positive finite number, got {v}"));
+        for r in Config::ranges() {
+            let v = (r.get)(self);
+            if !r.contains(v) {
+                return Err(format!("{} must be {}, got {v}", r.key, r.describe()));
             }
         }
-        let finite = [
-            ("fsl.gamma", self.fsl.gamma),
-            ("fsl.alpha0", self.fsl.alpha0),
-            ("protocol.min_start_goal_cm", self.protocol.min_start_goal_cm),
-            ("protocol.clearance_cm", self.protocol.clearance_cm),
-            ("protocol.backup_cm", self.protocol.backup_cm),
-            ("protocol.recovery_turn_deg", self.protocol.recovery_turn_deg),
-            ("init.scaled_k", self.init.scaled_k),
-            ("init.pessimistic_k", self.init.pessimistic_k),
-            ("init.pessimistic_b", self.init.pessimistic_b),
-            ("lse.svd_cutoff", self.lse.svd_cutoff),
-            ("control.seek_max_turn_deg", self.control.seek_max_turn_deg),
-        ];
-        for (name, v) in finite {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} must be a finite number >= 0, got {v}"));
-            }
-        }
-        if self.robot.step_cm > 10.0 || self.protocol.backup_cm > 20.0 {
-            return Err("robot.step_cm must be <= 10 and protocol.backup_cm <= 20".into());
-        }
-        for (name, v) in [("fsl.gamma", self.fsl.gamma), ("fsl.lambda", self.fsl.lambda)] {
-            if !(0.0..=1.0).contains(&v) {
-                return Err(format!("{name} must be within [0, 1], got {v}"));
-            }
-        }
-        if self.protocol.max_steps == 0 || self.protocol.max_episodes == 0 {
-            return Err("protocol.max_steps and protocol.max_episodes must be at least 1".into());
-        }
-        if self.protocol.max_steps > 1_000_000 || self.protocol.max_episodes > 100_000 {
-            return Err("protocol.max_steps must be <= 1000000 and max_episodes <= 100000".into());
-        }
-        if !(1..=24).contains(&self.init.top_rules) {
-            return Err(format!("init.top_rules must be within 1..=24, got {}", self.init.top_rules));
+        if self.reward.near_n > self.reward.failure_n {
+            return Err(format!(
+                "reward.near_n must not exceed reward.failure_n ({}), got {}",
+                self.reward.failure_n, self.reward.near_n
+            ));
         }
         Ok(())
     }
+
+    /// The valid range of every numeric key: finite, and within bounds that keep the model
+    /// meaningful (a sensor never reads more than 3500, a rotation is at most 180 degrees,
+    /// a step at most 10 cm...). `docs/configuration.md` lists the same table.
+    pub fn ranges() -> Vec<KeyRange> {
+        let r = |key, lo, lo_open, hi, get: fn(&Config) -> f64| KeyRange { key, lo, lo_open, hi, get };
+        vec![
+            r("robot.radius_cm", 0.0, true, 50.0, |c| c.robot.radius_cm),
+            r("robot.axle_cm", 0.0, true, 50.0, |c| c.robot.axle_cm),
+            r("robot.wheel_diameter_cm", 0.0, true, 50.0, |c| c.robot.wheel_diameter_cm),
+            r("robot.pulses_per_rev", 1.0, false, 1e6, |c| c.robot.pulses_per_rev),
+            r("robot.cm_per_pulse", 0.0, true, 1.0, |c| c.robot.cm_per_pulse),
+            r("robot.step_cm", 0.0, true, 10.0, |c| c.robot.step_cm),
+            r("sensors.detect_threshold", 0.0, true, 3500.0, |c| c.sensors.detect_threshold),
+            r("control.seek_max_turn_deg", 0.0, false, 45.0, |c| c.control.seek_max_turn_deg),
+            r("fuzzy.near_full", 0.0, true, 1.0, |c| c.fuzzy.near_full),
+            r("fsl.gamma", 0.0, false, 1.0, |c| c.fsl.gamma),
+            r("fsl.alpha0", 0.0, false, 10.0, |c| c.fsl.alpha0),
+            r("fsl.tau", 0.0, true, 1e12, |c| c.fsl.tau),
+            r("fsl.temperature", 1e-12, false, 1e6, |c| c.fsl.temperature),
+            r("fsl.lambda", 0.0, false, 1.0, |c| c.fsl.lambda),
+            r("reward.failure_n", 0.0, true, 14_000.0, |c| c.reward.failure_n),
+            r("reward.near_n", 0.0, false, 14_000.0, |c| c.reward.near_n),
+            r("reward.near_reward", -1e6, false, 1e6, |c| c.reward.near_reward),
+            r("reward.goal_reward", -1e6, false, 1e6, |c| c.reward.goal_reward),
+            r("reward.failure_reward", -1e6, false, 1e6, |c| c.reward.failure_reward),
+            r("reward.away_penalty", -1e6, false, 1e6, |c| c.reward.away_penalty),
+            r("protocol.max_steps", 1.0, false, 1e6, |c| f64::from(c.protocol.max_steps)),
+            r("protocol.max_episodes", 1.0, false, 1e5, |c| f64::from(c.protocol.max_episodes)),
+            r("protocol.success_streak", 1.0, false, f64::from(u32::MAX), |c| f64::from(c.protocol.success_streak)),
+            r("protocol.goal_radius_cm", 0.0, true, 100.0, |c| c.protocol.goal_radius_cm),
+            r("protocol.min_start_goal_cm", 0.0, false, 10_000.0, |c| c.protocol.min_start_goal_cm),
+            r("protocol.clearance_cm", 0.0, false, 100.0, |c| c.protocol.clearance_cm),
+            r("protocol.backup_cm", 0.0, false, 20.0, |c| c.protocol.backup_cm),
+            r("protocol.recovery_turn_deg", 0.0, false, 180.0, |c| c.protocol.recovery_turn_deg),
+            r("protocol.early_episodes", 0.0, false, 1e5, |c| f64::from(c.protocol.early_episodes)),
+            r("init.top_rules", 1.0, false, 24.0, |c| c.init.top_rules as f64),
+            r("init.scaled_k", 0.0, false, 1e6, |c| c.init.scaled_k),
+            r("init.pessimistic_k", 0.0, false, 1e6, |c| c.init.pessimistic_k),
+            r("init.pessimistic_b", 0.0, false, 1e6, |c| c.init.pessimistic_b),
+            r("lse.svd_cutoff", 0.0, false, 0.5, |c| c.lse.svd_cutoff),
+            r("supervisor.seek_max_turn_deg", 0.0, false, 45.0, |c| c.supervisor.seek_max_turn_deg),
+            r("supervisor.seek_noise_deg", 0.0, false, 90.0, |c| c.supervisor.seek_noise_deg),
+            r("supervisor.avoid_turn_deg", 0.0, false, 45.0, |c| c.supervisor.avoid_turn_deg),
+            r("supervisor.avoid_noise_deg", 0.0, false, 90.0, |c| c.supervisor.avoid_noise_deg),
+            r("supervisor.side_gain_deg", 0.0, false, 1000.0, |c| c.supervisor.side_gain_deg),
+            r("supervisor.encounter_release_steps", 0.0, false, 1e6, |c| {
+                f64::from(c.supervisor.encounter_release_steps)
+            }),
+        ]
+    }
+}
+
+/// The valid range of one key: finite, above `lo` (or at it, unless `lo_open`) and at most
+/// `hi`.
+#[derive(Clone, Copy)]
+pub struct KeyRange {
+    pub key: &'static str,
+    pub lo: f64,
+    pub lo_open: bool,
+    pub hi: f64,
+    pub get: fn(&Config) -> f64,
+}
+
+impl KeyRange {
+    pub fn contains(&self, v: f64) -> bool {
+        v.is_finite() && v <= self.hi && if self.lo_open { v > self.lo } else { v >= self.lo }
+    }
+
+    /// "within (0, 50]", the form the messages and the docs use.
+    pub fn describe(&self) -> String {
+        format!("within {}{}, {}]", if self.lo_open { "(" } else { "[" }, num(self.lo), num(self.hi))
+    }
+}
+
+fn num(v: f64) -> String {
+    if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) { format!("{v:e}") } else { format!("{v}") }
 }

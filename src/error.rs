@@ -1,18 +1,10 @@
 //! The crate's one error type, [`Error`], and [`InputError`], the error of bad input
-//! that names the file and, where known, line and column.
-//!
-//! Every file the program reads (arena, demonstration, configuration, results) goes
-//! through [`read_text_limited`], so a huge file or a directory gets a message, never an
-//! allocation of its whole size or a panic. [`Error::exit_code`] is the one place that
-//! says which failures are bad input (status 2) and which are not (status 1).
+//! that names the file and, where known, line and column. [`Error::exit_code`] is the
+//! one place that says which failures are bad input (status 2) and which are not
+//! (status 1).
 
 use std::fmt;
-use std::io::Read;
 use std::path::{Path, PathBuf};
-
-/// The largest input file read (arenas, configurations); demonstration files have
-/// their own, larger limit.
-pub const MAX_TEXT_BYTES: u64 = 1 << 20;
 
 /// Everything that can go wrong, as the binary reports it.
 #[derive(Debug, thiserror::Error)]
@@ -116,30 +108,6 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line_start = before.rfind('\n').map_or(0, |i| i + 1);
     let column = before[line_start..].chars().count() + 1;
     (line, column)
-}
-
-/// Reads a UTF-8 text file of at most [`MAX_TEXT_BYTES`].
-pub fn read_text_limited(path: &Path) -> Result<String, InputError> {
-    read_text_with_limit(path, MAX_TEXT_BYTES)
-}
-
-/// Reads a UTF-8 text file of at most `limit` bytes, without reading past the limit.
-pub fn read_text_with_limit(path: &Path, limit: u64) -> Result<String, InputError> {
-    let meta = std::fs::metadata(path).map_err(|e| io_error(path, &e))?;
-    if meta.is_dir() {
-        return Err(InputError::invalid(path, "is a directory, not a file"));
-    }
-    let file = std::fs::File::open(path).map_err(|e| io_error(path, &e))?;
-    let mut bytes = Vec::new();
-    file.take(limit + 1).read_to_end(&mut bytes).map_err(|e| io_error(path, &e))?;
-    if bytes.len() as u64 > limit {
-        return Err(InputError::invalid(path, format!("file is larger than the limit of {limit} bytes")));
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        let offset = e.utf8_error().valid_up_to();
-        let text = String::from_utf8_lossy(&e.as_bytes()[..offset]).into_owned();
-        InputError::at_offset(path, &text, offset, "file is not valid UTF-8 text")
-    })
 }
 
 pub(crate) fn io_error(path: &Path, e: &std::io::Error) -> InputError {

@@ -49,6 +49,7 @@ pub mod control;
 pub mod demo;
 pub mod error;
 pub mod experiment;
+pub mod files;
 pub mod learn;
 pub mod report;
 pub mod seeds;

@@ -1,6 +1,10 @@
 //! The `sfsl` command line: clap definitions and dispatch. The workbench (default),
 //! `--batch`, and the subcommands; every error is mapped to its exit status in one
 //! place ([`sfsl::Error::exit_code`]).
+//!
+//! Output files are written before anything is printed, so they exist whatever happens
+//! to stdout; a closed stdout (`| head`) ends the printing quietly, any other failure of
+//! stdout is an error (status 1); nothing here panics on a failed print.
 
 use clap::{Args, Parser, Subcommand};
 use std::io::IsTerminal;
@@ -178,6 +182,9 @@ enum Cmd {
         seed: u64,
         #[arg(long, value_name = "PATH")]
         out: PathBuf,
+        /// Replace an existing --out file.
+        #[arg(long)]
+        force: bool,
         #[command(flatten)]
         common: Common,
     },
@@ -245,56 +252,77 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("sfsl: error: {e}");
+            note(&format!("sfsl: error: {e}"));
             ExitCode::from(e.exit_code())
         }
     }
 }
 
+/// Prints to stdout: a closed pipe ends the output quietly (the reader wanted no more),
+/// any other failure (a full disk) is an error.
+fn out(text: &str) -> Result<(), Error> {
+    use std::io::Write;
+    let mut o = std::io::stdout().lock();
+    match o.write_all(text.as_bytes()).and_then(|()| o.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("stdout".as_ref(), "write", e)),
+        _ => Ok(()),
+    }
+}
+
+/// A line on stderr; a stderr that cannot be written is no reason to fail.
+fn note(text: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "{text}");
+}
+
 fn run(cli: Cli) -> Result<(), Error> {
     match cli.cmd {
-        Some(Cmd::Demo { arena, samples, seed, out, common }) => {
+        Some(Cmd::Demo { arena, samples, seed, out: path, force, common }) => {
+            report::check_file_target(&path)?;
             let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
             let arena = setup::load_arena(&arena, &cfg)?;
             let t = Instant::now();
-            let s = demo::write_demo(arena, &cfg, samples as usize, seed, &out)?;
-            eprintln!(
+            let s = demo::write_demo(arena, &cfg, samples as usize, seed, &path, force)?;
+            note(&format!(
                 "wrote {}: {} rows ({} avoid, {} seek), {} goals reached, {} failures, in {:.2} s",
-                out.display(),
+                path.display(),
                 s.rows,
                 s.avoid_rows,
                 s.rows - s.avoid_rows,
                 s.goals,
                 s.failures,
                 t.elapsed().as_secs_f64()
-            );
+            ));
             Ok(())
         }
         Some(Cmd::Bench { arena, json, steps, common }) => {
             let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
             let arena = setup::load_arena(&arena, &cfg)?;
-            let r = sfsl::bench::run(&arena, &cfg, steps, 5);
+            let r = sfsl::bench::run(&arena, &cfg, steps, 5)?;
             if json {
-                println!("{}", serde_json::json!(r));
+                let text = serde_json::to_string(&r).map_err(|e| Error::io("stdout".as_ref(), "write", e.into()))?;
+                out(&format!("{text}\n"))
             } else {
-                println!(
-                    "simulation alone:        {:>12.0} control steps/s (median of {}, single thread)",
-                    r.sim_steps_per_s, r.repeats
-                );
-                println!("simulation + FSL:        {:>12.0} control steps/s", r.learn_steps_per_s);
+                out(&format!(
+                    "simulation alone:        {:>12.0} control steps/s (median of {}, single thread)\n\
+                     simulation + FSL:        {:>12.0} control steps/s\n",
+                    r.sim_steps_per_s, r.repeats, r.learn_steps_per_s
+                ))
             }
-            Ok(())
         }
         Some(Cmd::Teleop { arena, out, ws }) => {
-            let out = out.unwrap_or_else(|| demo::new_recording_path("demos".as_ref()));
-            tui::launch(ws.launch(arena, Some(out), Method::SFSL, false))
+            let path = out.unwrap_or_else(|| demo::new_recording_path("demos".as_ref()));
+            tui::launch(ws.launch(arena, Some(path), Method::SFSL, false))
         }
         Some(Cmd::Train { arena, method, ws }) => tui::launch(ws.launch(arena, None, method, true)),
         Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
-        Some(Cmd::Sweep { params, exp, runs, out }) => {
+        Some(Cmd::Sweep { params, exp, runs, out: dest }) => {
+            if let Some(d) = &dest {
+                report::check_dir_target(d)?;
+            }
             let methods = exp.methods_or(&[Method::SFSL, Method::FSL]);
             let inputs = exp.load(&methods)?;
-            sweep(&inputs, &params, &methods, exp.seed, runs, out)
+            sweep(&inputs, &params, &methods, exp.seed, runs, dest)
         }
         None if cli.batch.batch => batch(cli.batch),
         None => {
@@ -321,6 +349,12 @@ fn progress_bar(total: u64, what: &str) -> indicatif::ProgressBar {
 }
 
 fn batch(a: BatchArgs) -> Result<(), Error> {
+    if let Some(p) = &a.json {
+        report::check_file_target(p)?;
+    }
+    if let Some(d) = &a.out {
+        report::check_dir_target(d)?;
+    }
     let methods = a.exp.methods_or(&Method::DEFAULT);
     let inputs = a.exp.load(&methods)?;
     let exp = inputs.experiment(inputs.cfg.clone(), &inputs.rows);
@@ -330,37 +364,43 @@ fn batch(a: BatchArgs) -> Result<(), Error> {
     };
     let t = Instant::now();
     let pb = progress_bar(u64::from(runs) * methods.len() as u64, "batch");
-    let result = run_batch(&exp, &methods, a.exp.seed, first, runs, a.out.is_some(), &|| pb.inc(1));
+    let result = run_batch(&exp, &methods, a.exp.seed, first, runs, a.out.is_some(), &|| pb.inc(1))?;
     pb.finish_and_clear();
     let elapsed = t.elapsed().as_secs_f64();
     let report = Report::new(&exp, &result, &inputs.labels);
-    print!("{}", report::table(&report));
     if let Some(path) = &a.json {
         write_json(path, &report.compact_json())?;
     }
     if let Some(dir) = &a.out {
         let tests: Vec<&Arena> = inputs.tests.iter().map(|a| a.as_ref()).collect();
         let files = write_report_dir(dir, &report, &tests)?;
-        eprintln!("wrote {} in {}", files.join(", "), dir.display());
+        note(&format!("wrote {} in {}", files.join(", "), dir.display()));
     }
-    eprintln!(
+    out(&report::table(&report))?;
+    note(&format!(
         "{} runs of {} methods in {:.2} s on {} threads",
         runs,
         methods.len(),
         elapsed,
         rayon::current_num_threads()
-    );
+    ));
     Ok(())
 }
 
-fn merge(dirs: &[PathBuf], out: &std::path::Path) -> Result<(), Error> {
+fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), Error> {
+    report::check_dir_target(dest)?;
     let report = Report::merge_dirs(dirs)?;
     let tests = report.load_test_arenas()?;
-    print!("{}", report::table(&report));
     let refs: Vec<&Arena> = tests.iter().map(|a| a.as_ref()).collect();
-    let files = write_report_dir(out, &report, &refs)?;
-    eprintln!("merged {} slices ({} runs): wrote {} in {}", dirs.len(), report.runs, files.join(", "), out.display());
-    Ok(())
+    let files = write_report_dir(dest, &report, &refs)?;
+    note(&format!(
+        "merged {} slices ({} runs): wrote {} in {}",
+        dirs.len(),
+        report.runs,
+        files.join(", "),
+        dest.display()
+    ));
+    out(&report::table(&report))
 }
 
 fn sweep(
@@ -369,7 +409,7 @@ fn sweep(
     methods: &[Method],
     seed: u64,
     runs: u32,
-    out: Option<PathBuf>,
+    dest: Option<PathBuf>,
 ) -> Result<(), Error> {
     let spec = sweep::Spec { inputs, params, methods, seed, runs };
     let t = Instant::now();
@@ -378,15 +418,14 @@ fn sweep(
     let mut grid = Vec::new();
     sweep::run(&spec, &|| pb.inc(1), &mut |values, exp, b| {
         grid.push(report::sweep::Cell::new(values, exp, b, &inputs.labels));
-    })
-    .map_err(|e| sfsl::InputError::invalid("--param".as_ref(), e))?;
+    })?;
     pb.finish_and_clear();
     let table = report::sweep::table(params, &grid, runs);
-    print!("{table}");
-    if let Some(dir) = out {
+    if let Some(dir) = dest {
         report::sweep::write_dir(&dir, params, &grid, &table)?;
-        eprintln!("wrote sweep.md, sweep.json and heat maps in {}", dir.display());
+        note(&format!("wrote sweep.md, sweep.json and heat maps in {}", dir.display()));
     }
-    eprintln!("{cells} cells x {} methods x {runs} runs in {:.2} s", methods.len(), t.elapsed().as_secs_f64());
+    out(&table)?;
+    note(&format!("{cells} cells x {} methods x {runs} runs in {:.2} s", methods.len(), t.elapsed().as_secs_f64()));
     Ok(())
 }

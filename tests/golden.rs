@@ -21,7 +21,8 @@ fn default_report_matches_the_committed_one() {
     let mut produced: Vec<(String, Vec<u8>)> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap())
-        .filter(|e| e.file_name() != "results.json")
+        // results.json is checked by the report tests; the manifest holds its hash.
+        .filter(|e| e.file_name() != "results.json" && e.file_name() != "manifest.json")
         .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
         .collect();
     produced.push(("table.txt".to_string(), table.into_bytes()));

@@ -186,7 +186,7 @@ fn the_screen_shows_what_the_batch_reports() {
         &root("demos/training.csv"),
         &rows,
     );
-    let r = sfsl::experiment::run_one(&exp, Method::SFSL, 1, false).summary;
+    let r = sfsl::experiment::run_one(&exp, Method::SFSL, 1, sfsl::experiment::Detail::SUMMARY).unwrap().summary;
     assert_eq!((Some(ldi), Some(fr1), Some(early)), (r.ldi, r.train_failures, r.early_failures));
     assert_eq!((test_failures, reached), (r.test_failures, r.test_reached));
 }

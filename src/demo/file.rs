@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 use crate::config::RowSelection;
 use crate::control::Behaviour;
 use crate::error::{Error, InputError, io_error};
+use crate::files::regular_file;
 use crate::learn::Pair;
 use crate::sim::{Groups, Pose};
 use crate::task::Observation;
@@ -77,40 +78,70 @@ impl DemoRow {
     }
 }
 
-/// Appends rows to a demonstration file, flushing each.
+/// Writes rows to a demonstration file.
+///
+/// A recording ([`DemoWriter::create`], [`DemoWriter::append`]) flushes each row as it is
+/// made, so a killed process loses no row it showed, and holds an exclusive lock on the
+/// file, so a second recorder on the same file is refused instead of interleaving rows.
+/// A generated file ([`DemoWriter::replace`]) is written to a temporary file beside the
+/// target and renamed into place by [`DemoWriter::finish`]: a run that fails leaves the
+/// target as it was.
 #[derive(Debug)]
 pub struct DemoWriter {
     out: csv::Writer<File>,
     path: PathBuf,
     rows: usize,
+    /// The temporary file that [`DemoWriter::finish`] renames to `path`.
+    temp: Option<tempfile::TempPath>,
 }
 
 fn csv_writer(file: File) -> csv::Writer<File> {
     csv::WriterBuilder::new().has_headers(false).from_writer(file)
 }
 
-impl DemoWriter {
-    /// Creates `path` (truncating) and writes the header.
-    pub fn create(path: &Path) -> Result<DemoWriter, Error> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the directory", e))?;
+fn create_parent(path: &Path) -> Result<(), Error> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create the directory", e))?;
+    }
+    Ok(())
+}
+
+/// Takes the exclusive lock of a recording.
+fn lock(file: &File, path: &Path) -> Result<(), Error> {
+    match file.try_lock() {
+        Ok(()) => Ok(()),
+        Err(std::fs::TryLockError::WouldBlock) => {
+            Err(InputError::invalid(path, "is being recorded by another sfsl (the file is locked); pick another --out")
+                .into())
         }
-        let file = File::create(path).map_err(|e| Error::io(path, "create", e))?;
-        let mut out = csv_writer(file);
-        out.write_record(HEADER).map_err(|e| csv_write(path, e))?;
-        out.flush().map_err(|e| Error::io(path, "write", e))?;
-        Ok(DemoWriter { out, path: path.to_path_buf(), rows: 0 })
+        Err(std::fs::TryLockError::Error(e)) => Err(Error::io(path, "lock", e)),
+    }
+}
+
+impl DemoWriter {
+    /// Creates the recording `path` (truncating), locks it and writes the header.
+    pub fn create(path: &Path) -> Result<DemoWriter, Error> {
+        create_parent(path)?;
+        let file = OpenOptions::new().create(true).append(true).open(path).map_err(|e| Error::io(path, "create", e))?;
+        lock(&file, path)?;
+        file.set_len(0).map_err(|e| Error::io(path, "create", e))?;
+        let mut w = DemoWriter { out: csv_writer(file), path: path.to_path_buf(), rows: 0, temp: None };
+        w.header()?;
+        Ok(w)
     }
 
-    /// Opens `path` for appending after checking its header (and every row); creates it
-    /// when it does not exist. Returns the writer and the rows already there.
+    /// Opens the recording `path` for appending (locked) after checking its header and
+    /// every row; creates it when it does not exist. Returns the writer and the rows
+    /// already there.
     pub fn append(path: &Path) -> Result<(DemoWriter, Vec<DemoRow>), Error> {
         if !path.exists() {
             return Ok((Self::create(path)?, Vec::new()));
         }
-        let rows = read(path)?;
+        regular_file(path)?;
         let opened = |e| Error::io(path, "open for appending", e);
         let mut file = OpenOptions::new().append(true).open(path).map_err(opened)?;
+        lock(&file, path)?;
+        let rows = read(path)?;
         // A file cut mid-row (a crash) gets its line ended before new rows.
         let len = file.metadata().map_err(opened)?.len();
         if len > 0 {
@@ -123,15 +154,59 @@ impl DemoWriter {
             }
         }
         let n = rows.len();
-        Ok((DemoWriter { out: csv_writer(file), path: path.to_path_buf(), rows: n }, rows))
+        Ok((DemoWriter { out: csv_writer(file), path: path.to_path_buf(), rows: n, temp: None }, rows))
     }
 
-    /// Writes one row and flushes it to the operating system.
+    /// A new file for `path`, written beside it and renamed into place by
+    /// [`DemoWriter::finish`]. An existing regular file is refused unless `force`.
+    pub fn replace(path: &Path, force: bool) -> Result<DemoWriter, Error> {
+        match std::fs::metadata(path) {
+            Ok(m) if m.is_dir() => {
+                return Err(Error::io(
+                    path,
+                    "write",
+                    std::io::Error::new(std::io::ErrorKind::IsADirectory, "is a directory"),
+                ));
+            }
+            Ok(m) if m.is_file() && !force => {
+                return Err(InputError::invalid(path, "exists; pass --force to replace it").into());
+            }
+            _ => {}
+        }
+        let (file, temp) = crate::files::temp_beside(path)?.into_parts();
+        let mut w = DemoWriter { out: csv_writer(file), path: path.to_path_buf(), rows: 0, temp: Some(temp) };
+        w.header()?;
+        Ok(w)
+    }
+
+    fn header(&mut self) -> Result<(), Error> {
+        self.out.write_record(HEADER).map_err(|e| csv_write(&self.path, e))?;
+        self.out.flush().map_err(|e| Error::io(&self.path, "write", e))
+    }
+
+    /// Writes one row; a recording flushes it to the operating system at once.
     pub fn write(&mut self, row: &DemoRow) -> Result<(), Error> {
         self.out.write_record(row.fields()).map_err(|e| csv_write(&self.path, e))?;
-        self.out.flush().map_err(|e| Error::io(&self.path, "write", e))?;
+        if self.temp.is_none() {
+            self.out.flush().map_err(|e| Error::io(&self.path, "write", e))?;
+        }
         self.rows += 1;
         Ok(())
+    }
+
+    /// Ends the file: flushes it and, for [`DemoWriter::replace`], renames it into place
+    /// (or, when the target is a device or a FIFO, copies it there).
+    pub fn finish(mut self) -> Result<(), Error> {
+        self.out.flush().map_err(|e| Error::io(&self.path, "write", e))?;
+        let Some(temp) = self.temp.take() else { return Ok(()) };
+        if std::fs::metadata(&self.path).is_ok_and(|m| !m.is_file()) {
+            let bytes = std::fs::read(&temp).map_err(|e| Error::io(&self.path, "write", e))?;
+            return crate::files::write_atomic(&self.path, &bytes);
+        }
+        if let Ok(f) = std::fs::File::open(&temp) {
+            crate::files::readable(&f);
+        }
+        temp.persist(&self.path).map_err(|e| Error::io(&self.path, "write", e.error))
     }
 
     /// Rows in the file, those there before included.
@@ -146,10 +221,7 @@ impl DemoWriter {
 
 /// Reads and validates a demonstration file.
 pub fn read(path: &Path) -> Result<Vec<DemoRow>, InputError> {
-    let meta = std::fs::metadata(path).map_err(|e| io_error(path, &e))?;
-    if meta.is_dir() {
-        return Err(InputError::invalid(path, "is a directory, not a file"));
-    }
+    let meta = regular_file(path)?;
     if meta.len() > MAX_DEMO_BYTES {
         return Err(InputError::invalid(path, format!("file is larger than the limit of {MAX_DEMO_BYTES} bytes")));
     }

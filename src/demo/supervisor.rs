@@ -10,7 +10,7 @@ use rand_distr::{Distribution, Normal};
 use std::path::Path;
 use std::sync::Arc;
 
-use super::file::{DemoRow, DemoWriter};
+use super::file::{DemoRow, DemoWriter, MAX_DEMO_ROWS};
 use crate::config::Config;
 use crate::control::fuzzy::Antecedents;
 use crate::error::{Error, InputError};
@@ -72,7 +72,9 @@ pub struct DemoSummary {
 }
 
 /// Drives the scripted supervisor in `arena` until `samples` avoid rows are recorded,
-/// writing every row (seek rows too) through `sink`.
+/// writing every row (seek rows too) through `sink`. It stops with an error when the
+/// pairs cannot be collected within [`MAX_DEMO_ROWS`] rows, the most a demonstration file
+/// may hold: it never makes a file that `--demos` would refuse.
 ///
 /// The supervisor drives the task's [`Env`] in legs: at a goal it gets a new goal from
 /// where it stands, after the step limit a new start and goal; after a failure the env's
@@ -88,18 +90,20 @@ pub fn drive(
     let mut rng = rng_for(seed, &[stream::SUPERVISOR, stream::DRIVE]);
     let no_room = || InputError::invalid(&arena.source, "no free space for a start and a goal 40 cm apart");
     let mut env = Env::new(arena.clone(), cfg);
+    env.check_room()?;
     let (pose, goal) = env.draw_start_goal(&mut rng).ok_or_else(no_room)?;
     env.reset(pose, goal, &mut rng);
     let mut sup = Supervisor::default();
     let mut sum = DemoSummary { rows: 0, avoid_rows: 0, goals: 0, failures: 0 };
-    let limit = (samples as u64 + 10) * 2000;
-    let mut steps = 0u64;
     while sum.avoid_rows < samples {
-        steps += 1;
-        if steps > limit {
+        if sum.rows >= MAX_DEMO_ROWS {
             return Err(InputError::invalid(
                 &arena.source,
-                format!("the supervisor met obstacles only {} times in {limit} steps", sum.avoid_rows),
+                format!(
+                    "the supervisor collected only {} of the {samples} pairs (avoid rows) in {MAX_DEMO_ROWS} rows, \
+                     the most a demonstration file may hold: too few obstacles come within sensing range",
+                    sum.avoid_rows
+                ),
             )
             .into());
         }
@@ -133,17 +137,21 @@ pub fn drive(
     Ok(sum)
 }
 
-/// `sfsl demo`: drives and writes a demonstration file. A bad arena is bad input; a
-/// file that cannot be written is not.
+/// `sfsl demo`: drives and writes a demonstration file, through a temporary file renamed
+/// into place at the end (a failed run leaves `out` as it was). An existing `out` is
+/// refused unless `force`. A bad arena is bad input; a file that cannot be written is not.
 pub fn write_demo(
     arena: Arc<Arena>,
     cfg: &Config,
     samples: usize,
     seed: u64,
     out: &Path,
+    force: bool,
 ) -> Result<DemoSummary, Error> {
-    let mut w = DemoWriter::create(out)?;
-    drive(arena, cfg, samples, seed, |row| w.write(row))
+    let mut w = DemoWriter::replace(out, force)?;
+    let summary = drive(arena, cfg, samples, seed, |row| w.write(row))?;
+    w.finish()?;
+    Ok(summary)
 }
 
 #[cfg(test)]

@@ -10,13 +10,16 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use super::protocol::{EpisodeRecord, Learning, RouteResult, run_tests};
+use super::sampled::Sampled;
 use crate::agent::{Agent, Method};
 use crate::config::Config;
 use crate::control::fuzzy::RULE_23;
 use crate::demo::DemoRow;
+use crate::error::InputError;
 use crate::learn::{N_CAND, Supervision};
 use crate::seeds::{rng_for, stream};
 use crate::sim::Arena;
+use crate::task::Env;
 
 /// Everything a run needs, shared by all runs.
 #[derive(Debug, Clone)]
@@ -66,10 +69,35 @@ pub struct RunSummary {
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
     pub summary: RunSummary,
+    /// Per-episode records (kept for reports, empty for a summary).
     pub episodes: Vec<EpisodeRecord>,
+    /// The test routes (their paths only when kept for figures).
     pub tests: Vec<RouteResult>,
-    /// Rule 23's worths after each learning step (only when traced).
-    pub rule23: Vec<[f64; N_CAND]>,
+    /// Rule 23's worths at learning steps (the step and the 13 worths; only when traced,
+    /// thinned evenly beyond [`TRACE_ROWS`]).
+    pub rule23: Vec<(u64, [f64; N_CAND])>,
+}
+
+/// Most rows kept of a rule-23 trace (a default run has far fewer learning steps).
+pub const TRACE_ROWS: usize = 1 << 16;
+
+/// What a run keeps beyond its metrics: what the outputs asked for need, no more, so
+/// that memory does not grow with `--runs` or `max_steps`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Detail {
+    /// Per-episode records (the learning curves of a report).
+    pub episodes: bool,
+    /// Rule 23's worth trace (Fig. 10).
+    pub trace: bool,
+    /// The test routes' paths (Fig. 9).
+    pub paths: bool,
+}
+
+impl Detail {
+    /// Metrics only: the table and `--json`.
+    pub const SUMMARY: Detail = Detail { episodes: false, trace: false, paths: false };
+    /// Everything: the run whose figures are drawn.
+    pub const FULL: Detail = Detail { episodes: true, trace: true, paths: true };
 }
 
 /// What learning left: the learned agent and the protocol's measures.
@@ -78,7 +106,7 @@ struct Learned {
     train_failures: u32,
     early_failures: u32,
     episodes: Vec<EpisodeRecord>,
-    trace: Vec<[f64; N_CAND]>,
+    trace: Vec<(u64, [f64; N_CAND])>,
 }
 
 /// The agent a run of `method` with run seed `seed` starts from (the batch and the
@@ -88,13 +116,15 @@ pub fn initial_agent(method: Method, supervision: &Supervision, cfg: &Config, se
     method.build(supervision, cfg, &mut rng)
 }
 
-/// Runs one method once with `seed`; `trace` records rule 23's worths.
-pub fn run_one(exp: &Experiment, method: Method, seed: u64, trace: bool) -> RunResult {
+/// Runs one method once with `seed`, keeping `detail`. A run that cannot go on (no start
+/// and goal could be drawn) is an error, never a result.
+pub fn run_one(exp: &Experiment, method: Method, seed: u64, detail: Detail) -> Result<RunResult, InputError> {
+    let trace = detail.trace;
     let agent = initial_agent(method, &exp.supervision, &exp.cfg, seed);
     let (agent, learned) = if method.learns() {
         let mut l = Learning::new(exp.train.clone(), &exp.cfg, agent, seed);
         let rule23 = |l: &Learning| *l.agent().worths().map_or(&[0.0; N_CAND], |w| w.rule(RULE_23));
-        let mut rows = Vec::new();
+        let mut rows = Sampled::new(TRACE_ROWS);
         if trace {
             rows.push(rule23(&l));
         }
@@ -103,18 +133,26 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, trace: bool) -> RunR
                 rows.push(rule23(&l));
             }
         }
+        if let Some(e) = l.stuck_error() {
+            return Err(e);
+        }
         let learned = Learned {
             ldi: l.ldi(),
             train_failures: l.total_failures(),
             early_failures: l.early_failures(),
-            episodes: l.records().to_vec(),
-            trace: rows,
+            episodes: if detail.episodes { l.records().to_vec() } else { Vec::new() },
+            trace: rows.points(),
         };
         (l.into_agent(), Some(learned))
     } else {
         (agent, None)
     };
-    let tests = run_tests(&exp.tests, &exp.cfg, agent.as_ref(), seed);
+    let mut tests = run_tests(&exp.tests, &exp.cfg, agent.as_ref(), seed);
+    if !detail.paths {
+        for t in &mut tests {
+            t.path = Vec::new();
+        }
+    }
     let reached: Vec<&RouteResult> = tests.iter().filter(|t| t.reached).collect();
     let test_distance_cm = if reached.is_empty() {
         None
@@ -132,7 +170,7 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, trace: bool) -> RunR
         test_distance_cm,
     };
     let (episodes, rule23) = learned.map_or((Vec::new(), Vec::new()), |l| (l.episodes, l.trace));
-    RunResult { summary, episodes, tests, rule23 }
+    Ok(RunResult { summary, episodes, tests, rule23 })
 }
 
 /// All runs of one method.
@@ -158,32 +196,41 @@ pub fn run_seed(seed: u64, i: u32) -> u64 {
 }
 
 /// Runs `methods` for runs `first..first + runs`, in parallel, in a fixed order.
-/// `trace_first` records rule 23's worths in run 0 of each learning method.
-/// `progress` is called once per finished run.
+/// With `report`, every run keeps its per-episode records and run 0 of each method its
+/// rule-23 trace and test paths (what a report directory draws); otherwise runs keep
+/// their metrics only. `progress` is called once per finished run. The first run (in
+/// that order) that could not go on is the error.
 pub fn run_batch(
     exp: &Experiment,
     methods: &[Method],
     seed: u64,
     first: u32,
     runs: u32,
-    trace_first: bool,
+    report: bool,
     progress: &(dyn Fn() + Sync),
-) -> BatchResult {
+) -> Result<BatchResult, InputError> {
+    Env::new(exp.train.clone(), &exp.cfg).check_room()?;
     let jobs: Vec<(usize, u32)> = (0..methods.len()).flat_map(|m| (first..first + runs).map(move |r| (m, r))).collect();
-    let results: Vec<RunResult> = jobs
+    let results: Vec<Result<RunResult, InputError>> = jobs
         .par_iter()
         .map(|&(m, r)| {
-            let out = run_one(exp, methods[m], run_seed(seed, r), trace_first && r == 0 && methods[m].learns());
+            let detail = match (report, r == 0) {
+                (false, _) => Detail::SUMMARY,
+                (true, true) => Detail { trace: methods[m].learns(), ..Detail::FULL },
+                (true, false) => Detail { episodes: true, ..Detail::SUMMARY },
+            };
+            let out = run_one(exp, methods[m], run_seed(seed, r), detail);
             progress();
             out
         })
         .collect();
+    let results = results.into_iter().collect::<Result<Vec<RunResult>, InputError>>()?;
     let mut it = results.into_iter();
     let methods = methods
         .iter()
         .map(|&method| MethodResult { method, runs: it.by_ref().take(runs as usize).collect() })
         .collect();
-    BatchResult { seed, first_run: first, runs, methods }
+    Ok(BatchResult { seed, first_run: first, runs, methods })
 }
 
 #[cfg(test)]

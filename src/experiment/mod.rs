@@ -5,11 +5,12 @@
 
 pub mod batch;
 pub mod protocol;
+pub mod sampled;
 pub mod setup;
 pub mod sweep;
 
 pub use batch::{
-    BatchResult, Experiment, MethodResult, RunResult, RunSummary, initial_agent, run_batch, run_one, run_seed,
+    BatchResult, Detail, Experiment, MethodResult, RunResult, RunSummary, initial_agent, run_batch, run_one, run_seed,
 };
 pub use protocol::{EpisodeRecord, Learning, RouteResult, StepOutcome, control_step, run_route, run_tests};
 pub use setup::{Inputs, Labels, Sources};

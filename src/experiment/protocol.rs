@@ -14,8 +14,10 @@
 
 use std::sync::Arc;
 
+use super::sampled::Sampled;
 use crate::agent::Agent;
 use crate::config::Config;
+use crate::error::InputError;
 use crate::seeds::{SimRng, rng_for, stream};
 use crate::sim::{Arena, Pose};
 use crate::task::{Env, Transition};
@@ -71,6 +73,8 @@ pub struct Learning {
     total_failures: u32,
     early_failures: u32,
     done: bool,
+    /// The episode for which no start and goal could be drawn, if learning stopped so.
+    stuck: Option<u32>,
     max_episodes: u32,
     success_streak: u32,
     early_episodes: u32,
@@ -103,6 +107,7 @@ impl Learning {
             total_failures: 0,
             early_failures: 0,
             done: false,
+            stuck: None,
             max_episodes: p.max_episodes,
             success_streak: p.success_streak,
             early_episodes: p.early_episodes,
@@ -119,7 +124,10 @@ impl Learning {
                 self.env.reset(pose, goal, &mut self.rng);
                 self.agent.reset();
             }
-            None => self.done = true,
+            None => {
+                self.stuck = Some(self.records.len() as u32 + 1);
+                self.done = true;
+            }
         }
     }
 
@@ -204,7 +212,29 @@ impl Learning {
     pub fn done(&self) -> bool {
         self.done
     }
+
+    /// Learning could not go on: no start and goal could be drawn for this episode (1-based).
+    /// Its LDI is then no result.
+    pub fn stuck(&self) -> Option<u32> {
+        self.stuck
+    }
+
+    /// The error of a run that could not go on (see [`Learning::stuck`]).
+    pub fn stuck_error(&self) -> Option<InputError> {
+        let k = self.stuck?;
+        let a = self.env.arena();
+        Some(InputError::invalid(
+            &a.source,
+            format!(
+                "learning stopped at episode {k} of run seed {}: no start and goal could be drawn in arena {}",
+                self.run_seed, a.name
+            ),
+        ))
+    }
 }
+
+/// Most points kept of a test route's path (a route of the default 300 steps keeps all).
+pub const PATH_POINTS: usize = 4096;
 
 /// The result of one greedy test run on a route.
 #[derive(Debug, Clone, PartialEq)]
@@ -217,7 +247,7 @@ pub struct RouteResult {
     pub failures: u32,
     pub steps: u32,
     pub distance_cm: f64,
-    /// The centre's path, one point per step.
+    /// The centre's path, one point per step (thinned evenly beyond [`PATH_POINTS`]).
     pub path: Vec<[f64; 2]>,
 }
 
@@ -236,7 +266,8 @@ pub fn run_route(
     let mut env = Env::new(arena.clone(), cfg);
     agent.reset();
     env.reset(Pose { x: r.start[0], y: r.start[1], heading: r.start_heading() }, r.goal, &mut rng);
-    let mut path = vec![r.start];
+    let mut path = Sampled::new(PATH_POINTS);
+    path.push(r.start);
     loop {
         let t = control_step(&mut env, agent, false, &mut rng);
         path.push(env.pose().pos());
@@ -253,7 +284,7 @@ pub fn run_route(
         failures: e.failures,
         steps: e.steps,
         distance_cm: env.distance_cm(),
-        path,
+        path: path.values(),
     }
 }
 

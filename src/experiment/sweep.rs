@@ -10,6 +10,9 @@ use super::setup::Inputs;
 use crate::agent::Method;
 use crate::config::Config;
 use crate::demo::DemoRow;
+use crate::error::InputError;
+use crate::task::Env;
+use std::path::Path;
 
 /// Short names of the usual parameters.
 pub const ALIASES: [(&str, &str); 9] = [
@@ -128,26 +131,43 @@ impl Spec<'_> {
     }
 }
 
+/// One cell of the grid: its values, configuration and demonstration rows.
+struct CellInputs {
+    values: Vec<String>,
+    cfg: Config,
+    rows: Vec<DemoRow>,
+}
+
 /// Runs the grid, handing each cell's values, experiment and batch to `cell` as it is
-/// done (the report summarises them; nothing is kept here).
+/// done (the report summarises them; nothing is kept here). Every cell is checked (its
+/// values, and that episodes can start in the arena) before the first one runs.
 pub fn run(
     spec: &Spec,
     progress: &(dyn Fn() + Sync),
     cell: &mut dyn FnMut(&[String], &Experiment, &BatchResult),
-) -> Result<(), String> {
+) -> Result<(), InputError> {
+    let param_error = |e: String| InputError::invalid(Path::new("--param"), e);
+    let mut cells = Vec::new();
     for values in spec.cells() {
         let mut cfg = spec.inputs.cfg.clone();
-        let mut demo_rows = spec.inputs.rows.clone();
+        let mut rows = spec.inputs.rows.clone();
         for (p, v) in spec.params.iter().zip(&values) {
             if p.key == "demos" {
-                demo_rows = first_pairs(&spec.inputs.rows, v.parse().unwrap_or(usize::MAX));
+                rows = first_pairs(&spec.inputs.rows, v.parse().unwrap_or(usize::MAX));
             } else {
-                cfg = set(&cfg, &p.key, v)?;
+                cfg = set(&cfg, &p.key, v).map_err(param_error)?;
             }
         }
-        let exp = spec.inputs.experiment(cfg, &demo_rows);
-        let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, false, progress);
-        cell(&values, &exp, &b);
+        Env::new(spec.inputs.train.clone(), &cfg).check_room().map_err(|e| {
+            let named: Vec<String> = spec.params.iter().zip(&values).map(|(p, v)| format!("{}={v}", p.name)).collect();
+            InputError { message: format!("with {}: {}", named.join(" "), e.message), ..e }
+        })?;
+        cells.push(CellInputs { values, cfg, rows });
+    }
+    for c in cells {
+        let exp = spec.inputs.experiment(c.cfg, &c.rows);
+        let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, false, progress)?;
+        cell(&c.values, &exp, &b);
     }
     Ok(())
 }
@@ -166,7 +186,7 @@ mod tests {
         let c = set(&Config::default(), "protocol.max_episodes", "20").unwrap();
         assert_eq!(c.protocol.max_episodes, 20);
         assert!(parse_param("lambda=1").unwrap_err().contains("unknown parameter"));
-        assert!(parse_param("temperature=-1").unwrap_err().contains("positive"));
+        assert!(parse_param("temperature=-1").unwrap_err().contains("fsl.temperature must be within [1e-12, 1e6]"));
         assert!(parse_param("temperature").is_err());
         assert!(parse_param("demos=0").is_err());
         assert_eq!(parse_param("demos=10,20").unwrap().key, "demos");

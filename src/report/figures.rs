@@ -171,6 +171,11 @@ pub fn rule23(report: &Report, m: Method) -> Result<Option<String>, String> {
                 hi = hi.max(v);
             }
         }
+        // An empty trace or one beyond any drawable range gets a small band at 0 (a
+        // chart over an infinite range never finishes its ticks).
+        if !(lo.is_finite() && hi.is_finite() && (hi - lo).is_finite()) {
+            (lo, hi) = (0.0, 0.0);
+        }
         if hi - lo < 1e-9 {
             lo -= 0.1;
             hi += 0.1;
@@ -373,6 +378,40 @@ pub fn distributions(report: &Report) -> Result<String, String> {
     })
 }
 
+/// A name made safe as part of a file name: lowercase ASCII letters, digits and single
+/// hyphens (`/../../x` gives `x`, `Test 2` gives `test-2`), "arena" when nothing is left.
+pub fn slug(name: &str) -> String {
+    let mut out = String::new();
+    for c in name.chars().flat_map(char::to_lowercase) {
+        if c.is_ascii_lowercase() || c.is_ascii_digit() {
+            out.push(c);
+        } else if !out.is_empty() && !out.ends_with('-') {
+            out.push('-');
+        }
+    }
+    while out.ends_with('-') {
+        out.pop();
+    }
+    out.truncate(64);
+    if out.is_empty() { "arena".to_string() } else { out }
+}
+
+/// The slugs of `names`, made unique by an index suffix (`-2`, `-3`...) in order.
+pub fn unique_slugs<'a>(names: impl Iterator<Item = &'a str>) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for n in names {
+        let base = slug(n);
+        let mut s = base.clone();
+        let mut k = 2;
+        while out.contains(&s) {
+            s = format!("{base}-{k}");
+            k += 1;
+        }
+        out.push(s);
+    }
+    out
+}
+
 /// One figure of a report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
@@ -413,12 +452,31 @@ pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<Figure>, Error> {
             Err(message) => return Err(Error::Figure { name: file, message }),
         }
     }
-    for a in tests {
+    let slugs = unique_slugs(tests.iter().map(|a| a.name.as_str()));
+    for (a, slug) in tests.iter().zip(slugs) {
         out.push(figure(
-            format!("paths-{}.svg", a.name),
+            format!("paths-{slug}.svg"),
             format!("Fig. 9: greedy test paths in {}, run 1 of each method", a.name),
             test_paths(report, a),
         )?);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_become_safe_unique_file_names() {
+        assert_eq!(slug("test-1"), "test-1");
+        assert_eq!(slug("/../../victim"), "victim");
+        assert_eq!(slug("Test 2 (long walls)"), "test-2-long-walls");
+        assert_eq!(slug("..."), "arena");
+        assert_eq!(slug("é/ß"), "arena");
+        assert_eq!(unique_slugs(["a", "A", "a ", "b"].into_iter()), vec!["a", "a-2", "a-3", "b"]);
+        for s in unique_slugs(["x/y", "../z", "\\w", "."].into_iter()) {
+            assert!(s.chars().all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '-'), "{s}");
+        }
+    }
 }

@@ -11,6 +11,6 @@ pub mod stats;
 pub mod sweep;
 pub mod table;
 
-pub use output::{write_atomic, write_json, write_report_dir};
+pub use output::{check_dir_target, check_file_target, verify_dir, write_atomic, write_json, write_report_dir};
 pub use results::Report;
 pub use table::{Metric, markdown, table};

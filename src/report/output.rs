@@ -1,52 +1,207 @@
-//! Writing results: every file goes to a temporary name beside its final one and is
-//! renamed into place, so an interrupted batch never leaves a half-written file under
-//! its final name. Failures are [`Error::Io`] values (status 1), never panics.
+//! Writing results so that nothing is clobbered and nothing torn looks complete. Every
+//! file goes through [`write_atomic`] (see [`crate::files`]).
+//!
+//! - An output directory is complete when its `manifest.json` (written last) lists every
+//!   file with its size and FNV-1a hash. The old manifest is removed before anything is
+//!   written, the files it listed that this run does not write are removed, temporary
+//!   files of an interrupted run are removed, and files sfsl did not write are never
+//!   touched. [`verify_dir`] tells a complete directory from a torn or edited one;
+//!   `sfsl merge` relies on it.
+//!
+//! Failures are [`Error::Io`] values (status 1), never panics.
 
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use super::figures;
 use super::results::Report;
 use super::table;
-use crate::error::Error;
+use crate::error::{Error, InputError};
+use crate::files::{TMP_PREFIX, TMP_SUFFIX, read_text_limited};
+pub use crate::files::{check_dir_target, check_file_target, write_atomic};
 use crate::sim::Arena;
+use crate::sim::arena::fnv1a;
 
-/// Writes `bytes` to `path` through a temporary file and a rename.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(path, "create its directory", e))?;
-    }
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp{}", std::process::id()));
-    let res = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
-    if let Err(e) = res {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(path, "write", e));
-    }
-    Ok(())
+/// The name of an output directory's manifest.
+pub const MANIFEST: &str = "manifest.json";
+
+/// `value` as pretty JSON with a final newline, for the file `path`.
+pub fn json_bytes(path: &Path, value: &impl Serialize) -> Result<Vec<u8>, Error> {
+    let mut text = serde_json::to_string_pretty(value).map_err(|e| Error::io(path, "write", e.into()))?;
+    text.push('\n');
+    Ok(text.into_bytes())
 }
 
 /// Writes `value` as pretty JSON with a final newline.
-pub fn write_json(path: &Path, value: &impl serde::Serialize) -> Result<(), Error> {
-    let text = serde_json::to_string_pretty(value).map_err(|e| Error::io(path, "write", e.into()))?;
-    write_atomic(path, format!("{text}\n").as_bytes())
+pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), Error> {
+    write_atomic(path, &json_bytes(path, value)?)
 }
 
-/// Writes `results.json`, every figure and `report.md` into `dir`; returns the file names.
-pub fn write_report_dir(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<String>, Error> {
-    if dir.exists() && !dir.is_dir() {
-        let e = std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a directory");
-        return Err(Error::io(dir, "create", e));
-    }
+/// What a complete output directory holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The sfsl version that wrote it.
+    pub sfsl: String,
+    pub files: Vec<ManifestFile>,
+}
+
+/// One file of an output directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ManifestFile {
+    pub name: String,
+    pub bytes: u64,
+    /// FNV-1a of the file's bytes, hexadecimal.
+    pub fnv1a: String,
+}
+
+/// A file name of an output directory's own: one plain component, not hidden.
+fn own_name(name: &str) -> bool {
+    !name.is_empty() && !name.starts_with('.') && !name.contains(['/', '\\']) && name != MANIFEST
+}
+
+/// Writes `files` (name, bytes) into `dir`, then the manifest; see the module doc.
+pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
+    check_dir_target(dir)?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create", e))?;
-    write_json(&dir.join("results.json"), r)?;
-    let figs = figures::all(r, tests)?;
-    let mut written = vec!["results.json".to_string()];
-    for f in &figs {
-        write_atomic(&dir.join(&f.file), f.svg.as_bytes())?;
-        written.push(f.file.clone());
+    let old = read_manifest(dir).ok();
+    match std::fs::remove_file(dir.join(MANIFEST)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&dir.join(MANIFEST), "remove", e)),
+        _ => {}
     }
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let name = e.file_name().to_string_lossy().into_owned();
+            if name.starts_with(TMP_PREFIX) && name.ends_with(TMP_SUFFIX) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+    let mut manifest = Manifest { sfsl: env!("CARGO_PKG_VERSION").to_string(), files: Vec::new() };
+    for (name, bytes) in files {
+        if !own_name(name) {
+            return Err(Error::io(
+                &dir.join(name),
+                "write",
+                std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a plain file name"),
+            ));
+        }
+        write_atomic(&dir.join(name), bytes)?;
+        manifest.files.push(ManifestFile {
+            name: name.clone(),
+            bytes: bytes.len() as u64,
+            fnv1a: format!("{:016x}", fnv1a(bytes)),
+        });
+    }
+    // The files of the run before that this one did not write would look current.
+    for f in old.iter().flat_map(|m| &m.files) {
+        if own_name(&f.name) && !files.iter().any(|(n, _)| *n == f.name) {
+            let _ = std::fs::remove_file(dir.join(&f.name));
+        }
+    }
+    write_json(&dir.join(MANIFEST), &manifest)
+}
+
+/// Reads an output directory's manifest.
+pub fn read_manifest(dir: &Path) -> Result<Manifest, InputError> {
+    let path = dir.join(MANIFEST);
+    let text = read_text_limited(&path).map_err(|e| InputError {
+        message: format!("{}; without it the directory is incomplete (an interrupted write?)", e.message),
+        ..e
+    })?;
+    serde_json::from_str(&text).map_err(|e| InputError {
+        path: path.clone(),
+        line: Some(e.line()),
+        column: Some(e.column()),
+        message: format!("not a manifest of sfsl: {e}"),
+    })
+}
+
+/// Checks that `dir` is a complete output directory and that `name` is as the manifest
+/// says (size and hash); returns the manifest.
+pub fn verify_dir(dir: &Path, name: &str) -> Result<Manifest, InputError> {
+    let m = read_manifest(dir)?;
+    let path = dir.join(name);
+    let Some(f) = m.files.iter().find(|f| f.name == name) else {
+        return Err(InputError::invalid(&path, format!("is not listed in {}", dir.join(MANIFEST).display())));
+    };
+    let bytes = std::fs::read(&path).map_err(|e| crate::error::io_error(&path, &e))?;
+    if bytes.len() as u64 != f.bytes || format!("{:016x}", fnv1a(&bytes)) != f.fnv1a {
+        return Err(InputError::invalid(
+            &path,
+            "differs from what its manifest.json recorded: the directory is torn or the file was changed",
+        ));
+    }
+    Ok(m)
+}
+
+/// The files of a report directory `dir`: `results.json`, every figure and `report.md`.
+pub fn report_files(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<(String, Vec<u8>)>, Error> {
+    let figs = figures::all(r, tests)?;
+    let mut files = vec![("results.json".to_string(), json_bytes(&dir.join("results.json"), r)?)];
     let captions: Vec<(String, String)> = figs.iter().map(|f| (f.file.clone(), f.caption.clone())).collect();
-    write_atomic(&dir.join("report.md"), table::markdown(r, &captions).as_bytes())?;
-    written.push("report.md".to_string());
-    Ok(written)
+    for f in figs {
+        files.push((f.file, f.svg.into_bytes()));
+    }
+    files.push(("report.md".to_string(), table::markdown(r, &captions).into_bytes()));
+    Ok(files)
+}
+
+/// Writes `results.json`, every figure and `report.md` into `dir`, then its manifest;
+/// returns the file names.
+pub fn write_report_dir(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<String>, Error> {
+    check_dir_target(dir)?;
+    let files = report_files(dir, r, tests)?;
+    write_dir(dir, &files)?;
+    let mut names: Vec<String> = files.into_iter().map(|(n, _)| n).collect();
+    names.push(MANIFEST.to_string());
+    Ok(names)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn special_files_are_written_in_place_and_links_followed() {
+        use std::os::unix::fs::FileTypeExt;
+        write_atomic(Path::new("/dev/null"), b"x").unwrap();
+        assert!(std::fs::metadata("/dev/null").unwrap().file_type().is_char_device());
+        let dir = tempfile::tempdir().unwrap();
+        let real = dir.path().join("real.json");
+        std::fs::write(&real, "old").unwrap();
+        let link = dir.path().join("link.json");
+        std::os::unix::fs::symlink(&real, &link).unwrap();
+        write_atomic(&link, b"new").unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert_eq!(std::fs::read_to_string(&real).unwrap(), "new");
+        let e = write_atomic(dir.path(), b"x").unwrap_err();
+        assert!(e.to_string().contains("is a directory"), "{e}");
+        assert!(check_file_target(dir.path()).is_err());
+        assert!(check_dir_target(&real).is_err());
+    }
+
+    #[test]
+    fn a_directory_is_complete_only_with_its_manifest() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        std::fs::write(d.join("notes.txt"), "mine").unwrap();
+        std::fs::write(d.join(".sfsl-abc.tmp"), "left by a killed run").unwrap();
+        let first = vec![("a.svg".to_string(), b"one".to_vec()), ("results.json".to_string(), b"{}".to_vec())];
+        write_dir(d, &first).unwrap();
+        verify_dir(d, "results.json").unwrap();
+        assert!(!d.join(".sfsl-abc.tmp").exists(), "temporary files are cleaned");
+        // A second run that draws other figures: the first run's a.svg goes, notes stay.
+        let second = vec![("b.svg".to_string(), b"two".to_vec()), ("results.json".to_string(), b"{ }".to_vec())];
+        write_dir(d, &second).unwrap();
+        assert!(!d.join("a.svg").exists());
+        assert!(d.join("b.svg").exists() && d.join("notes.txt").exists());
+        // An edited or torn file is caught.
+        std::fs::write(d.join("results.json"), "{\"x\": 1}").unwrap();
+        let e = verify_dir(d, "results.json").unwrap_err();
+        assert!(e.message.contains("differs"), "{e}");
+        std::fs::remove_file(d.join(MANIFEST)).unwrap();
+        assert!(verify_dir(d, "results.json").unwrap_err().message.contains("incomplete"));
+        // Names that would leave the directory are refused.
+        assert!(write_dir(d, &[("../x".to_string(), vec![])]).is_err());
+    }
 }

@@ -11,9 +11,10 @@ use std::sync::Arc;
 use super::stats;
 use crate::agent::Method;
 use crate::config::Config;
-use crate::error::{InputError, read_text_with_limit};
+use crate::error::InputError;
 use crate::experiment::setup::{Labels, load_arena};
 use crate::experiment::{BatchResult, Experiment, RunResult, RunSummary};
+use crate::files::read_text_with_limit;
 use crate::learn::N_CAND;
 use crate::sim::Arena;
 
@@ -146,16 +147,17 @@ fn record(r: &RunResult) -> RunRecord {
     }
 }
 
-fn trace(rows: &[[f64; N_CAND]]) -> Option<Trace> {
+/// At most [`TRACE_POINTS`] rows of a run's trace, evenly spaced, the last included.
+fn trace(rows: &[(u64, [f64; N_CAND])]) -> Option<Trace> {
     if rows.is_empty() {
         return None;
     }
     let stride = rows.len().div_ceil(TRACE_POINTS).max(1);
     let mut steps = Vec::new();
     let mut worths = Vec::new();
-    for (t, w) in rows.iter().enumerate() {
-        if t % stride == 0 || t + 1 == rows.len() {
-            steps.push(t as u64);
+    for (k, (t, w)) in rows.iter().enumerate() {
+        if k % stride == 0 || k + 1 == rows.len() {
+            steps.push(*t);
             worths.push(*w);
         }
     }
@@ -310,14 +312,109 @@ impl Report {
         Ok(out)
     }
 
-    /// Reads the `results.json` of every slice directory and merges them.
+    /// Reads the `results.json` of every slice directory, each checked against its
+    /// directory's manifest (complete, unchanged) and for structure, and merges them.
     pub fn merge_dirs(dirs: &[PathBuf]) -> Result<Report, InputError> {
         let mut parts = Vec::new();
         for d in dirs {
             let p = d.join("results.json");
-            parts.push((p.clone(), Report::load(&p)?));
+            crate::report::output::verify_dir(d, "results.json")?;
+            let r = Report::load(&p)?;
+            r.check().map_err(|m| InputError::invalid(&p, m))?;
+            parts.push((p, r));
         }
         Report::merge(parts)
+    }
+
+    /// Checks that the report is what a batch writes: every method has `runs` runs with
+    /// consecutive seeds, per-episode series as long as the LDI and adding up to Failure
+    /// Rate 1, test counts within the routes, a rule-23 trace with one row per step, and
+    /// every number finite and in range. The message names the method, run and field.
+    pub fn check(&self) -> Result<(), String> {
+        let routes = self.test_routes() as u32;
+        let first = self.first_run.unwrap_or(0);
+        let p = &self.config.protocol;
+        if self.runs == 0 {
+            return Err("runs: a batch has at least one run".into());
+        }
+        for (name, m) in &self.methods {
+            let method: Method = name.parse().map_err(|e| format!("methods.{name}: {e}"))?;
+            if m.runs.len() != self.runs as usize {
+                return Err(format!("methods.{name}.runs: {} runs listed, the file says {}", m.runs.len(), self.runs));
+            }
+            for (i, r) in m.runs.iter().enumerate() {
+                let at = format!("methods.{name}.runs[{i}]");
+                let s = &r.summary;
+                let seed = crate::experiment::run_seed(self.seed, first + i as u32);
+                if s.seed != seed {
+                    return Err(format!(
+                        "{at}.seed: {} where run {} of seed {} has {seed}",
+                        s.seed,
+                        first + i as u32,
+                        self.seed
+                    ));
+                }
+                if s.test_routes != routes || s.test_reached > routes {
+                    return Err(format!(
+                        "{at}: {} of {} routes reached, the test arenas have {routes}",
+                        s.test_reached, s.test_routes
+                    ));
+                }
+                if s.test_distance_cm.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
+                    return Err(format!("{at}.test_distance_cm: not a distance"));
+                }
+                if s.ldi.is_some() != method.learns()
+                    || s.train_failures.is_some() != method.learns()
+                    || s.early_failures.is_some() != method.learns()
+                {
+                    return Err(format!("{at}: learning metrics do not match the method {name}"));
+                }
+                // Learning ends at the success streak or at the episode cap, not before.
+                let least = p.success_streak.min(p.max_episodes);
+                if let Some(ldi) = s.ldi
+                    && !(least..=p.max_episodes).contains(&ldi)
+                {
+                    return Err(format!("{at}.ldi: {ldi} is not within {least}..={}", p.max_episodes));
+                }
+                if let Some(e) = &r.episodes {
+                    if e.failures.len() != e.steps.len() || Some(e.failures.len() as u32) != s.ldi {
+                        return Err(format!(
+                            "{at}.episodes: series of {} and {} episodes for an LDI of {:?}",
+                            e.failures.len(),
+                            e.steps.len(),
+                            s.ldi
+                        ));
+                    }
+                    if Some(e.failures.iter().map(|&f| u64::from(f)).sum::<u64>()) != s.train_failures.map(u64::from) {
+                        return Err(format!("{at}.episodes.failures: they do not add up to train_failures"));
+                    }
+                    if e.steps.iter().any(|&n| n == 0 || n > p.max_steps) {
+                        return Err(format!("{at}.episodes.steps: an episode outside 1..={} steps", p.max_steps));
+                    }
+                }
+            }
+            if let Some(t) = &m.rule23 {
+                if t.steps.is_empty() || t.steps.len() != t.worths.len() {
+                    return Err(format!(
+                        "methods.{name}.rule23: {} steps and {} rows of worths",
+                        t.steps.len(),
+                        t.worths.len()
+                    ));
+                }
+                if t.steps.windows(2).any(|w| w[0] >= w[1]) {
+                    return Err(format!("methods.{name}.rule23.steps: not increasing"));
+                }
+                if t.worths.iter().flatten().any(|w| !(w.is_finite() && w.abs() <= 1e12)) {
+                    return Err(format!("methods.{name}.rule23.worths: a worth is not a finite number within 1e12"));
+                }
+            }
+            for (k, path) in m.test_paths.iter().flatten().enumerate() {
+                if path.path.iter().flatten().any(|v| !v.is_finite()) || !path.distance_cm.is_finite() {
+                    return Err(format!("methods.{name}.test_paths[{k}]: a coordinate or distance is not finite"));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The test arenas the report names, loaded from where the batch read them and

@@ -5,7 +5,7 @@ use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::output::write_atomic;
+use super::output::{self, check_dir_target, json_bytes};
 use super::results::Report;
 use super::stats::{mean, welch};
 use super::table::{Metric, fmt_p};
@@ -167,19 +167,19 @@ fn label_at(values: &[String], x: f64) -> String {
 }
 
 /// Writes `sweep.md` (the table and, for one or two parameters, a heat map per metric),
-/// `sweep.json` and the heat maps into `dir`.
+/// `sweep.json` and the heat maps into `dir`, then its manifest.
 pub fn write_dir(dir: &Path, params: &[Param], cells: &[Cell], table: &str) -> Result<(), Error> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create", e))?;
+    check_dir_target(dir)?;
+    let mut files = Vec::new();
     let mut md = format!("# sfsl sweep\n\n{table}\n");
     if params.len() <= 2 {
         for m in Metric::ALL {
-            let svg = heat_map(params, cells, m)?;
             let name = format!("heat-{}.svg", m.key());
-            write_atomic(&dir.join(&name), svg.as_bytes())?;
             md.push_str(&format!("![{}]({name})\n\n", m.title()));
+            files.push((name, heat_map(params, cells, m)?.into_bytes()));
         }
     }
-    write_atomic(&dir.join("sweep.md"), md.as_bytes())?;
-    let json = serde_json::to_string_pretty(cells).map_err(|e| Error::io(dir, "write sweep.json", e.into()))?;
-    write_atomic(&dir.join("sweep.json"), format!("{json}\n").as_bytes())
+    files.push(("sweep.md".to_string(), md.into_bytes()));
+    files.push(("sweep.json".to_string(), json_bytes(&dir.join("sweep.json"), &cells)?));
+    output::write_dir(dir, &files)
 }

@@ -26,7 +26,8 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use super::geometry::{Geometry, Solid};
-use crate::error::{InputError, read_text_limited};
+use crate::error::InputError;
+use crate::files::read_text_limited;
 
 /// Largest arena side accepted.
 pub const MAX_SIDE_CM: f64 = 1000.0;
@@ -34,6 +35,8 @@ pub const MAX_SIDE_CM: f64 = 1000.0;
 pub const MAX_SHAPES: usize = 10_000;
 /// Smallest distance between a route's start and goal.
 pub const MIN_ROUTE_CM: f64 = 5.0;
+/// Largest angle a file may give, in degrees.
+pub const MAX_ANGLE_DEG: f64 = 1e6;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -151,13 +154,7 @@ impl Arena {
                 ));
             }
             let angle = match &b.angle_deg {
-                Some(a) => {
-                    let v = *a.get_ref();
-                    if !v.is_finite() {
-                        return Err(at(a.span(), format!("box {n}: angle_deg must be finite, got {v}")));
-                    }
-                    v
-                }
+                Some(a) => degrees(*a.get_ref()).map_err(|m| at(a.span(), format!("box {n}: angle_deg {m}")))?,
                 None => 0.0,
             };
             let solid = Solid::rect(c, [s[0] / 2.0, s[1] / 2.0], angle.to_radians());
@@ -232,11 +229,7 @@ impl Arena {
             }
             let heading_deg = match &r.heading_deg {
                 Some(hd) => {
-                    let v = *hd.get_ref();
-                    if !v.is_finite() {
-                        return Err(at(hd.span(), format!("route {n}: heading_deg must be finite, got {v}")));
-                    }
-                    Some(v)
+                    Some(degrees(*hd.get_ref()).map_err(|m| at(hd.span(), format!("route {n}: heading_deg {m}")))?)
                 }
                 None => None,
             };
@@ -268,6 +261,20 @@ fn check_finite(v: &[f64; 2], what: &str) -> Result<(), String> {
 }
 
 /// FNV-1a, 64 bits: a stable content hash for reports (not for security).
+/// An angle of a file, reduced to [-180, 180] in double precision (the collision code
+/// works in single precision, where a huge angle would lose every digit); an angle already
+/// in that range is kept bit for bit. Angles beyond a million degrees are refused as
+/// mistakes.
+fn degrees(v: f64) -> Result<f64, String> {
+    if !v.is_finite() {
+        return Err(format!("must be finite, got {v}"));
+    }
+    if v.abs() > MAX_ANGLE_DEG {
+        return Err(format!("must be within [-{MAX_ANGLE_DEG}, {MAX_ANGLE_DEG}] degrees, got {v}"));
+    }
+    Ok(v - 360.0 * (v / 360.0).round())
+}
+
 pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in bytes {

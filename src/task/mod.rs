@@ -22,6 +22,8 @@ use std::sync::Arc;
 
 use crate::config::{Config, ProtocolConfig, RewardConfig};
 use crate::control::{Behaviour, reward};
+use crate::error::InputError;
+use crate::seeds::rng_for;
 use crate::sim::{Arena, Groups, Percept, Pose, World, goal_angle_deg, random_free_point};
 
 /// The action space: rotations in degrees, controller convention (+ clockwise).
@@ -210,6 +212,28 @@ impl Env {
             }
         }
         None
+    }
+
+    /// Whether episodes can start in this arena at all: one start and goal drawn with a
+    /// fixed generator, before any run depends on it. The error names the arena and what
+    /// did not fit.
+    pub fn check_room(&self) -> Result<(), InputError> {
+        if self.draw_start_goal(&mut rng_for(0, &[])).is_some() {
+            return Ok(());
+        }
+        let a = self.world.arena();
+        Err(InputError::invalid(
+            &a.source,
+            format!(
+                "no start and goal {} cm apart fit in arena {} ({} x {} cm) for a robot of radius {} cm with {} cm to spare",
+                self.protocol.min_start_goal_cm,
+                a.name,
+                a.width,
+                a.height,
+                self.world.robot().radius_cm,
+                self.protocol.clearance_cm
+            ),
+        ))
     }
 
     /// A random goal at least `protocol.min_start_goal_cm` from where the robot stands

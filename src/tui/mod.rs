@@ -52,6 +52,7 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     let src = &l.inputs;
     let cfg = setup::load_config(src.config.as_deref(), src.no_noise)?;
     let arena = setup::load_arena(&src.train, &cfg)?;
+    crate::task::Env::new(arena.clone(), &cfg).check_room()?;
     let tests = setup::load_tests(&setup::test_paths(&src.tests), &cfg, false)?;
     let demos_path = setup::resolve(&src.demos);
     if l.learn {
@@ -82,7 +83,8 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     }
     run(app).map_err(Error::Terminal)?;
     if let Some(p) = &l.record {
-        eprintln!("demonstrations recorded in {}", p.display());
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), "demonstrations recorded in {}", p.display());
     }
     Ok(())
 }

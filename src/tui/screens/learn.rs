@@ -244,7 +244,9 @@ impl Learn {
         } else {
             format!("×{}", self.speed())
         };
-        let ldi = if lr.done() {
+        let ldi = if let Some(k) = lr.stuck() {
+            format!("- (stopped: no start and goal could be drawn for episode {k})")
+        } else if lr.done() {
             format!(
                 "{} (done: FR1 {}, first {} episodes {})",
                 lr.ldi(),
