@@ -363,3 +363,59 @@ impl KeyRange {
 fn num(v: f64) -> String {
     if v != 0.0 && (v.abs() >= 1e5 || v.abs() < 1e-3) { format!("{v:e}") } else { format!("{v}") }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_valid_and_every_key_is_checked() {
+        let d = Config::default();
+        d.validate().unwrap();
+        let ranges = Config::ranges();
+        for r in &ranges {
+            assert!(r.contains((r.get)(&d)), "{} default outside {}", r.key, r.describe());
+            // One value past the top and, where the bottom is not a sign bound, below it.
+            for bad in [r.hi * 2.0 + 1.0, f64::NAN, f64::INFINITY, r.lo - 1.0] {
+                assert!(!r.contains(bad), "{} accepts {bad}", r.key);
+                let text =
+                    format!("[{}]\n{} = {bad:?}\n", r.key.split('.').next().unwrap(), r.key.split('.').nth(1).unwrap());
+                let text = text.replace("NaN", "nan");
+                match Config::parse(Path::new("c.toml"), &text) {
+                    Err(e) => assert!(e.message.contains(r.key) || e.message.contains("invalid"), "{}: {e}", r.key),
+                    Ok(_) => panic!("{} = {bad} was accepted", r.key),
+                }
+            }
+        }
+        // Every key of the file format is in the table (the non-numeric ones aside).
+        let table = toml::Value::try_from(&d).unwrap();
+        let mut keys = Vec::new();
+        for (section, t) in table.as_table().unwrap() {
+            for (k, v) in t.as_table().unwrap() {
+                if v.is_float() || v.is_integer() {
+                    keys.push(format!("{section}.{k}"));
+                }
+            }
+        }
+        keys.sort();
+        let mut listed: Vec<String> = ranges.iter().map(|r| r.key.to_string()).collect();
+        listed.sort();
+        assert_eq!(keys, listed);
+    }
+
+    #[test]
+    fn the_documented_ranges_are_the_checked_ones() {
+        let doc = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/configuration.md")).unwrap();
+        let d = Config::default();
+        for r in Config::ranges() {
+            let line = format!("| `{}` | {} | {} |", r.key, r.describe(), (r.get)(&d));
+            assert!(doc.contains(&line), "docs/configuration.md lacks: {line}");
+        }
+    }
+
+    #[test]
+    fn near_n_above_failure_n_is_refused() {
+        let e = Config::parse(Path::new("c.toml"), "[reward]\nnear_n = 3000.0\n").unwrap_err();
+        assert!(e.message.contains("reward.near_n must not exceed reward.failure_n"), "{e}");
+    }
+}

@@ -6,6 +6,9 @@
 //! to stdout; a closed stdout (`| head`) ends the printing quietly, any other failure of
 //! stdout is an error (status 1); nothing here panics on a failed print.
 
+#![forbid(unsafe_code)]
+#![deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use clap::{Args, Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::PathBuf;

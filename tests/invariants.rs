@@ -214,3 +214,93 @@ mod controller {
         }
     }
 }
+
+mod configurations {
+    use proptest::prelude::*;
+    use std::path::Path;
+    use std::sync::Arc;
+
+    use sfsl::experiment::{Learning, initial_agent, run_tests};
+    use sfsl::sim::Arena;
+    use sfsl::{Config, Env, Method};
+
+    /// A value of every numeric key within its documented range: the ends, or a point
+    /// between them drawn log-uniformly where the range spans decades.
+    fn config() -> impl Strategy<Value = Config> {
+        let n = Config::ranges().len();
+        prop::collection::vec((0u8..4, 0.0..1.0f64), n).prop_map(|draws| {
+            let mut cfg = Config::default();
+            for (r, (kind, u)) in Config::ranges().iter().zip(draws) {
+                let mut r = *r;
+                // The keys that decide whether a start and goal fit in the arena stay near
+                // their defaults, so that most cases run (a configuration where none fits
+                // is refused, and that is tested on its own).
+                if ["robot.radius_cm", "protocol.clearance_cm", "protocol.min_start_goal_cm"].contains(&r.key) {
+                    r.hi = 3.0 * (r.get)(&Config::default());
+                }
+                let lo = if r.lo_open { r.lo + (r.hi - r.lo) * 1e-9 } else { r.lo };
+                let v = match kind {
+                    0 => lo,
+                    1 => r.hi,
+                    2 => (r.get)(&Config::default()),
+                    _ if lo > 0.0 => (lo.ln() + u * (r.hi.ln() - lo.ln())).exp().clamp(lo, r.hi),
+                    _ => lo + u * (r.hi - lo),
+                };
+                let int = r.key.ends_with("steps")
+                    || r.key.ends_with("episodes")
+                    || r.key.ends_with("streak")
+                    || r.key.ends_with("rules");
+                let value = if int { format!("{}", v.round().max(r.lo.max(0.0))) } else { format!("{v:?}") };
+                if let Ok(c) = sfsl::experiment::sweep::set(&cfg, r.key, &value) {
+                    cfg = c;
+                }
+            }
+            // Keep each case short: a few episodes of a few hundred steps.
+            cfg.protocol.max_episodes = cfg.protocol.max_episodes.min(3);
+            cfg.protocol.max_steps = cfg.protocol.max_steps.min(200);
+            cfg
+        })
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, failure_persistence: None, ..ProptestConfig::default() })]
+
+        #[test]
+        fn any_valid_configuration_runs_without_panic_or_nan(cfg in config(), seed in 0u64..1000) {
+            prop_assert!(cfg.validate().is_ok());
+            let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+            let Ok(train) = Arena::load(&root.join("arenas/training.toml"), cfg.robot.radius_cm) else { return Ok(()) };
+            let train = Arc::new(train);
+            if Env::new(train.clone(), &cfg).check_room().is_err() {
+                return Ok(());
+            }
+            let rows = sfsl::demo::read(&root.join("demos/training.csv")).unwrap();
+            let sup = sfsl::demo::supervision(&rows, &cfg);
+            let tests: Vec<Arc<Arena>> =
+                Arena::load(&root.join("arenas/test-1.toml"), cfg.robot.radius_cm).into_iter().map(Arc::new).collect();
+            for m in [Method::FSL, Method::SFSL_P, Method::LSE, "fsl-lambda".parse().unwrap()] {
+                let mut agent = initial_agent(m, &sup, &cfg, seed);
+                if m.learns() {
+                    let mut l = Learning::new(train.clone(), &cfg, agent, seed);
+                    for _ in 0..3000 {
+                        match l.step() {
+                            Some(o) => prop_assert!(o.transition.reward.is_finite() && o.transition.obs.theta_deg.is_finite()),
+                            None => break,
+                        }
+                    }
+                    prop_assert!(l.agent().worths().unwrap().is_finite());
+                    agent = l.into_agent();
+                }
+                for r in run_tests(&tests, &cfg, agent.as_ref(), seed) {
+                    prop_assert!(r.distance_cm.is_finite() && r.path.iter().flatten().all(|v| v.is_finite()));
+                }
+            }
+            let mut rows = 0;
+            let _ = sfsl::demo::supervisor::drive(train, &cfg, 10, seed, |r| {
+                rows += 1;
+                assert!(r.action_deg.is_finite() && r.theta_deg.is_finite());
+                Ok(())
+            });
+        }
+    }
+}

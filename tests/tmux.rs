@@ -31,6 +31,24 @@ impl Session {
         Some(Session { name })
     }
 
+    /// Starts a shell command (in the checkout) in a new detached session.
+    fn shell(tag: &str, script: &str) -> Option<Session> {
+        if Command::new("tmux").arg("-V").output().is_err() {
+            assert!(std::env::var("CI").is_err(), "tmux is missing under CI");
+            return None;
+        }
+        let name = format!("sfsl-{tag}-{}", std::process::id());
+        let cmd = format!("cd {} && {script}", env!("CARGO_MANIFEST_DIR"));
+        let ok = Command::new("tmux")
+            .args(["new-session", "-d", "-s", &name, "-x", "160", "-y", "50", &cmd])
+            .env("TERM", "xterm-256color")
+            .status()
+            .unwrap()
+            .success();
+        assert!(ok, "tmux new-session failed");
+        Some(Session { name })
+    }
+
     fn keys(&self, keys: &[&str]) {
         let mut args = vec!["send-keys", "-t", &self.name];
         args.extend_from_slice(keys);
@@ -152,4 +170,32 @@ fn killed_mid_teleop_loses_no_shown_row() {
     }
     let rows = sfsl::demo::read(&out).expect("the file still parses");
     assert!(rows.len() >= shown, "{} rows in the file, {shown} shown", rows.len());
+}
+
+#[test]
+fn a_second_teleop_on_the_same_file_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("G.csv");
+    let o = out.to_str().unwrap();
+    let Some(a) = Session::start("lock-a", &["teleop", "--out", o]) else { return };
+    a.wait_for("the first teleop", |t| t.contains("0 rows"));
+    a.keys(&["Up", "Up", "Up"]);
+    a.wait_for("three rows", |t| rows_shown(t) == Some(3));
+    let bin = env!("CARGO_BIN_EXE_sfsl");
+    let b = Session::shell("lock-b", &format!("{bin} teleop --out {o}; echo EXIT=$?; sleep 30")).unwrap();
+    let screen = b.wait_for("the second teleop's refusal", |t| t.contains("EXIT="));
+    assert!(screen.contains("is being recorded by another sfsl") && screen.contains("G.csv"), "{screen}");
+    assert!(screen.contains("EXIT=2"), "{screen}");
+    a.keys(&["Up", "Up"]);
+    a.wait_for("five rows", |t| rows_shown(t) == Some(5));
+    a.keys(&["q"]);
+    a.wait_exit();
+    let rows = sfsl::demo::read(&out).unwrap();
+    let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+    assert_eq!(t, vec![0.0, 1.0, 2.0, 3.0, 4.0], "no row lost or repeated");
+    // Once the first has quit, a second recording appends to it.
+    let Some(c) = Session::start("lock-c", &["teleop", "--out", o]) else { return };
+    c.wait_for("the appending teleop", |t| t.contains("5 rows"));
+    c.keys(&["q"]);
+    c.wait_exit();
 }

@@ -148,6 +148,7 @@ pub fn write_demo(
     out: &Path,
     force: bool,
 ) -> Result<DemoSummary, Error> {
+    Env::new(arena.clone(), cfg).check_room()?;
     let mut w = DemoWriter::replace(out, force)?;
     let summary = drive(arena, cfg, samples, seed, |row| w.write(row))?;
     w.finish()?;
