@@ -93,17 +93,17 @@ struct BatchArgs {
     batch: bool,
     #[command(flatten)]
     exp: ExpArgs,
-    /// Independent runs per method.
-    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    /// Independent runs per method (30 take about half a second).
+    #[arg(long, default_value_t = 30, requires = "batch", value_parser = clap::value_parser!(u32).range(1..=100_000))]
     runs: u32,
     /// Write the results as JSON (runs and means).
-    #[arg(long, value_name = "PATH")]
+    #[arg(long, value_name = "PATH", requires = "batch")]
     json: Option<PathBuf>,
     /// Write results.json (with per-episode series), report.md and the SVG figures here.
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", requires = "batch")]
     out: Option<PathBuf>,
     /// Compute only runs A..B (0-based, end excluded) of the batch; `sfsl merge` joins slices.
-    #[arg(long, value_name = "A..B", value_parser = parse_range)]
+    #[arg(long, value_name = "A..B", requires = "batch", value_parser = parse_range)]
     run_range: Option<(u32, u32)>,
 }
 
@@ -330,6 +330,13 @@ fn run(cli: Cli) -> Result<(), Error> {
         None if cli.batch.batch => batch(cli.batch),
         None => {
             let e = cli.batch.exp;
+            if e.methods.is_some() {
+                return Err(sfsl::InputError::invalid(
+                    "--methods".as_ref(),
+                    "needs --batch (the workbench picks its method with `m`, or `sfsl train --method`)",
+                )
+                .into());
+            }
             let ws = Workbench { demos: e.demos, seed: e.seed, test_arena: e.test_arena, common: e.common };
             tui::launch(ws.launch(e.arena, Some(demo::new_recording_path("demos".as_ref())), Method::SFSL, false))
         }
