@@ -219,3 +219,110 @@ fn real_time_teleop_steers_by_held_keys_at_ten_hertz() {
     a.tick(ms(900));
     assert_eq!(a.teleop().rows().last().unwrap().action_deg, 0.0);
 }
+
+/// The workbench in teleop in an empty 60 x 40 cm arena.
+fn empty_arena_app() -> App {
+    let mut ws = common::workspace(Config::default());
+    let arena = sfsl::sim::Arena::parse(std::path::Path::new("box.toml"), "size_cm = [60.0, 40.0]\n", 3.5).unwrap();
+    ws.arena = std::sync::Arc::new(arena);
+    App::new(sfsl::tui::Setup {
+        ws,
+        method: Method::SFSL,
+        recording: sfsl::tui::screens::teleop::Recording::Off,
+        record_label: String::new(),
+        existing_rows: Vec::new(),
+    })
+}
+
+#[test]
+fn teleop_never_traps_the_robot_against_a_wall_or_in_a_corner() {
+    let mut a = empty_arena_app();
+    // Straight on: into a wall, then along it into a corner.
+    for _ in 0..200 {
+        key(&mut a, KeyCode::Up);
+    }
+    let gap = a.teleop().env().world().gap();
+    assert!(gap < 0.01, "driven against a solid: gap {gap}");
+    assert!(a.status().contains("blocked") || a.status().contains("sliding"), "{}", a.status());
+    let stuck = a.teleop().env().pose();
+    // Whatever way the robot points, turning and driving on gets it free.
+    for turns in 1..=8 {
+        for _ in 0..turns {
+            key(&mut a, KeyCode::Left);
+        }
+        for _ in 0..10 {
+            key(&mut a, KeyCode::Up);
+        }
+        let p = a.teleop().env().pose();
+        if (p.x - stuck.x).hypot(p.y - stuck.y) > 5.0 {
+            return;
+        }
+    }
+    panic!("the robot did not get away from {stuck:?}");
+}
+
+#[test]
+fn touching_a_wall_slides_along_it_and_backing_up_leaves_it() {
+    let mut a = empty_arena_app();
+    // Straight on until the first touch; the start faces the goal, not a wall squarely.
+    let mut n = 0;
+    while a.teleop().env().world().gap() > 0.01 {
+        key(&mut a, KeyCode::Up);
+        n += 1;
+        assert!(n < 200, "never touched a wall");
+    }
+    let touch = a.teleop().env().pose();
+    for _ in 0..5 {
+        key(&mut a, KeyCode::Up);
+    }
+    let slid = a.teleop().env().pose();
+    assert!((slid.x - touch.x).hypot(slid.y - touch.y) > 1.0, "slid along the wall: {touch:?} -> {slid:?}");
+    assert!(a.teleop().env().world().gap() > -1e-3, "never into it");
+    key(&mut a, KeyCode::Down);
+    key(&mut a, KeyCode::Down);
+    let back = a.teleop().env().pose();
+    assert!((back.x - slid.x).hypot(back.y - slid.y) > 1.5, "backing up moved {slid:?} -> {back:?}");
+}
+
+#[test]
+fn real_time_teleop_stops_at_a_contact_until_the_next_arrow() {
+    let mut a = empty_arena_app();
+    let t0 = Instant::now();
+    a.on_key(KeyEvent::new(KeyCode::Char('t'), KeyModifiers::NONE), t0);
+    let ms = |n: u64| t0 + std::time::Duration::from_millis(n);
+    // No key held: real time drives straight at 10 Hz, into a wall sooner or later.
+    let mut k = 1;
+    while a.teleop().env().world().gap() > 0.01 && k < 500 {
+        a.tick(ms(100 * k));
+        k += 1;
+    }
+    assert!(k < 500, "never reached a wall");
+    let at_wall = a.teleop().env().pose();
+    for j in 0..20 {
+        a.tick(ms(100 * (k + j)));
+    }
+    assert_eq!(a.teleop().env().pose(), at_wall, "real time stopped at the contact");
+    // An arrow starts it again.
+    a.on_key(KeyEvent::new(KeyCode::Left, KeyModifiers::NONE), ms(100 * (k + 21)));
+    a.tick(ms(100 * (k + 22)));
+    assert_ne!(a.teleop().env().pose(), at_wall);
+}
+
+#[test]
+fn a_new_recording_is_made_at_the_first_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("new.csv");
+    let mut a = App::new(sfsl::tui::Setup {
+        ws: common::workspace(Config::default()),
+        method: Method::SFSL,
+        recording: sfsl::tui::screens::teleop::Recording::New(path.clone()),
+        record_label: "new.csv".into(),
+        existing_rows: Vec::new(),
+    });
+    key(&mut a, KeyCode::Char('['));
+    key(&mut a, KeyCode::Char(' '));
+    key(&mut a, KeyCode::Char(' '));
+    assert!(!path.exists(), "no key drove the robot: no file");
+    key(&mut a, KeyCode::Up);
+    assert_eq!(sfsl::demo::read(&path).unwrap().len(), 1);
+}

@@ -238,7 +238,16 @@ mod tests {
     }
 
     fn transition(obs: Observation, reward: f64) -> Transition {
-        Transition { obs, action_deg: 0.0, reward, failure: false, contact: false, reached: false, truncated: false }
+        Transition {
+            obs,
+            action_deg: 0.0,
+            reward,
+            failure: false,
+            contact: false,
+            moved_cm: 1.0,
+            reached: false,
+            truncated: false,
+        }
     }
 
     #[test]

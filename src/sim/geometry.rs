@@ -120,6 +120,14 @@ impl Body {
         }
     }
 
+    /// The nearest point of the shape's surface to `p`.
+    fn project(&self, p: &Point<f32>) -> Point<f32> {
+        match &self.kind {
+            Kind::Rect { shape, .. } => shape.project_point(&self.iso, p, false).point,
+            Kind::Disk { shape, .. } => shape.project_point(&self.iso, p, false).point,
+        }
+    }
+
     fn distance(&self, p: &Point<f32>) -> f32 {
         match &self.kind {
             Kind::Rect { shape, .. } => shape.distance_to_point(&self.iso, p, true),
@@ -297,6 +305,28 @@ impl Geometry {
             travelled = (travelled - 2.0 * deficit - SKIN_CM).max(0.0);
         }
         Sweep { travelled: 0.0, contact: true }
+    }
+
+    /// The unit normal, pointing from the surface toward `p`, of the nearest solid within
+    /// `within` cm of `p` (a robot touching a solid slides along it, see
+    /// [`crate::sim::World::translate_sliding`]).
+    pub fn surface_normal(&self, p: [f64; 2], within: f64) -> Option<[f64; 2]> {
+        let q = Point::new(p[0] as f32, p[1] as f32);
+        let mut best: Option<(f64, [f64; 2])> = None;
+        for &i in self.candidates(p, within) {
+            let b = &self.bodies[i as usize];
+            let d = f64::from(b.distance(&q));
+            if d > within || best.is_some_and(|(bd, _)| bd <= d) {
+                continue;
+            }
+            let s = b.project(&q);
+            let n = [p[0] - f64::from(s.x), p[1] - f64::from(s.y)];
+            let len = n[0].hypot(n[1]);
+            if len > 1e-9 {
+                best = Some((d, [n[0] / len, n[1] / len]));
+            }
+        }
+        best.map(|(_, n)| n)
     }
 
     /// Distance from `p` to the nearest solid surface or wall (0 inside a solid), over

@@ -149,6 +149,35 @@ impl World {
         Motion { contact: sweep.contact, travelled: sweep.travelled }
     }
 
+    /// Like [`World::translate`], but a move that stops against a solid goes on along the
+    /// surface with what remains of it (the part of the motion into the solid is all that
+    /// is blocked). A person at the joystick is never trapped against a wall or in a
+    /// corner; the learning protocol keeps the model's plain stop at contact.
+    pub fn translate_sliding(&mut self, len: f64) -> Motion {
+        let first = self.translate(len);
+        let rest = len.abs() - first.travelled;
+        if !first.contact || rest <= 1e-6 {
+            return first;
+        }
+        let Some(n) = self.arena.geometry.surface_normal(self.pose.pos(), self.robot.radius_cm + 0.05) else {
+            return first;
+        };
+        let (s, c) = self.heading_sc;
+        let dir = if len >= 0.0 { [c, s] } else { [-c, -s] };
+        let into = dir[0] * n[0] + dir[1] * n[1];
+        let t = [dir[0] - into * n[0], dir[1] - into * n[1]];
+        let tl = t[0].hypot(t[1]);
+        if tl < 1e-3 {
+            return first;
+        }
+        let t = [t[0] / tl, t[1] / tl];
+        let sweep = self.arena.geometry.sweep(self.pose.pos(), t, rest * tl);
+        self.pose.x += sweep.travelled * t[0];
+        self.pose.y += sweep.travelled * t[1];
+        self.encoders.add(&self.robot, sweep.travelled, sweep.travelled);
+        Motion { contact: true, travelled: first.travelled + sweep.travelled }
+    }
+
     /// Traversed distance of Section 5 since the encoders were last cleared (cm).
     pub fn distance_cm(&self) -> f64 {
         self.encoders.distance_cm(&self.robot)

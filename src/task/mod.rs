@@ -55,6 +55,8 @@ pub struct Transition {
     pub failure: bool,
     /// Whether the move stopped against a solid.
     pub contact: bool,
+    /// How far the robot's centre moved (cm): less than a step when a solid stopped it.
+    pub moved_cm: f64,
     /// The goal was reached: the episode is over (terminated).
     pub reached: bool,
     /// The step limit was reached without the goal (truncated).
@@ -84,6 +86,8 @@ pub struct Env {
     protocol: ProtocolConfig,
     detect_threshold: f64,
     step_cm: f64,
+    /// Moves slide along surfaces (teleop) instead of stopping at contact (the model).
+    sliding: bool,
     start: Pose,
     goal: [f64; 2],
     obs: Observation,
@@ -101,6 +105,7 @@ impl Env {
             protocol: cfg.protocol,
             detect_threshold: cfg.sensors.detect_threshold,
             step_cm: cfg.robot.step_cm,
+            sliding: false,
             start,
             goal: [0.0, 0.0],
             obs: Observation { raw: [0.0; 8], groups: Groups::default(), theta_deg: 0.0, behaviour: Behaviour::Seek },
@@ -126,7 +131,12 @@ impl Env {
         let action_deg =
             if rotation_deg.is_finite() { rotation_deg.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG) } else { 0.0 };
         let prev_theta = self.obs.theta_deg;
-        let motion = self.world.act(action_deg, self.step_cm);
+        let motion = if self.sliding {
+            self.world.rotate(-action_deg.to_radians());
+            self.world.translate_sliding(self.step_cm)
+        } else {
+            self.world.act(action_deg, self.step_cm)
+        };
         self.read(rng);
         let reached = self.at_goal();
         let r = reward(&self.reward, prev_theta, self.obs.theta_deg, &self.obs.groups, reached, motion.contact);
@@ -143,6 +153,7 @@ impl Env {
             reward: r.value,
             failure: r.failure,
             contact: motion.contact,
+            moved_cm: motion.travelled,
             reached,
             truncated: !reached && self.episode.steps >= self.protocol.max_steps,
         }
@@ -159,11 +170,17 @@ impl Env {
         self.observe(rng)
     }
 
-    /// Backs straight up by `cm` (stopping at contact) without reading the sensors;
-    /// returns whether it stopped against a solid. Teleop's down arrow, and the first
-    /// half of [`Env::recover`].
+    /// Backs straight up by `cm` (stopping at contact, or sliding along the surface in
+    /// sliding mode) without reading the sensors; returns whether it touched a solid.
+    /// Teleop's down arrow, and the first half of [`Env::recover`].
     pub fn back_up(&mut self, cm: f64) -> bool {
-        self.world.translate(-cm).contact
+        if self.sliding { self.world.translate_sliding(-cm).contact } else { self.world.translate(-cm).contact }
+    }
+
+    /// Moves slide along a solid they touch instead of stopping (a person driving in
+    /// teleop is never trapped); the learning protocol leaves it off, as the model says.
+    pub fn set_sliding(&mut self, on: bool) {
+        self.sliding = on;
     }
 
     /// Reads the sensors afresh at the current pose (a new noisy reading).

@@ -14,13 +14,13 @@ use std::time::Instant;
 use super::arena_view::RasterCache;
 use super::screens::init::{Init, Source};
 use super::screens::learn::{Learn, Pace};
-use super::screens::teleop::{Teleop, is_arrow};
+use super::screens::teleop::{Recording, Teleop, is_arrow};
 use super::screens::test::Test;
 use super::screens::{Action, Ctx, Workspace};
 use super::widgets::{DIM, KEY, keys_line};
 use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
-use crate::demo::{self, DemoRow, DemoWriter};
+use crate::demo::{self, DemoRow};
 use crate::experiment::{Learning, RouteResult, initial_agent, run_tests};
 use crate::task::Env;
 
@@ -41,7 +41,7 @@ pub struct Setup {
     pub ws: Workspace,
     pub method: Method,
     /// The recording, its label and the rows already in it.
-    pub writer: Option<DemoWriter>,
+    pub recording: Recording,
     pub record_label: String,
     pub existing_rows: Vec<DemoRow>,
 }
@@ -66,7 +66,7 @@ pub struct App {
 impl App {
     pub fn new(s: Setup) -> App {
         let env = Env::new(s.ws.arena.clone(), &s.ws.cfg);
-        let teleop = Teleop::new(env, s.ws.seed, s.writer, s.record_label, s.existing_rows);
+        let teleop = Teleop::new(env, s.ws.seed, s.recording, s.record_label, s.existing_rows);
         App {
             ws: s.ws,
             method: s.method,

@@ -31,6 +31,7 @@ use crate::agent::Method;
 use crate::demo::{self, DemoWriter};
 use crate::error::Error;
 use crate::experiment::setup::{self, Sources};
+use screens::teleop::Recording;
 
 /// What the command line asks of the workbench.
 #[derive(Debug, Clone)]
@@ -61,12 +62,18 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     if !stdout().is_terminal() {
         return Err(Error::NoTerminal);
     }
-    let (writer, existing, label) = match &l.record {
-        Some(p) => {
+    // An existing recording is checked and locked now; a new one is made at the first
+    // recorded row, so a session that records nothing leaves no file.
+    let (recording, existing, label) = match &l.record {
+        Some(p) if p.exists() => {
             let (w, rows) = DemoWriter::append(p)?;
-            (Some(w), rows, p.display().to_string())
+            (Recording::Open(w), rows, p.display().to_string())
         }
-        None => (None, Vec::new(), String::new()),
+        Some(p) => {
+            crate::files::check_file_target(p)?;
+            (Recording::New(p.clone()), Vec::new(), p.display().to_string())
+        }
+        None => (Recording::Off, Vec::new(), String::new()),
     };
     let ws = Workspace {
         cfg,
@@ -77,14 +84,16 @@ pub fn launch(l: Launch) -> Result<(), Error> {
         demos_path,
         seed: l.seed,
     };
-    let mut app = App::new(Setup { ws, method: l.method, writer, record_label: label, existing_rows: existing });
+    let mut app = App::new(Setup { ws, method: l.method, recording, record_label: label, existing_rows: existing });
     if l.learn {
         app.start_learning();
     }
     run(app).map_err(Error::Terminal)?;
     if let Some(p) = &l.record {
         use std::io::Write;
-        let _ = writeln!(std::io::stderr(), "demonstrations recorded in {}", p.display());
+        let what =
+            if p.exists() { format!("demonstrations recorded in {}", p.display()) } else { "nothing recorded".into() };
+        let _ = writeln!(std::io::stderr(), "{what}");
     }
     Ok(())
 }

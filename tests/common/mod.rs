@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use sfsl::demo::DemoWriter;
 use sfsl::sim::Arena;
+use sfsl::tui::screens::teleop::Recording;
 use sfsl::tui::{App, Setup, Workspace};
 use sfsl::{Config, Method};
 
@@ -33,7 +34,7 @@ pub fn app_with(cfg: Config, writer: Option<DemoWriter>) -> App {
     App::new(Setup {
         ws: workspace(cfg),
         method: Method::SFSL,
-        writer,
+        recording: writer.map_or(Recording::Off, Recording::Open),
         record_label: "demos/recording.csv".into(),
         existing_rows: Vec::new(),
     })

@@ -7,6 +7,7 @@ use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use super::{Action, Ctx, FLASH_FRAMES};
@@ -49,6 +50,8 @@ pub struct Teleop {
     /// Where `r` puts the robot back.
     start: Pose,
     writer: Option<DemoWriter>,
+    /// A recording not created yet: the file is made at the first recorded row.
+    pending: Option<PathBuf>,
     /// What the screen calls the recording (a path relative to the working directory).
     label: String,
     /// Rows in the file: those there before and those recorded now.
@@ -63,12 +66,32 @@ pub struct Teleop {
     goals: u32,
     trail: Bounded<[f64; 2]>,
     flash: u32,
+    /// Real time stopped at a contact: the robot waits for the next arrow.
+    stalled: bool,
+}
+
+/// Where teleop records.
+#[derive(Debug)]
+pub enum Recording {
+    /// Not recording (`sfsl train`).
+    Off,
+    /// An open recording (an existing file appended to, or a test's writer).
+    Open(DemoWriter),
+    /// A new file, made at the first recorded row (no empty file when nothing is driven).
+    New(PathBuf),
 }
 
 impl Teleop {
     /// The robot in `env`'s arena at a start drawn from the seed's teleop stream, facing
-    /// its goal (as the test routes do), recording through `writer` after `rows`.
-    pub fn new(mut env: Env, seed: u64, writer: Option<DemoWriter>, label: String, rows: Vec<DemoRow>) -> Teleop {
+    /// its goal (as the test routes do), recording to `recording` after `rows`. Moves
+    /// slide along solids: a person is never trapped against a wall.
+    pub fn new(mut env: Env, seed: u64, recording: Recording, label: String, rows: Vec<DemoRow>) -> Teleop {
+        env.set_sliding(true);
+        let (writer, pending) = match recording {
+            Recording::Off => (None, None),
+            Recording::Open(w) => (Some(w), None),
+            Recording::New(p) => (None, Some(p)),
+        };
         let mut rng = rng_for(seed, &[stream::TELEOP]);
         let a = env.arena();
         let (mut start, goal) = env
@@ -82,8 +105,9 @@ impl Teleop {
             env,
             rng,
             start,
-            recording: writer.is_some(),
+            recording: writer.is_some() || pending.is_some(),
             writer,
+            pending,
             label,
             rows,
             turn_index: 2,
@@ -94,7 +118,13 @@ impl Teleop {
             goals: 0,
             trail,
             flash: 0,
+            stalled: false,
         }
+    }
+
+    /// Whether there is a recording (open, or made at the first row).
+    fn records(&self) -> bool {
+        self.writer.is_some() || self.pending.is_some()
     }
 
     pub fn turn(&self) -> f64 {
@@ -140,6 +170,7 @@ impl Teleop {
         if let Some(d) = dir {
             if self.realtime {
                 self.held = Some((d, now));
+                self.stalled = false;
             } else {
                 self.step(d, status);
             }
@@ -149,13 +180,17 @@ impl Teleop {
             KeyCode::Down => {
                 let contact = self.env.back_up(1.0);
                 self.env.observe(&mut self.rng);
-                self.after_move(contact, status);
+                self.after_move(contact, 1.0, status);
             }
             KeyCode::Char('[') => self.turn_index = self.turn_index.saturating_sub(1),
             KeyCode::Char(']') => self.turn_index = (self.turn_index + 1).min(TURN_SIZES.len() - 1),
-            KeyCode::Char(' ') if self.writer.is_some() => {
+            KeyCode::Char(' ') if self.records() => {
                 self.recording = !self.recording;
                 *status = if self.recording { "recording resumed".into() } else { "recording paused".into() };
+            }
+            KeyCode::Char(' ') => {
+                *status =
+                    "not recording: `sfsl teleop --out FILE` (or plain `sfsl`) opens teleop with a recording".into();
             }
             KeyCode::Char('t') => {
                 self.realtime = !self.realtime;
@@ -183,6 +218,17 @@ impl Teleop {
         };
         let row = DemoRow::new(self.rows.len(), self.env.pose(), self.env.observation(), cmd);
         if self.recording
+            && let Some(p) = self.pending.take()
+        {
+            match DemoWriter::create(&p) {
+                Ok(w) => self.writer = Some(w),
+                Err(e) => {
+                    self.recording = false;
+                    *status = format!("recording stopped: {e}");
+                }
+            }
+        }
+        if self.recording
             && let Some(w) = &mut self.writer
         {
             match w.write(&row) {
@@ -199,13 +245,23 @@ impl Teleop {
             }
         }
         let t = self.env.step(cmd, &mut self.rng);
-        self.after_move(t.contact, status);
+        self.after_move(t.contact, t.moved_cm, status);
     }
 
-    fn after_move(&mut self, contact: bool, status: &mut String) {
+    fn after_move(&mut self, contact: bool, moved: f64, status: &mut String) {
         if contact {
             self.collisions += 1;
             self.flash = FLASH_FRAMES;
+            if moved < 0.5 {
+                *status = "blocked by a solid: turn away (← →) and drive on, or back up (↓)".into();
+            } else {
+                *status = "touching a solid: sliding along it".into();
+            }
+            // Real time does not keep pushing into the solid: it waits for an arrow.
+            if self.realtime {
+                self.stalled = true;
+                self.held = None;
+            }
         }
         self.trail.push(self.env.pose().pos());
         if self.env.at_goal() {
@@ -232,7 +288,7 @@ impl Teleop {
             self.flash -= 1;
             changed = true;
         }
-        if self.realtime && self.last_tick.is_none_or(|t| now.duration_since(t) >= REALTIME_TICK) {
+        if self.realtime && !self.stalled && self.last_tick.is_none_or(|t| now.duration_since(t) >= REALTIME_TICK) {
             self.last_tick = Some(now);
             let d = match self.held {
                 Some((d, at)) if now.duration_since(at) <= HOLD_TIMEOUT => d,
@@ -280,10 +336,10 @@ impl Teleop {
 
     pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let (left, right) = split_side(area, 46);
-        let rec = match (&self.writer, self.recording) {
-            (Some(_), true) => format!("recording → {}", self.label),
-            (Some(_), false) => format!("recording paused → {}", self.label),
-            (None, _) => "not recording".to_string(),
+        let rec = match (self.records(), self.recording) {
+            (true, true) => format!("recording → {}", self.label),
+            (true, false) => format!("recording paused → {}", self.label),
+            (false, _) => "not recording".to_string(),
         };
         let title = format!(" sfsl · teleop · {} · {} · {} rows ", ctx.ws.arena_label, rec, self.rows.len());
         LiveArena {
