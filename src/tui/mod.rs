@@ -67,7 +67,7 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     let (recording, existing, label) = match &l.record {
         Some(p) if p.exists() => {
             let (w, rows) = DemoWriter::append(p)?;
-            (Recording::Open(w), rows, p.display().to_string())
+            (Recording::Open(Box::new(w)), rows, p.display().to_string())
         }
         Some(p) => {
             crate::files::check_file_target(p)?;

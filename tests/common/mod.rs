@@ -34,7 +34,7 @@ pub fn app_with(cfg: Config, writer: Option<DemoWriter>) -> App {
     App::new(Setup {
         ws: workspace(cfg),
         method: Method::SFSL,
-        recording: writer.map_or(Recording::Off, Recording::Open),
+        recording: writer.map_or(Recording::Off, |w| Recording::Open(Box::new(w))),
         record_label: "demos/recording.csv".into(),
         existing_rows: Vec::new(),
     })

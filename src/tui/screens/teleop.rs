@@ -76,7 +76,7 @@ pub enum Recording {
     /// Not recording (`sfsl train`).
     Off,
     /// An open recording (an existing file appended to, or a test's writer).
-    Open(DemoWriter),
+    Open(Box<DemoWriter>),
     /// A new file, made at the first recorded row (no empty file when nothing is driven).
     New(PathBuf),
 }
@@ -89,7 +89,7 @@ impl Teleop {
         env.set_sliding(true);
         let (writer, pending) = match recording {
             Recording::Off => (None, None),
-            Recording::Open(w) => (Some(w), None),
+            Recording::Open(w) => (Some(*w), None),
             Recording::New(p) => (None, Some(p)),
         };
         let mut rng = rng_for(seed, &[stream::TELEOP]);
