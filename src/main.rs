@@ -168,6 +168,12 @@ fn methods_help() -> String {
     format!("Comma-separated methods ({}); default sfsl,fsl,lse,sfsl-p (sweep: sfsl,fsl)", names.join(", "))
 }
 
+/// The `train --method` help: the registry's learning methods.
+fn learning_methods_help() -> String {
+    let names: Vec<&str> = Method::all().filter(|m| m.learns()).map(Method::name).collect();
+    format!("Learning method: {}", names.join(", "))
+}
+
 fn parse_methods(s: &str) -> Result<MethodList, String> {
     parse_list(s).map(MethodList)
 }
@@ -206,8 +212,7 @@ enum Cmd {
     Train {
         #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
         arena: PathBuf,
-        /// Learning method.
-        #[arg(long, default_value = "sfsl", value_parser = parse_learning_method)]
+        #[arg(long, default_value = "sfsl", value_parser = parse_learning_method, help = learning_methods_help())]
         method: Method,
         #[command(flatten)]
         ws: Workbench,

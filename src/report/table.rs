@@ -192,21 +192,41 @@ pub fn table(r: &Report) -> String {
 fn lse_summary(r: &Report) -> Option<String> {
     let (lse, info) = (r.method(Method::LSE)?, r.lse.as_ref()?);
     let h = &info.head_on;
-    Some(format!(
-        "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
+    let mut warn = String::new();
+    if info.rank < 24 {
+        warn.push_str(&format!(
+            "\nLSE warning: rank {} of 24: the demonstrations leave {} rules without support; their consequents are 0",
+            info.rank,
+            24 - info.rank
+        ));
+    }
+    if h.pairs == 0 {
+        return Some(format!(
+            "LSE fit: rank {} of 24, RMS residual {:.1} deg; {} test failures in {} runs\n\
+             LSE head-on (Fig. 1): the demonstrations hold no pair with an obstacle ahead only{warn}",
+            info.rank,
+            info.rmse_deg,
+            lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
+            lse.runs.len(),
+        ));
+    }
+    Some(
+        format!(
+            "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
          LSE head-on (Fig. 1): in {} pairs with an obstacle ahead only, the supervisor turned hard left {} times and hard right {}; \
          on those inputs the fit turns {:.1} deg on average and less than 20 deg in {} of them",
-        info.rank,
-        info.condition,
-        info.rmse_deg,
-        lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
-        lse.runs.len(),
-        h.pairs,
-        h.left,
-        h.right,
-        h.mean_abs_output,
-        h.fit_soft
-    ))
+            info.rank,
+            info.condition,
+            info.rmse_deg,
+            lse.runs.iter().map(|r| r.summary.test_failures).sum::<u32>(),
+            lse.runs.len(),
+            h.pairs,
+            h.left,
+            h.right,
+            h.mean_abs_output,
+            h.fit_soft
+        ) + &warn,
+    )
 }
 
 fn relative(a: &[f64], f: &[f64]) -> String {

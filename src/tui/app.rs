@@ -173,6 +173,8 @@ impl App {
     }
 
     fn act(&mut self, a: Action) {
+        // A message belongs to the screen that made it.
+        self.status.clear();
         match a {
             Action::Teleop => self.screen = Screen::Teleop,
             Action::Learn => self.screen = Screen::Learn,
@@ -206,7 +208,7 @@ impl App {
     fn build_init(&mut self, src: Source) -> bool {
         let loaded;
         let (rows, label): (&[DemoRow], String) = match src {
-            Source::Recording => (self.teleop.rows(), format!("{} (this recording)", self.teleop.label())),
+            Source::Recording => (self.teleop.rows(), self.teleop.label().to_string()),
             Source::File => match demo::read(&self.ws.demos_path) {
                 Ok(r) => {
                     loaded = r;
@@ -232,6 +234,15 @@ impl App {
         }
         let Some(i) = &self.init else { return };
         self.method = i.method();
+        if self.method.supervised() && i.supervision().pairs.is_empty() {
+            self.status = format!(
+                "{} has nothing to learn from: no demonstration pairs (avoid rows) in {}; press m for FSL",
+                self.method.label(),
+                i.label()
+            );
+            self.screen = Screen::Init;
+            return;
+        }
         let agent = initial_agent(self.method, i.supervision(), &self.ws.cfg, self.ws.seed);
         let learning = Learning::new(self.ws.arena.clone(), &self.ws.cfg, agent, self.ws.seed);
         let pace = self.learn.as_ref().map_or(Pace { rule: RULE_23, speed_index: 6, fastest: false }, Learn::pace);

@@ -109,6 +109,8 @@ pub struct ArenaView<'a> {
     /// More starts and goals (the routes of a test arena).
     pub starts: &'a [[f64; 2]],
     pub goals: &'a [[f64; 2]],
+    /// Number the starts and goals of `starts` and `goals` (route k: `Sk`, `Gk`).
+    pub numbered: bool,
 }
 
 pub const ROBOT: Style = Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD);
@@ -183,14 +185,20 @@ impl Widget for ArenaView<'_> {
                 }
             }
         }
-        for st in self.start.iter().chain(self.starts) {
-            if let Some((c, r)) = s.cell(*st, h) {
-                put(i32::from(c), i32::from(r), 'S', START);
+        let digit = |k: usize| char::from_digit(((k + 1) % 10) as u32, 10).unwrap_or('?');
+        for (mark, single, many, style) in [('S', self.start, self.starts, START), ('G', self.goal, self.goals, GOAL)] {
+            if let Some(p) = single
+                && let Some((c, r)) = s.cell(p, h)
+            {
+                put(i32::from(c), i32::from(r), mark, style);
             }
-        }
-        for g in self.goal.iter().chain(self.goals) {
-            if let Some((c, r)) = s.cell(*g, h) {
-                put(i32::from(c), i32::from(r), 'G', GOAL);
+            for (k, p) in many.iter().enumerate() {
+                if let Some((c, r)) = s.cell(*p, h) {
+                    put(i32::from(c), i32::from(r), mark, style);
+                    if self.numbered {
+                        put(i32::from(c) + 1, i32::from(r), digit(k), style);
+                    }
+                }
             }
         }
         if let Some(pose) = self.robot {

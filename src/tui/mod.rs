@@ -57,7 +57,12 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     let tests = setup::load_tests(&setup::test_paths(&src.tests), &cfg, false)?;
     let demos_path = setup::resolve(&src.demos);
     if l.learn {
-        demo::read(&demos_path)?;
+        // The rule of the batch: a supervised method needs demonstration pairs.
+        if l.method.supervised() {
+            setup::load_demos(&demos_path).map(drop)?
+        } else {
+            demo::read(&demos_path).map(drop)?
+        }
     }
     if !stdout().is_terminal() {
         return Err(Error::NoTerminal);

@@ -36,6 +36,23 @@ pub fn kv(items: &[(&str, String)]) -> Line<'static> {
     Line::from(spans)
 }
 
+/// A signed angle in whole degrees, never "-0°".
+pub fn signed_deg(v: f64) -> String {
+    let r = v.round();
+    format!("{:+.0}°", if r == 0.0 { 0.0 } else { r })
+}
+
+/// A worth with four significant digits: Eq. 8's worths are thousandths.
+pub fn worth(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else if v.abs() >= 0.01 {
+        format!("{v:+.3}")
+    } else {
+        format!("{v:+.2e}")
+    }
+}
+
 /// The area split into a main part and a side panel of at most `side` columns.
 pub fn split_side(area: Rect, side: u16) -> (Rect, Rect) {
     let side = side.min(area.width / 2);
@@ -73,6 +90,7 @@ impl Widget for LiveArena<'_> {
             paths: &[],
             starts: &[],
             goals: &[],
+            numbered: false,
         }
         .render(inner, buf);
     }

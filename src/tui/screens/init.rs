@@ -14,7 +14,7 @@ use crate::agent::{Agent, Method};
 use crate::control::fuzzy::RULE_23;
 use crate::experiment::initial_agent;
 use crate::learn::{CANDIDATES, Supervision, Worths, fsl};
-use crate::tui::widgets::{DIM, LABEL};
+use crate::tui::widgets::{DIM, LABEL, worth};
 
 /// Where the worth initialisation takes its demonstrations from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -91,7 +91,7 @@ impl Init {
     ];
 
     pub fn render(&self, area: Rect, buf: &mut Buffer) {
-        let src = if self.source == Source::Recording { "recording" } else { "file" };
+        let src = if self.source == Source::Recording { "this recording" } else { "file" };
         let title = format!(
             " worth initialisation (Fig. 5) · {} · {} · {} pairs from {} ({src}) ",
             self.method.label(),
@@ -138,11 +138,20 @@ impl Init {
             let row = &w.0[rule];
             let (best, bw) = fsl::first_best(row);
             if total > 0 || bw != 0.0 {
-                spans.push(Span::raw(format!("   {:>4.0}° {:+.3}", CANDIDATES[best], bw)));
+                spans.push(Span::raw(format!("   {:>4.0}° {}", CANDIDATES[best], worth(bw))));
             }
             lines.push(Line::from(spans));
         }
         lines.push(Line::raw(""));
+        if self.supervision.pairs.is_empty() && self.method.supervised() {
+            lines.push(Line::from(Span::styled(
+                format!(
+                    " No demonstration pairs (avoid rows) here: {} has nothing to learn from. m: FSL.",
+                    self.method.label()
+                ),
+                Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD),
+            )));
+        }
         lines.push(Line::from(Span::styled(
             "Counts per rule (rows) and candidate action (columns); rule 23 (bold) is Fig. 10's. Enter starts learning.",
             DIM,

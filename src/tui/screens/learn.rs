@@ -17,7 +17,7 @@ use crate::control::describe_rule;
 use crate::experiment::Learning;
 use crate::learn::{CANDIDATES, N_CAND, fsl};
 use crate::tui::history::{Bounded, WorthHistory};
-use crate::tui::widgets::{DIM, LABEL, LiveArena, kv, split_side};
+use crate::tui::widgets::{DIM, LABEL, LiveArena, kv, signed_deg, split_side};
 
 use super::teleop::TRAIL_POINTS;
 
@@ -275,10 +275,17 @@ impl Learn {
                 ("S_left", format!("{:.0}", g.left)),
                 ("S_front", format!("{:.0}", g.front)),
                 ("S_right", format!("{:.0}", g.right)),
-                ("θ", format!("{:+.0}°", obs.theta_deg)),
+                ("θ", signed_deg(obs.theta_deg)),
             ]),
             kv(&[("learning steps", steps.to_string()), ("α", format!("{alpha:.3}")), ("speed", speed)]),
-            Line::from(Span::styled(format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label), DIM)),
+            Line::from(Span::styled(
+                if self.method.supervised() {
+                    format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label)
+                } else {
+                    format!(" demonstrations: not used ({})", self.method.about())
+                },
+                DIM,
+            )),
         ];
         Paragraph::new(lines).block(Block::bordered().title(" progress ")).render(area, buf);
     }
@@ -295,10 +302,15 @@ impl Learn {
             (&format!("first {} episodes", ctx.ws.cfg.protocol.early_episodes), lr.early_failures().to_string()),
         ])
         .render(a, buf);
-        let [label, bars] = Layout::horizontal([Constraint::Length(13), Constraint::Min(1)]).areas(b);
-        Paragraph::new(Span::styled(" per episode", LABEL)).render(label, buf);
+        let [label, bars] = Layout::horizontal([Constraint::Length(16), Constraint::Min(1)]).areas(b);
         let n = bars.width as usize;
         let data: Vec<u64> = self.episode_failures.items.iter().rev().take(n).rev().map(|&f| u64::from(f)).collect();
+        let top = data.iter().copied().max().unwrap_or(0);
+        Paragraph::new(vec![
+            Line::from(Span::styled(" per episode", LABEL)),
+            Line::from(Span::styled(format!(" (bar max {top})"), DIM)),
+        ])
+        .render(label, buf);
         Sparkline::default().data(&data).style(Style::new().fg(Color::Red)).render(bars, buf);
     }
 

@@ -17,7 +17,7 @@ use crate::seeds::{SimRng, rng_for, stream};
 use crate::sim::Pose;
 use crate::task::Env;
 use crate::tui::history::Bounded;
-use crate::tui::widgets::{DIM, LiveArena, kv, split_side};
+use crate::tui::widgets::{DIM, LiveArena, kv, signed_deg, split_side};
 
 /// Turn sizes of the keyboard joystick (degrees).
 pub const TURN_SIZES: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 30.0, 45.0];
@@ -359,7 +359,7 @@ impl Teleop {
                 ("S_front", format!("{:.0}", g.front)),
                 ("S_right", format!("{:.0}", g.right)),
             ]),
-            kv(&[("theta", format!("{:+.0}°", obs.theta_deg)), ("behaviour", obs.behaviour.as_str().to_string())]),
+            kv(&[("theta", signed_deg(obs.theta_deg)), ("behaviour", obs.behaviour.as_str().to_string())]),
             kv(&[
                 ("turn size", format!("{:.0}°", self.turn())),
                 ("mode", if self.realtime { "real-time" } else { "step" }.to_string()),

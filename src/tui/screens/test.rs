@@ -95,17 +95,18 @@ impl Test {
             paths: &layers,
             starts: &starts,
             goals: &goals,
+            numbered: true,
         }
         .render(inner, buf);
         let mut lines = vec![Line::from(Span::styled(
-            format!(" {:<8}{:>6}{:>8}{:>10}{:>7}{:>12}", "arena", "route", "reached", "failures", "steps", "distance"),
+            format!(" {:<8}{:>6}{:>8}{:>9}{:>6}{:>11}", "arena", "route", "reached", "failures", "steps", "distance"),
             LABEL,
         ))];
         for r in &self.results {
             let st = if r.arena_index == ai { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
             lines.push(Line::from(Span::styled(
                 format!(
-                    " {:<8}{:>6}{:>8}{:>10}{:>7}{:>9.1} cm",
+                    " {:<8}{:>6}{:>8}{:>9}{:>6}{:>8.1} cm",
                     r.arena,
                     r.route + 1,
                     if r.reached { "yes" } else { "no" },
@@ -129,12 +130,12 @@ impl Test {
         }
         lines.push(Line::raw(""));
         lines.push(Line::from(vec![
-            Span::styled(" S", START),
-            Span::raw(" start  "),
-            Span::styled("G", GOAL),
-            Span::raw(" goal  "),
-            Span::styled(". ,", TRAIL),
-            Span::raw(" paths of routes 1, 2"),
+            Span::styled(" S1", START),
+            Span::raw(" "),
+            Span::styled("G1", GOAL),
+            Span::raw(" route 1's start and goal  "),
+            Span::styled(". , : ;", TRAIL),
+            Span::raw(" routes 1-4"),
         ]));
         Paragraph::new(lines).block(Block::bordered().title(" routes ")).render(right, buf);
     }
