@@ -77,6 +77,7 @@ impl Workbench {
             record,
             method,
             learn,
+            compare: None,
         }
     }
 }
@@ -174,6 +175,15 @@ fn learning_methods_help() -> String {
     format!("Learning method: {}", names.join(", "))
 }
 
+/// Two different learning methods, `A,B`.
+fn parse_pair(s: &str) -> Result<(Method, Method), String> {
+    match parse_list(s)?.as_slice() {
+        [a, b] if a.learns() && b.learns() => Ok((*a, *b)),
+        [_, _] => Err("both methods must learn (sfsl, fsl, sfsl-p, fql, ...)".into()),
+        _ => Err(format!("`{s}`: give two methods, e.g. sfsl,fsl")),
+    }
+}
+
 fn parse_methods(s: &str) -> Result<MethodList, String> {
     parse_list(s).map(MethodList)
 }
@@ -214,6 +224,9 @@ enum Cmd {
         arena: PathBuf,
         #[arg(long, default_value = "sfsl", value_parser = parse_learning_method, help = learning_methods_help())]
         method: Method,
+        /// Two learners side by side on the same episodes, e.g. sfsl,fsl.
+        #[arg(long, value_name = "A,B", value_parser = parse_pair, conflicts_with = "method")]
+        compare: Option<(Method, Method)>,
         #[command(flatten)]
         ws: Workbench,
     },
@@ -322,7 +335,11 @@ fn run(cli: Cli) -> Result<(), Error> {
             let path = out.unwrap_or_else(|| demo::new_recording_path("demos".as_ref()));
             tui::launch(ws.launch(arena, Some(path), Method::SFSL, false))
         }
-        Some(Cmd::Train { arena, method, ws }) => tui::launch(ws.launch(arena, None, method, true)),
+        Some(Cmd::Train { arena, method, compare, ws }) => {
+            let mut l = ws.launch(arena, None, method, true);
+            l.compare = compare;
+            tui::launch(l)
+        }
         Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
         Some(Cmd::Sweep { params, exp, runs, out: dest }) => {
             if let Some(d) = &dest {

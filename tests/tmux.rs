@@ -13,6 +13,11 @@ struct Session {
 impl Session {
     /// Starts `args` in a new detached tmux session of 160 x 50 (None without tmux).
     fn start(tag: &str, args: &[&str]) -> Option<Session> {
+        Session::sized(tag, args, 160, 50)
+    }
+
+    /// Starts `args` in a new detached tmux session of `w` x `h`.
+    fn sized(tag: &str, args: &[&str], w: u16, h: u16) -> Option<Session> {
         if Command::new("tmux").arg("-V").output().is_err() {
             assert!(std::env::var("CI").is_err(), "tmux is missing under CI");
             eprintln!("skipping: tmux is not installed");
@@ -21,8 +26,9 @@ impl Session {
         let name = format!("sfsl-{tag}-{}", std::process::id());
         let bin = env!("CARGO_BIN_EXE_sfsl");
         let cmd = format!("cd {} && exec {} {}", env!("CARGO_MANIFEST_DIR"), bin, args.join(" "));
+        let (w, h) = (w.to_string(), h.to_string());
         let ok = Command::new("tmux")
-            .args(["new-session", "-d", "-s", &name, "-x", "160", "-y", "50", &cmd])
+            .args(["new-session", "-d", "-s", &name, "-x", &w, "-y", &h, &cmd])
             .env("TERM", "xterm-256color")
             .status()
             .unwrap()
@@ -132,7 +138,7 @@ fn live_learning_shows_rule_23_and_counts_that_change() {
     let Some(s) = Session::start("learn", &["train", "--seed", "3"]) else { return };
     let first = s.wait_for("the learning screen", |t| t.contains("rule 23 (θ Pos, front Near, right Near, left Far)"));
     assert!(first.contains("collisions") && first.contains("this episode") && first.contains("total"));
-    assert!(first.contains("-45 ──") && first.contains("45 ──"), "legend missing:\n{first}");
+    assert!(first.contains("▶") && first.contains("tried") && first.contains("demo"), "the ranked list:\n{first}");
     let steps = |t: &str| -> Option<u64> {
         let i = t.find("learning steps ")?;
         t[i + 15..].split_whitespace().next()?.parse().ok()
@@ -145,6 +151,8 @@ fn live_learning_shows_rule_23_and_counts_that_change() {
     };
     // Collisions accumulate as FSL explores.
     s.wait_for("collisions to be counted", |t| total(t).is_some_and(|n| n > 0));
+    s.keys(&["v"]);
+    s.wait_for("the 13-line chart and its legend", |t| t.contains("-45 ──") && t.contains("45 ──"));
     s.keys(&[">"]);
     s.wait_for("rule 24", |t| t.contains("rule 24 ("));
     s.keys(&["q"]);
@@ -198,4 +206,24 @@ fn a_second_teleop_on_the_same_file_is_refused() {
     c.wait_for("the appending teleop", |t| t.contains("5 rows"));
     c.keys(&["q"]);
     c.wait_exit();
+}
+
+#[test]
+fn every_screen_keeps_its_essentials_at_80_by_24() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("small.csv");
+    let Some(s) = Session::sized("small", &["teleop", "--out", out.to_str().unwrap()], 80, 24) else { return };
+    let t = s.wait_for("teleop at 80x24", |t| t.contains("0 rows"));
+    assert!(t.contains("small.csv") && t.contains("q quit") && t.contains("? keys"), "{t}");
+    s.keys(&["Up", "Up"]);
+    s.wait_for("two rows", |t| t.contains("2 rows"));
+    s.keys(&["l"]);
+    let t = s.wait_for("the worth initialisation", |t| t.contains("θFRL"));
+    assert!(t.contains("23 PNNF") && t.contains("q quit"), "rule 23 in view:\n{t}");
+    s.keys(&["Enter"]);
+    let t = s.wait_for("learning", |t| t.contains("rule 23"));
+    assert!(t.contains("total") && t.contains("q quit"), "{t}");
+    s.keys(&["Escape"]);
+    s.wait_exit();
+    assert_eq!(sfsl::demo::read(&out).unwrap().len(), 2);
 }

@@ -326,3 +326,125 @@ fn a_new_recording_is_made_at_the_first_row() {
     key(&mut a, KeyCode::Up);
     assert_eq!(sfsl::demo::read(&path).unwrap().len(), 1);
 }
+
+#[test]
+fn compare_mode_gives_the_batch_rows_of_both_learners() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Char('c'));
+    assert_eq!(a.screen(), Screen::Compare);
+    let mut n = 0;
+    while a.comparison().unwrap().rows().is_none() {
+        a.advance_compare(20_000);
+        n += 1;
+        assert!(n < 500, "both learners should end");
+    }
+    let rows = a.comparison().unwrap().rows().unwrap().clone();
+    let ws = a.workspace();
+    let demos = root("demos/training.csv");
+    let exp = sfsl::experiment::Experiment::new(
+        ws.cfg.clone(),
+        ws.arena.clone(),
+        ws.tests.clone(),
+        &demos,
+        &sfsl::demo::read(&demos).unwrap(),
+    );
+    assert_eq!((rows[0].method, rows[1].method), (Method::SFSL, Method::FSL));
+    for r in &rows {
+        let s = sfsl::experiment::run_one(&exp, r.method, ws.seed, sfsl::experiment::Detail::SUMMARY).unwrap().summary;
+        assert_eq!(
+            (
+                Some(r.ldi),
+                Some(r.train_failures),
+                Some(r.early_failures),
+                r.test_failures,
+                r.test_reached,
+                r.test_routes
+            ),
+            (s.ldi, s.train_failures, s.early_failures, s.test_failures, s.test_reached, s.test_routes),
+            "{}",
+            r.method
+        );
+        assert_eq!(r.test_distance_cm, s.test_distance_cm);
+    }
+    // Each learner's records are its LDI episodes.
+    let [x, y] = a.comparison().unwrap().runs();
+    assert_eq!(x.learning().records().len() as u32, rows[0].ldi);
+    assert_eq!(y.learning().records().len() as u32, rows[1].ldi);
+}
+
+/// The workbench on each screen, in the state a person meets it.
+fn on_screen(screen: &str) -> App {
+    let mut a = app();
+    match screen {
+        "teleop" => {
+            for code in [KeyCode::Up, KeyCode::Up, KeyCode::Right, KeyCode::Up] {
+                key(&mut a, code);
+            }
+        }
+        "init" => key(&mut a, KeyCode::Char('l')),
+        "learn" | "learn-chart" => {
+            key(&mut a, KeyCode::Char('l'));
+            key(&mut a, KeyCode::Enter);
+            a.advance_learning(4000);
+            if screen == "learn-chart" {
+                key(&mut a, KeyCode::Char('v'));
+            }
+        }
+        "test" => {
+            key(&mut a, KeyCode::Char('l'));
+            key(&mut a, KeyCode::Enter);
+            a.advance_learning(2000);
+            key(&mut a, KeyCode::Char('e'));
+        }
+        "compare" => {
+            key(&mut a, KeyCode::Char('l'));
+            key(&mut a, KeyCode::Char('c'));
+            a.advance_compare(3000);
+        }
+        other => panic!("no screen {other}"),
+    }
+    a
+}
+
+#[test]
+fn every_screen_at_common_sizes() {
+    for screen in ["teleop", "init", "learn", "learn-chart", "test", "compare"] {
+        let a = on_screen(screen);
+        for (w, h) in [(160, 50), (100, 30), (80, 24)] {
+            let frame = draw(&a, w, h);
+            let text = format!("{}", frame.backend());
+            // The essentials at every size: the way to the key help and out.
+            assert!(text.contains("? keys") && text.contains("q quit"), "{screen} {w}x{h}:\n{text}");
+            insta::assert_snapshot!(format!("{screen}_{w}x{h}"), frame.backend());
+        }
+    }
+}
+
+#[test]
+fn small_screens_keep_their_essentials() {
+    // Teleop at 80 x 24: the recording file and the row count in the title.
+    let dir = tempfile::tempdir().unwrap();
+    let writer = DemoWriter::create(&dir.path().join("rec.csv")).unwrap();
+    let mut a = app_with(Config::default(), Some(writer));
+    key(&mut a, KeyCode::Up);
+    let t = format!("{}", draw(&a, 80, 24).backend());
+    assert!(t.contains("recording.csv") && t.contains("1 rows"), "{t}");
+    // The worth initialisation at 80 x 24 opens on rule 23, and scrolls.
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    let t = format!("{}", draw(&a, 80, 24).backend());
+    assert!(t.contains("23 PNNF") && t.contains("of 24"), "{t}");
+    for _ in 0..30 {
+        key(&mut a, KeyCode::Up);
+    }
+    let t = format!("{}", draw(&a, 80, 24).backend());
+    assert!(t.contains(" 1 NFFF") && !t.contains("23 PNNF"), "{t}");
+    // Learning at 80 x 24: the plotted rule's worths and the collision counts.
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    a.advance_learning(4000);
+    let t = format!("{}", draw(&a, 80, 24).backend());
+    assert!(t.contains("rule 23") && t.contains("▶") && t.contains("total"), "{t}");
+}

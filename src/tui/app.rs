@@ -12,6 +12,7 @@ use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 use std::time::Instant;
 
 use super::arena_view::RasterCache;
+use super::screens::compare::Compare;
 use super::screens::init::{Init, Source};
 use super::screens::learn::{Learn, Pace};
 use super::screens::teleop::{Recording, Teleop, is_arrow};
@@ -34,6 +35,7 @@ pub enum Screen {
     Init,
     Learn,
     Test,
+    Compare,
 }
 
 /// What the workbench opens with.
@@ -57,6 +59,7 @@ pub struct App {
     init: Option<Init>,
     learn: Option<Learn>,
     test: Option<Test>,
+    compare: Option<Compare>,
     /// The latest message for the status line.
     status: String,
     /// The arenas' solid cells, per size.
@@ -77,6 +80,7 @@ impl App {
             init: None,
             learn: None,
             test: None,
+            compare: None,
             status: String::new(),
             raster: RasterCache::default(),
         }
@@ -166,6 +170,7 @@ impl App {
             Screen::Init => self.init.as_mut().and_then(|i| i.on_key(k)),
             Screen::Learn => self.learn.as_mut().and_then(|l| l.on_key(k)),
             Screen::Test => self.test.as_mut().and_then(|t| t.on_key(k, self.ws.tests.len())),
+            Screen::Compare => self.compare.as_mut().and_then(|c| c.on_key(k)),
         };
         if let Some(a) = action {
             self.act(a);
@@ -191,6 +196,11 @@ impl App {
                 self.start_learning();
             }
             Action::RunTests => self.run_tests(),
+            Action::Compare => {
+                let a = self.init.as_ref().map_or(self.method, Init::method);
+                let b = if a == Method::FSL { Method::SFSL } else { Method::FSL };
+                self.start_compare(a, b);
+            }
         }
     }
 
@@ -222,7 +232,8 @@ impl App {
         };
         let supervision = demo::supervision(rows, &self.ws.cfg);
         let ctx = Ctx { ws: &self.ws, raster: &self.raster };
-        self.init = Some(Init::new(&ctx, src, label, supervision, self.method));
+        let focus = self.learn.as_ref().map_or(RULE_23, |l| l.pace().rule);
+        self.init = Some(Init::new(&ctx, src, label, supervision, self.method, focus));
         true
     }
 
@@ -245,10 +256,48 @@ impl App {
         }
         let agent = initial_agent(self.method, i.supervision(), &self.ws.cfg, self.ws.seed);
         let learning = Learning::new(self.ws.arena.clone(), &self.ws.cfg, agent, self.ws.seed);
-        let pace = self.learn.as_ref().map_or(Pace { rule: RULE_23, speed_index: 6, fastest: false }, Learn::pace);
-        self.learn = Some(Learn::new(self.method, learning, i.label().to_string(), i.supervision().pairs.len(), pace));
+        let pace = self.learn.as_ref().map_or(Pace::default(), Learn::pace);
+        self.learn = Some(Learn::new(self.method, learning, i.label().to_string(), i.supervision(), pace));
         self.screen = Screen::Learn;
         self.status = format!("{} learning from seed {}", self.method.label(), self.ws.seed);
+    }
+
+    /// Two learners of `a` and `b`, from the worth initialisation's demonstrations (or the
+    /// file's), on the same run seed, stepped together.
+    pub fn start_compare(&mut self, a: Method, b: Method) {
+        if self.init.is_none() && !self.build_init(Source::File) {
+            return;
+        }
+        let Some(i) = &self.init else { return };
+        for m in [a, b] {
+            if m.supervised() && i.supervision().pairs.is_empty() {
+                self.status =
+                    format!("{} has nothing to learn from: no demonstration pairs in {}", m.label(), i.label());
+                return;
+            }
+        }
+        let pace = self.learn.as_ref().map_or(Pace::default(), Learn::pace);
+        let run = |m: Method| {
+            let agent = initial_agent(m, i.supervision(), &self.ws.cfg, self.ws.seed);
+            let learning = Learning::new(self.ws.arena.clone(), &self.ws.cfg, agent, self.ws.seed);
+            Learn::new(m, learning, i.label().to_string(), i.supervision(), pace)
+        };
+        self.compare = Some(Compare::new(run(a), run(b)));
+        self.screen = Screen::Compare;
+        self.status = format!("{} and {} on the same episodes, seed {}", a.label(), b.label(), self.ws.seed);
+    }
+
+    /// The compare screen's state, if it was opened.
+    pub fn comparison(&self) -> Option<&Compare> {
+        self.compare.as_ref()
+    }
+
+    /// Steps both learners of the compare screen `n` steps at once.
+    pub fn advance_compare(&mut self, n: u32) {
+        let ctx = Ctx { ws: &self.ws, raster: &self.raster };
+        if let Some(c) = &mut self.compare {
+            c.advance(&ctx, n, None);
+        }
     }
 
     /// The greedy test of the current worths on every route of every test arena.
@@ -275,6 +324,12 @@ impl App {
         {
             changed |= l.tick(now);
         }
+        if self.screen == Screen::Compare
+            && let Some(c) = &mut self.compare
+        {
+            let ctx = Ctx { ws: &self.ws, raster: &self.raster };
+            changed |= c.tick(&ctx, now);
+        }
         changed
     }
 
@@ -284,6 +339,7 @@ impl App {
             Screen::Init => &Init::KEYS,
             Screen::Learn => &Learn::KEYS,
             Screen::Test => &Test::KEYS,
+            Screen::Compare => &Compare::KEYS,
         }
     }
 
@@ -293,6 +349,7 @@ impl App {
             Screen::Init => &Init::HELP,
             Screen::Learn => &Learn::HELP,
             Screen::Test => &Test::HELP,
+            Screen::Compare => &Compare::HELP,
         }
     }
 
@@ -345,9 +402,14 @@ impl Widget for &App {
                     t.render(&ctx, body, buf)
                 }
             }
+            Screen::Compare => {
+                if let Some(c) = &self.compare {
+                    c.render(&ctx, body, buf)
+                }
+            }
         }
         Line::from(Span::styled(self.status.clone(), DIM)).render(status, buf);
-        keys_line(self.keys()).render(footer, buf);
+        keys_line(self.keys(), footer.width).render(footer, buf);
         if self.help {
             self.render_help(area, buf);
         }

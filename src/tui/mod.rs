@@ -9,6 +9,7 @@
 mod app;
 mod arena_view;
 mod history;
+pub mod rule_view;
 pub mod screens;
 mod widgets;
 
@@ -45,6 +46,8 @@ pub struct Launch {
     pub method: Method,
     /// Open straight into live learning.
     pub learn: bool,
+    /// Open straight into compare mode with these two learners.
+    pub compare: Option<(Method, Method)>,
 }
 
 /// Loads and checks the inputs (bad input is reported before the terminal is taken
@@ -58,11 +61,11 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     let demos_path = setup::resolve(&src.demos);
     if l.learn {
         // The rule of the batch: a supervised method needs demonstration pairs.
-        if l.method.supervised() {
-            setup::load_demos(&demos_path).map(drop)?
-        } else {
-            demo::read(&demos_path).map(drop)?
-        }
+        let supervised = match l.compare {
+            Some((a, b)) => a.supervised() || b.supervised(),
+            None => l.method.supervised(),
+        };
+        if supervised { setup::load_demos(&demos_path).map(drop)? } else { demo::read(&demos_path).map(drop)? }
     }
     if !stdout().is_terminal() {
         return Err(Error::NoTerminal);
@@ -90,8 +93,10 @@ pub fn launch(l: Launch) -> Result<(), Error> {
         seed: l.seed,
     };
     let mut app = App::new(Setup { ws, method: l.method, recording, record_label: label, existing_rows: existing });
-    if l.learn {
-        app.start_learning();
+    match (l.learn, l.compare) {
+        (_, Some((a, b))) => app.start_compare(a, b),
+        (true, None) => app.start_learning(),
+        (false, None) => {}
     }
     run(app).map_err(Error::Terminal)?;
     if let Some(p) = &l.record {

@@ -15,21 +15,68 @@ pub const KEY: Style = Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD)
 pub const DIM: Style = Style::new().fg(Color::DarkGray);
 pub const LABEL: Style = Style::new().fg(Color::Gray);
 
-/// A screen's keys as one line: key in colour, then what it does.
-pub fn keys_line(keys: &[(&str, &str)]) -> Line<'static> {
+/// A screen's keys as one line of at most `width` columns: key in colour, then what it
+/// does. The keys are listed by priority; those that do not fit are left out (`?` shows
+/// them all), and `? keys` and `q quit` are always kept.
+pub fn keys_line(keys: &[(&str, &str)], width: u16) -> Line<'static> {
+    let cost = |(k, what): &(&str, &str)| k.chars().count() + what.chars().count() + 3;
+    let fixed: Vec<(&str, &str)> = keys.iter().copied().filter(|(k, _)| *k == "?" || *k == "q").collect();
+    let mut room = usize::from(width).saturating_sub(1 + fixed.iter().map(cost).sum::<usize>());
+    let mut shown = Vec::new();
+    for key in keys.iter().filter(|(k, _)| *k != "?" && *k != "q") {
+        if cost(key) <= room {
+            room -= cost(key);
+            shown.push(*key);
+        }
+    }
+    shown.extend(fixed);
     let mut spans = vec![Span::raw(" ")];
-    for (k, what) in keys {
+    for (k, what) in shown {
         spans.push(Span::styled(k.to_string(), KEY));
         spans.push(Span::raw(format!(" {what}  ")));
     }
     Line::from(spans)
 }
 
+/// A panel title that fits in `width` columns: `parts` in their order, joined by " · ",
+/// each with a priority (0 is essential). Parts of the lowest priority go first (the last
+/// of them first); if the essentials still do not fit, part `shorten` loses characters
+/// from its left ("…/teleop-2026-12-13.csv").
+pub fn fit_title(parts: &[(u8, String)], shorten: usize, width: u16) -> String {
+    let room = usize::from(width).saturating_sub(4);
+    let len = |ps: &[(usize, &String)]| ps.iter().map(|(_, s)| s.chars().count() + 3).sum::<usize>().saturating_sub(3);
+    let mut keep: Vec<(usize, &String)> = parts.iter().map(|(_, s)| s).enumerate().collect();
+    while len(&keep) > room {
+        let Some(worst) = keep
+            .iter()
+            .enumerate()
+            .filter(|(_, (i, _))| parts[*i].0 > 0)
+            .max_by_key(|(k, (i, _))| (parts[*i].0, *k))
+            .map(|(k, _)| k)
+        else {
+            break;
+        };
+        keep.remove(worst);
+    }
+    let over = len(&keep).saturating_sub(room);
+    let mut out: Vec<String> = keep.iter().map(|(_, s)| (*s).clone()).collect();
+    if over > 0
+        && let Some(k) = keep.iter().position(|(i, _)| *i == shorten)
+    {
+        let chars: Vec<char> = out[k].chars().collect();
+        let cut = (over + 1).min(chars.len());
+        out[k] = format!("…{}", chars[cut..].iter().collect::<String>());
+    }
+    format!(" {} ", out.join(" · "))
+}
+
 /// Labels and bold values on one line.
 pub fn kv(items: &[(&str, String)]) -> Line<'static> {
     let mut spans = vec![Span::raw(" ")];
     for (k, v) in items {
-        spans.push(Span::styled(format!("{k} "), LABEL));
+        if !k.is_empty() {
+            spans.push(Span::styled(format!("{k} "), LABEL));
+        }
         spans.push(Span::styled(v.clone(), Style::new().add_modifier(Modifier::BOLD)));
         spans.push(Span::raw("   "));
     }
@@ -50,6 +97,17 @@ pub fn worth(v: f64) -> String {
         format!("{v:+.3}")
     } else {
         format!("{v:+.2e}")
+    }
+}
+
+/// A worth in at most seven characters ("+1.2e-3", "-0.137").
+pub fn worth_short(v: f64) -> String {
+    if v == 0.0 {
+        "0".to_string()
+    } else if v.abs() >= 0.01 {
+        format!("{v:+.3}")
+    } else {
+        format!("{v:+.1e}")
     }
 }
 
@@ -93,5 +151,34 @@ impl Widget for LiveArena<'_> {
             numbered: false,
         }
         .render(inner, buf);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn titles_keep_their_essentials() {
+        let parts = [
+            (3, "sfsl".to_string()),
+            (2, "teleop".to_string()),
+            (0, "recording → demos/a-long-file-name.csv".to_string()),
+            (0, "12 rows".to_string()),
+        ];
+        assert_eq!(fit_title(&parts, 2, 200), " sfsl · teleop · recording → demos/a-long-file-name.csv · 12 rows ");
+        assert_eq!(fit_title(&parts, 2, 61), " teleop · recording → demos/a-long-file-name.csv · 12 rows ");
+        assert_eq!(fit_title(&parts, 2, 60), " recording → demos/a-long-file-name.csv · 12 rows ");
+        let t = fit_title(&parts, 2, 40);
+        assert!(t.chars().count() <= 38 && t.contains("12 rows") && t.contains("…") && t.contains(".csv"), "{t}");
+    }
+
+    #[test]
+    fn the_key_bar_always_ends_with_help_and_quit() {
+        let keys = [("↑", "straight"), ("← →", "turn"), ("[ ]", "turn size"), ("?", "keys"), ("q", "quit")];
+        let text = |w| keys_line(&keys, w).spans.iter().map(|s| s.content.to_string()).collect::<String>();
+        assert!(text(200).contains("turn size"));
+        let short = text(30);
+        assert!(short.contains("? keys") && short.contains("q quit") && short.chars().count() <= 30, "{short}");
     }
 }

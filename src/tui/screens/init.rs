@@ -8,13 +8,13 @@ use ratatui::layout::Rect;
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
+use std::cell::Cell;
 
 use super::{Action, Ctx};
 use crate::agent::{Agent, Method};
-use crate::control::fuzzy::RULE_23;
 use crate::experiment::initial_agent;
 use crate::learn::{CANDIDATES, Supervision, Worths, fsl};
-use crate::tui::widgets::{DIM, LABEL, worth};
+use crate::tui::widgets::{DIM, LABEL, fit_title, worth, worth_short};
 
 /// Where the worth initialisation takes its demonstrations from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,14 +31,27 @@ pub struct Init {
     method: Method,
     /// The agent learning would start from (its worths are shown).
     start: Box<dyn Agent>,
+    /// The rule shown bold, and scrolled to: the plotted rule of the learning screen.
+    focus: usize,
+    /// The first rule row shown, once the user scrolls (until then, around `focus`).
+    top: Option<usize>,
+    /// How many rule rows the last frame had room for.
+    rows_shown: Cell<usize>,
 }
 
 impl Init {
     /// Fig. 5 on the demonstrations of `source` (`label` names them), and `method`'s start
     /// with the learning run's seed, exactly as a batch run with that seed starts.
-    pub fn new(ctx: &Ctx, source: Source, label: String, supervision: Supervision, method: Method) -> Init {
+    pub fn new(
+        ctx: &Ctx,
+        source: Source,
+        label: String,
+        supervision: Supervision,
+        method: Method,
+        focus: usize,
+    ) -> Init {
         let start = initial_agent(method, &supervision, &ctx.ws.cfg, ctx.ws.seed);
-        Init { source, label, supervision, method, start }
+        Init { source, label, supervision, method, start, focus, top: None, rows_shown: Cell::new(24) }
     }
 
     pub fn source(&self) -> Source {
@@ -71,14 +84,27 @@ impl Init {
                 Some(Action::Init { method: self.method, source: other })
             }
             KeyCode::Char('b') | KeyCode::Backspace => Some(Action::Teleop),
+            KeyCode::Char('c') => Some(Action::Compare),
+            KeyCode::Up | KeyCode::Down | KeyCode::PageUp | KeyCode::PageDown => {
+                let room = self.rows_shown.get().max(1);
+                let top =
+                    self.top.unwrap_or_else(|| self.focus.saturating_sub(room / 2)).min(24usize.saturating_sub(room));
+                let step = if matches!(k.code, KeyCode::PageUp | KeyCode::PageDown) { room } else { 1 };
+                let down = matches!(k.code, KeyCode::Down | KeyCode::PageDown);
+                let top = if down { top + step } else { top.saturating_sub(step) };
+                self.top = Some(top.min(24usize.saturating_sub(room)));
+                None
+            }
             _ => None,
         }
     }
 
-    pub const KEYS: [(&'static str, &'static str); 6] = [
+    pub const KEYS: [(&'static str, &'static str); 8] = [
         ("enter", "start learning"),
         ("m", "SFSL/FSL/SFSL-P"),
+        ("c", "compare two"),
         ("d", "demo source"),
+        ("↑ ↓", "scroll"),
         ("b", "back to teleop"),
         ("?", "keys"),
         ("q", "quit"),
@@ -92,34 +118,45 @@ impl Init {
 
     pub fn render(&self, area: Rect, buf: &mut Buffer) {
         let src = if self.source == Source::Recording { "this recording" } else { "file" };
-        let title = format!(
-            " worth initialisation (Fig. 5) · {} · {} · {} pairs from {} ({src}) ",
-            self.method.label(),
-            self.method.about(),
-            self.supervision.pairs.len(),
-            self.label
-        );
+        let parts = [
+            (1, "worth initialisation (Fig. 5)".to_string()),
+            (0, self.method.label().to_string()),
+            (2, self.method.about().to_string()),
+            (0, format!("{} pairs from {} ({src})", self.supervision.pairs.len(), self.label)),
+        ];
+        let title = fit_title(&parts, 3, area.width);
         let block = Block::bordered().title(title);
         let inner = block.inner(area);
         block.render(area, buf);
         let w = self.worths();
         let counts = &self.supervision.counts;
-        let mut lines = Vec::new();
-        let mut head = vec![Span::styled(format!("{:>4} {:<11}{:>6} ", "rule", "θ F R L", "Σc"), LABEL)];
+        // Narrow terminals get narrower columns: the whole table still fits 80 columns.
+        let wide = inner.width >= 110;
+        let col = if wide { 5 } else { 4 };
+        let mut head = if wide {
+            vec![Span::styled(format!("{:>4} {:<11}{:>6} ", "rule", "θ F R L", "Σc"), LABEL)]
+        } else {
+            vec![Span::styled(format!("{:>2} {:<4}{:>5} ", "#", "θFRL", "Σc"), LABEL)]
+        };
         for o in CANDIDATES {
-            head.push(Span::styled(format!("{o:>5}"), LABEL));
+            head.push(Span::styled(format!("{o:>col$}"), LABEL));
         }
-        head.push(Span::styled("   start (greedy, worth)", LABEL));
-        lines.push(Line::from(head));
+        head.push(Span::styled(if wide { "   start (greedy, worth)" } else { " start" }, LABEL));
         let max = counts.0.iter().flatten().copied().max().unwrap_or(1).max(1);
+        let mut rows = Vec::new();
         for rule in 0..24 {
             let c = &counts.0[rule];
             let total: u32 = c.iter().sum();
-            let t = ["Neg ", "Zero", "Pos "][rule / 8];
             let nf = |b: usize| if b == 1 { 'N' } else { 'F' };
-            let desc = format!("{t} {} {} {}", nf((rule >> 2) & 1), nf((rule >> 1) & 1), nf(rule & 1));
-            let style = if rule == RULE_23 { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
-            let mut spans = vec![Span::styled(format!("{:>4} {:<11}{:>6} ", rule + 1, desc, total), style)];
+            let (f, r, l) = (nf((rule >> 2) & 1), nf((rule >> 1) & 1), nf(rule & 1));
+            let style = if rule == self.focus { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
+            let mut spans = if wide {
+                let t = ["Neg ", "Zero", "Pos "][rule / 8];
+                vec![Span::styled(format!("{:>4} {:<11}{:>6} ", rule + 1, format!("{t} {f} {r} {l}"), total), style)]
+            } else {
+                let t = ['N', 'Z', 'P'][rule / 8];
+                vec![Span::styled(format!("{:>2} {t}{f}{r}{l}{:>5} ", rule + 1, total), style)]
+            };
             for &v in c {
                 let heat = if v == 0 {
                     DIM
@@ -133,18 +170,21 @@ impl Init {
                         Color::Green
                     })
                 };
-                spans.push(Span::styled(if v == 0 { format!("{:>5}", "·") } else { format!("{v:>5}") }, heat));
+                spans.push(Span::styled(if v == 0 { format!("{:>col$}", "·") } else { format!("{v:>col$}") }, heat));
             }
-            let row = &w.0[rule];
-            let (best, bw) = fsl::first_best(row);
+            let (best, bw) = fsl::first_best(&w.0[rule]);
             if total > 0 || bw != 0.0 {
-                spans.push(Span::raw(format!("   {:>4.0}° {}", CANDIDATES[best], worth(bw))));
+                spans.push(Span::raw(if wide {
+                    format!("   {:>4.0}° {}", CANDIDATES[best], worth(bw))
+                } else {
+                    format!(" {:>3.0} {:>7}", CANDIDATES[best], worth_short(bw))
+                }));
             }
-            lines.push(Line::from(spans));
+            rows.push(Line::from(spans));
         }
-        lines.push(Line::raw(""));
+        let mut foot = Vec::new();
         if self.supervision.pairs.is_empty() && self.method.supervised() {
-            lines.push(Line::from(Span::styled(
+            foot.push(Line::from(Span::styled(
                 format!(
                     " No demonstration pairs (avoid rows) here: {} has nothing to learn from. m: FSL.",
                     self.method.label()
@@ -152,10 +192,33 @@ impl Init {
                 Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD),
             )));
         }
-        lines.push(Line::from(Span::styled(
-            "Counts per rule (rows) and candidate action (columns); rule 23 (bold) is Fig. 10's. Enter starts learning.",
+        foot.push(Line::from(Span::styled(
+            if wide {
+                format!(
+                    "Counts per rule (rows) and candidate action (columns); rule {} (bold) is the plotted one. Enter starts learning.",
+                    self.focus + 1
+                )
+            } else {
+                format!("Fig. 5's counts; rule {} (bold) is the plotted one. Enter: learn.", self.focus + 1)
+            },
             DIM,
         )));
+        // The rows that fit between the header and the footer, scrolled to the plotted
+        // rule unless the user scrolled.
+        let room = usize::from(inner.height).saturating_sub(2 + foot.len()).max(1);
+        self.rows_shown.set(room);
+        let top = self.top.unwrap_or_else(|| self.focus.saturating_sub(room / 2)).min(24usize.saturating_sub(room));
+        let mut lines = vec![Line::from(head)];
+        lines.extend(rows.into_iter().skip(top).take(room));
+        if room < 24 {
+            lines.push(Line::from(Span::styled(
+                format!(" rules {}-{} of 24 (↑ ↓ scroll)", top + 1, (top + room).min(24)),
+                DIM,
+            )));
+        } else {
+            lines.push(Line::raw(""));
+        }
+        lines.extend(foot);
         Paragraph::new(lines).render(inner, buf);
     }
 }

@@ -5,19 +5,19 @@
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::{Constraint, Layout, Rect};
-use ratatui::style::{Color, Modifier, Style};
-use ratatui::symbols::Marker;
+use ratatui::style::{Color, Style};
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Sparkline, Widget};
+use ratatui::widgets::{Block, Paragraph, Sparkline, Widget};
 use std::time::{Duration, Instant};
 
 use super::{Action, Ctx, FLASH_FRAMES};
 use crate::agent::{Controller, Method};
-use crate::control::describe_rule;
 use crate::experiment::Learning;
-use crate::learn::{CANDIDATES, N_CAND, fsl};
+use crate::learn::init::Counts;
+use crate::learn::{Supervision, Worths, fsl};
 use crate::tui::history::{Bounded, WorthHistory};
-use crate::tui::widgets::{DIM, LABEL, LiveArena, kv, signed_deg, split_side};
+use crate::tui::rule_view::{RuleView, Tries, View};
+use crate::tui::widgets::{DIM, LABEL, LiveArena, fit_title, kv, signed_deg, split_side};
 
 use super::teleop::TRAIL_POINTS;
 
@@ -30,29 +30,20 @@ pub const EPISODE_POINTS: usize = 1000;
 /// Time spent learning per frame at "fastest".
 pub const FAST_BUDGET: Duration = Duration::from_millis(14);
 
-/// One colour per candidate action, -45 ... 45.
-pub const CANDIDATE_COLORS: [Color; N_CAND] = [
-    Color::Red,
-    Color::LightRed,
-    Color::Yellow,
-    Color::LightYellow,
-    Color::Green,
-    Color::LightGreen,
-    Color::White,
-    Color::LightCyan,
-    Color::Cyan,
-    Color::LightBlue,
-    Color::Blue,
-    Color::LightMagenta,
-    Color::Magenta,
-];
-
 /// How the run was set up, and how fast it goes.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pace {
     pub rule: usize,
     pub speed_index: usize,
     pub fastest: bool,
+    /// The picture of the plotted rule.
+    pub view: View,
+}
+
+impl Default for Pace {
+    fn default() -> Pace {
+        Pace { rule: crate::control::fuzzy::RULE_23, speed_index: 6, fastest: false, view: View::Ranked }
+    }
 }
 
 /// The live learning screen's state.
@@ -69,16 +60,27 @@ pub struct Learn {
     flash: u32,
     source_label: String,
     pairs: usize,
+    /// The demonstration counts (Fig. 5) the run started from.
+    counts: Counts,
+    tries: Tries,
+    view: View,
 }
 
 impl Learn {
     /// A fresh view of `learning` (just started) of `method`, learning from `pairs`
     /// demonstration pairs of `source_label`, at `pace`.
-    pub fn new(method: Method, learning: Learning, source_label: String, pairs: usize, pace: Pace) -> Learn {
+    pub fn new(
+        method: Method,
+        learning: Learning,
+        source_label: String,
+        supervision: &Supervision,
+        pace: Pace,
+    ) -> Learn {
         let mut history = WorthHistory::new(HISTORY_POINTS);
         if let Some(w) = learning.agent().worths() {
             history.record(0, w);
         }
+        let tries = Tries::new(learning.agent().worths().unwrap_or(&Worths::default()));
         let mut trail = Bounded::new(TRAIL_POINTS);
         trail.push(learning.env().pose().pos());
         Learn {
@@ -93,12 +95,15 @@ impl Learn {
             paused: false,
             flash: 0,
             source_label,
-            pairs,
+            pairs: supervision.pairs.len(),
+            counts: supervision.counts.clone(),
+            tries,
+            view: pace.view,
         }
     }
 
     pub fn pace(&self) -> Pace {
-        Pace { rule: self.rule, speed_index: self.speed_index, fastest: self.fastest }
+        Pace { rule: self.rule, speed_index: self.speed_index, fastest: self.fastest, view: self.view }
     }
 
     pub fn method(&self) -> Method {
@@ -136,6 +141,7 @@ impl Learn {
                 && let Some(w) = self.learning.agent().worths()
             {
                 self.history.record(self.learning.agent().learning_steps(), w);
+                self.tries.update(w);
             }
             if o.transition.failure {
                 self.flash = FLASH_FRAMES;
@@ -166,6 +172,7 @@ impl Learn {
             KeyCode::Char('f') => self.fastest = !self.fastest,
             KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
             KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
+            KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
             KeyCode::Char('m') => return Some(Action::RestartWith(super::init::next_method(self.method))),
             KeyCode::Char('e') => return Some(Action::RunTests),
             KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
@@ -189,30 +196,41 @@ impl Learn {
         changed
     }
 
-    pub const KEYS: [(&'static str, &'static str); 10] = [
+    /// By priority: what does not fit the key bar is in `?`.
+    pub const KEYS: [(&'static str, &'static str); 11] = [
         ("space", "pause"),
-        ("n", "step"),
+        ("e", "test"),
         ("+/-", "speed"),
         ("f", "fastest"),
         ("< >", "rule"),
+        ("v", "view"),
         ("m", "SFSL/FSL/SFSL-P"),
-        ("e", "test"),
+        ("n", "step"),
         ("b", "teleop"),
         ("?", "keys"),
         ("q", "quit"),
     ];
 
-    pub const HELP: [&'static str; 3] = [
+    pub const HELP: [&'static str; 6] = [
         "",
-        "The chart is Fig. 10: the worths of one rule's 13",
-        "candidates over learning steps; bold: the greedy pick.",
+        "The rule panel is Fig. 10: one rule's 13 candidates ranked by",
+        "their worth now; ▶ the greedy pick, ★ the supervisor's favourite,",
+        "tried: updates so far, demo: Fig. 5's counts. Below, the history",
+        "with the greedy and demonstrated lines bold. v: the 13-line chart.",
+        "< > picks the rule.",
     ];
 
     pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
         let (left, right) = split_side(area, side);
-        let title =
-            format!(" sfsl · learning · {} · {} · seed {} ", self.method.label(), ctx.ws.arena_label, ctx.ws.seed);
+        let parts = [
+            (3, "sfsl".to_string()),
+            (1, "learning".to_string()),
+            (0, self.method.label().to_string()),
+            (2, ctx.ws.arena_label.clone()),
+            (1, format!("seed {}", ctx.ws.seed)),
+        ];
+        let title = fit_title(&parts, 3, left.width);
         let env = self.learning.env();
         LiveArena {
             title,
@@ -223,11 +241,12 @@ impl Learn {
             cache: ctx.raster,
         }
         .render(left, buf);
+        let prog_rows = if right.width < 52 { 8 } else { 9 };
         let [prog, coll, chart] =
-            Layout::vertical([Constraint::Length(9), Constraint::Length(5), Constraint::Min(8)]).areas(right);
+            Layout::vertical([Constraint::Length(prog_rows), Constraint::Length(5), Constraint::Min(8)]).areas(right);
         self.progress(ctx, prog, buf);
         self.collisions(ctx, coll, buf);
-        self.worth_chart(chart, buf);
+        self.worth_panel(ctx, chart, buf);
     }
 
     fn progress(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
@@ -260,33 +279,62 @@ impl Learn {
         let steps = lr.agent().learning_steps();
         let alpha = fsl::learning_rate(cfg.fsl.alpha0, cfg.fsl.tau, steps);
         let mu = Controller::new(cfg).firing(obs).mu_of(self.rule);
-        let lines = vec![
-            kv(&[
-                ("episode", format!("{} / {}", lr.episode_number(), p.max_episodes)),
-                ("step", format!("{} / {}", env.episode().steps, p.max_steps)),
-            ]),
-            kv(&[("streak", format!("{} / {} failure-free episodes", lr.streak(), p.success_streak))]),
-            kv(&[("LDI", ldi)]),
-            kv(&[
-                ("behaviour", obs.behaviour.as_str().to_string()),
-                (&format!("rule {} μ", self.rule + 1), format!("{mu:.2}")),
-            ]),
-            kv(&[
-                ("S_left", format!("{:.0}", g.left)),
-                ("S_front", format!("{:.0}", g.front)),
-                ("S_right", format!("{:.0}", g.right)),
-                ("θ", signed_deg(obs.theta_deg)),
-            ]),
-            kv(&[("learning steps", steps.to_string()), ("α", format!("{alpha:.3}")), ("speed", speed)]),
-            Line::from(Span::styled(
-                if self.method.supervised() {
-                    format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label)
-                } else {
-                    format!(" demonstrations: not used ({})", self.method.about())
-                },
-                DIM,
-            )),
-        ];
+        // Under 50 columns the same lines in short words.
+        let narrow = area.width < 52;
+        let mut lines = if narrow {
+            vec![
+                kv(&[
+                    ("episode", format!("{}/{}", lr.episode_number(), p.max_episodes)),
+                    ("step", format!("{}/{}", env.episode().steps, p.max_steps)),
+                ]),
+                kv(&[
+                    ("streak", format!("{} / {}", lr.streak(), p.success_streak)),
+                    ("LDI", if lr.done() { lr.ldi().to_string() } else { "-".into() }),
+                ]),
+                kv(&[
+                    ("L", format!("{:.0}", g.left)),
+                    ("F", format!("{:.0}", g.front)),
+                    ("R", format!("{:.0}", g.right)),
+                    ("θ", signed_deg(obs.theta_deg)),
+                ]),
+                kv(&[
+                    (obs.behaviour.as_str(), String::new()),
+                    (&format!("rule {} μ", self.rule + 1), format!("{mu:.2}")),
+                ]),
+                kv(&[("steps", steps.to_string()), ("α", format!("{alpha:.3}")), ("", speed.clone())]),
+            ]
+        } else {
+            Vec::new()
+        };
+        if lines.is_empty() {
+            lines = vec![
+                kv(&[
+                    ("episode", format!("{} / {}", lr.episode_number(), p.max_episodes)),
+                    ("step", format!("{} / {}", env.episode().steps, p.max_steps)),
+                ]),
+                kv(&[("streak", format!("{} / {} failure-free episodes", lr.streak(), p.success_streak))]),
+                kv(&[("LDI", ldi)]),
+                kv(&[
+                    ("behaviour", obs.behaviour.as_str().to_string()),
+                    (&format!("rule {} μ", self.rule + 1), format!("{mu:.2}")),
+                ]),
+                kv(&[
+                    ("S_left", format!("{:.0}", g.left)),
+                    ("S_front", format!("{:.0}", g.front)),
+                    ("S_right", format!("{:.0}", g.right)),
+                    ("θ", signed_deg(obs.theta_deg)),
+                ]),
+                kv(&[("learning steps", steps.to_string()), ("α", format!("{alpha:.3}")), ("speed", speed)]),
+            ];
+        }
+        lines.push(Line::from(Span::styled(
+            if self.method.supervised() {
+                format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label)
+            } else {
+                format!(" demonstrations: not used ({})", self.method.about())
+            },
+            DIM,
+        )));
         Paragraph::new(lines).block(Block::bordered().title(" progress ")).render(area, buf);
     }
 
@@ -296,10 +344,16 @@ impl Learn {
         let inner = block.inner(area);
         block.render(area, buf);
         let [a, b] = Layout::vertical([Constraint::Length(1), Constraint::Min(1)]).areas(inner);
+        let early = ctx.ws.cfg.protocol.early_episodes;
+        let (this, first) = if inner.width < 50 {
+            ("now".to_string(), format!("first {early}"))
+        } else {
+            ("this episode".to_string(), format!("first {early} episodes"))
+        };
         kv(&[
-            ("this episode", lr.env().episode().failures.to_string()),
+            (&this, lr.env().episode().failures.to_string()),
             ("total", lr.total_failures().to_string()),
-            (&format!("first {} episodes", ctx.ws.cfg.protocol.early_episodes), lr.early_failures().to_string()),
+            (&first, lr.early_failures().to_string()),
         ])
         .render(a, buf);
         let [label, bars] = Layout::horizontal([Constraint::Length(16), Constraint::Min(1)]).areas(b);
@@ -314,59 +368,49 @@ impl Learn {
         Sparkline::default().data(&data).style(Style::new().fg(Color::Red)).render(bars, buf);
     }
 
-    fn worth_chart(&self, area: Rect, buf: &mut Buffer) {
-        let rule = self.rule;
-        let title = format!(" rule {} ({}) ", rule + 1, describe_rule(rule));
-        let block = Block::bordered().title(title);
-        let inner = block.inner(area);
-        block.render(area, buf);
-        let [plot, legend] = Layout::horizontal([Constraint::Min(10), Constraint::Length(15)]).areas(inner);
-        let greedy = self.learning.agent().worths().map_or(0, |w| fsl::first_best(w.rule(rule)).0);
-        let (lo, hi) = self.history.range(rule);
-        let (lo, hi) =
-            if hi - lo < 1e-9 { (lo - 0.1, hi + 0.1) } else { (lo - 0.05 * (hi - lo), hi + 0.05 * (hi - lo)) };
-        let xmax = (self.history.last_step.max(1)) as f64;
-        let datasets: Vec<Dataset> = (0..N_CAND)
-            .map(|j| {
-                let mut st = Style::new().fg(CANDIDATE_COLORS[j]);
-                if j == greedy {
-                    st = st.add_modifier(Modifier::BOLD);
-                }
-                Dataset::default()
-                    .marker(Marker::Braille)
-                    .graph_type(GraphType::Line)
-                    .style(st)
-                    .data(&self.history.lines[rule][j])
-            })
-            .collect();
-        Chart::new(datasets)
-            .x_axis(Axis::default().bounds([0.0, xmax]).labels(vec![
-                Line::raw("0"),
-                Line::raw("step"),
-                Line::raw(format!("{xmax:.0}")),
-            ]))
-            .y_axis(Axis::default().bounds([lo, hi]).labels(vec![
-                Line::raw(format!("{lo:.2}")),
-                Line::raw(format!("{:.2}", (lo + hi) / 2.0)),
-                Line::raw(format!("{hi:.2}")),
-            ]))
-            .legend_position(None)
-            .render(plot, buf);
-        let mut lines = Vec::new();
-        for k in 0..7 {
-            let mut spans = Vec::new();
-            for j in [k, k + 7] {
-                if j < N_CAND {
-                    let mut st = Style::new().fg(CANDIDATE_COLORS[j]);
-                    if j == greedy {
-                        st = st.add_modifier(Modifier::BOLD | Modifier::REVERSED);
-                    }
-                    spans.push(Span::styled(format!("{:>3} ──", CANDIDATES[j]), st));
-                    spans.push(Span::raw(" "));
-                }
-            }
-            lines.push(Line::from(spans));
+    fn worth_panel(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        self.render_rule(ctx, area, buf, String::new());
+    }
+
+    /// The plotted rule's panel of this run, its title starting with `prefix`.
+    pub fn render_rule(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer, prefix: String) {
+        let Some(w) = self.learning.agent().worths() else {
+            Paragraph::new(Line::from(Span::styled(" this method has no worths to show", DIM)))
+                .block(Block::bordered().title(format!(" {prefix}worths ")))
+                .render(area, buf);
+            return;
+        };
+        let mu = Controller::new(&ctx.ws.cfg).firing(self.learning.env().observation()).mu_of(self.rule);
+        RuleView {
+            rule: self.rule,
+            worths: w,
+            history: &self.history,
+            tries: &self.tries,
+            counts: self.method.supervised().then_some(&self.counts),
+            mu,
+            view: self.view,
+            prefix,
         }
-        Paragraph::new(lines).render(legend, buf);
+        .render(area, buf);
+    }
+
+    /// The run's arena panel (the robot, its trail, start and goal) with `title`.
+    pub fn render_arena(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer, title: String) {
+        let env = self.learning.env();
+        LiveArena {
+            title,
+            env,
+            flash: self.flash > 0,
+            start: env.start().pos(),
+            trail: &self.trail,
+            cache: ctx.raster,
+        }
+        .render(area, buf);
+    }
+
+    /// The plotted rule and the view, set from outside (compare mode moves both runs).
+    pub fn set_rule(&mut self, rule: usize, view: View) {
+        self.rule = rule;
+        self.view = view;
     }
 }

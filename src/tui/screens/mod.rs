@@ -4,6 +4,7 @@
 //! [`Action`] when the answer needs the rest of the workbench; [`App`](super::App) does
 //! it.
 
+pub mod compare;
 pub mod init;
 pub mod learn;
 pub mod teleop;
@@ -59,4 +60,6 @@ pub enum Action {
     RestartWith(Method),
     /// The greedy test of the current worths.
     RunTests,
+    /// Two learners side by side: the method shown and another.
+    Compare,
 }

@@ -17,7 +17,7 @@ use crate::seeds::{SimRng, rng_for, stream};
 use crate::sim::Pose;
 use crate::task::Env;
 use crate::tui::history::Bounded;
-use crate::tui::widgets::{DIM, LiveArena, kv, signed_deg, split_side};
+use crate::tui::widgets::{DIM, LiveArena, fit_title, kv, signed_deg, split_side};
 
 /// Turn sizes of the keyboard joystick (degrees).
 pub const TURN_SIZES: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 30.0, 45.0];
@@ -341,7 +341,14 @@ impl Teleop {
             (true, false) => format!("recording paused → {}", self.label),
             (false, _) => "not recording".to_string(),
         };
-        let title = format!(" sfsl · teleop · {} · {} · {} rows ", ctx.ws.arena_label, rec, self.rows.len());
+        let parts = [
+            (3, "sfsl".to_string()),
+            (1, "teleop".to_string()),
+            (2, ctx.ws.arena_label.clone()),
+            (0, rec),
+            (0, format!("{} rows", self.rows.len())),
+        ];
+        let title = fit_title(&parts, 3, left.width);
         LiveArena {
             title,
             env: &self.env,

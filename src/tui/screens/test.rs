@@ -13,7 +13,7 @@ use super::{Action, Ctx};
 use crate::agent::Method;
 use crate::experiment::RouteResult;
 use crate::tui::arena_view::{ArenaView, GOAL, PathLayer, START, TRAIL};
-use crate::tui::widgets::{LABEL, kv, split_side};
+use crate::tui::widgets::{LABEL, fit_title, kv, split_side};
 
 /// The test screen's state.
 #[derive(Debug, Clone)]
@@ -59,13 +59,14 @@ impl Test {
         let ai = self.arena_index.min(tests.len().saturating_sub(1));
         let arena = &tests[ai];
         let when = if self.after_learning { "after learning" } else { "learning not finished" };
-        let title = format!(
-            " sfsl · greedy test · {} · {} ({}/{}) · {when} ",
-            self.method.label(),
-            arena.name,
-            ai + 1,
-            tests.len()
-        );
+        let parts = [
+            (3, "sfsl".to_string()),
+            (1, "greedy test".to_string()),
+            (0, self.method.label().to_string()),
+            (0, format!("{} ({}/{})", arena.name, ai + 1, tests.len())),
+            (2, when.to_string()),
+        ];
+        let title = fit_title(&parts, 3, left.width);
         let block = Block::bordered().title(title);
         let inner = block.inner(left);
         block.render(left, buf);
@@ -98,24 +99,31 @@ impl Test {
             numbered: true,
         }
         .render(inner, buf);
-        let mut lines = vec![Line::from(Span::styled(
-            format!(" {:<8}{:>6}{:>8}{:>9}{:>6}{:>11}", "arena", "route", "reached", "failures", "steps", "distance"),
-            LABEL,
-        ))];
+        // Under 50 columns the table leaves out the steps and uses short headings.
+        let narrow = right.width < 51;
+        let head = if narrow {
+            format!(" {:<8}{:>2}{:>4}{:>5}{:>11}", "arena", "#", "ok", "fail", "distance")
+        } else {
+            format!(" {:<8}{:>6}{:>8}{:>9}{:>6}{:>11}", "arena", "route", "reached", "failures", "steps", "distance")
+        };
+        let mut lines = vec![Line::from(Span::styled(head, LABEL))];
         for r in &self.results {
             let st = if r.arena_index == ai { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
-            lines.push(Line::from(Span::styled(
+            let ok = if r.reached { "yes" } else { "no" };
+            let row = if narrow {
+                format!(" {:<8}{:>2}{:>4}{:>5}{:>8.1} cm", r.arena, r.route + 1, ok, r.failures, r.distance_cm)
+            } else {
                 format!(
                     " {:<8}{:>6}{:>8}{:>9}{:>6}{:>8.1} cm",
                     r.arena,
                     r.route + 1,
-                    if r.reached { "yes" } else { "no" },
+                    ok,
                     r.failures,
                     r.steps,
                     r.distance_cm
-                ),
-                st,
-            )));
+                )
+            };
+            lines.push(Line::from(Span::styled(row, st)));
         }
         let reached: Vec<&RouteResult> = self.results.iter().filter(|r| r.reached).collect();
         let fails: u32 = self.results.iter().map(|r| r.failures).sum();
@@ -133,10 +141,9 @@ impl Test {
             Span::styled(" S1", START),
             Span::raw(" "),
             Span::styled("G1", GOAL),
-            Span::raw(" route 1's start and goal  "),
-            Span::styled(". , : ;", TRAIL),
-            Span::raw(" routes 1-4"),
+            Span::raw(" route 1's start and goal"),
         ]));
+        lines.push(Line::from(vec![Span::styled(" . , : ;", TRAIL), Span::raw(" paths of routes 1, 2, 3, 4")]));
         Paragraph::new(lines).block(Block::bordered().title(" routes ")).render(right, buf);
     }
 }

@@ -1,0 +1,277 @@
+//! Compare mode: the paper's claim is a comparison, so two learners (any two methods)
+//! learn on the same sequence of episodes (the same run seed: the same starts, goals and
+//! sensor streams as the batch's run of that seed), stepped together. For each, a small
+//! live arena with its episode, streak and LDI; one chart of cumulative failures per
+//! episode, both lines, to watch which one stops failing first; the plotted rule of both
+//! below. When both are done, their two rows of Table 1 for that seed, the same numbers
+//! as `sfsl --batch --runs 1 --seed S --methods A,B` (a test checks it).
+
+use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::{KeyCode, KeyEvent};
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Color, Modifier, Style};
+use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Widget};
+use std::time::{Duration, Instant};
+
+use super::learn::{FAST_BUDGET, Learn, SPEEDS};
+use super::{Action, Ctx};
+use crate::agent::Method;
+use crate::experiment::{RouteResult, run_tests};
+use crate::tui::rule_view::View;
+use crate::tui::widgets::{DIM, LABEL, kv};
+
+/// The colours of the two learners' lines.
+const COLOURS: [Color; 2] = [Color::Cyan, Color::Red];
+
+/// One learner's row of Table 1 for the seed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub method: Method,
+    pub ldi: u32,
+    pub train_failures: u32,
+    pub early_failures: u32,
+    pub test_failures: u32,
+    pub test_reached: u32,
+    pub test_routes: u32,
+    /// Mean traversed distance of the reached test routes.
+    pub test_distance_cm: Option<f64>,
+}
+
+impl Row {
+    fn new(l: &Learn, tests: &[RouteResult]) -> Row {
+        let r = l.learning();
+        let reached: Vec<&RouteResult> = tests.iter().filter(|t| t.reached).collect();
+        Row {
+            method: l.method(),
+            ldi: r.ldi(),
+            train_failures: r.total_failures(),
+            early_failures: r.early_failures(),
+            test_failures: tests.iter().map(|t| t.failures).sum(),
+            test_reached: reached.len() as u32,
+            test_routes: tests.len() as u32,
+            test_distance_cm: (!reached.is_empty())
+                .then(|| reached.iter().map(|t| t.distance_cm).sum::<f64>() / reached.len() as f64),
+        }
+    }
+}
+
+/// The compare screen's state.
+pub struct Compare {
+    runs: [Learn; 2],
+    rule: usize,
+    view: View,
+    speed_index: usize,
+    fastest: bool,
+    paused: bool,
+    /// Both rows, once both learners are done and tested.
+    rows: Option<[Row; 2]>,
+}
+
+impl Compare {
+    /// Two fresh runs of the same seed.
+    pub fn new(a: Learn, b: Learn) -> Compare {
+        let pace = a.pace();
+        Compare {
+            runs: [a, b],
+            rule: pace.rule,
+            view: pace.view,
+            speed_index: pace.speed_index,
+            fastest: false,
+            paused: false,
+            rows: None,
+        }
+    }
+
+    pub fn runs(&self) -> &[Learn; 2] {
+        &self.runs
+    }
+
+    /// The two rows of Table 1, once both are done.
+    pub fn rows(&self) -> Option<&[Row; 2]> {
+        self.rows.as_ref()
+    }
+
+    /// Both learners `n` steps further (each stops at its end), then, when both are
+    /// done, their greedy tests.
+    pub fn advance(&mut self, ctx: &Ctx, n: u32, deadline: Option<Instant>) {
+        for r in &mut self.runs {
+            r.advance(n, deadline);
+        }
+        if self.rows.is_none() && self.runs.iter().all(|r| r.learning().done()) {
+            let row =
+                |l: &Learn| Row::new(l, &run_tests(&ctx.ws.tests, &ctx.ws.cfg, l.learning().agent(), ctx.ws.seed));
+            self.rows = Some([row(&self.runs[0]), row(&self.runs[1])]);
+        }
+    }
+
+    pub fn tick(&mut self, ctx: &Ctx, now: Instant) -> bool {
+        if self.paused || self.rows.is_some() {
+            return false;
+        }
+        // Each learner gets half the frame's budget.
+        let half = Duration::from_micros(FAST_BUDGET.as_micros() as u64 / 2);
+        let n = if self.fastest { u32::MAX } else { SPEEDS[self.speed_index] };
+        for r in &mut self.runs {
+            r.advance(n, Some(Instant::now().max(now) + half));
+        }
+        self.advance(ctx, 0, None);
+        true
+    }
+
+    pub fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
+        match k.code {
+            KeyCode::Char(' ') => self.paused = !self.paused,
+            KeyCode::Char('+') | KeyCode::Char('=') => {
+                self.fastest = false;
+                self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1);
+            }
+            KeyCode::Char('-') => {
+                self.fastest = false;
+                self.speed_index = self.speed_index.saturating_sub(1);
+            }
+            KeyCode::Char('f') => self.fastest = !self.fastest,
+            KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
+            KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
+            KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
+            KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
+            _ => return None,
+        }
+        for r in &mut self.runs {
+            r.set_rule(self.rule, self.view);
+        }
+        None
+    }
+
+    /// By priority: what does not fit the key bar is in `?`.
+    pub const KEYS: [(&'static str, &'static str); 8] = [
+        ("space", "pause"),
+        ("+/-", "speed"),
+        ("f", "fastest"),
+        ("< >", "rule"),
+        ("v", "view"),
+        ("b", "teleop"),
+        ("?", "keys"),
+        ("q", "quit"),
+    ];
+
+    pub const HELP: [&'static str; 4] = [
+        "",
+        "Two learners on the same episodes (same starts, goals, seeds),",
+        "stepped together; the chart counts their failures episode by",
+        "episode. When both are done: their rows of Table 1 for the seed.",
+    ];
+
+    pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let big = area.width >= 120 && area.height >= 40;
+        let top_rows = if big { area.height * 2 / 5 } else { 7 };
+        let table_rows = if self.rows.is_some() { 4 } else { 0 };
+        let [top, table, bottom] =
+            Layout::vertical([Constraint::Length(top_rows), Constraint::Length(table_rows), Constraint::Min(4)])
+                .areas(area);
+        let [a, b, chart] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(top);
+        for (k, (run, at)) in self.runs.iter().zip([a, b]).enumerate() {
+            self.learner(ctx, run, at, buf, COLOURS[k], big);
+        }
+        self.chart(chart, buf);
+        if let Some(rows) = &self.rows {
+            self.table(rows, table, buf);
+        }
+        let [ra, rb] = Layout::horizontal([Constraint::Ratio(1, 2); 2]).areas(bottom);
+        for (run, at) in self.runs.iter().zip([ra, rb]) {
+            run.render_rule(ctx, at, buf, format!("{} · ", run.method().label()));
+        }
+    }
+
+    fn learner(&self, ctx: &Ctx, run: &Learn, area: Rect, buf: &mut Buffer, colour: Color, big: bool) {
+        let l = run.learning();
+        let p = &ctx.ws.cfg.protocol;
+        let ldi = if l.done() { l.ldi().to_string() } else { "-".into() };
+        let stats = vec![
+            kv(&[
+                ("episode", format!("{}/{}", l.episode_number(), p.max_episodes)),
+                ("streak", l.streak().to_string()),
+            ]),
+            kv(&[("failures", l.total_failures().to_string()), ("LDI", ldi)]),
+        ];
+        let title = format!(" {} · seed {} ", run.method().label(), ctx.ws.seed);
+        if big {
+            let [arena, text] = Layout::vertical([Constraint::Min(6), Constraint::Length(4)]).areas(area);
+            run.render_arena(ctx, arena, buf, title);
+            Paragraph::new(stats).block(Block::bordered()).render(text, buf);
+        } else {
+            let block =
+                Block::bordered().title(Span::styled(title, Style::new().fg(colour).add_modifier(Modifier::BOLD)));
+            Paragraph::new(stats).block(block).render(area, buf);
+        }
+    }
+
+    fn chart(&self, area: Rect, buf: &mut Buffer) {
+        let series: Vec<Vec<(f64, f64)>> = self
+            .runs
+            .iter()
+            .map(|r| {
+                let mut total = 0.0;
+                r.learning()
+                    .records()
+                    .iter()
+                    .enumerate()
+                    .map(|(k, e)| {
+                        total += f64::from(e.failures);
+                        ((k + 1) as f64, total)
+                    })
+                    .collect()
+            })
+            .collect();
+        let xmax = series.iter().map(|s| s.len()).max().unwrap_or(1).max(1) as f64;
+        let ymax = series.iter().filter_map(|s| s.last().map(|p| p.1)).fold(1.0, f64::max) * 1.1;
+        let datasets: Vec<Dataset> = series
+            .iter()
+            .zip(&self.runs)
+            .enumerate()
+            .map(|(k, (s, r))| {
+                Dataset::default()
+                    .name(r.method().label())
+                    .marker(Marker::Braille)
+                    .graph_type(GraphType::Line)
+                    .style(Style::new().fg(COLOURS[k]))
+                    .data(s)
+            })
+            .collect();
+        Chart::new(datasets)
+            .block(Block::bordered().title(" cumulative failures by episode "))
+            .x_axis(Axis::default().bounds([0.0, xmax]).labels(vec![Line::raw("1"), Line::raw(format!("{xmax:.0}"))]))
+            .y_axis(Axis::default().bounds([0.0, ymax]).labels(vec![Line::raw("0"), Line::raw(format!("{ymax:.0}"))]))
+            .legend_position(Some(ratatui::widgets::LegendPosition::TopLeft))
+            .render(area, buf);
+    }
+
+    fn table(&self, rows: &[Row; 2], area: Rect, buf: &mut Buffer) {
+        let mut lines = vec![Line::from(Span::styled(
+            format!(
+                " {:<12}{:>6}{:>9}{:>12}{:>9}{:>12}{:>9}",
+                "Table 1", "LDI", "FR1", "first 10", "FR2", "distance", "reached"
+            ),
+            LABEL,
+        ))];
+        for (k, r) in rows.iter().enumerate() {
+            lines.push(Line::from(Span::styled(
+                format!(
+                    " {:<12}{:>6}{:>9}{:>12}{:>9}{:>12}{:>9}",
+                    r.method.label(),
+                    r.ldi,
+                    r.train_failures,
+                    r.early_failures,
+                    r.test_failures,
+                    r.test_distance_cm.map_or("-".into(), |d| format!("{d:.1} cm")),
+                    format!("{} / {}", r.test_reached, r.test_routes)
+                ),
+                Style::new().fg(COLOURS[k]).add_modifier(Modifier::BOLD),
+            )));
+        }
+        lines
+            .push(Line::from(Span::styled(" this seed's rows, as `sfsl --batch --runs 1 --seed S` reports them", DIM)));
+        Paragraph::new(lines).render(area, buf);
+    }
+}
