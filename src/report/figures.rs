@@ -17,7 +17,8 @@ pub const BLOCK: usize = 10;
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
-/// One point of a learning curve: (first episode of the block, mean, sd, runs).
+/// One point of a learning curve: (first episode of the block, mean, sd, runs still
+/// learning in it).
 pub type CurvePoint = (f64, f64, f64, usize);
 
 fn err<E: std::fmt::Debug>(e: E) -> String {
@@ -62,51 +63,59 @@ pub fn candidate_color(j: usize) -> RGBColor {
     C[j]
 }
 
-/// Mean and sd over runs of a per-episode series, in blocks of [`BLOCK`] episodes,
-/// over the runs still learning in that block: (first episode, mean, sd, runs). Blocks
-/// where fewer than a fifth of the runs (at least two) are still learning are left out:
-/// their means are the noise of a few slow runs.
-pub fn curve(report: &Report, m: Method, steps: bool) -> Vec<CurvePoint> {
+/// Failures per episode over every run, in blocks of [`BLOCK`] episodes: a run that has
+/// finished learning counts as failing no more (0), so every curve runs to the episode
+/// the last run ended at and its area is the mean Failure Rate 1. Each point is (the
+/// block's first episode, mean, sd, runs still learning in it).
+pub fn curve(report: &Report, m: Method) -> Vec<CurvePoint> {
     let Some(mr) = report.method(m) else { return Vec::new() };
-    let series: Vec<&Vec<u32>> = mr
-        .runs
-        .iter()
-        .filter_map(|r| r.episodes.as_ref())
-        .map(|e| if steps { &e.steps } else { &e.failures })
-        .collect();
+    let series: Vec<&Vec<u32>> = mr.runs.iter().filter_map(|r| r.episodes.as_ref()).map(|e| &e.failures).collect();
     let longest = series.iter().map(|s| s.len()).max().unwrap_or(0);
-    let need = (series.len() / 5).max(2).min(series.len());
     let mut out = Vec::new();
     for b in (0..longest).step_by(BLOCK) {
-        if series.iter().filter(|s| s.len() > b).count() < need {
-            break;
-        }
         let vals: Vec<f64> = series
             .iter()
-            .filter(|s| s.len() > b)
             .map(|s| {
-                let block = &s[b..(b + BLOCK).min(s.len())];
-                block.iter().map(|&v| f64::from(v)).sum::<f64>() / block.len() as f64
+                let block = s.get(b..(b + BLOCK).min(s.len())).unwrap_or(&[]);
+                block.iter().map(|&v| f64::from(v)).sum::<f64>() / BLOCK as f64
             })
             .collect();
         let sd = if vals.len() >= 2 { stats::variance(&vals).sqrt() } else { 0.0 };
-        out.push((b as f64 + 1.0, stats::mean(&vals), sd, vals.len()));
+        let learning = series.iter().filter(|s| s.len() > b).count();
+        out.push((b as f64 + 1.0, stats::mean(&vals), sd, learning));
     }
     out
 }
 
-fn learning_panel(area: &Area, report: &Report, steps: bool) -> Result<(), String> {
+/// A tick label of a count: an integer, and never "-0".
+fn count_label(v: &f64) -> String {
+    let r = v.round();
+    format!("{}", if r == 0.0 { 0.0 } else { r })
+}
+
+/// A tick label of a worth: three significant digits, and never "-0".
+fn worth_label(v: &f64) -> String {
+    let r = (v * 1e3).round() / 1e3;
+    format!("{}", if r == 0.0 { 0.0 } else { r })
+}
+
+fn learning_panel(area: &Area, report: &Report, survival: bool) -> Result<(), String> {
     let methods: Vec<Method> = report.iter().map(|(m, _)| m).filter(|m| m.learns()).collect();
-    let curves: Vec<(Method, Vec<CurvePoint>)> = methods.iter().map(|&m| (m, curve(report, m, steps))).collect();
+    let curves: Vec<(Method, Vec<CurvePoint>)> = methods.iter().map(|&m| (m, curve(report, m))).collect();
     let xmax = curves.iter().flat_map(|(_, c)| c.iter().map(|p| p.0 + BLOCK as f64)).fold(10.0, f64::max);
-    let ymax = curves.iter().flat_map(|(_, c)| c.iter().map(|p| p.1 + p.2)).fold(1.0, f64::max) * 1.05;
-    let (title, ylabel) = if steps {
-        ("Steps per episode (mean ± sd, runs still learning)", "steps per episode")
+    let runs = f64::from(report.runs.max(1));
+    let ymax = if survival {
+        100.0
     } else {
-        ("Failures per episode (mean ± sd, runs still learning)", "failures per episode")
+        curves.iter().flat_map(|(_, c)| c.iter().map(|p| p.1 + p.2)).fold(1.0, f64::max) * 1.05
+    };
+    let (title, ylabel) = if survival {
+        ("Runs still learning (%): LDI is where each run leaves", "runs still learning (%)")
+    } else {
+        ("Failures per episode, all runs (mean ± sd; finished runs count 0)", "failures per episode")
     };
     let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 16))
+        .caption(title, ("sans-serif", 15))
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(50)
@@ -114,8 +123,10 @@ fn learning_panel(area: &Area, report: &Report, steps: bool) -> Result<(), Strin
         .map_err(err)?;
     chart
         .configure_mesh()
-        .x_desc(format!("learning episode (blocks of {BLOCK})"))
+        .x_desc(format!("learning episode (each point: the mean of {BLOCK} episodes)"))
         .y_desc(ylabel)
+        .x_label_formatter(&count_label)
+        .y_label_formatter(&|v| if survival { count_label(v) } else { format!("{v:.1}") })
         .light_line_style(WHITE)
         .draw()
         .map_err(err)?;
@@ -124,6 +135,15 @@ fn learning_panel(area: &Area, report: &Report, steps: bool) -> Result<(), Strin
             continue;
         }
         let color = method_color(*m);
+        if survival {
+            let pts: Vec<(f64, f64)> = c.iter().map(|p| (p.0, 100.0 * p.3 as f64 / runs)).collect();
+            chart
+                .draw_series(LineSeries::new(pts, color.stroke_width(2)))
+                .map_err(err)?
+                .label(m.label())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            continue;
+        }
         let mut band: Vec<(f64, f64)> = c.iter().map(|p| (p.0, p.1 + p.2)).collect();
         band.extend(c.iter().rev().map(|p| (p.0, (p.1 - p.2).max(0.0))));
         chart.draw_series(std::iter::once(Polygon::new(band, color.mix(0.15).filled()))).map_err(err)?;
@@ -151,9 +171,10 @@ fn side_by_side(height: u32, panel: impl Fn(&Area, bool) -> Result<(), String>) 
     Ok(s)
 }
 
-/// Learning curves: failures and steps per episode, each learning method.
+/// Learning curves: failures per episode over every run, and the share of runs still
+/// learning, each learning method.
 pub fn learning_curves(report: &Report) -> Result<String, String> {
-    side_by_side(440, |area, steps| learning_panel(area, report, steps))
+    side_by_side(440, |area, survival| learning_panel(area, report, survival))
 }
 
 /// Fig. 10: rule 23's 13 candidate worths over learning steps, run 0 of `m`.
@@ -198,17 +219,21 @@ pub fn rule23(report: &Report, m: Method) -> Result<Option<String>, String> {
             .configure_mesh()
             .x_desc("learning step (avoidance steps)")
             .y_desc("worth w(23, j)")
+            .x_label_formatter(&count_label)
+            .y_label_formatter(&worth_label)
             .draw()
             .map_err(err)?;
         for j in 0..CANDIDATES.len() {
             let color = candidate_color(j);
+            // -45 degrees (bold) is the hard left turn that rule 23 must learn (Fig. 10).
+            let hard_left = CANDIDATES[j] == -45.0;
             chart
                 .draw_series(LineSeries::new(
                     t.steps.iter().zip(&t.worths).map(|(&x, w)| (x as f64, w[j])),
-                    color.stroke_width(if CANDIDATES[j] == -45.0 { 3 } else { 1 }),
+                    color.stroke_width(if hard_left { 3 } else { 1 }),
                 ))
                 .map_err(err)?
-                .label(format!("{:+}°", CANDIDATES[j]))
+                .label(if hard_left { "-45° (bold): the turn to learn".to_string() } else { format!("{:+}°", CANDIDATES[j]) })
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
         }
         chart
@@ -433,7 +458,7 @@ pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<Figure>, Error> {
     if report.iter().any(|(m, _)| m.learns()) {
         out.push(figure(
             "learning-curves.svg".to_string(),
-            "Learning curves: failures and steps per episode, mean ± sd over the runs still learning, per method"
+            "Learning curves: failures per episode over every run (a run that finished counts 0), mean ± sd in blocks of 10 episodes, and the share of runs still learning, per method"
                 .to_string(),
             learning_curves(report),
         )?);
