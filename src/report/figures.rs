@@ -233,7 +233,11 @@ pub fn rule23(report: &Report, m: Method) -> Result<Option<String>, String> {
                     color.stroke_width(if hard_left { 3 } else { 1 }),
                 ))
                 .map_err(err)?
-                .label(if hard_left { "-45° (bold): the turn to learn".to_string() } else { format!("{:+}°", CANDIDATES[j]) })
+                .label(if hard_left {
+                    "-45° (bold): the turn to learn".to_string()
+                } else {
+                    format!("{:+}°", CANDIDATES[j])
+                })
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
         }
         chart

@@ -5,12 +5,14 @@
 //! ([`crate::experiment`]); running never imports reporting.
 
 pub mod figures;
+pub mod manifest;
 pub mod output;
 pub mod results;
 pub mod stats;
 pub mod sweep;
 pub mod table;
 
-pub use output::{check_dir_target, check_file_target, verify_dir, write_atomic, write_json, write_report_dir};
+pub use manifest::verify_dir;
+pub use output::{check_dir_target, check_file_target, write_atomic, write_json, write_report_dir};
 pub use results::Report;
 pub use table::{Metric, markdown, table};

@@ -5,25 +5,22 @@
 //!   file with its size and FNV-1a hash. The old manifest is removed before anything is
 //!   written, the files it listed that this run does not write are removed, temporary
 //!   files of an interrupted run are removed, and files sfsl did not write are never
-//!   touched. [`verify_dir`] tells a complete directory from a torn or edited one;
+//!   touched. [`super::manifest::verify_dir`] tells a complete directory from a torn or edited one;
 //!   `sfsl merge` relies on it.
 //!
 //! Failures are [`Error::Io`] values (status 1), never panics.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::path::Path;
 
 use super::figures;
+use super::manifest::{MANIFEST, Manifest, ManifestFile, read_manifest};
 use super::results::Report;
 use super::table;
-use crate::error::{Error, InputError};
-use crate::files::{TMP_PREFIX, TMP_SUFFIX, read_text_limited};
+use crate::error::Error;
+use crate::files::{TMP_PREFIX, TMP_SUFFIX};
 pub use crate::files::{check_dir_target, check_file_target, write_atomic};
 use crate::sim::Arena;
-use crate::sim::arena::fnv1a;
-
-/// The name of an output directory's manifest.
-pub const MANIFEST: &str = "manifest.json";
 
 /// `value` as pretty JSON with a final newline, for the file `path`.
 pub fn json_bytes(path: &Path, value: &impl Serialize) -> Result<Vec<u8>, Error> {
@@ -35,23 +32,6 @@ pub fn json_bytes(path: &Path, value: &impl Serialize) -> Result<Vec<u8>, Error>
 /// Writes `value` as pretty JSON with a final newline.
 pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), Error> {
     write_atomic(path, &json_bytes(path, value)?)
-}
-
-/// What a complete output directory holds.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Manifest {
-    /// The sfsl version that wrote it.
-    pub sfsl: String,
-    pub files: Vec<ManifestFile>,
-}
-
-/// One file of an output directory.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ManifestFile {
-    pub name: String,
-    pub bytes: u64,
-    /// FNV-1a of the file's bytes, hexadecimal.
-    pub fnv1a: String,
 }
 
 /// A file name of an output directory's own: one plain component, not hidden.
@@ -86,11 +66,7 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
             ));
         }
         write_atomic(&dir.join(name), bytes)?;
-        manifest.files.push(ManifestFile {
-            name: name.clone(),
-            bytes: bytes.len() as u64,
-            fnv1a: format!("{:016x}", fnv1a(bytes)),
-        });
+        manifest.files.push(ManifestFile::new(name, bytes));
     }
     // The files of the run before that this one did not write would look current.
     for f in old.iter().flat_map(|m| &m.files) {
@@ -99,39 +75,6 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
         }
     }
     write_json(&dir.join(MANIFEST), &manifest)
-}
-
-/// Reads an output directory's manifest.
-pub fn read_manifest(dir: &Path) -> Result<Manifest, InputError> {
-    let path = dir.join(MANIFEST);
-    let text = read_text_limited(&path).map_err(|e| InputError {
-        message: format!("{}; without it the directory is incomplete (an interrupted write?)", e.message),
-        ..e
-    })?;
-    serde_json::from_str(&text).map_err(|e| InputError {
-        path: path.clone(),
-        line: Some(e.line()),
-        column: Some(e.column()),
-        message: format!("not a manifest of sfsl: {e}"),
-    })
-}
-
-/// Checks that `dir` is a complete output directory and that `name` is as the manifest
-/// says (size and hash); returns the manifest.
-pub fn verify_dir(dir: &Path, name: &str) -> Result<Manifest, InputError> {
-    let m = read_manifest(dir)?;
-    let path = dir.join(name);
-    let Some(f) = m.files.iter().find(|f| f.name == name) else {
-        return Err(InputError::invalid(&path, format!("is not listed in {}", dir.join(MANIFEST).display())));
-    };
-    let bytes = std::fs::read(&path).map_err(|e| crate::error::io_error(&path, &e))?;
-    if bytes.len() as u64 != f.bytes || format!("{:016x}", fnv1a(&bytes)) != f.fnv1a {
-        return Err(InputError::invalid(
-            &path,
-            "differs from what its manifest.json recorded: the directory is torn or the file was changed",
-        ));
-    }
-    Ok(m)
 }
 
 /// The files of a report directory `dir`: `results.json`, every figure and `report.md`.
@@ -159,6 +102,7 @@ pub fn write_report_dir(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<
 
 #[cfg(test)]
 mod tests {
+    use super::super::manifest::verify_dir;
     use super::*;
 
     #[test]

@@ -318,7 +318,7 @@ impl Report {
         let mut parts = Vec::new();
         for d in dirs {
             let p = d.join("results.json");
-            crate::report::output::verify_dir(d, "results.json")?;
+            super::manifest::verify_dir(d, "results.json")?;
             let r = Report::load(&p)?;
             r.check().map_err(|m| InputError::invalid(&p, m))?;
             parts.push((p, r));

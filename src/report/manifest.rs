@@ -1,0 +1,70 @@
+//! The manifest of an output directory: written last by [`super::output::write_dir`], it
+//! lists every file with its size and FNV-1a hash, so a reader (`sfsl merge`) can tell a
+//! complete directory from a torn or edited one.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+use crate::error::InputError;
+use crate::files::read_text_limited;
+use crate::sim::arena::fnv1a;
+
+/// The name of an output directory's manifest.
+pub const MANIFEST: &str = "manifest.json";
+
+/// What a complete output directory holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The sfsl version that wrote it.
+    pub sfsl: String,
+    pub files: Vec<ManifestFile>,
+}
+
+impl ManifestFile {
+    /// The entry of the file `name` holding `bytes`.
+    pub fn new(name: &str, bytes: &[u8]) -> ManifestFile {
+        ManifestFile { name: name.to_string(), bytes: bytes.len() as u64, fnv1a: format!("{:016x}", fnv1a(bytes)) }
+    }
+}
+
+/// One file of an output directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ManifestFile {
+    pub name: String,
+    pub bytes: u64,
+    /// FNV-1a of the file's bytes, hexadecimal.
+    pub fnv1a: String,
+}
+
+/// Reads an output directory's manifest.
+pub fn read_manifest(dir: &Path) -> Result<Manifest, InputError> {
+    let path = dir.join(MANIFEST);
+    let text = read_text_limited(&path).map_err(|e| InputError {
+        message: format!("{}; without it the directory is incomplete (an interrupted write?)", e.message),
+        ..e
+    })?;
+    serde_json::from_str(&text).map_err(|e| InputError {
+        path: path.clone(),
+        line: Some(e.line()),
+        column: Some(e.column()),
+        message: format!("not a manifest of sfsl: {e}"),
+    })
+}
+
+/// Checks that `dir` is a complete output directory and that `name` is as the manifest
+/// says (size and hash); returns the manifest.
+pub fn verify_dir(dir: &Path, name: &str) -> Result<Manifest, InputError> {
+    let m = read_manifest(dir)?;
+    let path = dir.join(name);
+    let Some(f) = m.files.iter().find(|f| f.name == name) else {
+        return Err(InputError::invalid(&path, format!("is not listed in {}", dir.join(MANIFEST).display())));
+    };
+    let bytes = std::fs::read(&path).map_err(|e| crate::error::io_error(&path, &e))?;
+    if bytes.len() as u64 != f.bytes || format!("{:016x}", fnv1a(&bytes)) != f.fnv1a {
+        return Err(InputError::invalid(
+            &path,
+            "differs from what its manifest.json recorded: the directory is torn or the file was changed",
+        ));
+    }
+    Ok(m)
+}
