@@ -24,6 +24,8 @@
 //!   [`report::table()`] or [`report::write_report_dir`].
 //! - **Record demonstrations**: [`demo::DemoWriter`], or the scripted supervisor
 //!   ([`demo::write_demo`]).
+//! - **Keep a controller**: [`SavedController`](experiment::SavedController) (`new`,
+//!   `save`, `load`, `test_runs`, `resume_learning`); [`export::c::source`] for a robot.
 //!
 //! # Where the paper lives
 //! Eqs. 2-6 in [`learn::fsl`] (as an agent: [`agent::FuzzySarsa`]), Fig. 5 and Eq. 8 in
@@ -37,8 +39,8 @@
 //! [`seeds`], [`config`] and [`error`] under everything; [`sim`] (the world), [`control`]
 //! (pure functions of a reading), [`task`] (the environment), [`learn`] (the
 //! mathematics), [`demo`] (demonstrations), [`agent`] (the learners), [`experiment`]
-//! (running), [`report`] (what results become), [`tui`] and [`bench`](mod@bench) (faces). Every
-//! arrow points down.
+//! (running), [`report`] (what results become), [`export`] (to a robot and to Webots),
+//! [`tui`] and [`bench`](mod@bench) (faces). Every arrow points down.
 
 #![forbid(unsafe_code)]
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used, clippy::panic))]
@@ -50,6 +52,7 @@ pub mod control;
 pub mod demo;
 pub mod error;
 pub mod experiment;
+pub mod export;
 pub mod files;
 pub mod learn;
 pub mod report;

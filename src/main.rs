@@ -16,10 +16,12 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use sfsl::agent::{Method, parse_list};
-use sfsl::experiment::run_batch;
+use sfsl::experiment::saved::config_hash;
 use sfsl::experiment::setup::{self, Inputs, Sources};
 use sfsl::experiment::sweep::{self, Param};
-use sfsl::report::{self, Report, write_json, write_report_dir};
+use sfsl::experiment::{Keep, SaveControllers, SavedController, run_batch};
+use sfsl::report::controller::{TestReport, TestRun};
+use sfsl::report::{self, Report, controller_files, listed_controllers, write_json, write_report_dir};
 use sfsl::sim::Arena;
 use sfsl::{Error, demo, tui};
 
@@ -78,6 +80,7 @@ impl Workbench {
             method,
             learn,
             compare: None,
+            resume: None,
         }
     }
 }
@@ -106,6 +109,9 @@ struct BatchArgs {
     /// Compute only runs A..B (0-based, end excluded) of the batch; `sfsl merge` joins slices.
     #[arg(long, value_name = "A..B", requires = "batch", value_parser = parse_range)]
     run_range: Option<(u32, u32)>,
+    /// Which runs' controllers --out writes to DIR/controllers/METHOD-seedS.toml.
+    #[arg(long, value_enum, value_name = "WHICH", default_value = "first", requires = "out")]
+    save_controllers: SaveControllers,
 }
 
 /// The inputs of an experiment, shared by `--batch` and `sweep`.
@@ -184,6 +190,15 @@ fn parse_pair(s: &str) -> Result<(Method, Method), String> {
     }
 }
 
+/// What `sfsl export` writes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ExportFormat {
+    /// A controller as one C99 file.
+    C,
+    /// An arena as a Webots world.
+    Wbt,
+}
+
 fn parse_methods(s: &str) -> Result<MethodList, String> {
     parse_list(s).map(MethodList)
 }
@@ -227,6 +242,9 @@ enum Cmd {
         /// Two learners side by side on the same episodes, e.g. sfsl,fsl.
         #[arg(long, value_name = "A,B", value_parser = parse_pair, conflicts_with = "method")]
         compare: Option<(Method, Method)>,
+        /// Go on learning from a saved controller (its method, seed and episodes).
+        #[arg(long, value_name = "FILE", conflicts_with_all = ["method", "compare"])]
+        controller: Option<PathBuf>,
         #[command(flatten)]
         ws: Workbench,
     },
@@ -253,6 +271,50 @@ enum Cmd {
         /// Write sweep.md, sweep.json and a heat map per metric here.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+    },
+    /// Test a saved controller greedily on every route of the test arenas.
+    Test {
+        /// The controller file (from `--batch --out`, or `s` in the workbench).
+        #[arg(long, value_name = "FILE")]
+        controller: PathBuf,
+        /// Test arena (repeat for several); default arenas/test-1.toml and arenas/test-2.toml.
+        #[arg(long = "test-arena", value_name = "PATH")]
+        test_arena: Vec<PathBuf>,
+        /// Runs over consecutive sensor-noise seeds, for the spread.
+        #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+        runs: u32,
+        /// First seed; default the controller's own (its batch run's test, exactly).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Write the runs and their routes as JSON.
+        #[arg(long, value_name = "PATH")]
+        json: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
+    /// Compare two saved controllers rule by rule.
+    Diff {
+        #[arg(value_name = "A.toml")]
+        a: PathBuf,
+        #[arg(value_name = "B.toml")]
+        b: PathBuf,
+    },
+    /// Export a controller as C for an e-puck, or an arena as a Webots world.
+    Export {
+        /// The controller file (with --format c).
+        #[arg(long, value_name = "FILE", required_unless_present = "arena", conflicts_with = "arena")]
+        controller: Option<PathBuf>,
+        /// The arena file (with --format wbt).
+        #[arg(long, value_name = "PATH")]
+        arena: Option<PathBuf>,
+        #[arg(long, value_enum)]
+        format: ExportFormat,
+        #[arg(long, value_name = "PATH")]
+        out: PathBuf,
+        /// The e-puck's controller named in the world (a directory of the Webots
+        /// project's controllers/).
+        #[arg(long, value_name = "NAME", default_value = "epuck_sfsl")]
+        webots_controller: String,
     },
     /// Print control steps per second (simulation alone, and with FSL learning).
     Bench {
@@ -335,10 +397,21 @@ fn run(cli: Cli) -> Result<(), Error> {
             let path = out.unwrap_or_else(|| demo::new_recording_path("demos".as_ref()));
             tui::launch(ws.launch(arena, Some(path), Method::SFSL, false))
         }
-        Some(Cmd::Train { arena, method, compare, ws }) => {
+        Some(Cmd::Train { arena, method, compare, controller, ws }) => {
             let mut l = ws.launch(arena, None, method, true);
             l.compare = compare;
+            l.resume = controller;
             tui::launch(l)
+        }
+        Some(Cmd::Test { controller, test_arena, runs, seed, json, common }) => {
+            test(&controller, &test_arena, runs, seed, json.as_deref(), &common)
+        }
+        Some(Cmd::Diff { a, b }) => {
+            let (ca, cb) = (SavedController::load(&a)?, SavedController::load(&b)?);
+            out(&report::controller::diff((&a.display().to_string(), &ca), (&b.display().to_string(), &cb)))
+        }
+        Some(Cmd::Export { controller, arena, format, out: path, webots_controller }) => {
+            export(controller.as_deref(), arena.as_deref(), format, &path, &webots_controller)
         }
         Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
         Some(Cmd::Sweep { params, exp, runs, out: dest }) => {
@@ -396,7 +469,11 @@ fn batch(a: BatchArgs) -> Result<(), Error> {
     };
     let t = Instant::now();
     let pb = progress_bar(u64::from(runs) * methods.len() as u64, "batch");
-    let result = run_batch(&exp, &methods, a.exp.seed, first, runs, a.out.is_some(), &|| pb.inc(1))?;
+    let keep = Keep {
+        report: a.out.is_some(),
+        controllers: if a.out.is_some() { a.save_controllers } else { SaveControllers::None },
+    };
+    let result = run_batch(&exp, &methods, a.exp.seed, first, runs, keep, &|| pb.inc(1))?;
     pb.finish_and_clear();
     let elapsed = t.elapsed().as_secs_f64();
     let report = Report::new(&exp, &result, &inputs.labels);
@@ -405,8 +482,8 @@ fn batch(a: BatchArgs) -> Result<(), Error> {
     }
     if let Some(dir) = &a.out {
         let tests: Vec<&Arena> = inputs.tests.iter().map(|a| a.as_ref()).collect();
-        let files = write_report_dir(dir, &report, &tests)?;
-        note(&format!("wrote {} in {}", files.join(", "), dir.display()));
+        let files = write_report_dir(dir, &report, &tests, controller_files(&result))?;
+        note(&format!("wrote {} in {}", listing(&files), dir.display()));
     }
     out(&report::table(&report))?;
     note(&format!(
@@ -419,17 +496,105 @@ fn batch(a: BatchArgs) -> Result<(), Error> {
     Ok(())
 }
 
+/// The files of an output directory for a message: the report's by name, the
+/// controllers counted.
+fn listing(files: &[String]) -> String {
+    let prefix = format!("{}/", report::output::CONTROLLERS);
+    let n = files.iter().filter(|f| f.starts_with(&prefix)).count();
+    let mut names: Vec<&str> = files.iter().filter(|f| !f.starts_with(&prefix)).map(String::as_str).collect();
+    let c = match n {
+        0 => String::new(),
+        1 => format!("{prefix}(1 controller)"),
+        n => format!("{prefix}({n} controllers)"),
+    };
+    if !c.is_empty() {
+        names.push(&c);
+    }
+    names.join(", ")
+}
+
+/// `sfsl test`: the batch's greedy test of a saved controller.
+fn test(
+    path: &std::path::Path,
+    arenas: &[PathBuf],
+    runs: u32,
+    seed: Option<u64>,
+    json: Option<&std::path::Path>,
+    common: &Common,
+) -> Result<(), Error> {
+    if let Some(p) = json {
+        report::check_file_target(p)?;
+    }
+    let saved = SavedController::load(path)?;
+    let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
+    let paths = setup::test_paths(arenas);
+    let tests = setup::load_tests(&paths, &cfg, true)?;
+    let first = seed.unwrap_or(saved.seed);
+    let seeds: Vec<u64> = (0..runs).map(|i| sfsl::experiment::run_seed(first, i)).collect();
+    let results = saved.test_runs(&tests, &cfg, &seeds);
+    let rep = TestReport {
+        controller: path.display().to_string(),
+        method: saved.method.clone(),
+        trained_seed: saved.seed,
+        ldi: saved.ldi,
+        same_config: config_hash(&cfg) == saved.config_hash,
+        test_arenas: tests.iter().map(|a| a.name.clone()).collect(),
+        runs: seeds.iter().zip(&results).map(|(&s, r)| TestRun::new(s, r)).collect(),
+    };
+    if let Some(p) = json {
+        write_json(p, &rep)?;
+    }
+    out(&rep.text())
+}
+
+/// `sfsl export`: a controller as C, or an arena as a Webots world.
+fn export(
+    controller: Option<&std::path::Path>,
+    arena: Option<&std::path::Path>,
+    format: ExportFormat,
+    path: &std::path::Path,
+    webots: &str,
+) -> Result<(), Error> {
+    report::check_file_target(path)?;
+    let text = match (format, controller, arena) {
+        (ExportFormat::C, Some(c), _) => {
+            let saved = SavedController::load(c)?;
+            sfsl::export::c::source(&saved, &c.display().to_string())
+        }
+        (ExportFormat::Wbt, _, Some(a)) => {
+            let cfg = sfsl::Config::default();
+            let arena = setup::load_arena(a, &cfg)?;
+            sfsl::export::wbt::world(&arena, webots, cfg.robot.radius_cm)
+        }
+        (ExportFormat::C, None, _) => {
+            return Err(sfsl::InputError::invalid(
+                "--format c".as_ref(),
+                "exports a controller: give --controller FILE",
+            )
+            .into());
+        }
+        (ExportFormat::Wbt, _, None) => {
+            return Err(
+                sfsl::InputError::invalid("--format wbt".as_ref(), "exports an arena: give --arena PATH").into()
+            );
+        }
+    };
+    report::write_atomic(path, text.as_bytes())?;
+    note(&format!("wrote {}", path.display()));
+    Ok(())
+}
+
 fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), Error> {
     report::check_dir_target(dest)?;
     let report = Report::merge_dirs(dirs)?;
     let tests = report.load_test_arenas()?;
     let refs: Vec<&Arena> = tests.iter().map(|a| a.as_ref()).collect();
-    let files = write_report_dir(dest, &report, &refs)?;
+    let files = write_report_dir(dest, &report, &refs, listed_controllers(dirs)?)?;
     note(&format!(
         "merged {} slices ({} runs): wrote {} in {}",
         dirs.len(),
         report.runs,
-        files.join(", "),
+        listing(&files),
         dest.display()
     ));
     out(&report::table(&report))

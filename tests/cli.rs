@@ -160,6 +160,17 @@ fn bad_demos_and_configs_and_flags() {
         vec!["demo", "--samples", "0", "--out", "/tmp/x.csv"],
         vec!["train", "--method", "lse"],
         vec!["merge", "/no/such/dir", "--out", "/tmp/m"],
+        vec!["--batch", "--save-controllers", "all"],
+        vec!["--batch", "--out", "/tmp/sfsl-never", "--save-controllers", "some"],
+        vec!["test", "--controller", "/no/such.toml"],
+        vec!["test", "--controller", "/no/such.toml", "--runs", "0"],
+        vec!["diff", "/no/such.toml"],
+        vec!["export", "--arena", "arenas/test-1.toml", "--format", "c", "--out", "/tmp/sfsl-never.c"],
+        vec!["export", "--controller", "/no/such.toml", "--format", "wbt", "--out", "/tmp/sfsl-never.wbt"],
+        vec!["export", "--arena", "arenas/test-1.toml", "--format", "pdf", "--out", "/tmp/sfsl-never"],
+        vec!["export", "--format", "c", "--out", "/tmp/sfsl-never.c"],
+        vec!["train", "--controller", "/no/such.toml"],
+        vec!["train", "--controller", "/no/such.toml", "--method", "fsl"],
     ] {
         let o = run(&args);
         assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
@@ -173,6 +184,9 @@ fn bad_demos_and_configs_and_flags() {
     assert!(stderr(&o).contains("10000000") && stderr(&o).contains("--runs"), "{}", stderr(&o));
     let o = run(&["sweep", "--param", "lambda=1,2"]);
     assert!(stderr(&o).contains("unknown parameter `lambda`"), "{}", stderr(&o));
+    let o = run(&["export", "--arena", "arenas/test-1.toml", "--format", "c", "--out", "/tmp/sfsl-never.c"]);
+    assert!(stderr(&o).contains("give --controller FILE"), "{}", stderr(&o));
+    assert!(!Path::new("/tmp/sfsl-never.c").exists() && !Path::new("/tmp/sfsl-never.wbt").exists());
 }
 
 #[test]

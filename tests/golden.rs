@@ -21,8 +21,11 @@ fn default_report_matches_the_committed_one() {
     let mut produced: Vec<(String, Vec<u8>)> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap())
-        // results.json is checked by the report tests; the manifest holds its hash.
-        .filter(|e| e.file_name() != "results.json" && e.file_name() != "manifest.json")
+        // results.json is checked by the report tests; the manifest holds its hash; the
+        // controllers (stamped with the time) by tests/controllers.rs.
+        .filter(|e| {
+            e.file_name() != "results.json" && e.file_name() != "manifest.json" && e.file_name() != "controllers"
+        })
         .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
         .collect();
     produced.push(("table.txt".to_string(), table.into_bytes()));

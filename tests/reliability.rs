@@ -446,7 +446,7 @@ fn merge_checks_the_structure_of_its_slices() {
 
 #[test]
 fn runs_keep_only_what_the_outputs_need() {
-    use sfsl::experiment::{Experiment, run_batch, setup};
+    use sfsl::experiment::{Experiment, Keep, SaveControllers, run_batch, setup};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let cfg = sfsl::Config::default();
     let rows = sfsl::demo::read(&root.join("demos/training.csv")).unwrap();
@@ -454,13 +454,18 @@ fn runs_keep_only_what_the_outputs_need() {
     let tests = setup::load_tests(&setup::test_paths(&[]), &cfg, true).unwrap();
     let exp = Experiment::new(cfg.clone(), train.clone(), tests.clone(), Path::new("d"), &rows);
     let methods = [sfsl::Method::FSL, sfsl::Method::LSE];
-    let summary = run_batch(&exp, &methods, 1, 0, 3, false, &|| {}).unwrap();
+    let summary = run_batch(&exp, &methods, 1, 0, 3, Keep::SUMMARY, &|| {}).unwrap();
     for m in &summary.methods {
         for r in &m.runs {
             assert!(r.episodes.is_empty() && r.rule23.is_empty() && r.tests.iter().all(|t| t.path.is_empty()));
+            assert!(r.controller.is_none());
         }
     }
-    let report = run_batch(&exp, &methods, 1, 0, 3, true, &|| {}).unwrap();
+    let keep = Keep { report: true, controllers: SaveControllers::First };
+    let report = run_batch(&exp, &methods, 1, 0, 3, keep, &|| {}).unwrap();
+    for m in &report.methods {
+        assert!(m.runs[0].controller.is_some() && m.runs[1..].iter().all(|r| r.controller.is_none()));
+    }
     let fsl = &report.methods[0].runs;
     assert!(fsl.iter().all(|r| !r.episodes.is_empty()));
     assert!(!fsl[0].rule23.is_empty() && fsl[0].tests.iter().all(|t| !t.path.is_empty()));

@@ -7,6 +7,8 @@ fn sfsl(args: &[&str], threads: &str) -> std::process::Output {
     let o = Command::new(env!("CARGO_BIN_EXE_sfsl"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env("RAYON_NUM_THREADS", threads)
+        // Controller files are stamped with this time instead of the clock's.
+        .env("SOURCE_DATE_EPOCH", "1765000000")
         .args(args)
         .output()
         .unwrap();
@@ -26,12 +28,17 @@ fn files(dir: &Path) -> Vec<(String, usize, u64)> {
     raw_files(dir).into_iter().map(|(n, b)| (n, b.len(), digest(&b))).collect()
 }
 
+/// The files of a directory and of its subdirectories (`controllers/`), by relative name.
 fn raw_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap())
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
-        .collect();
+    let mut v = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().map(|e| e.unwrap()) {
+        let name = e.file_name().to_string_lossy().into_owned();
+        if e.file_type().unwrap().is_dir() {
+            v.extend(raw_files(&e.path()).into_iter().map(|(n, b)| (format!("{name}/{n}"), b)));
+        } else {
+            v.push((name, std::fs::read(e.path()).unwrap()));
+        }
+    }
     v.sort();
     v
 }

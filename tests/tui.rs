@@ -448,3 +448,81 @@ fn small_screens_keep_their_essentials() {
     let t = format!("{}", draw(&a, 80, 24).backend());
     assert!(t.contains("rule 23") && t.contains("▶") && t.contains("total"), "{t}");
 }
+
+#[test]
+fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut ws = common::workspace(Config::default());
+    ws.controllers = dir.path().join("controllers");
+    let setup = |ws: sfsl::tui::Workspace| sfsl::tui::Setup {
+        ws,
+        method: Method::SFSL,
+        recording: sfsl::tui::screens::teleop::Recording::Off,
+        record_label: String::new(),
+        existing_rows: Vec::new(),
+    };
+    let mut a = App::new(setup(ws.clone()));
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    // To the boundary after episode 3.
+    while a.learning().unwrap().learning().records().len() < 3 {
+        a.advance_learning(1);
+    }
+    key(&mut a, KeyCode::Char('s'));
+    let file = ws.controllers.join("sfsl-seed1-episode3.toml");
+    assert!(file.exists(), "{}", a.status());
+    assert!(
+        a.status().contains("sfsl-seed1-episode3.toml") && a.status().contains("between episodes"),
+        "{}",
+        a.status()
+    );
+    // Saving again does not overwrite.
+    key(&mut a, KeyCode::Char('s'));
+    assert!(ws.controllers.join("sfsl-seed1-episode3-2.toml").exists(), "{}", a.status());
+
+    // Resumed in a new workbench, learning goes on step for step as in the first.
+    let saved = sfsl::experiment::SavedController::load(&file).unwrap();
+    let mut b = App::new(setup(ws.clone()));
+    b.resume(&saved, "controllers/sfsl-seed1-episode3.toml").unwrap();
+    assert_eq!(b.screen(), Screen::Learn);
+    assert!(
+        b.status().starts_with("resumed from controllers/sfsl-seed1-episode3.toml: SFSL after 3 episodes"),
+        "{}",
+        b.status()
+    );
+    let t = format!("{}", draw(&b, 160, 50).backend());
+    assert!(t.contains("resumed from controllers/sfsl-seed1-episode3.toml") && t.contains("episode 4 / 500"), "{t}");
+    a.advance_learning(3000);
+    b.advance_learning(3000);
+    let (la, lb) = (a.learning().unwrap().learning(), b.learning().unwrap().learning());
+    assert_eq!(la.records(), lb.records());
+    assert_eq!(la.agent().worths(), lb.agent().worths());
+    assert_eq!(la.agent().learning_steps(), lb.agent().learning_steps());
+
+    // `o` lists both files; enter tests the selected one as `sfsl test` does.
+    key(&mut b, KeyCode::Char('o'));
+    let picker = b.picking().unwrap();
+    assert_eq!(picker.files().len(), 2);
+    insta::assert_snapshot!("controller_picker", draw(&b, 100, 30).backend());
+    let chosen = picker.files()[0].clone();
+    key(&mut b, KeyCode::Enter);
+    assert_eq!(b.screen(), Screen::Test);
+    let saved = sfsl::experiment::SavedController::load(&chosen).unwrap();
+    let want = saved.test_runs(&ws.tests, &ws.cfg, &[saved.seed]).remove(0);
+    let got = b.test_results().unwrap();
+    assert_eq!(got.len(), want.len());
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!((g.reached, g.failures, g.steps, g.distance_cm), (w.reached, w.failures, w.steps, w.distance_cm));
+    }
+    let t = format!("{}", draw(&b, 160, 50).backend());
+    assert!(t.contains("sfsl-seed1-episode3"), "{t}");
+    // A bad file is a message, not a crash.
+    std::fs::write(ws.controllers.join("broken.toml"), "schema = 1\n").unwrap();
+    key(&mut b, KeyCode::Char('o'));
+    let k = b.picking().unwrap().files().iter().position(|p| p.ends_with("broken.toml")).unwrap();
+    for _ in 0..k {
+        key(&mut b, KeyCode::Down);
+    }
+    key(&mut b, KeyCode::Enter);
+    assert!(b.status().starts_with("cannot open:") && b.status().contains("broken.toml"), "{}", b.status());
+}

@@ -8,7 +8,7 @@
 //! for the pick a' at the next state (FQL: sum_i mu_i max_j w_ij), 0 at the goal or when
 //! the next state is goal seeking (the avoidance manoeuvre is over); then Eqs. 5-6.
 
-use super::{Agent, Controller, MethodInfo, Observation, SimRng, Transition};
+use super::{Agent, Consequents, Controller, MethodInfo, Observation, SimRng, Transition};
 use crate::config::{Config, FslConfig};
 use crate::control::Behaviour;
 use crate::learn::fsl::{self, Choice, Worths};
@@ -103,6 +103,11 @@ impl FuzzySarsa {
     pub fn new(worths: Worths, bootstrap: Bootstrap, cfg: &Config) -> FuzzySarsa {
         FuzzySarsa { worths, bootstrap, picker: Picker::new(cfg), learn_steps: 0 }
     }
+
+    /// Going on from `worths` after `steps` learning steps (the learning rate continues).
+    pub fn resumed(worths: Worths, bootstrap: Bootstrap, cfg: &Config, steps: u64) -> FuzzySarsa {
+        FuzzySarsa { learn_steps: steps, ..FuzzySarsa::new(worths, bootstrap, cfg) }
+    }
 }
 
 impl Agent for FuzzySarsa {
@@ -143,6 +148,16 @@ impl Agent for FuzzySarsa {
     }
 }
 
+const RESUME_SARSA: fn(&Consequents, u64, &Config) -> Option<Box<dyn Agent>> = |c, steps, cfg| match c {
+    Consequents::Worths(w) => Some(Box::new(FuzzySarsa::resumed(w.clone(), Bootstrap::Sarsa, cfg, steps))),
+    Consequents::Fixed(_) => None,
+};
+
+const RESUME_Q: fn(&Consequents, u64, &Config) -> Option<Box<dyn Agent>> = |c, steps, cfg| match c {
+    Consequents::Worths(w) => Some(Box::new(FuzzySarsa::resumed(w.clone(), Bootstrap::QLearning, cfg, steps))),
+    Consequents::Fixed(_) => None,
+};
+
 fn sarsa(worths: Worths, cfg: &Config) -> Box<dyn Agent> {
     Box::new(FuzzySarsa::new(worths, Bootstrap::Sarsa, cfg))
 }
@@ -154,6 +169,7 @@ pub(super) const SFSL: MethodInfo = MethodInfo {
     learns: true,
     supervised: true,
     build: |s, cfg, _| sarsa(init::paper_worths(&s.counts), cfg),
+    resume: RESUME_SARSA,
 };
 
 pub(super) const FSL: MethodInfo = MethodInfo {
@@ -163,6 +179,7 @@ pub(super) const FSL: MethodInfo = MethodInfo {
     learns: true,
     supervised: false,
     build: |_, cfg, _| sarsa(Worths::default(), cfg),
+    resume: RESUME_SARSA,
 };
 
 pub(super) const SFSL_P: MethodInfo = MethodInfo {
@@ -172,6 +189,7 @@ pub(super) const SFSL_P: MethodInfo = MethodInfo {
     learns: true,
     supervised: true,
     build: |s, cfg, _| sarsa(init::pessimistic_worths(&s.counts, cfg.init.pessimistic_k, cfg.init.pessimistic_b), cfg),
+    resume: RESUME_SARSA,
 };
 
 pub(super) const SFSL_SCALED: MethodInfo = MethodInfo {
@@ -181,6 +199,7 @@ pub(super) const SFSL_SCALED: MethodInfo = MethodInfo {
     learns: true,
     supervised: true,
     build: |s, cfg, _| sarsa(init::scaled_worths(&s.counts, cfg.init.scaled_k), cfg),
+    resume: RESUME_SARSA,
 };
 
 pub(super) const FSL_P: MethodInfo = MethodInfo {
@@ -190,6 +209,7 @@ pub(super) const FSL_P: MethodInfo = MethodInfo {
     learns: true,
     supervised: true,
     build: |s, cfg, _| sarsa(init::flat_pessimistic_worths(&s.counts, cfg.init.pessimistic_b), cfg),
+    resume: RESUME_SARSA,
 };
 
 pub(super) const SFSL_P_SHUFFLED: MethodInfo = MethodInfo {
@@ -202,6 +222,7 @@ pub(super) const SFSL_P_SHUFFLED: MethodInfo = MethodInfo {
         let w = init::pessimistic_worths(&s.counts, cfg.init.pessimistic_k, cfg.init.pessimistic_b);
         sarsa(init::shuffled(&w, rng), cfg)
     },
+    resume: RESUME_SARSA,
 };
 
 pub(super) const FQL: MethodInfo = MethodInfo {
@@ -211,6 +232,7 @@ pub(super) const FQL: MethodInfo = MethodInfo {
     learns: true,
     supervised: false,
     build: |_, cfg, _| Box::new(FuzzySarsa::new(Worths::default(), Bootstrap::QLearning, cfg)),
+    resume: RESUME_Q,
 };
 
 pub(super) const SFQL: MethodInfo = MethodInfo {
@@ -220,6 +242,7 @@ pub(super) const SFQL: MethodInfo = MethodInfo {
     learns: true,
     supervised: true,
     build: |s, cfg, _| Box::new(FuzzySarsa::new(init::paper_worths(&s.counts), Bootstrap::QLearning, cfg)),
+    resume: RESUME_Q,
 };
 
 #[cfg(test)]

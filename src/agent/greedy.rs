@@ -2,7 +2,7 @@
 //! broken by the seeded generator (taking the first would favour -45); no learning.
 //! Also the `init` method: Eq. 8's worths tested as they are.
 
-use super::{Agent, Controller, MethodInfo, Observation, SimRng};
+use super::{Agent, Consequents, Controller, MethodInfo, Observation, SimRng};
 use crate::control::Behaviour;
 use crate::learn::fsl::{self, Worths};
 use crate::learn::init;
@@ -44,4 +44,8 @@ pub(super) const INIT: MethodInfo = MethodInfo {
     learns: false,
     supervised: true,
     build: |s, cfg, _| Box::new(Greedy::new(init::paper_worths(&s.counts), Controller::new(cfg))),
+    resume: |c, _, cfg| match c {
+        Consequents::Worths(w) => Some(Box::new(Greedy::new(w.clone(), Controller::new(cfg)))),
+        Consequents::Fixed(_) => None,
+    },
 };

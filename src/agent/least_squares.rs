@@ -2,8 +2,9 @@
 //! a = sum_i mu_i q_i with the least-squares consequents of [`crate::learn::lse`],
 //! clamped to [-45, 45]; no reinforcement learning.
 
-use super::{Agent, Controller, MethodInfo, Observation, SimRng};
+use super::{Agent, Consequents, Controller, MethodInfo, Observation, SimRng};
 use crate::control::Behaviour;
+use crate::control::fuzzy::N_RULES;
 use crate::learn::lse::LseFit;
 
 #[derive(Debug, Clone)]
@@ -15,6 +16,11 @@ pub struct LeastSquares {
 impl LeastSquares {
     pub fn new(fit: LseFit, ctl: Controller) -> LeastSquares {
         LeastSquares { fit, ctl }
+    }
+
+    /// The baseline of saved consequents (the fit's diagnostics are not kept).
+    pub fn from_consequents(q: [f64; N_RULES], ctl: Controller) -> LeastSquares {
+        LeastSquares { fit: LseFit { q, condition: f64::NAN, rank: 0, rmse: f64::NAN }, ctl }
     }
 }
 
@@ -29,6 +35,10 @@ impl Agent for LeastSquares {
     fn greedy(&self) -> Box<dyn Agent> {
         Box::new(self.clone())
     }
+
+    fn consequents(&self) -> Option<Consequents> {
+        Some(Consequents::Fixed(self.fit.q))
+    }
 }
 
 pub(super) const LSE: MethodInfo = MethodInfo {
@@ -38,4 +48,8 @@ pub(super) const LSE: MethodInfo = MethodInfo {
     learns: false,
     supervised: true,
     build: |s, cfg, _| Box::new(LeastSquares::new(s.lse.clone(), Controller::new(cfg))),
+    resume: |c, _, cfg| match c {
+        Consequents::Fixed(q) => Some(Box::new(LeastSquares::from_consequents(*q, Controller::new(cfg)))),
+        Consequents::Worths(_) => None,
+    },
 };

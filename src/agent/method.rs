@@ -5,7 +5,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use super::{Agent, REGISTRY, SimRng};
+use super::{Agent, Consequents, REGISTRY, SimRng};
 use crate::config::Config;
 use crate::learn::Supervision;
 
@@ -25,6 +25,9 @@ pub struct MethodInfo {
     pub supervised: bool,
     /// The initial agent. The generator is the run's `INIT` stream.
     pub build: fn(&Supervision, &Config, &mut SimRng) -> Box<dyn Agent>,
+    /// The agent that goes on learning from saved consequents after `steps` learning
+    /// steps (a resumed run); `None` when the consequents are not this method's kind.
+    pub resume: fn(&Consequents, u64, &Config) -> Option<Box<dyn Agent>>,
 }
 
 /// A method of the registry.
@@ -68,6 +71,11 @@ impl Method {
     /// The initial agent of this method.
     pub fn build(self, s: &Supervision, cfg: &Config, rng: &mut SimRng) -> Box<dyn Agent> {
         (self.0.build)(s, cfg, rng)
+    }
+
+    /// This method's agent going on from saved consequents after `steps` learning steps.
+    pub fn resume(self, c: &Consequents, steps: u64, cfg: &Config) -> Option<Box<dyn Agent>> {
+        (self.0.resume)(c, steps, cfg)
     }
 
     /// The position in the registry (a stable colour index for figures).

@@ -34,7 +34,7 @@ pub use method::{Method, MethodInfo, parse_list};
 pub use sarsa_lambda::SarsaLambda;
 
 use crate::config::Config;
-use crate::control::fuzzy::{Antecedents, Firing};
+use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
 use crate::control::seek_command;
 use crate::learn::Worths;
 pub use crate::seeds::SimRng;
@@ -65,6 +65,31 @@ pub trait Agent: Send {
     /// Learning updates made so far (the t of the learning rate).
     fn learning_steps(&self) -> u64 {
         0
+    }
+
+    /// What a saved controller keeps of this agent: its worths, or its fixed
+    /// consequents; `None` for an agent with neither.
+    fn consequents(&self) -> Option<Consequents> {
+        self.worths().cloned().map(Consequents::Worths)
+    }
+}
+
+/// The learned part of a fuzzy controller, as a controller file keeps it.
+#[derive(Debug, Clone, PartialEq)]
+#[expect(clippy::large_enum_variant, reason = "made once per saved or loaded file, never in a loop")]
+pub enum Consequents {
+    /// The worths w_ij of every rule's 13 candidates (the fuzzy learners).
+    Worths(Worths),
+    /// One real consequent per rule (the least-squares baseline).
+    Fixed([f64; N_RULES]),
+}
+
+/// The test-phase controller of saved consequents: greedy over worths (ties broken by
+/// the generator, as the batch's test phase does), or the fixed consequents.
+pub fn test_agent(c: &Consequents, ctl: Controller) -> Box<dyn Agent> {
+    match c {
+        Consequents::Worths(w) => Box::new(Greedy::new(w.clone(), ctl)),
+        Consequents::Fixed(q) => Box::new(LeastSquares::from_consequents(*q, ctl)),
     }
 }
 

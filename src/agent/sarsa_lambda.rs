@@ -20,7 +20,7 @@
 //! ([`super::REGISTRY`]); `lambda` is `[fsl] lambda` of the configuration.
 
 use super::fuzzy_sarsa::Picker;
-use super::{Agent, MethodInfo, Observation, SimRng, Transition};
+use super::{Agent, Consequents, MethodInfo, Observation, SimRng, Transition};
 use crate::config::Config;
 use crate::control::Behaviour;
 use crate::control::fuzzy::N_RULES;
@@ -74,6 +74,12 @@ impl SarsaLambda {
     pub fn new(worths: Worths, cfg: &Config) -> SarsaLambda {
         SarsaLambda { worths, traces: Box::new([[0.0; N_CAND]; N_RULES]), picker: Picker::new(cfg), learn_steps: 0 }
     }
+
+    /// Going on from `worths` after `steps` learning steps (traces start empty, as at
+    /// every episode start).
+    pub fn resumed(worths: Worths, cfg: &Config, steps: u64) -> SarsaLambda {
+        SarsaLambda { learn_steps: steps, ..SarsaLambda::new(worths, cfg) }
+    }
 }
 
 impl Agent for SarsaLambda {
@@ -111,6 +117,11 @@ impl Agent for SarsaLambda {
     }
 }
 
+const RESUME: fn(&Consequents, u64, &Config) -> Option<Box<dyn Agent>> = |c, steps, cfg| match c {
+    Consequents::Worths(w) => Some(Box::new(SarsaLambda::resumed(w.clone(), cfg, steps))),
+    Consequents::Fixed(_) => None,
+};
+
 pub(super) const FSL_LAMBDA: MethodInfo = MethodInfo {
     name: "fsl-lambda",
     label: "FSL-lambda",
@@ -118,6 +129,7 @@ pub(super) const FSL_LAMBDA: MethodInfo = MethodInfo {
     learns: true,
     supervised: false,
     build: |_, cfg, _| Box::new(SarsaLambda::new(Worths::default(), cfg)),
+    resume: RESUME,
 };
 
 pub(super) const SFSL_LAMBDA: MethodInfo = MethodInfo {
@@ -127,6 +139,7 @@ pub(super) const SFSL_LAMBDA: MethodInfo = MethodInfo {
     learns: true,
     supervised: true,
     build: |s, cfg, _| Box::new(SarsaLambda::new(init::paper_worths(&s.counts), cfg)),
+    resume: RESUME,
 };
 
 #[cfg(test)]

@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 use super::protocol::{EpisodeRecord, Learning, RouteResult, run_tests};
 use super::sampled::Sampled;
+use super::saved::SavedController;
 use crate::agent::{Agent, Method};
 use crate::config::Config;
 use crate::control::fuzzy::RULE_23;
@@ -76,6 +77,8 @@ pub struct RunResult {
     /// Rule 23's worths at learning steps (the step and the 13 worths; only when traced,
     /// thinned evenly beyond [`TRACE_ROWS`]).
     pub rule23: Vec<(u64, [f64; N_CAND])>,
+    /// The learned controller as a file keeps it (only when asked for).
+    pub controller: Option<Box<SavedController>>,
 }
 
 /// Most rows kept of a rule-23 trace (a default run has far fewer learning steps).
@@ -91,13 +94,15 @@ pub struct Detail {
     pub trace: bool,
     /// The test routes' paths (Fig. 9).
     pub paths: bool,
+    /// The controller, to be saved as a file.
+    pub controller: bool,
 }
 
 impl Detail {
     /// Metrics only: the table and `--json`.
-    pub const SUMMARY: Detail = Detail { episodes: false, trace: false, paths: false };
+    pub const SUMMARY: Detail = Detail { episodes: false, trace: false, paths: false, controller: false };
     /// Everything: the run whose figures are drawn.
-    pub const FULL: Detail = Detail { episodes: true, trace: true, paths: true };
+    pub const FULL: Detail = Detail { episodes: true, trace: true, paths: true, controller: true };
 }
 
 /// What learning left: the learned agent and the protocol's measures.
@@ -107,6 +112,7 @@ struct Learned {
     early_failures: u32,
     episodes: Vec<EpisodeRecord>,
     trace: Vec<(u64, [f64; N_CAND])>,
+    controller: Option<Box<SavedController>>,
 }
 
 /// The agent a run of `method` with run seed `seed` starts from (the batch and the
@@ -121,6 +127,13 @@ pub fn initial_agent(method: Method, supervision: &Supervision, cfg: &Config, se
 pub fn run_one(exp: &Experiment, method: Method, seed: u64, detail: Detail) -> Result<RunResult, InputError> {
     let trace = detail.trace;
     let agent = initial_agent(method, &exp.supervision, &exp.cfg, seed);
+    let start = agent.worths().cloned();
+    let save = |l: Option<&Learning>, agent: &dyn Agent| {
+        if !detail.controller {
+            return None;
+        }
+        SavedController::new(method, agent, start.as_ref(), l, &exp.cfg, &exp.train, seed).map(Box::new)
+    };
     let (agent, learned) = if method.learns() {
         let mut l = Learning::new(exp.train.clone(), &exp.cfg, agent, seed);
         let rule23 = |l: &Learning| *l.agent().worths().map_or(&[0.0; N_CAND], |w| w.rule(RULE_23));
@@ -142,6 +155,7 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, detail: Detail) -> R
             early_failures: l.early_failures(),
             episodes: if detail.episodes { l.records().to_vec() } else { Vec::new() },
             trace: rows.points(),
+            controller: save(Some(&l), l.agent()),
         };
         (l.into_agent(), Some(learned))
     } else {
@@ -169,8 +183,11 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, detail: Detail) -> R
         test_routes: tests.len() as u32,
         test_distance_cm,
     };
-    let (episodes, rule23) = learned.map_or((Vec::new(), Vec::new()), |l| (l.episodes, l.trace));
-    Ok(RunResult { summary, episodes, tests, rule23 })
+    let (episodes, rule23, controller) = match learned {
+        Some(l) => (l.episodes, l.trace, l.controller),
+        None => (Vec::new(), Vec::new(), save(None, agent.as_ref())),
+    };
+    Ok(RunResult { summary, episodes, tests, rule23, controller })
 }
 
 /// All runs of one method.
@@ -195,18 +212,58 @@ pub fn run_seed(seed: u64, i: u32) -> u64 {
     seed.wrapping_add(u64::from(i))
 }
 
-/// Runs `methods` for runs `first..first + runs`, in parallel, in a fixed order.
-/// With `report`, every run keeps its per-episode records and run 0 of each method its
-/// rule-23 trace and test paths (what a report directory draws); otherwise runs keep
-/// their metrics only. `progress` is called once per finished run. The first run (in
-/// that order) that could not go on is the error.
+/// Which runs of a batch keep their controller (`--save-controllers`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+pub enum SaveControllers {
+    /// None.
+    None,
+    /// Run 0 of every method (seed = the batch's seed), the run whose figures are drawn.
+    #[default]
+    First,
+    /// Every run.
+    All,
+}
+
+/// What the runs of a batch keep beyond their metrics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Keep {
+    /// What a report directory draws: every run's per-episode records, run 0's rule-23
+    /// trace and test paths.
+    pub report: bool,
+    pub controllers: SaveControllers,
+}
+
+impl Keep {
+    /// Metrics only: the table and `--json`.
+    pub const SUMMARY: Keep = Keep { report: false, controllers: SaveControllers::None };
+
+    /// What run `r` of `method` keeps.
+    pub fn detail(&self, method: Method, r: u32) -> Detail {
+        let mut d = match (self.report, r == 0) {
+            (false, _) => Detail::SUMMARY,
+            (true, true) => Detail { trace: method.learns(), controller: false, ..Detail::FULL },
+            (true, false) => Detail { episodes: true, ..Detail::SUMMARY },
+        };
+        d.controller = match self.controllers {
+            SaveControllers::None => false,
+            SaveControllers::First => r == 0,
+            SaveControllers::All => true,
+        };
+        d
+    }
+}
+
+/// Runs `methods` for runs `first..first + runs`, in parallel, in a fixed order, keeping
+/// what `keep` asks for (runs keep their metrics only otherwise). `progress` is called
+/// once per finished run. The first run (in that order) that could not go on is the
+/// error.
 pub fn run_batch(
     exp: &Experiment,
     methods: &[Method],
     seed: u64,
     first: u32,
     runs: u32,
-    report: bool,
+    keep: Keep,
     progress: &(dyn Fn() + Sync),
 ) -> Result<BatchResult, InputError> {
     Env::new(exp.train.clone(), &exp.cfg).check_room()?;
@@ -214,12 +271,7 @@ pub fn run_batch(
     let results: Vec<Result<RunResult, InputError>> = jobs
         .par_iter()
         .map(|&(m, r)| {
-            let detail = match (report, r == 0) {
-                (false, _) => Detail::SUMMARY,
-                (true, true) => Detail { trace: methods[m].learns(), ..Detail::FULL },
-                (true, false) => Detail { episodes: true, ..Detail::SUMMARY },
-            };
-            let out = run_one(exp, methods[m], run_seed(seed, r), detail);
+            let out = run_one(exp, methods[m], run_seed(seed, r), keep.detail(methods[m], r));
             progress();
             out
         })

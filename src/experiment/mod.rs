@@ -6,11 +6,14 @@
 pub mod batch;
 pub mod protocol;
 pub mod sampled;
+pub mod saved;
 pub mod setup;
 pub mod sweep;
 
 pub use batch::{
-    BatchResult, Detail, Experiment, MethodResult, RunResult, RunSummary, initial_agent, run_batch, run_one, run_seed,
+    BatchResult, Detail, Experiment, Keep, MethodResult, RunResult, RunSummary, SaveControllers, initial_agent,
+    run_batch, run_one, run_seed,
 };
-pub use protocol::{EpisodeRecord, Learning, RouteResult, StepOutcome, control_step, run_route, run_tests};
+pub use protocol::{Checkpoint, EpisodeRecord, Learning, RouteResult, StepOutcome, control_step, run_route, run_tests};
+pub use saved::SavedController;
 pub use setup::{Inputs, Labels, Sources};

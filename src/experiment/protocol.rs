@@ -50,6 +50,21 @@ impl EpisodeRecord {
     }
 }
 
+/// What learning needs to go on: the episodes so far, the streak and failure counts, the
+/// generator's position and the learning steps (the agent's worths are the agent's).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Checkpoint {
+    pub records: Vec<EpisodeRecord>,
+    pub streak: u32,
+    pub total_failures: u32,
+    pub early_failures: u32,
+    /// The policy stream's position at the start of the episode resumed.
+    pub rng_word_pos: u128,
+    pub learning_steps: u64,
+    /// Taken at an episode boundary (resuming is then exact).
+    pub at_boundary: bool,
+}
+
 /// What one step of [`Learning`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepOutcome {
@@ -75,6 +90,9 @@ pub struct Learning {
     done: bool,
     /// The episode for which no start and goal could be drawn, if learning stopped so.
     stuck: Option<u32>,
+    /// Where the generator stood when the current episode began (a checkpoint resumes
+    /// from there).
+    episode_rng_pos: u128,
     max_episodes: u32,
     success_streak: u32,
     early_episodes: u32,
@@ -108,6 +126,7 @@ impl Learning {
             early_failures: 0,
             done: false,
             stuck: None,
+            episode_rng_pos: 0,
             max_episodes: p.max_episodes,
             success_streak: p.success_streak,
             early_episodes: p.early_episodes,
@@ -117,6 +136,7 @@ impl Learning {
     }
 
     fn begin_episode(&mut self) {
+        self.episode_rng_pos = self.rng.get_word_pos();
         let k = self.records.len() as u64;
         let mut rng = rng_for(self.run_seed, &[stream::EPISODE, k]);
         match self.env.draw_start_goal(&mut rng) {
@@ -160,6 +180,74 @@ impl Learning {
             ended = Some(rec);
         }
         Some(StepOutcome { transition: t, learned, ended })
+    }
+
+    /// What learning needs to go on from the start of the current episode: exact when
+    /// taken at an episode boundary (right after an episode ended, before a step of the
+    /// next), where the agent holds nothing of the new episode yet.
+    ///
+    /// Taken inside an episode, the counts are those at its start (the episode is run
+    /// again from its start on resuming) while the worths keep what it learned so far.
+    pub fn checkpoint(&self) -> Checkpoint {
+        let at_boundary = self.done || self.env.episode().steps == 0;
+        let (mut total, mut early) = (self.total_failures, self.early_failures);
+        if !at_boundary {
+            let f = self.env.episode().failures;
+            total -= f.min(total);
+            if (self.records.len() as u32) < self.early_episodes {
+                early -= f.min(early);
+            }
+        }
+        Checkpoint {
+            records: self.records.clone(),
+            streak: self.streak,
+            total_failures: total,
+            early_failures: early,
+            rng_word_pos: self.episode_rng_pos,
+            learning_steps: self.agent.learning_steps(),
+            at_boundary,
+        }
+    }
+
+    /// Learning resumed from `checkpoint` with `agent` (the learner of the saved worths,
+    /// its learning-step count restored): the same run seed goes on where it stood, so
+    /// from an episode boundary it steps exactly as the run that never stopped.
+    pub fn resume(
+        arena: Arc<Arena>,
+        cfg: &Config,
+        agent: Box<dyn Agent>,
+        run_seed: u64,
+        checkpoint: &Checkpoint,
+    ) -> Learning {
+        let p = &cfg.protocol;
+        let mut rng = rng_for(run_seed, &[stream::POLICY]);
+        rng.set_word_pos(checkpoint.rng_word_pos);
+        let mut l = Learning {
+            env: Env::new(arena, cfg),
+            agent,
+            rng,
+            run_seed,
+            records: checkpoint.records.clone(),
+            streak: checkpoint.streak,
+            total_failures: checkpoint.total_failures,
+            early_failures: checkpoint.early_failures,
+            done: false,
+            stuck: None,
+            episode_rng_pos: checkpoint.rng_word_pos,
+            max_episodes: p.max_episodes,
+            success_streak: p.success_streak,
+            early_episodes: p.early_episodes,
+        };
+        if l.streak >= l.success_streak || l.records.len() as u32 >= l.max_episodes {
+            l.done = true;
+        } else {
+            l.begin_episode();
+        }
+        l
+    }
+
+    pub fn run_seed(&self) -> u64 {
+        self.run_seed
     }
 
     /// Runs to the end of learning.

@@ -166,7 +166,7 @@ pub fn run(
     }
     for c in cells {
         let exp = spec.inputs.experiment(c.cfg, &c.rows);
-        let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, false, progress)?;
+        let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, super::Keep::SUMMARY, progress)?;
         cell(&c.values, &exp, &b);
     }
     Ok(())

@@ -4,6 +4,7 @@
 //! the atomic writes. Reporting reads the running side's results
 //! ([`crate::experiment`]); running never imports reporting.
 
+pub mod controller;
 pub mod figures;
 pub mod manifest;
 pub mod output;
@@ -13,6 +14,9 @@ pub mod sweep;
 pub mod table;
 
 pub use manifest::verify_dir;
-pub use output::{check_dir_target, check_file_target, write_atomic, write_json, write_report_dir};
+pub use output::{
+    check_dir_target, check_file_target, controller_files, listed_controllers, write_atomic, write_json,
+    write_report_dir,
+};
 pub use results::Report;
 pub use table::{Metric, markdown, table};

@@ -18,6 +18,7 @@ use super::manifest::{MANIFEST, Manifest, ManifestFile, read_manifest};
 use super::results::Report;
 use super::table;
 use crate::error::Error;
+use crate::experiment::BatchResult;
 use crate::files::{TMP_PREFIX, TMP_SUFFIX};
 pub use crate::files::{check_dir_target, check_file_target, write_atomic};
 use crate::sim::Arena;
@@ -34,9 +35,21 @@ pub fn write_json(path: &Path, value: &impl Serialize) -> Result<(), Error> {
     write_atomic(path, &json_bytes(path, value)?)
 }
 
-/// A file name of an output directory's own: one plain component, not hidden.
+/// A plain name: one component, not hidden.
+fn plain(name: &str) -> bool {
+    !name.is_empty() && !name.starts_with('.') && !name.contains(['/', '\\'])
+}
+
+/// The subdirectory of an output directory that holds the saved controllers.
+pub const CONTROLLERS: &str = "controllers";
+
+/// A file name of an output directory's own: a plain name, or a plain name in
+/// [`CONTROLLERS`].
 fn own_name(name: &str) -> bool {
-    !name.is_empty() && !name.starts_with('.') && !name.contains(['/', '\\']) && name != MANIFEST
+    match name.split_once('/') {
+        Some((d, f)) => d == CONTROLLERS && plain(f),
+        None => plain(name) && name != MANIFEST,
+    }
 }
 
 /// Writes `files` (name, bytes) into `dir`, then the manifest; see the module doc.
@@ -48,8 +61,8 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&dir.join(MANIFEST), "remove", e)),
         _ => {}
     }
-    if let Ok(entries) = std::fs::read_dir(dir) {
-        for e in entries.flatten() {
+    for d in [dir.to_path_buf(), dir.join(CONTROLLERS)] {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
             if name.starts_with(TMP_PREFIX) && name.ends_with(TMP_SUFFIX) {
                 let _ = std::fs::remove_file(e.path());
@@ -89,11 +102,53 @@ pub fn report_files(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<(Str
     Ok(files)
 }
 
-/// Writes `results.json`, every figure and `report.md` into `dir`, then its manifest;
-/// returns the file names.
-pub fn write_report_dir(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<String>, Error> {
+/// The controller files a batch kept, as `controllers/{method}-seed{seed}.toml`.
+pub fn controller_files(b: &BatchResult) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    for m in &b.methods {
+        for r in &m.runs {
+            if let Some(c) = &r.controller {
+                out.push((controller_name(m.method.name(), r.summary.seed), c.to_toml().into_bytes()));
+            }
+        }
+    }
+    out
+}
+
+/// The name in an output directory of the controller of `method`'s run with `seed`.
+pub fn controller_name(method: &str, seed: u64) -> String {
+    format!("{CONTROLLERS}/{method}-seed{seed}.toml")
+}
+
+/// The controller files listed in the manifests of `dirs` (output directories), each
+/// checked against its manifest: what `sfsl merge` carries over.
+pub fn listed_controllers(dirs: &[std::path::PathBuf]) -> Result<Vec<(String, Vec<u8>)>, Error> {
+    let mut out: Vec<(String, Vec<u8>)> = Vec::new();
+    for d in dirs {
+        let m = super::manifest::read_manifest(d)?;
+        for f in m.files.iter().filter(|f| f.name.starts_with(&format!("{CONTROLLERS}/"))) {
+            super::manifest::verify_dir(d, &f.name)?;
+            let path = d.join(&f.name);
+            let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, "read", e))?;
+            if !out.iter().any(|(n, _)| *n == f.name) {
+                out.push((f.name.clone(), bytes));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Writes `results.json`, every figure, `report.md` and the `extra` files (controllers)
+/// into `dir`, then its manifest; returns the file names.
+pub fn write_report_dir(
+    dir: &Path,
+    r: &Report,
+    tests: &[&Arena],
+    extra: Vec<(String, Vec<u8>)>,
+) -> Result<Vec<String>, Error> {
     check_dir_target(dir)?;
-    let files = report_files(dir, r, tests)?;
+    let mut files = report_files(dir, r, tests)?;
+    files.extend(extra);
     write_dir(dir, &files)?;
     let mut names: Vec<String> = files.into_iter().map(|(n, _)| n).collect();
     names.push(MANIFEST.to_string());

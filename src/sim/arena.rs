@@ -252,6 +252,18 @@ impl Arena {
     }
 }
 
+impl Arena {
+    /// The first point (scanning rows of 1 cm from the lower left) where a robot of
+    /// `radius` cm is clear of every solid and wall by a centimetre: where to put a robot
+    /// in an arena without routes.
+    pub fn free_point(&self, radius: f64) -> Option<[f64; 2]> {
+        let (nx, ny) = (self.width.floor() as i64, self.height.floor() as i64);
+        (0..=ny)
+            .flat_map(|y| (0..=nx).map(move |x| [x as f64, y as f64]))
+            .find(|&p| p[0] >= radius && p[1] >= radius && self.geometry.clearance(p) >= radius + 1.0)
+    }
+}
+
 fn check_finite(v: &[f64; 2], what: &str) -> Result<(), String> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())

@@ -12,6 +12,7 @@ use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 use std::time::Instant;
 
 use super::arena_view::RasterCache;
+use super::picker::{Pick, Picker};
 use super::screens::compare::Compare;
 use super::screens::init::{Init, Source};
 use super::screens::learn::{Learn, Pace};
@@ -22,7 +23,7 @@ use super::widgets::{DIM, KEY, keys_line};
 use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
 use crate::demo::{self, DemoRow};
-use crate::experiment::{Learning, RouteResult, initial_agent, run_tests};
+use crate::experiment::{Learning, RouteResult, SavedController, initial_agent, run_tests};
 use crate::task::Env;
 
 /// Smallest terminal the workbench draws in.
@@ -60,6 +61,8 @@ pub struct App {
     learn: Option<Learn>,
     test: Option<Test>,
     compare: Option<Compare>,
+    /// The controller picker, when open.
+    picker: Option<Picker>,
     /// The latest message for the status line.
     status: String,
     /// The arenas' solid cells, per size.
@@ -81,6 +84,7 @@ impl App {
             learn: None,
             test: None,
             compare: None,
+            picker: None,
             status: String::new(),
             raster: RasterCache::default(),
         }
@@ -147,11 +151,24 @@ impl App {
             self.quit = true;
             return;
         }
-        if k.code == KeyCode::Esc {
+        if k.code == KeyCode::Esc && self.picker.is_none() {
             if self.help {
                 self.help = false
             } else {
                 self.quit = true
+            }
+            return;
+        }
+        if let Some(p) = &mut self.picker {
+            if k.kind == KeyEventKind::Press {
+                match p.on_key(k) {
+                    Pick::Stay => {}
+                    Pick::Close => self.picker = None,
+                    Pick::Load(path) => {
+                        self.picker = None;
+                        self.test_controller(&path);
+                    }
+                }
             }
             return;
         }
@@ -182,7 +199,9 @@ impl App {
         self.status.clear();
         match a {
             Action::Teleop => self.screen = Screen::Teleop,
-            Action::Learn => self.screen = Screen::Learn,
+            Action::Learn => self.screen = if self.learn.is_some() { Screen::Learn } else { Screen::Teleop },
+            Action::SaveController => self.save_controller(),
+            Action::OpenPicker => self.picker = Some(Picker::open(&self.ws.controllers)),
             Action::OpenInit => self.open_init(),
             Action::Init { method, source } => {
                 self.method = method;
@@ -300,6 +319,99 @@ impl App {
         }
     }
 
+    /// Goes on learning from a saved controller (`sfsl train --controller`): its
+    /// method, its seed, its episodes. `label` names the file on screen.
+    pub fn resume(&mut self, saved: &SavedController, label: &str) -> Result<(), String> {
+        let method = saved.method_of()?;
+        let learning = saved.resume_learning(self.ws.arena.clone(), &self.ws.cfg)?;
+        self.method = method;
+        let pace = self.learn.as_ref().map_or(Pace::default(), Learn::pace);
+        let episodes = learning.records().len();
+        let steps = learning.agent().learning_steps();
+        let done = learning.done();
+        self.learn = Some(Learn::resumed(method, learning, label.to_string(), saved.start(), pace, &self.ws.cfg));
+        self.screen = Screen::Learn;
+        let exact = match &saved.resume {
+            Some(r) if r.at_boundary => "",
+            _ => " (saved inside an episode: that episode runs again from its start)",
+        };
+        let state = if done { ", where learning had ended (e tests it)".to_string() } else { String::new() };
+        self.status = format!(
+            "resumed from {label}: {} after {episodes} episodes, {steps} learning steps{state}{exact}",
+            method.label()
+        );
+        if saved.config_hash != crate::experiment::saved::config_hash(&self.ws.cfg) {
+            self.status.push_str("; the configuration differs from the one it learned with");
+        }
+        if saved.train_arena.hash != format!("{:016x}", self.ws.arena.content_hash) {
+            self.status.push_str(&format!("; it learned in arena `{}`, a different file", saved.train_arena.name));
+        }
+        Ok(())
+    }
+
+    /// `s`: saves the learning run's controller in the workspace's `controllers/` as
+    /// `{method}-seed{seed}-episode{n}.toml` (a new name if that exists).
+    pub fn save_controller(&mut self) {
+        let dir = &self.ws.controllers;
+        let Some(l) = &self.learn else { return };
+        let lr = l.learning();
+        let Some(saved) = SavedController::new(
+            l.method(),
+            lr.agent(),
+            l.start(),
+            Some(lr),
+            &self.ws.cfg,
+            &self.ws.arena,
+            lr.run_seed(),
+        ) else {
+            self.status = format!("{} has no controller to save", l.method().label());
+            return;
+        };
+        let base = format!("{}-seed{}-episode{}", l.method().name(), lr.run_seed(), lr.records().len());
+        let path = (1..)
+            .map(|k| dir.join(if k == 1 { format!("{base}.toml") } else { format!("{base}-{k}.toml") }))
+            .find(|p| !p.exists())
+            .unwrap_or_else(|| dir.join(format!("{base}.toml")));
+        let exact = saved.resume.as_ref().is_some_and(|r| r.at_boundary);
+        self.status = match saved.save(&path) {
+            Ok(()) if exact => format!("saved {} (between episodes: resuming goes on exactly)", path.display()),
+            Ok(()) => format!(
+                "saved {} (inside episode {}: resuming runs it again from its start)",
+                path.display(),
+                lr.episode_number()
+            ),
+            Err(e) => format!("cannot save: {e}"),
+        };
+    }
+
+    /// The greedy test of a saved controller with its own seed and settings, on the test
+    /// screen; a bad file is a status message.
+    pub fn test_controller(&mut self, path: &std::path::Path) {
+        if self.ws.tests.iter().all(|a| a.routes.is_empty()) {
+            self.status = "no test arena with routes".into();
+            return;
+        }
+        let saved = match SavedController::load(path) {
+            Ok(s) => s,
+            Err(e) => {
+                self.status = format!("cannot open: {e}");
+                return;
+            }
+        };
+        let Ok(method) = saved.method_of() else { return };
+        let cfg = saved.controller.apply(&self.ws.cfg);
+        let results = run_tests(&self.ws.tests, &cfg, saved.test_agent().as_ref(), saved.seed);
+        let label = path.display().to_string();
+        self.test = Some(Test::of_file(method, results, saved.ldi.is_some(), label.clone()));
+        self.screen = Screen::Test;
+        self.status = format!("greedy test of {label} (seed {}, as sfsl test --controller gives)", saved.seed);
+    }
+
+    /// Whether the controller picker is open.
+    pub fn picking(&self) -> Option<&Picker> {
+        self.picker.as_ref()
+    }
+
     /// The greedy test of the current worths on every route of every test arena.
     pub fn run_tests(&mut self) {
         let Some(l) = &self.learn else { return };
@@ -410,6 +522,9 @@ impl Widget for &App {
         }
         Line::from(Span::styled(self.status.clone(), DIM)).render(status, buf);
         keys_line(self.keys(), footer.width).render(footer, buf);
+        if let Some(p) = &self.picker {
+            p.render(body, buf);
+        }
         if self.help {
             self.render_help(area, buf);
         }

@@ -9,6 +9,7 @@
 mod app;
 mod arena_view;
 mod history;
+pub mod picker;
 pub mod rule_view;
 pub mod screens;
 mod widgets;
@@ -30,7 +31,8 @@ use std::time::{Duration, Instant};
 
 use crate::agent::Method;
 use crate::demo::{self, DemoWriter};
-use crate::error::Error;
+use crate::error::{Error, InputError};
+use crate::experiment::SavedController;
 use crate::experiment::setup::{self, Sources};
 use screens::teleop::Recording;
 
@@ -48,6 +50,8 @@ pub struct Launch {
     pub learn: bool,
     /// Open straight into compare mode with these two learners.
     pub compare: Option<(Method, Method)>,
+    /// Go on learning from this controller file.
+    pub resume: Option<PathBuf>,
 }
 
 /// Loads and checks the inputs (bad input is reported before the terminal is taken
@@ -59,7 +63,21 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     crate::task::Env::new(arena.clone(), &cfg).check_room()?;
     let tests = setup::load_tests(&setup::test_paths(&src.tests), &cfg, false)?;
     let demos_path = setup::resolve(&src.demos);
-    if l.learn {
+    // A controller to go on from is read and checked before the terminal is taken over.
+    let resume = match &l.resume {
+        Some(p) => {
+            let saved = SavedController::load(p)?;
+            saved.resume_learning(arena.clone(), &cfg).map_err(|m| InputError::invalid(p, m))?;
+            Some((saved, p.display().to_string()))
+        }
+        None => None,
+    };
+    // The controller's own settings and seed, on every screen.
+    let (cfg, seed) = match &resume {
+        Some((s, _)) => (s.controller.apply(&cfg), s.seed),
+        None => (cfg, l.seed),
+    };
+    if l.learn && resume.is_none() {
         // The rule of the batch: a supervised method needs demonstration pairs.
         let supervised = match l.compare {
             Some((a, b)) => a.supervised() || b.supervised(),
@@ -90,13 +108,15 @@ pub fn launch(l: Launch) -> Result<(), Error> {
         tests,
         demos_label: src.demos.display().to_string(),
         demos_path,
-        seed: l.seed,
+        seed,
+        controllers: PathBuf::from(picker::CONTROLLERS_DIR),
     };
     let mut app = App::new(Setup { ws, method: l.method, recording, record_label: label, existing_rows: existing });
-    match (l.learn, l.compare) {
-        (_, Some((a, b))) => app.start_compare(a, b),
-        (true, None) => app.start_learning(),
-        (false, None) => {}
+    match (&resume, l.learn, l.compare) {
+        (Some((saved, label)), _, _) => app.resume(saved, label).map_err(|m| InputError::invalid(label.as_ref(), m))?,
+        (None, _, Some((a, b))) => app.start_compare(a, b),
+        (None, true, None) => app.start_learning(),
+        (None, false, None) => {}
     }
     run(app).map_err(Error::Terminal)?;
     if let Some(p) = &l.record {

@@ -64,6 +64,11 @@ pub struct Learn {
     counts: Counts,
     tries: Tries,
     view: View,
+    /// The worths the run started from (what a saved controller keeps to tell the rules
+    /// never visited).
+    start: Option<Worths>,
+    /// The controller file the run went on from.
+    resumed: Option<String>,
 }
 
 impl Learn {
@@ -83,6 +88,7 @@ impl Learn {
         let tries = Tries::new(learning.agent().worths().unwrap_or(&Worths::default()));
         let mut trail = Bounded::new(TRAIL_POINTS);
         trail.push(learning.env().pose().pos());
+        let start = learning.agent().worths().cloned();
         Learn {
             method,
             learning,
@@ -99,7 +105,40 @@ impl Learn {
             counts: supervision.counts.clone(),
             tries,
             view: pace.view,
+            start,
+            resumed: None,
         }
+    }
+
+    /// The view of a run resumed from the controller file `label`, which started from
+    /// `start`.
+    pub fn resumed(
+        method: Method,
+        learning: Learning,
+        label: String,
+        start: Option<Worths>,
+        pace: Pace,
+        cfg: &crate::config::Config,
+    ) -> Learn {
+        let mut l = Learn::new(method, learning, label.clone(), &Supervision::none(cfg), pace);
+        let (steps, w) = (l.learning.agent().learning_steps(), l.learning.agent().worths().cloned());
+        if let Some(w) = w {
+            l.history = WorthHistory::new(HISTORY_POINTS);
+            l.history.record(steps, &w);
+        }
+        l.start = start;
+        l.resumed = Some(label);
+        l
+    }
+
+    /// The worths the run started from.
+    pub fn start(&self) -> Option<&Worths> {
+        self.start.as_ref()
+    }
+
+    /// The controller file the run went on from, if it was resumed.
+    pub fn resumed_from(&self) -> Option<&str> {
+        self.resumed.as_deref()
     }
 
     pub fn pace(&self) -> Pace {
@@ -175,6 +214,8 @@ impl Learn {
             KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
             KeyCode::Char('m') => return Some(Action::RestartWith(super::init::next_method(self.method))),
             KeyCode::Char('e') => return Some(Action::RunTests),
+            KeyCode::Char('s') => return Some(Action::SaveController),
+            KeyCode::Char('o') => return Some(Action::OpenPicker),
             KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
             _ => {}
         }
@@ -197,22 +238,27 @@ impl Learn {
     }
 
     /// By priority: what does not fit the key bar is in `?`.
-    pub const KEYS: [(&'static str, &'static str); 11] = [
+    pub const KEYS: [(&'static str, &'static str); 13] = [
         ("space", "pause"),
         ("e", "test"),
         ("+/-", "speed"),
         ("f", "fastest"),
         ("< >", "rule"),
         ("v", "view"),
+        ("s", "save"),
         ("m", "SFSL/FSL/SFSL-P"),
         ("n", "step"),
+        ("o", "open saved"),
         ("b", "teleop"),
         ("?", "keys"),
         ("q", "quit"),
     ];
 
-    pub const HELP: [&'static str; 6] = [
+    pub const HELP: [&'static str; 9] = [
         "",
+        "s saves the controller to controllers/ (exactly resumable when",
+        "saved between episodes): sfsl train --controller FILE goes on,",
+        "sfsl test --controller FILE tests it; o opens one to test.",
         "The rule panel is Fig. 10: one rule's 13 candidates ranked by",
         "their worth now; ▶ the greedy pick, ★ the supervisor's favourite,",
         "tried: updates so far, demo: Fig. 5's counts. Below, the history",
@@ -328,7 +374,9 @@ impl Learn {
             ];
         }
         lines.push(Line::from(Span::styled(
-            if self.method.supervised() {
+            if let Some(r) = &self.resumed {
+                format!(" resumed from {r}")
+            } else if self.method.supervised() {
                 format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label)
             } else {
                 format!(" demonstrations: not used ({})", self.method.about())

@@ -32,6 +32,8 @@ pub struct Workspace {
     pub demos_path: PathBuf,
     pub demos_label: String,
     pub seed: u64,
+    /// Where `s` saves controllers and `o` looks for them (`controllers/`).
+    pub controllers: PathBuf,
 }
 
 /// Frames a failure flashes the robot.
@@ -62,4 +64,8 @@ pub enum Action {
     RunTests,
     /// Two learners side by side: the method shown and another.
     Compare,
+    /// Save the learning run's controller under `controllers/`.
+    SaveController,
+    /// Open the picker of saved controllers.
+    OpenPicker,
 }

@@ -23,11 +23,23 @@ pub struct Test {
     arena_index: usize,
     /// Learning had ended when the test ran.
     after_learning: bool,
+    /// The controller file tested, when one was opened (else the learning run's).
+    from: Option<String>,
 }
 
 impl Test {
     pub fn new(method: Method, results: Vec<RouteResult>, after_learning: bool) -> Test {
-        Test { method, results, arena_index: 0, after_learning }
+        Test { method, results, arena_index: 0, after_learning, from: None }
+    }
+
+    /// The test of the controller file `from`.
+    pub fn of_file(method: Method, results: Vec<RouteResult>, after_learning: bool, from: String) -> Test {
+        Test { from: Some(from), ..Test::new(method, results, after_learning) }
+    }
+
+    /// The controller file tested, if one was opened.
+    pub fn from(&self) -> Option<&str> {
+        self.from.as_deref()
     }
 
     pub fn results(&self) -> &[RouteResult] {
@@ -42,29 +54,39 @@ impl Test {
                     if k.code == KeyCode::Left { (self.arena_index + n - 1) % n } else { (self.arena_index + 1) % n };
                 None
             }
-            KeyCode::Char('e') => Some(Action::RunTests),
+            KeyCode::Char('e') if self.from.is_none() => Some(Action::RunTests),
+            KeyCode::Char('o') => Some(Action::OpenPicker),
             KeyCode::Char('b') | KeyCode::Backspace | KeyCode::Enter => Some(Action::Learn),
             _ => None,
         }
     }
 
-    pub const KEYS: [(&'static str, &'static str); 5] =
-        [("tab", "next arena"), ("e", "test again"), ("b", "back to learning"), ("?", "keys"), ("q", "quit")];
+    pub const KEYS: [(&'static str, &'static str); 6] =
+        [("tab", "next arena"), ("e", "test again"), ("o", "open saved"), ("b", "back"), ("?", "keys"), ("q", "quit")];
 
-    pub const HELP: [&'static str; 2] = ["", "Greedy policy, no learning, on each test route."];
+    pub const HELP: [&'static str; 4] = [
+        "",
+        "Greedy policy, no learning, on each test route.",
+        "o opens a saved controller of controllers/ and tests it with its",
+        "own seed: the numbers of sfsl test --controller FILE.",
+    ];
 
     pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let tests = &ctx.ws.tests;
         let (left, right) = split_side(area, 52);
         let ai = self.arena_index.min(tests.len().saturating_sub(1));
         let arena = &tests[ai];
-        let when = if self.after_learning { "after learning" } else { "learning not finished" };
+        let when = match &self.from {
+            Some(f) => f.clone(),
+            None if self.after_learning => "after learning".to_string(),
+            None => "learning not finished".to_string(),
+        };
         let parts = [
             (3, "sfsl".to_string()),
             (1, "greedy test".to_string()),
             (0, self.method.label().to_string()),
             (0, format!("{} ({}/{})", arena.name, ai + 1, tests.len())),
-            (2, when.to_string()),
+            (2, when),
         ];
         let title = fit_title(&parts, 3, left.width);
         let block = Block::bordered().title(title);
