@@ -289,7 +289,9 @@ impl SavedController {
             (Some(w), _) => Consequents::Worths(to_worths(w)),
             (None, Some(q)) => {
                 let mut a = [0.0; N_RULES];
-                a.copy_from_slice(&q[..N_RULES.min(q.len())]);
+                for (x, v) in a.iter_mut().zip(q) {
+                    *x = *v;
+                }
                 Consequents::Fixed(a)
             }
             (None, None) => Consequents::Worths(Worths::default()),
