@@ -65,6 +65,19 @@ pub struct Checkpoint {
     pub at_boundary: bool,
 }
 
+impl Checkpoint {
+    /// Before the first episode: where every learning run starts.
+    pub const START: Checkpoint = Checkpoint {
+        records: Vec::new(),
+        streak: 0,
+        total_failures: 0,
+        early_failures: 0,
+        rng_word_pos: 0,
+        learning_steps: 0,
+        at_boundary: true,
+    };
+}
+
 /// What one step of [`Learning`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepOutcome {
@@ -114,25 +127,7 @@ impl Learning {
     /// Starts learning with `agent` in `arena`; episode k's start and goal come from the
     /// run seed's `[EPISODE, k]` stream, the rest from its `POLICY` stream.
     pub fn new(arena: Arc<Arena>, cfg: &Config, agent: Box<dyn Agent>, run_seed: u64) -> Learning {
-        let p = &cfg.protocol;
-        let mut l = Learning {
-            env: Env::new(arena, cfg),
-            agent,
-            rng: rng_for(run_seed, &[stream::POLICY]),
-            run_seed,
-            records: Vec::new(),
-            streak: 0,
-            total_failures: 0,
-            early_failures: 0,
-            done: false,
-            stuck: None,
-            episode_rng_pos: 0,
-            max_episodes: p.max_episodes,
-            success_streak: p.success_streak,
-            early_episodes: p.early_episodes,
-        };
-        l.begin_episode();
-        l
+        Learning::resume(arena, cfg, agent, run_seed, &Checkpoint::START)
     }
 
     fn begin_episode(&mut self) {

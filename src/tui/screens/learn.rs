@@ -276,17 +276,7 @@ impl Learn {
             (2, ctx.ws.arena_label.clone()),
             (1, format!("seed {}", ctx.ws.seed)),
         ];
-        let title = fit_title(&parts, 3, left.width);
-        let env = self.learning.env();
-        LiveArena {
-            title,
-            env,
-            flash: self.flash > 0,
-            start: env.start().pos(),
-            trail: &self.trail,
-            cache: ctx.raster,
-        }
-        .render(left, buf);
+        self.render_arena(ctx, left, buf, fit_title(&parts, 3, left.width));
         let prog_rows = if right.width < 52 { 8 } else { 9 };
         let [prog, coll, chart] =
             Layout::vertical([Constraint::Length(prog_rows), Constraint::Length(5), Constraint::Min(8)]).areas(right);
