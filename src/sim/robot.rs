@@ -17,7 +17,10 @@ impl Pose {
 }
 
 /// Wheel encoders: pulses counted in absolute value per wheel, whole pulses with the
-/// fraction carried, so the counts only grow.
+/// fraction carried, so the counts only grow. A count saturates at `u64::MAX` rather than
+/// wrapping: with an extreme but valid configuration (a wheel of 5e-8 cm and a million
+/// pulses a turn) a run counts more pulses than a `u64` holds, and a wrapped count would
+/// be a silently wrong distance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Encoders {
     pub left: u64,
@@ -34,8 +37,9 @@ impl Encoders {
         self.frac_right += right_cm.abs() * per_cm;
         let wl = self.frac_left.floor();
         let wr = self.frac_right.floor();
-        self.left += wl as u64;
-        self.right += wr as u64;
+        // `as` saturates a float beyond the range (and maps NaN to 0); the add saturates too.
+        self.left = self.left.saturating_add(wl as u64);
+        self.right = self.right.saturating_add(wr as u64);
         self.frac_left -= wl;
         self.frac_right -= wr;
     }
@@ -48,7 +52,7 @@ impl Encoders {
 
     /// The paper's traversed distance: (pulses_left + pulses_right) / 2 * 0.013 cm.
     pub fn distance_cm(&self, cfg: &RobotConfig) -> f64 {
-        (self.left + self.right) as f64 / 2.0 * cfg.cm_per_pulse
+        (self.left as f64 + self.right as f64) / 2.0 * cfg.cm_per_pulse
     }
 }
 
@@ -100,6 +104,22 @@ mod tests {
         let mut back = Encoders::default();
         back.add(&cfg, -5.0, -5.0);
         assert_eq!(back.left, 388);
+    }
+
+    #[test]
+    fn counts_saturate_instead_of_wrapping() {
+        // The extreme corner of the valid ranges: a 5e-8 cm wheel, 1e6 pulses a turn.
+        let cfg = RobotConfig { wheel_diameter_cm: 5e-8, pulses_per_rev: 1e6, ..RobotConfig::default() };
+        let mut e = Encoders::default();
+        for _ in 0..10_000 {
+            e.add(&cfg, 1e4, -1e4);
+        }
+        assert_eq!((e.left, e.right), (u64::MAX, u64::MAX));
+        let d = e.distance_cm(&cfg);
+        assert!(d.is_finite() && d > 0.0);
+        // Past saturation the counts never shrink.
+        e.add(&cfg, 1.0, 1.0);
+        assert_eq!(e.left, u64::MAX);
     }
 
     #[test]
