@@ -30,6 +30,9 @@ pub enum Error {
     /// The workbench was started without a terminal to draw on.
     #[error("the workbench needs a terminal; use --batch for the headless experiment")]
     NoTerminal,
+    /// A check that ran and found a problem (`sfsl arena check`): exit 1, not bad input.
+    #[error("{0}")]
+    Finding(String),
 }
 
 impl Error {

@@ -22,7 +22,7 @@ use sfsl::experiment::sweep::{self, Param};
 use sfsl::experiment::{Keep, SaveControllers, SavedController, run_batch};
 use sfsl::report::controller::{TestReport, TestRun};
 use sfsl::report::{self, Report, controller_files, listed_controllers, write_json, write_report_dir};
-use sfsl::sim::Arena;
+use sfsl::sim::{Arena, passages};
 use sfsl::{Error, demo, tui};
 
 #[derive(Parser, Debug)]
@@ -71,7 +71,7 @@ impl Workbench {
             inputs: Sources {
                 train: arena,
                 tests: self.test_arena,
-                demos: self.demos,
+                demos: Some(self.demos),
                 config: self.common.config,
                 no_noise: self.common.no_noise,
             },
@@ -123,9 +123,10 @@ struct ExpArgs {
     /// Test arena (repeat for several); default arenas/test-1.toml and arenas/test-2.toml.
     #[arg(long = "test-arena", value_name = "PATH")]
     test_arena: Vec<PathBuf>,
-    /// Demonstration file.
-    #[arg(long, value_name = "PATH", default_value = "demos/training.csv")]
-    demos: PathBuf,
+    /// One demonstration file for every run (the paper's one recording); default: each
+    /// run records its own 1200 pairs from the scripted supervisor, with the run's seed.
+    #[arg(long, value_name = "PATH")]
+    demos: Option<PathBuf>,
     /// Seed of the first run (run i uses seed + i).
     #[arg(long, default_value_t = 1)]
     seed: u64,
@@ -197,6 +198,18 @@ enum ExportFormat {
     C,
     /// An arena as a Webots world.
     Wbt,
+}
+
+#[derive(Subcommand, Debug)]
+enum ArenaCmd {
+    /// Print each arena's free area, narrowest open passage and any passage between the
+    /// robot's diameter and 15 cm; exit 1 when one has such a passage it does not declare.
+    Check {
+        #[arg(required = true, value_name = "PATH")]
+        arenas: Vec<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
 }
 
 fn parse_methods(s: &str) -> Result<MethodList, String> {
@@ -316,6 +329,11 @@ enum Cmd {
         #[arg(long, value_name = "NAME", default_value = "epuck_sfsl")]
         webots_controller: String,
     },
+    /// Arena tools: `sfsl arena check A...` measures every passage.
+    Arena {
+        #[command(subcommand)]
+        cmd: ArenaCmd,
+    },
     /// Print control steps per second (simulation alone, and with FSL learning).
     Bench {
         #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
@@ -414,12 +432,16 @@ fn run(cli: Cli) -> Result<(), Error> {
             export(controller.as_deref(), arena.as_deref(), format, &path, &webots_controller)
         }
         Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
+        Some(Cmd::Arena { cmd: ArenaCmd::Check { arenas, common } }) => arena_check(&arenas, &common),
         Some(Cmd::Sweep { params, exp, runs, out: dest }) => {
             if let Some(d) = &dest {
                 report::check_dir_target(d)?;
             }
             let methods = exp.methods_or(&[Method::SFSL, Method::FSL]);
             let inputs = exp.load(&methods)?;
+            for w in inputs.arena_warnings() {
+                note(&w);
+            }
             sweep(&inputs, &params, &methods, exp.seed, runs, dest)
         }
         None if cli.batch.batch => batch(cli.batch),
@@ -432,7 +454,8 @@ fn run(cli: Cli) -> Result<(), Error> {
                 )
                 .into());
             }
-            let ws = Workbench { demos: e.demos, seed: e.seed, test_arena: e.test_arena, common: e.common };
+            let demos = e.demos.unwrap_or_else(|| setup::DEFAULT_DEMOS.into());
+            let ws = Workbench { demos, seed: e.seed, test_arena: e.test_arena, common: e.common };
             tui::launch(ws.launch(e.arena, Some(demo::new_recording_path("demos".as_ref())), Method::SFSL, false))
         }
     }
@@ -462,7 +485,10 @@ fn batch(a: BatchArgs) -> Result<(), Error> {
     }
     let methods = a.exp.methods_or(&Method::DEFAULT);
     let inputs = a.exp.load(&methods)?;
-    let exp = inputs.experiment(inputs.cfg.clone(), &inputs.rows);
+    for w in inputs.arena_warnings() {
+        note(&w);
+    }
+    let exp = inputs.experiment(inputs.cfg.clone(), None);
     let (first, runs) = match a.run_range {
         Some((s, e)) => (s, e - s),
         None => (0, a.runs),
@@ -545,6 +571,24 @@ fn test(
         write_json(p, &rep)?;
     }
     out(&rep.text())
+}
+
+/// `sfsl arena check`: every arena is read first (a bad file is exit 2 before any
+/// report), then each is reported; a narrow passage not declared is exit 1.
+fn arena_check(paths: &[PathBuf], common: &Common) -> Result<(), Error> {
+    let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
+    let arenas = paths.iter().map(|p| setup::load_arena(p, &cfg)).collect::<Result<Vec<_>, _>>()?;
+    let mut text = String::new();
+    let mut failed = Vec::new();
+    for (p, a) in paths.iter().zip(&arenas) {
+        let c = passages::check(a, cfg.robot.radius_cm);
+        text += &c.text(&p.display().to_string(), a);
+        if !c.passes() {
+            failed.push(p.display().to_string());
+        }
+    }
+    out(&text)?;
+    if failed.is_empty() { Ok(()) } else { Err(Error::Finding(format!("narrow passages in {}", failed.join(", ")))) }
 }
 
 /// `sfsl export`: a controller as C, or an arena as a Webots world.

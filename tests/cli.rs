@@ -35,7 +35,8 @@ fn batch_prints_table_and_writes_json() {
     let o = run(&["--batch", "--runs", "2", "--seed", "3", "--json", json.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let out = stdout(&o);
-    for row in ["SFSL ", "FSL ", "LSE ", "SFSL-P ", "paper SFSL", "paper FSL", "SFSL vs FSL (Welch)"] {
+    for row in ["SFSL ", "FSL ", "LSE ", "SFSL-P ", "paper SFSL", "paper FSL", "SFSL vs FSL (p: Welch / Mann-Whitney)"]
+    {
         assert!(out.contains(row), "missing {row} in\n{out}");
     }
     assert!(stderr(&o).contains("runs of 4 methods in"));

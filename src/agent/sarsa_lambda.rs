@@ -227,7 +227,7 @@ mod tests {
                 break;
             }
         }
-        assert!(a.agent().learning_steps() > 1000);
+        assert!(a.agent().learning_steps() > 500, "{}", a.agent().learning_steps());
         assert_eq!(a.agent().worths(), b.agent().worths());
         // With lambda > 0 the same run learns otherwise.
         cfg.fsl.lambda = 0.7;

@@ -88,7 +88,15 @@ pub fn drive(
     mut sink: impl FnMut(&DemoRow) -> Result<(), Error>,
 ) -> Result<DemoSummary, Error> {
     let mut rng = rng_for(seed, &[stream::SUPERVISOR, stream::DRIVE]);
-    let no_room = || InputError::invalid(&arena.source, "no free space for a start and a goal 40 cm apart");
+    let no_room = || {
+        InputError::invalid(
+            &arena.source,
+            format!(
+                "the scripted supervisor (seed {seed}) stopped: no start and goal {} cm apart could be drawn",
+                cfg.protocol.min_start_goal_cm
+            ),
+        )
+    };
     let mut env = Env::new(arena.clone(), cfg);
     env.check_room()?;
     let (pose, goal) = env.draw_start_goal(&mut rng).ok_or_else(no_room)?;
@@ -175,6 +183,25 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         assert_eq!(s.command(&c, &Groups::default(), 60.0, &mut rng), 20.0);
         assert_eq!(s.command(&c, &Groups::default(), -7.0, &mut rng), -7.0);
+    }
+
+    #[test]
+    fn beside_an_obstacle_the_turn_to_a_free_side_goal_is_clamped_too() {
+        // The paper's "turn toward the goal on the free side" does not say how far; the
+        // supervisor turns at most seek_max_turn_deg (20) there as in free space, so a
+        // goal behind the robot gives 20 deg, not 150.
+        let c = quiet_cfg();
+        let mut s = Supervisor::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        // An obstacle on the left; the goal 150 deg to the right (the free side).
+        let left = Groups { left: 400.0, front: 0.0, right: 0.0 };
+        assert_eq!(s.command(&c, &left, 150.0, &mut rng), 20.0);
+        assert_eq!(s.command(&c, &left, 12.0, &mut rng), 12.0);
+        // Mirrored: obstacle on the right, goal far to the left.
+        let right = Groups { left: 0.0, front: 0.0, right: 400.0 };
+        assert_eq!(s.command(&c, &right, -150.0, &mut rng), -20.0);
+        // Goal on the obstacle's side: follow the obstacle away from it instead.
+        assert!(s.command(&c, &left, -30.0, &mut rng) > 0.0);
     }
 
     #[test]

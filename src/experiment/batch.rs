@@ -6,6 +6,7 @@
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -22,20 +23,57 @@ use crate::seeds::{rng_for, stream};
 use crate::sim::Arena;
 use crate::task::Env;
 
+/// Pairs the scripted supervisor records for each run by default: the paper's 1200.
+pub const PER_RUN_PAIRS: usize = 1200;
+
+/// Where each run's demonstrations come from.
+#[derive(Debug, Clone)]
+pub enum Demos {
+    /// One demonstration file for every run (`--demos FILE`): the paper's situation, one
+    /// person and one recording. Its counts and fit are made once.
+    File { path: PathBuf, supervision: Arc<Supervision> },
+    /// Each run its own (the default): the scripted supervisor drives in the training
+    /// arena with the run's seed until `pairs` avoid rows are recorded, so that a run is a
+    /// new supervisor and a new learner. The first N pairs of a longer drive are exactly
+    /// the drive that stops at N, so `pairs` is also the sweep's `demos=N`.
+    PerRun { pairs: usize },
+}
+
+impl Demos {
+    /// The demonstrations of the run with seed `seed`, and their counts and fit.
+    pub fn supervision(&self, train: &Arc<Arena>, cfg: &Config, seed: u64) -> Result<Cow<'_, Supervision>, InputError> {
+        match self {
+            Demos::File { supervision, .. } => Ok(Cow::Borrowed(supervision.as_ref())),
+            Demos::PerRun { pairs } => {
+                let mut rows = Vec::new();
+                crate::demo::supervisor::drive(train.clone(), cfg, *pairs, seed, |r| {
+                    rows.push(*r);
+                    Ok(())
+                })
+                .map_err(|e| match e {
+                    crate::error::Error::Input(i) => i,
+                    other => InputError::invalid(&train.source, other.to_string()),
+                })?;
+                Ok(Cow::Owned(crate::demo::supervision(&rows, cfg)))
+            }
+        }
+    }
+}
+
 /// Everything a run needs, shared by all runs.
 #[derive(Debug, Clone)]
 pub struct Experiment {
     pub cfg: Config,
     pub train: Arc<Arena>,
     pub tests: Vec<Arc<Arena>>,
-    pub demos_path: PathBuf,
-    /// The demonstration pairs used (avoid rows by default), their counts and fit.
-    pub supervision: Supervision,
+    pub demos: Demos,
+    /// The supervision of the unsupervised methods (no pairs), made once.
+    none: Arc<Supervision>,
 }
 
 impl Experiment {
-    /// Prepares the supervision of `rows` (Fig. 5's counts and the least-squares fit)
-    /// once for every run.
+    /// An experiment on one demonstration file's `rows` (Fig. 5's counts and the
+    /// least-squares fit are made once for every run).
     pub fn new(
         cfg: Config,
         train: Arc<Arena>,
@@ -43,8 +81,29 @@ impl Experiment {
         demos_path: &Path,
         rows: &[DemoRow],
     ) -> Experiment {
-        let supervision = crate::demo::supervision(rows, &cfg);
-        Experiment { cfg, train, tests, demos_path: demos_path.to_path_buf(), supervision }
+        let supervision = Arc::new(crate::demo::supervision(rows, &cfg));
+        let demos = Demos::File { path: demos_path.to_path_buf(), supervision };
+        Experiment::with_demos(cfg, train, tests, demos)
+    }
+
+    /// An experiment where every run records its own `pairs` demonstrations.
+    pub fn per_run(cfg: Config, train: Arc<Arena>, tests: Vec<Arc<Arena>>, pairs: usize) -> Experiment {
+        Experiment::with_demos(cfg, train, tests, Demos::PerRun { pairs })
+    }
+
+    fn with_demos(cfg: Config, train: Arc<Arena>, tests: Vec<Arc<Arena>>, demos: Demos) -> Experiment {
+        let none = Arc::new(Supervision::none(&cfg));
+        Experiment { cfg, train, tests, demos, none }
+    }
+
+    /// What run `seed` of `method` learns from: its demonstrations for a supervised
+    /// method, none otherwise (and then none are recorded).
+    pub fn supervision(&self, method: Method, seed: u64) -> Result<Cow<'_, Supervision>, InputError> {
+        if method.supervised() {
+            self.demos.supervision(&self.train, &self.cfg, seed)
+        } else {
+            Ok(Cow::Borrowed(self.none.as_ref()))
+        }
     }
 }
 
@@ -126,7 +185,8 @@ pub fn initial_agent(method: Method, supervision: &Supervision, cfg: &Config, se
 /// and goal could be drawn) is an error, never a result.
 pub fn run_one(exp: &Experiment, method: Method, seed: u64, detail: Detail) -> Result<RunResult, InputError> {
     let trace = detail.trace;
-    let agent = initial_agent(method, &exp.supervision, &exp.cfg, seed);
+    let supervision = exp.supervision(method, seed)?;
+    let agent = initial_agent(method, &supervision, &exp.cfg, seed);
     let start = agent.worths().cloned();
     let save = |l: Option<&Learning>, agent: &dyn Agent| {
         if !detail.controller {

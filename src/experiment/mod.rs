@@ -11,8 +11,8 @@ pub mod setup;
 pub mod sweep;
 
 pub use batch::{
-    BatchResult, Detail, Experiment, Keep, MethodResult, RunResult, RunSummary, SaveControllers, initial_agent,
-    run_batch, run_one, run_seed,
+    BatchResult, Demos, Detail, Experiment, Keep, MethodResult, PER_RUN_PAIRS, RunResult, RunSummary, SaveControllers,
+    initial_agent, run_batch, run_one, run_seed,
 };
 pub use protocol::{Checkpoint, EpisodeRecord, Learning, RouteResult, StepOutcome, control_step, run_route, run_tests};
 pub use saved::SavedController;

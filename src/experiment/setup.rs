@@ -14,6 +14,9 @@ use crate::sim::Arena;
 
 /// The test arenas used when none is given.
 pub const DEFAULT_TESTS: [&str; 2] = ["arenas/test-1.toml", "arenas/test-2.toml"];
+/// The shipped recording: what the workbench learns from when a recording has none, and
+/// what `--batch --demos demos/training.csv` gives every run.
+pub const DEFAULT_DEMOS: &str = "demos/training.csv";
 
 /// A path as given, or, when it is relative and missing from the working directory,
 /// the same path in the source checkout the program was built from (so `cargo run`
@@ -77,7 +80,8 @@ pub fn load_demos(path: &Path) -> Result<Vec<DemoRow>, InputError> {
 pub struct Labels {
     pub train: String,
     pub tests: Vec<String>,
-    pub demos: String,
+    /// The demonstration file as given; None: each run's own (the scripted supervisor).
+    pub demos: Option<String>,
     /// FNV-1a of the demonstration file's bytes.
     pub demos_hash: Option<u64>,
 }
@@ -88,7 +92,8 @@ pub struct Sources {
     pub train: PathBuf,
     /// Empty: the default test arenas.
     pub tests: Vec<PathBuf>,
-    pub demos: PathBuf,
+    /// One demonstration file for every run; None: each run records its own.
+    pub demos: Option<PathBuf>,
     pub config: Option<PathBuf>,
     pub no_noise: bool,
 }
@@ -99,9 +104,9 @@ pub struct Inputs {
     pub cfg: Config,
     pub train: Arc<Arena>,
     pub tests: Vec<Arc<Arena>>,
-    pub demos_path: PathBuf,
-    /// The demonstration rows (empty when no method is supervised).
-    pub rows: Vec<DemoRow>,
+    /// The demonstration file and its rows (rows empty when no method is supervised);
+    /// None: each run records its own.
+    pub demos: Option<(PathBuf, Vec<DemoRow>)>,
     pub labels: Labels,
 }
 
@@ -112,21 +117,56 @@ impl Inputs {
         let train = load_arena(&src.train, &cfg)?;
         let test_paths = test_paths(&src.tests);
         let tests = load_tests(&test_paths, &cfg, true)?;
-        let demos_path = resolve(&src.demos);
-        let rows = if supervised { load_demos(&demos_path)? } else { Vec::new() };
+        let demos = match &src.demos {
+            Some(given) => {
+                let path = resolve(given);
+                let rows = if supervised { load_demos(&path)? } else { Vec::new() };
+                Some((path, rows))
+            }
+            None => None,
+        };
         let labels = Labels {
             train: src.train.display().to_string(),
             tests: test_paths.iter().map(|p| p.display().to_string()).collect(),
-            demos: src.demos.display().to_string(),
-            demos_hash: if supervised { file_hash(&demos_path) } else { None },
+            demos: src.demos.as_ref().map(|p| p.display().to_string()),
+            demos_hash: match &demos {
+                Some((path, _)) if supervised => file_hash(path),
+                _ => None,
+            },
         };
-        Ok(Inputs { cfg, train, tests, demos_path, rows, labels })
+        Ok(Inputs { cfg, train, tests, demos, labels })
     }
 
-    /// The experiment of these inputs with configuration `cfg` and demonstration `rows`
-    /// (a sweep's cell changes both).
-    pub fn experiment(&self, cfg: Config, rows: &[DemoRow]) -> Experiment {
-        Experiment::new(cfg, self.train.clone(), self.tests.clone(), &self.demos_path, rows)
+    /// The experiment of these inputs with configuration `cfg`, and, with `pairs`, only
+    /// the first that many demonstration pairs of each run (a sweep's cell changes both).
+    pub fn experiment(&self, cfg: Config, pairs: Option<usize>) -> Experiment {
+        match &self.demos {
+            Some((path, rows)) => {
+                let rows = match pairs {
+                    Some(n) => super::sweep::first_pairs(rows, n),
+                    None => rows.clone(),
+                };
+                Experiment::new(cfg, self.train.clone(), self.tests.clone(), path, &rows)
+            }
+            None => Experiment::per_run(
+                cfg,
+                self.train.clone(),
+                self.tests.clone(),
+                pairs.unwrap_or(super::batch::PER_RUN_PAIRS),
+            ),
+        }
+    }
+}
+
+impl Inputs {
+    /// A warning for each arena (training first, then the tests) with a passage between
+    /// the robot's diameter and 15 cm that it does not declare deliberate.
+    pub fn arena_warnings(&self) -> Vec<String> {
+        let r = self.cfg.robot.radius_cm;
+        std::iter::once((&self.train, &self.labels.train))
+            .chain(self.tests.iter().zip(&self.labels.tests))
+            .filter_map(|(a, label)| crate::sim::passages::check(a, r).warning(label))
+            .collect()
     }
 }
 

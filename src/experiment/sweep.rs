@@ -3,7 +3,8 @@
 //!
 //! A parameter is any key of the configuration (`fsl.temperature`, `init.pessimistic_b`,
 //! ...) or one of the short names below; `demos=N` takes the first N demonstration
-//! pairs (avoid rows) of the file: how much supervision the learners need.
+//! pairs (avoid rows) of each run's demonstrations (of the file with `--demos`): how
+//! much supervision the learners need.
 
 use super::batch::{BatchResult, Experiment, run_batch};
 use super::setup::Inputs;
@@ -131,11 +132,11 @@ impl Spec<'_> {
     }
 }
 
-/// One cell of the grid: its values, configuration and demonstration rows.
+/// One cell of the grid: its values, configuration and demonstration pairs.
 struct CellInputs {
     values: Vec<String>,
     cfg: Config,
-    rows: Vec<DemoRow>,
+    pairs: Option<usize>,
 }
 
 /// Runs the grid, handing each cell's values, experiment and batch to `cell` as it is
@@ -150,10 +151,10 @@ pub fn run(
     let mut cells = Vec::new();
     for values in spec.cells() {
         let mut cfg = spec.inputs.cfg.clone();
-        let mut rows = spec.inputs.rows.clone();
+        let mut pairs = None;
         for (p, v) in spec.params.iter().zip(&values) {
             if p.key == "demos" {
-                rows = first_pairs(&spec.inputs.rows, v.parse().unwrap_or(usize::MAX));
+                pairs = Some(v.parse().unwrap_or(usize::MAX));
             } else {
                 cfg = set(&cfg, &p.key, v).map_err(param_error)?;
             }
@@ -162,10 +163,10 @@ pub fn run(
             let named: Vec<String> = spec.params.iter().zip(&values).map(|(p, v)| format!("{}={v}", p.name)).collect();
             InputError { message: format!("with {}: {}", named.join(" "), e.message), ..e }
         })?;
-        cells.push(CellInputs { values, cfg, rows });
+        cells.push(CellInputs { values, cfg, pairs });
     }
     for c in cells {
-        let exp = spec.inputs.experiment(c.cfg, &c.rows);
+        let exp = spec.inputs.experiment(c.cfg, c.pairs);
         let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, super::Keep::SUMMARY, progress)?;
         cell(&c.values, &exp, &b);
     }

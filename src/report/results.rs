@@ -13,7 +13,7 @@ use crate::agent::Method;
 use crate::config::Config;
 use crate::error::InputError;
 use crate::experiment::setup::{Labels, load_arena};
-use crate::experiment::{BatchResult, Experiment, RunResult, RunSummary};
+use crate::experiment::{BatchResult, Demos, Experiment, RunResult, RunSummary};
 use crate::files::read_text_with_limit;
 use crate::learn::N_CAND;
 use crate::sim::Arena;
@@ -92,9 +92,26 @@ pub struct ArenaInfo {
 /// The demonstrations used.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DemoInfo {
+    /// `per-run`: each run's own, from the scripted supervisor driven with the run's seed
+    /// in the training arena; `file`: one file for every run.
+    pub mode: String,
+    /// The file (mode `file`), or `scripted supervisor`.
     pub path: String,
-    pub hash: String,
+    /// FNV-1a of the file (mode `file`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hash: Option<String>,
+    /// Pairs each run learned from (for `per-run`, how many each run recorded).
     pub pairs: usize,
+}
+
+impl DemoInfo {
+    /// Says where the demonstrations came from, in a few words.
+    pub fn describe(&self) -> String {
+        match self.hash.as_deref() {
+            Some(h) => format!("one file for every run, `{}` (FNV-1a {h}), {} pairs", self.path, self.pairs),
+            None => format!("each run its own: the scripted supervisor with the run's seed, {} pairs", self.pairs),
+        }
+    }
 }
 
 /// What the least-squares fit looked like.
@@ -121,6 +138,7 @@ pub struct Report {
     pub train_arena: ArenaInfo,
     pub test_arenas: Vec<ArenaInfo>,
     pub demos: Option<DemoInfo>,
+    /// The least-squares fit of run 0's demonstrations (of the file's, for mode `file`).
     pub lse: Option<LseInfo>,
 }
 
@@ -208,6 +226,11 @@ impl Report {
             methods.insert(mr.method.name().to_string(), MethodRecord { mean: means(&runs), runs, rule23, test_paths });
         }
         let supervised = b.methods.iter().any(|m| m.method.supervised());
+        // Run 0's demonstrations stand for the batch's (they are the file's in file mode);
+        // a slice computes them too, so that merged slices equal the whole batch.
+        let run0 = crate::experiment::run_seed(b.seed, 0);
+        let has_lse = b.methods.iter().any(|m| m.method == Method::LSE);
+        let sup = if has_lse { exp.demos.supervision(&exp.train, &exp.cfg, run0).ok() } else { None };
         Report {
             seed: b.seed,
             runs: b.runs,
@@ -216,16 +239,22 @@ impl Report {
             config: exp.cfg.clone(),
             train_arena: arena_info(&exp.train, &labels.train),
             test_arenas: exp.tests.iter().zip(&labels.tests).map(|(a, l)| arena_info(a, l)).collect(),
-            demos: supervised.then(|| DemoInfo {
-                path: labels.demos.clone(),
-                hash: format!("{:016x}", labels.demos_hash.unwrap_or(0)),
-                pairs: exp.supervision.pairs.len(),
+            demos: supervised.then(|| match &exp.demos {
+                Demos::File { supervision, .. } => DemoInfo {
+                    mode: "file".into(),
+                    path: labels.demos.clone().unwrap_or_default(),
+                    hash: Some(format!("{:016x}", labels.demos_hash.unwrap_or(0))),
+                    pairs: supervision.pairs.len(),
+                },
+                Demos::PerRun { pairs } => {
+                    DemoInfo { mode: "per-run".into(), path: "scripted supervisor".into(), hash: None, pairs: *pairs }
+                }
             }),
-            lse: b.methods.iter().any(|m| m.method == Method::LSE).then(|| LseInfo {
-                rank: exp.supervision.lse.rank,
-                condition: exp.supervision.lse.condition,
-                rmse_deg: exp.supervision.lse.rmse,
-                head_on: exp.supervision.head_on(&exp.cfg),
+            lse: sup.map(|s| LseInfo {
+                rank: s.lse.rank,
+                condition: s.lse.condition,
+                rmse_deg: s.lse.rmse,
+                head_on: s.head_on(&exp.cfg),
             }),
         }
     }

@@ -128,7 +128,10 @@ pub fn table(r: &Report) -> String {
         r.train_arena.name,
         r.test_arenas.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", "),
         routes,
-        r.demos.as_ref().map_or(String::new(), |d| format!(" | {} demonstration pairs", d.pairs))
+        r.demos.as_ref().map_or(String::new(), |d| match d.hash {
+            Some(_) => format!(" | demonstrations: {} ({} pairs, every run)", d.path, d.pairs),
+            None => format!(" | demonstrations: per run ({} pairs from the scripted supervisor)", d.pairs),
+        })
     );
     let w = 18;
     let _ = write!(out, "{:<16}", "method");
@@ -160,14 +163,15 @@ pub fn table(r: &Report) -> String {
     }
     if let Some(fsl) = r.method(Method::FSL) {
         for (method, other) in against_fsl(r) {
-            let _ = write!(out, "{} vs FSL (Welch):", method.label());
+            let _ = write!(out, "{} vs FSL (p: Welch / Mann-Whitney):", method.label());
             for m in [Metric::Ldi, Metric::TrainFailures, Metric::EarlyFailures, Metric::TestFailures] {
                 let (a, f) = (m.values(other), m.values(fsl));
                 match welch(&a, &f) {
                     Some(t) => {
+                        let u = mann_whitney(&a, &f).map_or("n/a".to_string(), |u| fmt_p(u.p));
                         let _ = write!(
                             out,
-                            "  {} {:+.1}{} p={}",
+                            "  {} {:+.1}{} p={}/{u}",
                             m.key(),
                             mean(&a) - mean(&f),
                             relative(&a, &f),
@@ -192,6 +196,11 @@ pub fn table(r: &Report) -> String {
 fn lse_summary(r: &Report) -> Option<String> {
     let (lse, info) = (r.method(Method::LSE)?, r.lse.as_ref()?);
     let h = &info.head_on;
+    // Per run, every run fits its own demonstrations; the figures are run 0's.
+    let whose = match &r.demos {
+        Some(d) if d.hash.is_none() => " (run 0's demonstrations; each run fits its own)",
+        _ => "",
+    };
     let mut warn = String::new();
     if info.rank < 24 {
         warn.push_str(&format!(
@@ -202,7 +211,7 @@ fn lse_summary(r: &Report) -> Option<String> {
     }
     if h.pairs == 0 {
         return Some(format!(
-            "LSE fit: rank {} of 24, RMS residual {:.1} deg; {} test failures in {} runs\n\
+            "LSE fit{whose}: rank {} of 24, RMS residual {:.1} deg; {} test failures in {} runs\n\
              LSE head-on (Fig. 1): the demonstrations hold no pair with an obstacle ahead only{warn}",
             info.rank,
             info.rmse_deg,
@@ -212,7 +221,7 @@ fn lse_summary(r: &Report) -> Option<String> {
     }
     Some(
         format!(
-            "LSE fit: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
+            "LSE fit{whose}: rank {} of 24, condition number {:.3e}, RMS residual {:.1} deg; {} test failures in {} runs\n\
          LSE head-on (Fig. 1): in {} pairs with an obstacle ahead only, the supervisor turned hard left {} times and hard right {}; \
          on those inputs the fit turns {:.1} deg on average and less than 20 deg in {} of them",
             info.rank,
@@ -354,7 +363,7 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
     }
     match &r.demos {
         Some(d) => {
-            let _ = writeln!(o, "- demonstrations: `{}` (FNV-1a {}), {} pairs used", d.path, d.hash, d.pairs);
+            let _ = writeln!(o, "- demonstrations: {}", d.describe());
         }
         None => {
             let _ = writeln!(o, "- demonstrations: none (no supervised method)");

@@ -5,6 +5,7 @@
 //! ```toml
 //! name = "training"            # optional
 //! size_cm = [120.0, 80.0]      # required; walls on all four sides
+//! deliberate_narrow_passages = false  # optional; true: gaps of 7-15 cm are meant
 //! [[box]]                      # solid rectangles
 //! center_cm = [30.0, 25.0]
 //! size_cm = [12.0, 12.0]       # along x, along y before rotation
@@ -43,6 +44,8 @@ pub const MAX_ANGLE_DEG: f64 = 1e6;
 struct ArenaFile {
     name: Option<String>,
     size_cm: Spanned<[f64; 2]>,
+    #[serde(default)]
+    deliberate_narrow_passages: bool,
     #[serde(default, rename = "box")]
     boxes: Vec<BoxSpec>,
     #[serde(default, rename = "cylinder")]
@@ -107,6 +110,9 @@ pub struct Arena {
     pub height: f64,
     pub solids: Vec<Solid>,
     pub routes: Vec<Route>,
+    /// The file says its passages between the robot's diameter and 15 cm are meant
+    /// (`deliberate_narrow_passages = true`; see [`super::passages`]).
+    pub deliberate_narrow_passages: bool,
     pub(crate) geometry: Geometry,
 }
 
@@ -247,6 +253,7 @@ impl Arena {
             height: h,
             solids,
             routes,
+            deliberate_narrow_passages: file.deliberate_narrow_passages,
             geometry,
         })
     }

@@ -8,6 +8,7 @@
 pub mod arena;
 pub(crate) mod geometry;
 pub mod ir;
+pub mod passages;
 pub mod robot;
 
 use rand::Rng;

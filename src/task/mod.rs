@@ -382,6 +382,28 @@ mod tests {
     }
 
     #[test]
+    fn a_step_that_reaches_the_goal_and_fails_is_a_failure() {
+        // The written model leaves open which of Eq. 10's cases wins; here the failure
+        // does: reward -1, counted, and the episode still ends at the goal.
+        let mut cfg = Config::default();
+        cfg.sensors.noise = false;
+        let mut e = env("size_cm = [120.0, 80.0]\n", &cfg);
+        let mut rng = rng_for(5, &[]);
+        // 5 cm from a goal on the wall (not within), 1.5 cm of front gap; one step ends
+        // 4 cm from the goal with 0.5 cm of gap, above the failure threshold.
+        e.reset(Pose { x: 115.4, y: 40.0, heading: 0.0 }, [119.9, 43.0], &mut rng);
+        assert!(!e.at_goal());
+        let t = e.step(0.0, &mut rng);
+        assert!(t.reached && t.failure && t.done(), "{t:?}");
+        assert_eq!(t.reward, cfg.reward.failure_reward);
+        assert_eq!(e.episode(), EpisodeStats { steps: 1, failures: 1, reached: true });
+        // Not a success for the protocol's streak.
+        let rec =
+            crate::experiment::EpisodeRecord { steps: 1, failures: e.episode().failures, reached: e.episode().reached };
+        assert!(!rec.success());
+    }
+
+    #[test]
     fn the_step_limit_truncates_and_actions_are_clamped() {
         let mut cfg = Config::default();
         cfg.protocol.max_steps = 3;

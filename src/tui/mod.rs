@@ -62,7 +62,8 @@ pub fn launch(l: Launch) -> Result<(), Error> {
     let arena = setup::load_arena(&src.train, &cfg)?;
     crate::task::Env::new(arena.clone(), &cfg).check_room()?;
     let tests = setup::load_tests(&setup::test_paths(&src.tests), &cfg, false)?;
-    let demos_path = setup::resolve(&src.demos);
+    let demos_given = src.demos.clone().unwrap_or_else(|| setup::DEFAULT_DEMOS.into());
+    let demos_path = setup::resolve(&demos_given);
     // A controller to go on from is read and checked before the terminal is taken over.
     let resume = match &l.resume {
         Some(p) => {
@@ -106,7 +107,7 @@ pub fn launch(l: Launch) -> Result<(), Error> {
         arena_label: src.train.display().to_string(),
         arena,
         tests,
-        demos_label: src.demos.display().to_string(),
+        demos_label: demos_given.display().to_string(),
         demos_path,
         seed,
         controllers: PathBuf::from(picker::CONTROLLERS_DIR),

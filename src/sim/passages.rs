@@ -1,0 +1,455 @@
+//! Passages of an arena, and the check that none is an artefact (`sfsl arena check`,
+//! `docs/arenas.md`).
+//!
+//! A failure fires when a side sensor is within about 1.42 cm of a surface, so a gap a
+//! little wider than the 7 cm robot is a trap: the robot fits, but has a band of about
+//! 2 cm in which it does not fail. Such corridors made half of all training failures in
+//! the first training arena. So every passage of a shipped arena is either *closed*
+//! (narrower than the robot's diameter: the robot cannot enter) or *open* (at least
+//! [`open_min_cm`]: 15 cm for the e-puck, its diameter plus twice the failure band plus a
+//! margin). A passage in between is *narrow*, and allowed only in an arena that says
+//! `deliberate_narrow_passages = true`.
+//!
+//! A passage is the gap between two bodies (boxes, cylinders and the four walls): its
+//! width is the shortest distance between them, its place the middle of the shortest
+//! segment. A gap whose shortest segment runs through a third solid is no passage (the
+//! robot cannot be there), and two walls that meet at a corner have none.
+
+use super::arena::Arena;
+use super::geometry::Solid;
+
+/// Width from which a passage counts as open, for a robot of `robot_radius` cm: the
+/// diameter plus 8 cm (twice the 1.42 cm failure band and about 5 cm to steer in), which
+/// is 15 cm for the e-puck.
+pub fn open_min_cm(robot_radius: f64) -> f64 {
+    2.0 * robot_radius + 8.0
+}
+
+/// One of the bodies a passage lies between, named as the arena file numbers them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Body {
+    /// The n-th `[[box]]` (1-based).
+    Box(usize),
+    /// The n-th `[[cylinder]]` (1-based).
+    Cylinder(usize),
+    /// A wall: 0 left (x = 0), 1 right, 2 bottom (y = 0), 3 top.
+    Wall(u8),
+}
+
+impl std::fmt::Display for Body {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Body::Box(n) => write!(f, "box {n}"),
+            Body::Cylinder(n) => write!(f, "cylinder {n}"),
+            Body::Wall(w) => write!(f, "the {} wall", ["left", "right", "bottom", "top"][usize::from(*w)]),
+        }
+    }
+}
+
+/// How wide a passage is, for the robot.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Class {
+    /// Narrower than the robot: it cannot enter.
+    Closed,
+    /// The robot fits, with less than the margin: the artefact the check is for.
+    Narrow,
+    /// Wide enough.
+    Open,
+}
+
+/// The gap between two bodies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Passage {
+    pub a: Body,
+    pub b: Body,
+    /// Shortest distance between the two (cm); 0 when they touch or overlap.
+    pub width_cm: f64,
+    /// The middle of the shortest segment.
+    pub at: [f64; 2],
+    pub class: Class,
+}
+
+impl std::fmt::Display for Passage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:.1} cm between {} and {} at ({:.1}, {:.1})", self.width_cm, self.a, self.b, self.at[0], self.at[1])
+    }
+}
+
+/// What `sfsl arena check` says of one arena.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Check {
+    /// Area where the robot's centre can be (cm²), on a 0.5 cm grid.
+    pub free_area_cm2: f64,
+    /// That area as a fraction of the arena.
+    pub free_fraction: f64,
+    /// Every passage, narrowest first.
+    pub passages: Vec<Passage>,
+    /// The arena says its narrow passages are deliberate.
+    pub deliberate: bool,
+    pub robot_radius: f64,
+}
+
+impl Check {
+    /// The narrowest passage the robot can enter.
+    pub fn narrowest_open(&self) -> Option<&Passage> {
+        self.passages.iter().find(|p| p.class != Class::Closed)
+    }
+
+    /// The passages in the forbidden band.
+    pub fn narrow(&self) -> impl Iterator<Item = &Passage> {
+        self.passages.iter().filter(|p| p.class == Class::Narrow)
+    }
+
+    /// Passes: no narrow passage, or the arena says they are deliberate.
+    pub fn passes(&self) -> bool {
+        self.deliberate || self.narrow().next().is_none()
+    }
+
+    /// The report of `sfsl arena check` for the arena labelled `label`.
+    pub fn text(&self, label: &str, arena: &Arena) -> String {
+        let (boxes, cyl) = arena.solids.iter().fold((0, 0), |(b, c), s| match s {
+            Solid::Rect { .. } => (b + 1, c),
+            Solid::Disk { .. } => (b, c + 1),
+        });
+        let n = |k: usize, one: &str, many: &str| format!("{k} {}", if k == 1 { one } else { many });
+        let mut t = format!(
+            "{label} ({}, {} x {} cm, {}, {}, {})\n",
+            arena.name,
+            arena.width,
+            arena.height,
+            n(boxes, "box", "boxes"),
+            n(cyl, "cylinder", "cylinders"),
+            n(arena.routes.len(), "route", "routes")
+        );
+        let (closed, open) = (2.0 * self.robot_radius, open_min_cm(self.robot_radius));
+        t += &format!(
+            "  free area for the robot's centre: {:.0} cm² ({:.1}% of the arena)\n",
+            self.free_area_cm2,
+            100.0 * self.free_fraction
+        );
+        match self.narrowest_open() {
+            Some(p) => t += &format!("  narrowest open passage: {p}\n"),
+            None => t += "  narrowest open passage: none\n",
+        }
+        let closed_n = self.passages.iter().filter(|p| p.class == Class::Closed && p.width_cm > 0.0).count();
+        t += &format!("  closed gaps (narrower than the robot's {closed} cm, above 0): {closed_n}\n");
+        let narrow: Vec<&Passage> = self.narrow().collect();
+        if narrow.is_empty() {
+            t += &format!("  passages between {closed} and {open} cm: none\n  ok\n");
+        } else {
+            t += &format!("  passages between {closed} and {open} cm: {}\n", narrow.len());
+            for p in &narrow {
+                t += &format!("    {p}\n");
+            }
+            if self.deliberate {
+                t += "  ok: the arena says its narrow passages are deliberate\n";
+            } else {
+                t += "  NARROW: a robot fits but has about 2 cm to spare; widen or close these, \
+                       or set deliberate_narrow_passages = true\n";
+            }
+        }
+        t
+    }
+
+    /// One line for a warning on stderr, or None when the check passes.
+    pub fn warning(&self, label: &str) -> Option<String> {
+        if self.passes() {
+            return None;
+        }
+        let narrow: Vec<String> = self.narrow().map(|p| p.to_string()).collect();
+        Some(format!(
+            "warning: {label} has {} passage(s) between {} and {} cm, where the robot fits with about 2 cm \
+             to spare and most failures happen: {} (see `sfsl arena check`)",
+            narrow.len(),
+            2.0 * self.robot_radius,
+            open_min_cm(self.robot_radius),
+            narrow.join("; ")
+        ))
+    }
+}
+
+/// A body as geometry: a convex polygon, a disk, or a wall (a half-plane bounding the
+/// arena's inside).
+enum Shape {
+    Poly([[f64; 2]; 4]),
+    Disk([f64; 2], f64),
+    /// Axis 0 (x) or 1 (y) and the wall's coordinate.
+    Wall(usize, f64),
+}
+
+/// Checks the passages of `arena` for a robot of `robot_radius` cm.
+pub fn check(arena: &Arena, robot_radius: f64) -> Check {
+    let mut bodies: Vec<(Body, Shape)> = Vec::new();
+    let (mut nb, mut nc) = (0, 0);
+    for s in &arena.solids {
+        match *s {
+            Solid::Rect { .. } => {
+                nb += 1;
+                bodies.push((Body::Box(nb), Shape::Poly(s.corners().unwrap_or_default())));
+            }
+            Solid::Disk { center, radius } => {
+                nc += 1;
+                bodies.push((Body::Cylinder(nc), Shape::Disk(center, radius)));
+            }
+        }
+    }
+    let n_solids = bodies.len();
+    for (w, axis, at) in [(0, 0, 0.0), (1, 0, arena.width), (2, 1, 0.0), (3, 1, arena.height)] {
+        bodies.push((Body::Wall(w), Shape::Wall(axis, at)));
+    }
+    let open = open_min_cm(robot_radius);
+    let mut passages = Vec::new();
+    for i in 0..bodies.len() {
+        for j in i + 1..bodies.len() {
+            let Some((p, q)) = closest(&bodies[i].1, &bodies[j].1, arena) else { continue };
+            let width = dist(p, q);
+            // A gap the segment of which crosses a third solid is no passage.
+            let blocked = width > 0.0
+                && (1..20).any(|k| {
+                    let t = f64::from(k) / 20.0;
+                    let m = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+                    (0..n_solids).any(|s| s != i && s != j && inside(&bodies[s].1, m))
+                });
+            if blocked {
+                continue;
+            }
+            let class = if width < 2.0 * robot_radius {
+                Class::Closed
+            } else if width < open {
+                Class::Narrow
+            } else {
+                Class::Open
+            };
+            let at = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
+            passages.push(Passage { a: bodies[i].0, b: bodies[j].0, width_cm: width, at, class });
+        }
+    }
+    passages.sort_by(|a, b| a.width_cm.total_cmp(&b.width_cm));
+    let step = 0.5;
+    let (nx, ny) = ((arena.width / step).floor() as usize, (arena.height / step).floor() as usize);
+    let mut free = 0usize;
+    for gy in 0..ny {
+        for gx in 0..nx {
+            let p = [(gx as f64 + 0.5) * step, (gy as f64 + 0.5) * step];
+            if arena.geometry.clearance(p) >= robot_radius {
+                free += 1;
+            }
+        }
+    }
+    let free_area_cm2 = free as f64 * step * step;
+    Check {
+        free_area_cm2,
+        free_fraction: free_area_cm2 / (arena.width * arena.height),
+        passages,
+        deliberate: arena.deliberate_narrow_passages,
+        robot_radius,
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// The closest point of segment `a..b` to `p`.
+fn on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    let d = [b[0] - a[0], b[1] - a[1]];
+    let len2 = d[0] * d[0] + d[1] * d[1];
+    let t = if len2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    [a[0] + t * d[0], a[1] + t * d[1]]
+}
+
+/// Whether `p` is inside (or on) a shape.
+fn inside(s: &Shape, p: [f64; 2]) -> bool {
+    match s {
+        Shape::Poly(v) => poly_contains(v, p),
+        Shape::Disk(c, r) => dist(*c, p) <= *r,
+        Shape::Wall(..) => false,
+    }
+}
+
+fn poly_contains(v: &[[f64; 2]; 4], p: [f64; 2]) -> bool {
+    // The corners run counter-clockwise: inside is left of every edge.
+    (0..4).all(|k| {
+        let (a, b) = (v[k], v[(k + 1) % 4]);
+        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0
+    })
+}
+
+/// Whether two convex quadrilaterals overlap (no separating edge normal).
+fn polys_overlap(a: &[[f64; 2]; 4], b: &[[f64; 2]; 4]) -> bool {
+    let separated_by = |v: &[[f64; 2]; 4], other: &[[f64; 2]; 4]| {
+        (0..4).any(|k| {
+            let (p, q) = (v[k], v[(k + 1) % 4]);
+            let n = [q[1] - p[1], p[0] - q[0]];
+            let proj = |x: [f64; 2]| n[0] * (x[0] - p[0]) + n[1] * (x[1] - p[1]);
+            // Outward normal of a counter-clockwise polygon: every point of `other` beyond.
+            other.iter().all(|&x| proj(x) > 0.0)
+        })
+    };
+    !(separated_by(a, b) || separated_by(b, a))
+}
+
+/// The closest point of a polygon's boundary to `p`.
+fn poly_closest(v: &[[f64; 2]; 4], p: [f64; 2]) -> [f64; 2] {
+    (0..4).map(|k| on_segment(p, v[k], v[(k + 1) % 4])).min_by(|a, b| dist(*a, p).total_cmp(&dist(*b, p))).unwrap_or(p)
+}
+
+/// The closest points of two shapes (equal when they touch or overlap), or None for two
+/// walls that meet at a corner.
+fn closest(a: &Shape, b: &Shape, arena: &Arena) -> Option<([f64; 2], [f64; 2])> {
+    use Shape::*;
+    Some(match (a, b) {
+        (Poly(u), Poly(v)) => {
+            if polys_overlap(u, v) {
+                let c = [(u[0][0] + u[2][0]) / 2.0, (u[0][1] + u[2][1]) / 2.0];
+                return Some((c, c));
+            }
+            let mut best = (u[0], v[0]);
+            let mut d = f64::INFINITY;
+            for (from, to, flip) in [(u, v, false), (v, u, true)] {
+                for &p in from {
+                    let q = poly_closest(to, p);
+                    if dist(p, q) < d {
+                        d = dist(p, q);
+                        best = if flip { (q, p) } else { (p, q) };
+                    }
+                }
+            }
+            best
+        }
+        (Poly(v), Disk(c, r)) | (Disk(c, r), Poly(v)) => {
+            let q = poly_closest(v, *c);
+            if poly_contains(v, *c) || dist(q, *c) <= *r {
+                return Some((q, q));
+            }
+            let d = dist(q, *c);
+            let on_disk = [c[0] + (q[0] - c[0]) * r / d, c[1] + (q[1] - c[1]) * r / d];
+            (q, on_disk)
+        }
+        (Disk(c1, r1), Disk(c2, r2)) => {
+            let d = dist(*c1, *c2);
+            if d <= r1 + r2 {
+                return Some((*c1, *c1));
+            }
+            let u = [(c2[0] - c1[0]) / d, (c2[1] - c1[1]) / d];
+            ([c1[0] + u[0] * r1, c1[1] + u[1] * r1], [c2[0] - u[0] * r2, c2[1] - u[1] * r2])
+        }
+        (Poly(v), Wall(axis, w)) | (Wall(axis, w), Poly(v)) => {
+            let p = *v.iter().min_by(|a, b| (a[*axis] - w).abs().total_cmp(&(b[*axis] - w).abs()))?;
+            let mut q = p;
+            q[*axis] = *w;
+            (p, q)
+        }
+        (Disk(c, r), Wall(axis, w)) | (Wall(axis, w), Disk(c, r)) => {
+            let mut p = *c;
+            p[*axis] += if *w > c[*axis] { *r } else { -*r };
+            let mut q = *c;
+            q[*axis] = *w;
+            (p, q)
+        }
+        (Wall(a1, w1), Wall(a2, w2)) => {
+            if a1 != a2 {
+                return None;
+            }
+            // Opposite walls: the passage is the arena itself, measured across its middle.
+            let mid = [arena.width / 2.0, arena.height / 2.0];
+            let (mut p, mut q) = (mid, mid);
+            p[*a1] = *w1;
+            q[*a1] = *w2;
+            (p, q)
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn arena(body: &str) -> Arena {
+        Arena::parse(Path::new("t.toml"), &format!("size_cm = [120.0, 80.0]\n{body}"), 3.5).unwrap()
+    }
+
+    fn bx(c: [f64; 2], s: [f64; 2], angle: f64) -> String {
+        format!(
+            "[[box]]\ncenter_cm = [{:?}, {:?}]\nsize_cm = [{:?}, {:?}]\nangle_deg = {angle:?}\n",
+            c[0], c[1], s[0], s[1]
+        )
+    }
+
+    #[test]
+    fn bands_follow_the_robot() {
+        assert_eq!(open_min_cm(3.5), 15.0);
+        // A box 12 cm below the top wall: the first training arena's corridor.
+        let c = check(&arena(&bx([28.0, 60.0], [10.0, 16.0], 0.0)), 3.5);
+        let p = c.narrow().next().expect("a narrow passage");
+        assert!((p.width_cm - 12.0).abs() < 1e-9, "{p}");
+        assert_eq!((p.a, p.b), (Body::Box(1), Body::Wall(3)));
+        assert!((p.at[1] - 74.0).abs() < 1e-9 && (23.0..=33.0).contains(&p.at[0]), "{p}");
+        assert!(!c.passes());
+        // 3 cm lower: 15 cm, open.
+        let c = check(&arena(&bx([28.0, 57.0], [10.0, 16.0], 0.0)), 3.5);
+        assert!(c.passes(), "{:?}", c.passages);
+        assert_eq!(c.narrowest_open().unwrap().width_cm, 15.0);
+        // 6 cm: closed, and passes.
+        let c = check(&arena(&bx([28.0, 66.0], [10.0, 16.0], 0.0)), 3.5);
+        assert!(c.passes());
+        assert_eq!(c.passages[0].class, Class::Closed);
+    }
+
+    #[test]
+    fn rotated_boxes_and_cylinders_measure_their_true_gap() {
+        // Two boxes rotated 45 degrees, corners facing: the gap is between the corners.
+        let half_diag = 5.0 * 2f64.sqrt();
+        let text = bx([40.0, 40.0], [10.0, 10.0], 45.0) + &bx([60.0, 40.0], [10.0, 10.0], 45.0);
+        let c = check(&arena(&text), 3.5);
+        let p = c.passages.iter().find(|p| p.a == Body::Box(1) && p.b == Body::Box(2)).unwrap();
+        assert!((p.width_cm - (20.0 - 2.0 * half_diag)).abs() < 1e-9, "{p}");
+        assert!((p.at[0] - 50.0).abs() < 1e-9 && (p.at[1] - 40.0).abs() < 1e-9);
+        // A cylinder 10 cm from a box face and 9 cm from the bottom wall.
+        let text = bx([40.0, 40.0], [10.0, 10.0], 0.0) + "[[cylinder]]\ncenter_cm = [60.0, 14.0]\nradius_cm = 5.0\n";
+        let c = check(&arena(&text), 3.5);
+        let wall = c.passages.iter().find(|p| p.a == Body::Cylinder(1) && p.b == Body::Wall(2)).unwrap();
+        assert!((wall.width_cm - 9.0).abs() < 1e-9);
+        let boxed = c.passages.iter().find(|p| p.a == Body::Box(1) && p.b == Body::Cylinder(1)).unwrap();
+        let expected = (15.0f64.powi(2) + 21.0f64.powi(2)).sqrt() - 5.0;
+        assert!((boxed.width_cm - expected).abs() < 1e-9, "{boxed}");
+    }
+
+    #[test]
+    fn overlapping_and_blocked_gaps() {
+        // Two crossing boxes touch: width 0, closed.
+        let text = bx([40.0, 40.0], [20.0, 4.0], 0.0) + &bx([40.0, 40.0], [4.0, 20.0], 0.0);
+        let c = check(&arena(&text), 3.5);
+        let p = c.passages.iter().find(|p| p.a == Body::Box(1) && p.b == Body::Box(2)).unwrap();
+        assert_eq!((p.width_cm, p.class), (0.0, Class::Closed));
+        // A box between two cylinders hides their 14 cm gap.
+        let text = bx([60.0, 40.0], [4.0, 4.0], 0.0)
+            + "[[cylinder]]\ncenter_cm = [48.0, 40.0]\nradius_cm = 5.0\n[[cylinder]]\ncenter_cm = [72.0, 40.0]\nradius_cm = 5.0\n";
+        let c = check(&arena(&text), 3.5);
+        assert!(!c.passages.iter().any(|p| p.a == Body::Cylinder(1) && p.b == Body::Cylinder(2)));
+        // Opposite walls are a passage too (a corridor-shaped arena), adjacent ones none.
+        let narrow = Arena::parse(Path::new("t.toml"), "size_cm = [120.0, 12.0]\n", 3.5).unwrap();
+        let c = check(&narrow, 3.5);
+        assert_eq!(c.passages.len(), 2);
+        assert_eq!(c.narrow().count(), 1);
+        assert_eq!(c.narrow().next().unwrap().width_cm, 12.0);
+    }
+
+    #[test]
+    fn deliberate_arenas_pass_and_free_area_is_measured() {
+        let text = format!("deliberate_narrow_passages = true\n{}", bx([28.0, 60.0], [10.0, 16.0], 0.0));
+        let c = check(&arena(&text), 3.5);
+        assert!(c.passes() && c.narrow().count() == 1);
+        assert!(c.warning("t.toml").is_none());
+        let empty = check(&arena(""), 3.5);
+        // The robot's centre keeps 3.5 cm from every wall: (120 - 7) x (80 - 7).
+        assert!((empty.free_area_cm2 - 113.0 * 73.0).abs() < 120.0, "{}", empty.free_area_cm2);
+        let with_box = check(&arena(&bx([60.0, 40.0], [10.0, 10.0], 0.0)), 3.5);
+        // A 10 cm box removes its area dilated by the robot: 17 x 17 less the rounded corners.
+        let removed = 17.0 * 17.0 - (4.0 - std::f64::consts::PI) * 3.5 * 3.5;
+        assert!((empty.free_area_cm2 - with_box.free_area_cm2 - removed).abs() < 6.0);
+        let w = check(&arena(&bx([28.0, 60.0], [10.0, 16.0], 0.0)), 3.5).warning("t.toml").unwrap();
+        assert!(w.contains("t.toml") && w.contains("12.0 cm between box 1 and the top wall"), "{w}");
+    }
+}
