@@ -166,3 +166,36 @@ fn the_table_and_results_json_say_where_the_demonstrations_came_from() {
     let o = run(&["--batch", "--runs", "1", "--methods", "fsl"]);
     assert!(!text(&o.stdout).contains("demonstrations"), "{}", text(&o.stdout));
 }
+
+#[test]
+fn every_missed_route_has_a_cause_in_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r");
+    let o = run(&["--batch", "--runs", "6", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("results.json")).unwrap()).unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("## Why test routes were missed"), "{md}");
+    let mut missed_somewhere = 0;
+    for (name, m) in v["methods"].as_object().unwrap() {
+        let (mut missed, mut causes) = (0, 0);
+        for r in m["runs"].as_array().unwrap() {
+            let s = r;
+            missed += s["test_routes"].as_u64().unwrap() - s["test_reached"].as_u64().unwrap();
+            causes +=
+                ["loop", "oscillation", "out_of_steps"].iter().map(|k| s["missed"][k].as_u64().unwrap()).sum::<u64>();
+        }
+        assert_eq!(missed, causes, "{name}");
+        missed_somewhere += missed;
+        // Run 0's routes carry their cause, and only the missed ones.
+        for t in m["test_paths"].as_array().into_iter().flatten() {
+            assert_eq!(t["missed"].is_null(), t["reached"].as_bool().unwrap(), "{t}");
+        }
+        let label = sfsl::agent::Method::all().find(|x| x.name() == name).unwrap().label();
+        let row = md.lines().find(|l| l.starts_with(&format!("| {label} | "))).unwrap_or_default();
+        assert!(md.contains(&format!("| {label} | {} | {missed} |", 6 * 4)), "{row}");
+    }
+    assert!(missed_somewhere > 0, "the default batch misses some routes; the test should see one");
+    assert!(text(&o.stdout).contains("Missed test routes, by cause:"));
+}

@@ -123,6 +123,9 @@ pub struct RunSummary {
     pub test_routes: u32,
     /// Mean traversed distance of the reached test routes.
     pub test_distance_cm: Option<f64>,
+    /// The missed test routes by cause ([`super::missed`]).
+    #[serde(default)]
+    pub missed: super::missed::MissCounts,
 }
 
 /// The result of one run of one method.
@@ -233,6 +236,10 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, detail: Detail) -> R
     } else {
         Some(reached.iter().map(|t| t.distance_cm).sum::<f64>() / reached.len() as f64)
     };
+    let mut missed = super::missed::MissCounts::default();
+    for m in tests.iter().filter_map(|t| t.missed) {
+        missed.add(m);
+    }
     let summary = RunSummary {
         seed,
         ldi: learned.as_ref().map(|l| l.ldi),
@@ -242,6 +249,7 @@ pub fn run_one(exp: &Experiment, method: Method, seed: u64, detail: Detail) -> R
         test_reached: reached.len() as u32,
         test_routes: tests.len() as u32,
         test_distance_cm,
+        missed,
     };
     let (episodes, rule23, controller) = match learned {
         Some(l) => (l.episodes, l.trace, l.controller),

@@ -4,6 +4,7 @@
 //! reports) is [`crate::report`]'s.
 
 pub mod batch;
+pub mod missed;
 pub mod protocol;
 pub mod sampled;
 pub mod saved;

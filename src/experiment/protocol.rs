@@ -332,6 +332,8 @@ pub struct RouteResult {
     pub distance_cm: f64,
     /// The centre's path, one point per step (thinned evenly beyond [`PATH_POINTS`]).
     pub path: Vec<[f64; 2]>,
+    /// Why the goal was missed; None when it was reached.
+    pub missed: Option<super::missed::Miss>,
 }
 
 /// Drives `agent` (not learning) along route `route` of `arena`, the test arena at
@@ -351,9 +353,13 @@ pub fn run_route(
     env.reset(Pose { x: r.start[0], y: r.start[1], heading: r.start_heading() }, r.goal, &mut rng);
     let mut path = Sampled::new(PATH_POINTS);
     path.push(r.start);
+    let to_goal = |p: [f64; 2]| (p[0] - r.goal[0]).hypot(p[1] - r.goal[1]);
+    let mut tail = super::missed::Tail::new(r.start, to_goal(r.start));
     loop {
         let t = control_step(&mut env, agent, false, &mut rng);
-        path.push(env.pose().pos());
+        let pose = env.pose();
+        path.push(pose.pos());
+        tail.push(pose.pos(), to_goal(pose.pos()), t.obs.behaviour);
         if t.done() {
             break;
         }
@@ -368,6 +374,7 @@ pub fn run_route(
         steps: e.steps,
         distance_cm: env.distance_cm(),
         path: path.values(),
+        missed: (!e.reached).then(|| tail.classify()),
     }
 }
 

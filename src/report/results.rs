@@ -63,6 +63,9 @@ pub struct PathRecord {
     pub reached: bool,
     pub failures: u32,
     pub distance_cm: f64,
+    /// Why the goal was missed (absent when reached).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub missed: Option<crate::experiment::missed::Miss>,
     pub path: Vec<[f64; 2]>,
 }
 
@@ -219,6 +222,7 @@ impl Report {
                         reached: t.reached,
                         failures: t.failures,
                         distance_cm: t.distance_cm,
+                        missed: t.missed,
                         path: t.path.iter().map(|p| [round(p[0], 1000.0), round(p[1], 1000.0)]).collect(),
                     })
                     .collect()

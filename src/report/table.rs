@@ -6,6 +6,7 @@ use super::results::{MethodRecord, Report};
 use super::stats::{Summary, mann_whitney, mean, summarize, welch};
 use crate::agent::Method;
 use crate::experiment::RunSummary;
+use crate::experiment::missed::{Miss, MissCounts};
 
 /// The paper's Table 1 (five runs on a real e-puck): LDI, FR1, FR2, distance.
 pub const PAPER: [(&str, f64, f64, f64, f64); 2] =
@@ -186,10 +187,22 @@ pub fn table(r: &Report) -> String {
             out.push('\n');
         }
     }
+    let _ = write!(out, "Missed test routes, by cause:");
+    for (method, mr) in r.iter() {
+        let c = missed(mr);
+        let causes: Vec<String> = Miss::ALL.iter().map(|&m| format!("{} {}", c.get(m), m.label())).collect();
+        let _ = write!(out, "  {} {} ({})", method.label(), c.total(), causes.join(", "));
+    }
+    out.push('\n');
     if let Some(text) = lse_summary(r) {
         let _ = writeln!(out, "{text}");
     }
     out
+}
+
+/// The missed test routes of every run of a method, by cause.
+fn missed(mr: &MethodRecord) -> MissCounts {
+    mr.runs.iter().fold(MissCounts::default(), |c, x| c.merged(&x.summary.missed))
 }
 
 /// What the least-squares fit looked like, and Fig. 1 in the data (table and report).
@@ -345,6 +358,27 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
     }
     if let Some(text) = lse_summary(r) {
         let _ = writeln!(o, "\n{text}");
+    }
+    let _ = writeln!(o, "\n## Why test routes were missed\n");
+    let _ = writeln!(
+        o,
+        "Every greedy test run that ended at the step limit, classified from its last {} steps \
+         (`docs/experiment.md`): still getting closer, in one spot, or moving without getting closer.\n",
+        crate::experiment::missed::TAIL_STEPS
+    );
+    let _ = write!(o, "| method | test runs | missed |");
+    for m in Miss::ALL {
+        let _ = write!(o, " {} |", m.label());
+    }
+    let _ = writeln!(o, "\n|---|---:|---:|---:|---:|---:|");
+    for (method, mr) in r.iter() {
+        let c = missed(mr);
+        let runs: u32 = mr.runs.iter().map(|x| x.summary.test_routes).sum();
+        let _ = write!(o, "| {} | {runs} | {} |", method.label(), c.total());
+        for m in Miss::ALL {
+            let _ = write!(o, " {} |", c.get(m));
+        }
+        o.push('\n');
     }
     if !figures.is_empty() {
         let _ = writeln!(o, "\n## Figures\n");
