@@ -4,7 +4,8 @@
 //! live arena with its episode, streak and LDI; one chart of cumulative failures per
 //! episode, both lines, to watch which one stops failing first; the plotted rule of both
 //! below. When both are done, their two rows of Table 1 for that seed, the same numbers
-//! as `sfsl --batch --runs 1 --seed S --methods A,B` (a test checks it).
+//! as `sfsl --batch --runs 1 --seed S --methods A,B --demos FILE` with the workbench's
+//! demonstration file (a test checks it; without `--demos` each batch run draws its own).
 
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
@@ -270,8 +271,10 @@ impl Compare {
                 Style::new().fg(COLOURS[k]).add_modifier(Modifier::BOLD),
             )));
         }
-        lines
-            .push(Line::from(Span::styled(" this seed's rows, as `sfsl --batch --runs 1 --seed S` reports them", DIM)));
+        lines.push(Line::from(Span::styled(
+            " this seed's rows, as `sfsl --batch --runs 1 --seed S --demos FILE` gives them",
+            DIM,
+        )));
         Paragraph::new(lines).render(area, buf);
     }
 }
