@@ -15,3 +15,50 @@ use crate::learn::Supervision;
 pub fn supervision(rows: &[DemoRow], cfg: &Config) -> Supervision {
     Supervision::new(pairs(rows, cfg.init.rows), cfg)
 }
+
+/// The first `n` pairs (avoid rows) of a demonstration, with the rows between them.
+pub fn first_pairs(rows: &[DemoRow], n: usize) -> Vec<DemoRow> {
+    let mut k = 0;
+    let mut out = Vec::new();
+    for r in rows {
+        if k >= n {
+            break;
+        }
+        if r.mode == crate::control::Behaviour::Avoid {
+            k += 1;
+        }
+        out.push(*r);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_pairs_counts_avoid_rows() {
+        use crate::control::Behaviour;
+        use crate::sim::Groups;
+        let row = |mode| DemoRow {
+            t: 0.0,
+            x_cm: 0.0,
+            y_cm: 0.0,
+            heading_deg: 0.0,
+            groups: Groups::default(),
+            theta_deg: 0.0,
+            action_deg: 0.0,
+            mode,
+        };
+        let rows = vec![
+            row(Behaviour::Seek),
+            row(Behaviour::Avoid),
+            row(Behaviour::Seek),
+            row(Behaviour::Avoid),
+            row(Behaviour::Avoid),
+        ];
+        let f = first_pairs(&rows, 2);
+        assert_eq!(f.len(), 4);
+        assert_eq!(f.iter().filter(|r| r.mode == Behaviour::Avoid).count(), 2);
+    }
+}

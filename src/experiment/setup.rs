@@ -143,7 +143,7 @@ impl Inputs {
         match &self.demos {
             Some((path, rows)) => {
                 let rows = match pairs {
-                    Some(n) => super::sweep::first_pairs(rows, n),
+                    Some(n) => demo::first_pairs(rows, n),
                     None => rows.clone(),
                 };
                 Experiment::new(cfg, self.train.clone(), self.tests.clone(), path, &rows)

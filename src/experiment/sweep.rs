@@ -10,7 +10,6 @@ use super::batch::{BatchResult, Experiment, run_batch};
 use super::setup::Inputs;
 use crate::agent::Method;
 use crate::config::Config;
-use crate::demo::DemoRow;
 use crate::error::InputError;
 use crate::task::Env;
 use std::path::Path;
@@ -91,22 +90,6 @@ fn unknown(key: &str) -> String {
         "unknown parameter `{key}`; use a configuration key like fsl.temperature, `demos`, or one of {}",
         ALIASES.iter().map(|(a, _)| *a).collect::<Vec<_>>().join(", ")
     )
-}
-
-/// The first `n` pairs (avoid rows) of a demonstration, with the rows between them.
-pub fn first_pairs(rows: &[DemoRow], n: usize) -> Vec<DemoRow> {
-    let mut k = 0;
-    let mut out = Vec::new();
-    for r in rows {
-        if k >= n {
-            break;
-        }
-        if r.mode == crate::control::Behaviour::Avoid {
-            k += 1;
-        }
-        out.push(*r);
-    }
-    out
 }
 
 /// What a sweep runs: every cell of the grid of `params` over the experiment's inputs.
@@ -191,31 +174,5 @@ mod tests {
         assert!(parse_param("temperature").is_err());
         assert!(parse_param("demos=0").is_err());
         assert_eq!(parse_param("demos=10,20").unwrap().key, "demos");
-    }
-
-    #[test]
-    fn first_pairs_counts_avoid_rows() {
-        use crate::control::Behaviour;
-        use crate::sim::Groups;
-        let row = |mode| DemoRow {
-            t: 0.0,
-            x_cm: 0.0,
-            y_cm: 0.0,
-            heading_deg: 0.0,
-            groups: Groups::default(),
-            theta_deg: 0.0,
-            action_deg: 0.0,
-            mode,
-        };
-        let rows = vec![
-            row(Behaviour::Seek),
-            row(Behaviour::Avoid),
-            row(Behaviour::Seek),
-            row(Behaviour::Avoid),
-            row(Behaviour::Avoid),
-        ];
-        let f = first_pairs(&rows, 2);
-        assert_eq!(f.len(), 4);
-        assert_eq!(f.iter().filter(|r| r.mode == Behaviour::Avoid).count(), 2);
     }
 }
