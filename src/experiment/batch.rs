@@ -187,9 +187,21 @@ pub fn initial_agent(method: Method, supervision: &Supervision, cfg: &Config, se
 /// Runs one method once with `seed`, keeping `detail`. A run that cannot go on (no start
 /// and goal could be drawn) is an error, never a result.
 pub fn run_one(exp: &Experiment, method: Method, seed: u64, detail: Detail) -> Result<RunResult, InputError> {
-    let trace = detail.trace;
     let supervision = exp.supervision(method, seed)?;
-    let agent = initial_agent(method, &supervision, &exp.cfg, seed);
+    run_with(exp, method, &supervision, seed, detail)
+}
+
+/// [`run_one`] with the run's supervision made already (the batch makes it once per run
+/// for all its methods).
+fn run_with(
+    exp: &Experiment,
+    method: Method,
+    supervision: &Supervision,
+    seed: u64,
+    detail: Detail,
+) -> Result<RunResult, InputError> {
+    let trace = detail.trace;
+    let agent = initial_agent(method, supervision, &exp.cfg, seed);
     let start = agent.worths().cloned();
     let save = |l: Option<&Learning>, agent: &dyn Agent| {
         if !detail.controller {
@@ -335,21 +347,47 @@ pub fn run_batch(
     progress: &(dyn Fn() + Sync),
 ) -> Result<BatchResult, InputError> {
     Env::new(exp.train.clone(), &exp.cfg).check_room()?;
-    let jobs: Vec<(usize, u32)> = (0..methods.len()).flat_map(|m| (first..first + runs).map(move |r| (m, r))).collect();
-    let results: Vec<Result<RunResult, InputError>> = jobs
-        .par_iter()
-        .map(|&(m, r)| {
-            let out = run_one(exp, methods[m], run_seed(seed, r), keep.detail(methods[m], r));
-            progress();
-            out
+    // One job per run: its demonstrations (per run, a supervisor's drive) are made once
+    // and shared by its supervised methods.
+    let supervised = methods.iter().any(|m| m.supervised());
+    let per_run: Vec<Vec<Result<RunResult, InputError>>> = (first..first + runs)
+        .into_par_iter()
+        .map(|r| {
+            let s = run_seed(seed, r);
+            let shared = if supervised { Some(exp.demos.supervision(&exp.train, &exp.cfg, s)) } else { None };
+            methods
+                .iter()
+                .map(|&m| {
+                    let out = match (&shared, m.supervised()) {
+                        (Some(Ok(sup)), true) => run_with(exp, m, sup, s, keep.detail(m, r)),
+                        (Some(Err(e)), true) => Err(e.clone()),
+                        _ => run_with(exp, m, &exp.none, s, keep.detail(m, r)),
+                    };
+                    progress();
+                    out
+                })
+                .collect()
         })
         .collect();
-    let results = results.into_iter().collect::<Result<Vec<RunResult>, InputError>>()?;
-    let mut it = results.into_iter();
-    let methods = methods
-        .iter()
-        .map(|&method| MethodResult { method, runs: it.by_ref().take(runs as usize).collect() })
-        .collect();
+    // Method by method, run by run: the first run in that order that could not go on is
+    // the error.
+    let mut columns: Vec<Vec<RunResult>> = methods.iter().map(|_| Vec::with_capacity(runs as usize)).collect();
+    let mut first_error: Option<(usize, usize, InputError)> = None;
+    for (ri, row) in per_run.into_iter().enumerate() {
+        for (mi, out) in row.into_iter().enumerate() {
+            match out {
+                Ok(res) => columns[mi].push(res),
+                Err(e) if first_error.as_ref().is_none_or(|(m, r, _)| (mi, ri) < (*m, *r)) => {
+                    first_error = Some((mi, ri, e))
+                }
+                Err(_) => {}
+            }
+        }
+    }
+    if let Some((_, _, e)) = first_error {
+        return Err(e);
+    }
+    let methods = methods.iter().zip(columns).map(|(&method, runs)| MethodResult { method, runs }).collect();
     Ok(BatchResult { seed, first_run: first, runs, methods })
 }
 
