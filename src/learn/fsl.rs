@@ -61,50 +61,63 @@ impl Choice {
     }
 }
 
-/// Eq. 2, computed stably: p_j proportional to exp(mu w_j / T - max_k mu w_k / T).
-/// Returns the probabilities; every one finite, summing to 1.
-pub fn softmax(mu: f64, w: &[f64; N_CAND], temperature: f64) -> [f64; N_CAND] {
+/// Terms of the softmax this far below the largest exponent count as 0.
+const SOFTMAX_CUT: f64 = 40.0;
+
+/// The unnormalised terms of Eq. 2, computed stably: exp(mu w_j / T - max_k mu w_k / T),
+/// every one finite and the largest 1, and their sum (at least 1).
+fn softmax_terms(mu: f64, w: &[f64; N_CAND], temperature: f64) -> ([f64; N_CAND], f64) {
     let mut z = [0.0; N_CAND];
+    let mut max = f64::NEG_INFINITY;
+    let scale = mu / temperature;
     for j in 0..N_CAND {
-        let v = mu * w[j] / temperature;
+        let v = w[j] * scale;
         // Clamp so that extreme worths or temperatures never make inf - inf = NaN.
         z[j] = if v.is_nan() { 0.0 } else { v.clamp(-f64::MAX, f64::MAX) };
+        max = max.max(z[j]);
     }
-    let max = z.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let mut p = [0.0; N_CAND];
     let mut sum = 0.0;
-    for j in 0..N_CAND {
-        let d = z[j] - max;
-        // exp underflows to 0 below -745; at small temperatures most terms do, and
-        // equal worths (d = 0) are common: skip the call for both.
-        p[j] = if d == 0.0 {
+    for v in &mut z {
+        let d = *v - max;
+        // Equal worths (d = 0) are common, and at small temperatures most terms are far
+        // below the largest (which is 1): one below e^-40 = 4e-18 cannot change the sum
+        // (an ulp of 1 is 2.2e-16) and would be drawn once in 1e17 picks; it counts 0.
+        // Skip the call for both.
+        *v = if d == 0.0 {
             1.0
-        } else if d < -745.0 {
+        } else if d < -SOFTMAX_CUT {
             0.0
         } else {
             d.exp()
         };
-        sum += p[j];
+        sum += *v;
     }
+    (z, sum)
+}
+
+/// Eq. 2: the probabilities, every one finite, summing to 1.
+pub fn softmax(mu: f64, w: &[f64; N_CAND], temperature: f64) -> [f64; N_CAND] {
+    let (mut p, sum) = softmax_terms(mu, w, temperature);
     for v in &mut p {
         *v /= sum;
     }
     p
 }
 
-/// Draws one candidate from the softmax of Eq. 2.
+/// Draws one candidate from the softmax of Eq. 2, without normalising: a uniform draw
+/// scaled by the terms' sum against their running total.
 pub fn sample_softmax<R: Rng + ?Sized>(mu: f64, w: &[f64; N_CAND], temperature: f64, rng: &mut R) -> usize {
-    let p = softmax(mu, w, temperature);
-    let u: f64 = rng.random();
+    let (e, sum) = softmax_terms(mu, w, temperature);
+    let u: f64 = rng.random::<f64>() * sum;
     let mut acc = 0.0;
-    for (j, pj) in p.iter().enumerate() {
-        acc += pj;
+    for (j, ej) in e.iter().enumerate() {
+        acc += ej;
         if u < acc {
             return j;
         }
     }
     // Rounding left u at or above the total: the last candidate with mass.
-    p.iter().rposition(|&x| x > 0.0).unwrap_or(N_CAND - 1)
+    e.iter().rposition(|&x| x > 0.0).unwrap_or(N_CAND - 1)
 }
 
 /// The first best candidate of a rule and its worth (for display; the policy breaks

@@ -1,19 +1,29 @@
 //! Collision geometry: the solids of an arena, their walls, and the two queries the
-//! simulation makes of them, all through parry2d: ray casts (the IR sensors) and the
-//! swept disk of the robot (motion that stops at contact).
+//! simulation makes of them: ray casts (the IR sensors) and the swept disk of the robot
+//! (motion that stops at contact).
 //!
-//! A moving disk of radius R hits a shape exactly when its centre, moving along the
-//! same line, hits the shape dilated by R (the Minkowski sum). So the swept-disk cast
-//! is a ray cast of the centre against a parry `RoundShape` (a box with rounded corners,
-//! or a larger disk): exact, and no step can tunnel through a thin obstacle.
+//! Every query is analytic and in double precision: a ray against a box is a slab test
+//! in the box's frame, against a cylinder a quadratic, and the four walls are
+//! half-planes (a ray or a disk meets a wall in one division). parry2d's shapes project a
+//! point onto a surface (the normal a sliding robot follows) and are the tests'
+//! independent reference for every cast and distance. A moving
+//! disk of radius R hits a shape exactly when its centre, moving along the same line,
+//! hits the shape dilated by R (the Minkowski sum); that cast is analytic, in double
+//! precision: a box dilated by R is the union of two slabs and four corner disks, a
+//! cylinder a larger disk, a wall a shifted half-plane. It is exact, and no step can
+//! tunnel through a thin obstacle. (It replaced parry's iterative GJK cast of a
+//! `RoundShape`, 250 ns a cast in single precision, whose end point could overlap by
+//! 0.006 cm; the exact end-point check below stays.)
 //!
 //! Every query looks only at the shapes near the robot: a uniform grid lists, for each
 //! cell, the shapes within `reach` of any point of it. Queries that reach further
 //! (never in the default model) fall back to every shape.
 
 use parry2d::math::{Isometry, Point, Vector};
-use parry2d::query::{PointQuery, Ray, RayCast};
-use parry2d::shape::{Ball, Cuboid, RoundShape};
+use parry2d::query::PointQuery;
+#[cfg(test)]
+use parry2d::query::{Ray, RayCast};
+use parry2d::shape::{Ball, Cuboid};
 
 /// The robot keeps this far (cm) from a solid it runs into, so that rounding in
 /// single precision never lets it overlap.
@@ -71,53 +81,118 @@ impl Solid {
 
 #[derive(Debug, Clone)]
 enum Kind {
-    Rect { shape: Cuboid, dilated: RoundShape<Cuboid> },
-    Disk { shape: Ball, dilated: Ball },
+    /// A box: parry's shape, and its centre, half extents and (cos, sin) of its angle.
+    Rect {
+        shape: Cuboid,
+        center: [f64; 2],
+        half: [f64; 2],
+        cs: [f64; 2],
+    },
+    Disk {
+        shape: Ball,
+        center: [f64; 2],
+        radius: f64,
+    },
+    /// A wall: the solid side of the line `p[axis] = at`, `side` -1 below it, +1 above.
+    Wall {
+        axis: usize,
+        side: f64,
+        at: f64,
+    },
 }
 
 #[derive(Debug, Clone)]
 struct Body {
     iso: Isometry<f32>,
     kind: Kind,
-    /// Bounding circle, for a cheap rejection before the ray casts.
+    /// Bounding circle, for a cheap rejection before the ray casts (not for walls).
     bound_center: [f64; 2],
     bound_radius: f64,
 }
 
 impl Body {
-    fn new(solid: &Solid, robot_radius: f64) -> Body {
-        let r = robot_radius as f32;
+    fn new(solid: &Solid) -> Body {
         match *solid {
             Solid::Rect { center, half, angle } => {
                 let shape = Cuboid::new(Vector::new(half[0] as f32, half[1] as f32));
+                let (s, c) = angle.sin_cos();
                 Body {
                     iso: Isometry::new(Vector::new(center[0] as f32, center[1] as f32), angle as f32),
-                    kind: Kind::Rect { shape, dilated: RoundShape { inner_shape: shape, border_radius: r } },
+                    kind: Kind::Rect { shape, center, half, cs: [c, s] },
                     bound_center: center,
                     bound_radius: half[0].hypot(half[1]),
                 }
             }
             Solid::Disk { center, radius } => Body {
                 iso: Isometry::translation(center[0] as f32, center[1] as f32),
-                kind: Kind::Disk { shape: Ball::new(radius as f32), dilated: Ball::new(radius as f32 + r) },
+                kind: Kind::Disk { shape: Ball::new(radius as f32), center, radius },
                 bound_center: center,
                 bound_radius: radius,
             },
         }
     }
 
-    fn ray(&self, ray: &Ray, max: f32) -> Option<f32> {
-        match &self.kind {
-            Kind::Rect { shape, .. } => shape.cast_ray(&self.iso, ray, max, true),
-            Kind::Disk { shape, .. } => shape.cast_ray(&self.iso, ray, max, true),
+    fn wall(axis: usize, side: f64, at: f64) -> Body {
+        Body {
+            iso: Isometry::identity(),
+            kind: Kind::Wall { axis, side, at },
+            bound_center: [0.0, 0.0],
+            bound_radius: f64::INFINITY,
         }
     }
 
-    fn ray_dilated(&self, ray: &Ray, max: f32) -> Option<f32> {
-        match &self.kind {
-            Kind::Rect { dilated, .. } => dilated.cast_ray(&self.iso, ray, max, true),
-            Kind::Disk { dilated, .. } => dilated.cast_ray(&self.iso, ray, max, true),
+    /// Whether any point within `extent` of `p` can touch the body.
+    fn near(&self, p: [f64; 2], extent: f64) -> bool {
+        match self.kind {
+            Kind::Wall { axis, side, at } => side * (p[axis] - at) + extent >= 0.0,
+            _ => within(self.bound_center, p, self.bound_radius + extent),
         }
+    }
+
+    /// The first hit of the ray from `o` along the unit `d` within `max`, exact in
+    /// double precision; 0 from inside.
+    fn ray(&self, o: [f64; 2], d: [f64; 2], max: f64) -> Option<f64> {
+        let t = match self.kind {
+            Kind::Rect { center, half, cs, .. } => {
+                let (lo, ld) = to_local(o, d, center, cs);
+                slab_toi(lo, ld, half)
+            }
+            Kind::Disk { center, radius, .. } => disk_ray_toi(o, d, center, radius),
+            Kind::Wall { axis, side, at } => half_plane_toi(o, d, axis, side, at),
+        };
+        t.filter(|&t| t <= max)
+    }
+
+    /// parry's ray cast of a box or cylinder (the reference of the tests).
+    #[cfg(test)]
+    fn parry_ray(&self, o: [f64; 2], d: [f64; 2], max: f32) -> Option<f64> {
+        let ray = Ray::new(Point::new(o[0] as f32, o[1] as f32), Vector::new(d[0] as f32, d[1] as f32));
+        match &self.kind {
+            Kind::Rect { shape, .. } => shape.cast_ray(&self.iso, &ray, max, true).map(f64::from),
+            Kind::Disk { shape, .. } => shape.cast_ray(&self.iso, &ray, max, true).map(f64::from),
+            Kind::Wall { .. } => None,
+        }
+    }
+
+    /// The time of impact (cm along the unit `d`) of a disk of radius `r` moving from
+    /// `o`, within `max`: the ray against the body dilated by `r`, exact; 0 when the disk
+    /// overlaps the body already.
+    fn disk_toi(&self, o: [f64; 2], d: [f64; 2], r: f64, max: f64) -> Option<f64> {
+        let t = match self.kind {
+            Kind::Rect { center, half, cs, .. } => {
+                // In the box's frame; a rounded box is two slabs and four corner disks.
+                let (lo, ld) = to_local(o, d, center, cs);
+                let mut best = slab_toi(lo, ld, [half[0] + r, half[1]]);
+                best = min_opt(best, slab_toi(lo, ld, [half[0], half[1] + r]));
+                for corner in [[half[0], half[1]], [-half[0], half[1]], [half[0], -half[1]], [-half[0], -half[1]]] {
+                    best = min_opt(best, disk_ray_toi(lo, ld, corner, r));
+                }
+                best
+            }
+            Kind::Disk { center, radius, .. } => disk_ray_toi(o, d, center, radius + r),
+            Kind::Wall { axis, side, at } => half_plane_toi(o, d, axis, side, at - side * r),
+        };
+        t.filter(|&t| t <= max)
     }
 
     /// The nearest point of the shape's surface to `p`.
@@ -125,15 +200,98 @@ impl Body {
         match &self.kind {
             Kind::Rect { shape, .. } => shape.project_point(&self.iso, p, false).point,
             Kind::Disk { shape, .. } => shape.project_point(&self.iso, p, false).point,
+            &Kind::Wall { axis, at, .. } => {
+                let mut q = *p;
+                q[axis] = at as f32;
+                q
+            }
         }
     }
 
-    fn distance(&self, p: &Point<f32>) -> f32 {
-        match &self.kind {
-            Kind::Rect { shape, .. } => shape.distance_to_point(&self.iso, p, true),
-            Kind::Disk { shape, .. } => shape.distance_to_point(&self.iso, p, true),
+    /// Distance from `p` to the body, 0 inside, exact in double precision.
+    fn distance(&self, p: [f64; 2]) -> f64 {
+        match self.kind {
+            Kind::Rect { center, half, cs, .. } => {
+                let (x, y) = (p[0] - center[0], p[1] - center[1]);
+                let ex = ((x * cs[0] + y * cs[1]).abs() - half[0]).max(0.0);
+                let ey = ((-x * cs[1] + y * cs[0]).abs() - half[1]).max(0.0);
+                (ex * ex + ey * ey).sqrt()
+            }
+            Kind::Disk { center, radius, .. } => (dist(center, p) - radius).max(0.0),
+            Kind::Wall { axis, side, at } => (-side * (p[axis] - at)).max(0.0),
         }
     }
+
+    /// parry's distance from `q` to a box or cylinder (the reference of the tests).
+    #[cfg(test)]
+    fn parry_distance(&self, q: &Point<f32>) -> Option<f64> {
+        match &self.kind {
+            Kind::Rect { shape, .. } => Some(f64::from(shape.distance_to_point(&self.iso, q, true))),
+            Kind::Disk { shape, .. } => Some(f64::from(shape.distance_to_point(&self.iso, q, true))),
+            Kind::Wall { .. } => None,
+        }
+    }
+}
+
+/// A point and a direction in the frame of a box at `center` turned by (cos, sin) `cs`.
+fn to_local(o: [f64; 2], d: [f64; 2], center: [f64; 2], cs: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    let (x, y) = (o[0] - center[0], o[1] - center[1]);
+    ([x * cs[0] + y * cs[1], -x * cs[1] + y * cs[0]], [d[0] * cs[0] + d[1] * cs[1], -d[0] * cs[1] + d[1] * cs[0]])
+}
+
+fn min_opt(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(x), Some(y)) => Some(x.min(y)),
+        (x, None) => x,
+        (None, y) => y,
+    }
+}
+
+/// The first `t >= 0` at which `o + t d` is in the solid side of a wall (0 when `o` is).
+fn half_plane_toi(o: [f64; 2], d: [f64; 2], axis: usize, side: f64, at: f64) -> Option<f64> {
+    let g = side * (o[axis] - at);
+    if g >= 0.0 {
+        return Some(0.0);
+    }
+    let rate = side * d[axis];
+    if rate <= 0.0 { None } else { Some(-g / rate) }
+}
+
+/// The first `t >= 0` at which `o + t d` is in the axis-aligned box of half extents
+/// `half` about the origin (0 when `o` is).
+fn slab_toi(o: [f64; 2], d: [f64; 2], half: [f64; 2]) -> Option<f64> {
+    let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
+    for k in 0..2 {
+        if d[k] == 0.0 {
+            if o[k].abs() > half[k] {
+                return None;
+            }
+            continue;
+        }
+        let inv = 1.0 / d[k];
+        let (a, b) = ((-half[k] - o[k]) * inv, (half[k] - o[k]) * inv);
+        t0 = t0.max(a.min(b));
+        t1 = t1.min(a.max(b));
+        if t0 > t1 {
+            return None;
+        }
+    }
+    Some(t0)
+}
+
+/// The first `t >= 0` at which `o + t d` (unit `d`) is in the disk (0 when `o` is).
+fn disk_ray_toi(o: [f64; 2], d: [f64; 2], c: [f64; 2], r: f64) -> Option<f64> {
+    let m = [o[0] - c[0], o[1] - c[1]];
+    let cc = m[0] * m[0] + m[1] * m[1] - r * r;
+    if cc <= 0.0 {
+        return Some(0.0);
+    }
+    let b = m[0] * d[0] + m[1] * d[1];
+    if b >= 0.0 {
+        return None;
+    }
+    let disc = b * b - cc;
+    if disc < 0.0 { None } else { Some(-b - disc.sqrt()) }
 }
 
 /// The collision world of one arena: solids, walls and the broad-phase grid.
@@ -167,7 +325,14 @@ pub struct Sweep {
 impl Geometry {
     /// Builds the geometry of a `width` x `height` arena with walls on all sides.
     pub fn new(width: f64, height: f64, solids: &[Solid], robot_radius: f64) -> Geometry {
-        let mut bodies: Vec<Body> = solids.iter().map(|s| Body::new(s, robot_radius)).collect();
+        let mut bodies: Vec<Body> = solids.iter().map(Body::new).collect();
+        bodies.extend([
+            Body::wall(0, -1.0, 0.0),
+            Body::wall(0, 1.0, width),
+            Body::wall(1, -1.0, 0.0),
+            Body::wall(1, 1.0, height),
+        ]);
+        // The grid lists a wall where a slab of it outside the arena would reach.
         let t = WALL_CM / 2.0;
         let walls = [
             Solid::rect([-t, height / 2.0], [t, height / 2.0 + WALL_CM], 0.0),
@@ -175,7 +340,6 @@ impl Geometry {
             Solid::rect([width / 2.0, -t], [width / 2.0 + WALL_CM, t], 0.0),
             Solid::rect([width / 2.0, height + t], [width / 2.0 + WALL_CM, t], 0.0),
         ];
-        bodies.extend(walls.iter().map(|s| Body::new(s, robot_radius)));
         // IR range (5 cm) from the body edge, or a 6 cm move of the centre.
         let reach = robot_radius + 6.0;
         let nx = ((width / CELL_CM).ceil() as usize).max(1);
@@ -223,31 +387,31 @@ impl Geometry {
     pub fn rays(&self, from: [f64; 2], rays: &[([f64; 2], [f64; 2])], max_len: f64, out: &mut [Option<f64>]) {
         let extent = max_len + self.robot_radius;
         out.iter_mut().for_each(|o| *o = None);
-        let n = rays.len().min(16);
-        let mut best = [max_len as f32; 16];
-        let mut casts = [Ray::new(Point::origin(), Vector::zeros()); 16];
-        for k in 0..n {
-            let (o, d) = rays[k];
-            casts[k] = Ray::new(Point::new(o[0] as f32, o[1] as f32), Vector::new(d[0] as f32, d[1] as f32));
-        }
+        let n = rays.len().min(out.len());
+        let mut best = [max_len; 16];
         for &i in self.candidates(from, extent) {
             let b = &self.bodies[i as usize];
-            if !within(b.bound_center, from, b.bound_radius + extent) {
+            // Every ray starts within the robot's radius of `from` and is at most
+            // `max_len` long: a body farther than both from `from` meets none (the exact
+            // distance rejects most bodies, and in open space every one).
+            if !b.near(from, extent) || b.distance(from) > extent {
                 continue;
             }
-            for k in 0..n {
-                // Skip the cast when the ray segment misses the shape's bounding circle.
+            let wall = matches!(b.kind, Kind::Wall { .. });
+            for k in 0..n.min(16) {
                 let (o, d) = rays[k];
-                let (cx, cy) = (b.bound_center[0] - o[0], b.bound_center[1] - o[1]);
-                let along = cx * d[0] + cy * d[1];
-                let r = b.bound_radius;
-                let len = f64::from(best[k]);
-                if along < -r || along > len + r || cx * cx + cy * cy - along * along > r * r {
-                    continue;
+                if !wall {
+                    // Skip the cast when the ray segment misses the shape's bounding circle.
+                    let (cx, cy) = (b.bound_center[0] - o[0], b.bound_center[1] - o[1]);
+                    let along = cx * d[0] + cy * d[1];
+                    let r = b.bound_radius;
+                    if along < -r || along > best[k] + r || cx * cx + cy * cy - along * along > r * r {
+                        continue;
+                    }
                 }
-                if let Some(t) = b.ray(&casts[k], best[k]) {
+                if let Some(t) = b.ray(o, d, best[k]) {
                     best[k] = t;
-                    out[k] = Some(f64::from(t));
+                    out[k] = Some(t);
                 }
             }
         }
@@ -260,39 +424,32 @@ impl Geometry {
             return Sweep { travelled: 0.0, contact: false };
         }
         let [ca, sa] = dir;
-        let origin = Point::new(center[0] as f32, center[1] as f32);
-        let ray = Ray::new(origin, Vector::new(ca as f32, sa as f32));
         let mut toi = f64::INFINITY;
-        for &i in self.candidates(center, len + self.robot_radius) {
+        let ids = self.candidates(center, len + self.robot_radius);
+        for &i in ids {
             let b = &self.bodies[i as usize];
-            if !within(b.bound_center, center, b.bound_radius + len + self.robot_radius + 1.0) {
-                continue;
-            }
-            // The distance to a shape changes by at most the distance moved: a shape
-            // farther than radius + len cannot be touched, and needs no cast.
-            let d0 = f64::from(b.distance(&origin));
-            if d0 >= self.robot_radius + len + 2.0 * SKIN_CM {
+            // The distance to a body changes by at most the distance moved.
+            if !b.near(center, len + self.robot_radius + 1.0) || b.distance(center) > len + self.robot_radius + SKIN_CM
+            {
                 continue;
             }
             let probe = len + SKIN_CM;
-            if let Some(t) = b.ray_dilated(&ray, probe as f32) {
-                let mut t = f64::from(t);
+            if let Some(t) = b.disk_toi(center, dir, self.robot_radius, probe) {
                 if t <= 0.0 {
                     // Touching already: block the move only if it goes deeper.
-                    let ahead = Point::new((center[0] + ca * 1e-2) as f32, (center[1] + sa * 1e-2) as f32);
-                    if f64::from(b.distance(&ahead)) >= d0 {
+                    let d0 = b.distance(center);
+                    let a = [center[0] + ca * 1e-2, center[1] + sa * 1e-2];
+                    if b.distance(a) >= d0 {
                         continue;
                     }
-                    t = 0.0;
                 }
-                toi = toi.min(t);
+                toi = toi.min(t.max(0.0));
             }
         }
         let (mut travelled, contact) =
             if toi <= len + SKIN_CM { ((toi - SKIN_CM).clamp(0.0, len), true) } else { (len, false) };
-        // The dilated-shape cast is iterative (GJK) in single precision; check the end
-        // point with the exact point distances and back off until the disk is clear.
-        let ids = self.candidates(center, len + self.robot_radius);
+        // Check the end point with the exact point distances and back off until the disk
+        // is clear (a guard: the cast is exact, so this only ever catches rounding).
         for _ in 0..12 {
             if travelled <= 0.0 {
                 break;
@@ -315,7 +472,7 @@ impl Geometry {
         let mut best: Option<(f64, [f64; 2])> = None;
         for &i in self.candidates(p, within) {
             let b = &self.bodies[i as usize];
-            let d = f64::from(b.distance(&q));
+            let d = b.distance(p);
             if d > within || best.is_some_and(|(bd, _)| bd <= d) {
                 continue;
             }
@@ -342,14 +499,13 @@ impl Geometry {
     }
 
     fn clearance_among(&self, p: [f64; 2], ids: &[u32]) -> f64 {
-        let q = Point::new(p[0] as f32, p[1] as f32);
         let mut best = f64::INFINITY;
         for &i in ids {
             let b = &self.bodies[i as usize];
-            if dist(b.bound_center, p) - b.bound_radius > best {
+            if !matches!(b.kind, Kind::Wall { .. }) && dist(b.bound_center, p) - b.bound_radius > best {
                 continue;
             }
-            best = best.min(f64::from(b.distance(&q)));
+            best = best.min(b.distance(p));
         }
         best
     }
@@ -367,7 +523,9 @@ impl Geometry {
 }
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
+    // Not `hypot`: its care for overflow costs 20 ns, and arena coordinates are small.
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    (dx * dx + dy * dy).sqrt()
 }
 
 /// Whether `a` and `b` are at most `r` apart (no square root).
@@ -437,6 +595,67 @@ mod tests {
     }
 
     #[test]
+    fn analytic_disk_cast_agrees_with_parry_point_distances() {
+        // The time of impact of a disk of radius 3.5 with a rotated box, a cylinder and
+        // the walls, against an independent measure: the first point of a fine march
+        // along the path where parry's distance to the shape falls below the radius.
+        let solids = [Solid::rect([60.0, 40.0], [6.0, 3.0], 0.7), Solid::disk([30.0, 20.0], 4.0)];
+        let g = Geometry::new(120.0, 80.0, &solids, 3.5);
+        let mut checked = 0;
+        for k in 0..2000 {
+            let f = k as f64;
+            let o = [4.0 + (f * 7.31) % 112.0, 4.0 + (f * 3.77) % 72.0];
+            let a = f * 0.618;
+            let d = [a.cos(), a.sin()];
+            for b in &g.bodies {
+                if b.distance(o) < 3.5 + 0.01 {
+                    continue;
+                }
+                let t = b.disk_toi(o, d, 3.5, 30.0);
+                // March in 0.003 cm steps up to 30 cm.
+                let mut first = None;
+                for s in 0..10_000 {
+                    let ts = s as f64 * 0.003;
+                    let p = [o[0] + ts * d[0], o[1] + ts * d[1]];
+                    let q = Point::new(p[0] as f32, p[1] as f32);
+                    if b.parry_distance(&q).unwrap_or_else(|| b.distance(p)) < 3.5 {
+                        first = Some(ts);
+                        break;
+                    }
+                }
+                match (t, first) {
+                    (Some(t), Some(m)) => {
+                        assert!((t - m).abs() < 0.006, "{:?} from {o:?} along {d:?}: {t} against {m}", b.kind);
+                        checked += 1;
+                    }
+                    (None, None) => {}
+                    (t, m) => {
+                        // Grazing paths may differ at the edge of the march's resolution.
+                        let edge = t.or(m).unwrap_or(0.0);
+                        assert!(edge > 29.99, "{:?} from {o:?} along {d:?}: {t:?} against {m:?}", b.kind);
+                    }
+                }
+            }
+        }
+        assert!(checked > 250, "{checked}");
+    }
+
+    #[test]
+    fn exact_distances_agree_with_parry() {
+        let solids = [Solid::rect([60.0, 40.0], [6.0, 3.0], 0.7), Solid::disk([30.0, 20.0], 4.0)];
+        let g = Geometry::new(120.0, 80.0, &solids, 3.5);
+        for k in 0..5000 {
+            let f = k as f64;
+            let p = [(f * 7.31) % 120.0, (f * 3.77) % 80.0];
+            let q = Point::new(p[0] as f32, p[1] as f32);
+            for b in &g.bodies[..2] {
+                let (exact, parry) = (b.distance(p), b.parry_distance(&q).unwrap());
+                assert!((exact - parry).abs() < 1e-4, "{p:?}: {exact} against {parry}");
+            }
+        }
+    }
+
+    #[test]
     fn clearance_to_box_and_walls() {
         let g = one_box();
         assert!((g.clearance([50.0, 40.0]) - 5.0).abs() < 1e-4);
@@ -472,9 +691,19 @@ mod tests {
             let mut fast = [None; 8];
             g.rays(p, &rays, 5.0, &mut fast);
             for (s, &(o, d)) in rays.iter().enumerate() {
-                let cast = Ray::new(Point::new(o[0] as f32, o[1] as f32), Vector::new(d[0] as f32, d[1] as f32));
-                let slow = g.bodies.iter().filter_map(|b| b.ray(&cast, 5.0)).map(f64::from).reduce(f64::min);
+                let slow = g.bodies.iter().filter_map(|b| b.ray(o, d, 5.0)).reduce(f64::min);
                 assert_eq!(fast[s], slow, "at {p:?}, ray {s}");
+                // And parry, in single precision, agrees with the exact casts.
+                let parry = g.bodies.iter().filter_map(|b| b.parry_ray(o, d, 5.0)).reduce(f64::min);
+                let walls = g.bodies[solids.len()..].iter().filter_map(|b| b.ray(o, d, 5.0)).reduce(f64::min);
+                let reference = match (parry, walls) {
+                    (Some(a), Some(b)) => Some(a.min(b)),
+                    (a, b) => a.or(b),
+                };
+                match (slow, reference) {
+                    (Some(a), Some(b)) => assert!((a - b).abs() < 1e-4, "at {p:?}, ray {s}: {a} against {b}"),
+                    (a, b) => assert!(a.or(b).is_none_or(|t| t > 5.0 - 1e-4), "at {p:?}, ray {s}: {a:?} against {b:?}"),
+                }
             }
         }
     }

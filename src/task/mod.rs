@@ -212,7 +212,8 @@ impl Env {
     /// The goal test: the robot's centre is less than the goal radius from the goal.
     pub fn at_goal(&self) -> bool {
         let p = &self.world.pose();
-        (p.x - self.goal[0]).hypot(p.y - self.goal[1]) < self.protocol.goal_radius_cm
+        let (dx, dy) = (p.x - self.goal[0], p.y - self.goal[1]);
+        dx * dx + dy * dy < self.protocol.goal_radius_cm * self.protocol.goal_radius_cm
     }
 
     /// A random start pose and goal for an episode: both in free space with
