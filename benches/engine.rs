@@ -1,5 +1,7 @@
-//! Criterion benchmarks of the engine: one control step (the environment alone, and
-//! with FSL learning) and one whole learning episode, in the training arena.
+//! Criterion benchmarks of the engine, part by part: the softmax of Eq. 2 (one rule's
+//! draw), one IR ray set (the eight sensors, near an obstacle and in open space), one
+//! swept-disk move (into a box and in open space), one control step (the environment
+//! alone, and with FSL learning) and one whole learning episode, in the training arena.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -8,12 +10,45 @@ use std::sync::Arc;
 
 use sfsl::Config;
 use sfsl::bench::{fresh_fsl, sim_steps};
-use sfsl::sim::Arena;
+use sfsl::learn::N_CAND;
+use sfsl::learn::fsl::sample_softmax;
+use sfsl::sim::{Arena, Pose, World};
 
 fn setup() -> (Arc<Arena>, Config) {
     let cfg = Config::default();
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("arenas/training.toml");
     (Arc::new(Arena::load(&path, cfg.robot.radius_cm).unwrap()), cfg)
+}
+
+fn parts(c: &mut Criterion) {
+    let (arena, cfg) = setup();
+    let mut rng = sfsl::seeds::rng_for(1, &[]);
+    // Worths a few hundredths apart at the default temperature (1e-4): most terms are
+    // computed, a few cut.
+    let w: [f64; N_CAND] = std::array::from_fn(|j| -0.05 + 0.004 * j as f64);
+    c.bench_function("softmax draw (13 candidates, T = 1e-4)", |b| {
+        b.iter(|| black_box(sample_softmax(black_box(0.7), &w, cfg.fsl.temperature, &mut rng)))
+    });
+    // Box 3 of the training arena spans x 52..68, y 35..45: 2 cm below it the front and
+    // side sensors see it; at (60, 20) nothing is within range.
+    let near = Pose { x: 60.0, y: 31.5, heading: std::f64::consts::FRAC_PI_2 };
+    let open = Pose { x: 45.0, y: 8.0, heading: 0.0 };
+    let mut world = World::new(arena.clone(), &cfg, near);
+    c.bench_function("IR ray set, near a box (8 rays)", |b| b.iter(|| black_box(world.sense(&mut rng))));
+    world.place(open);
+    c.bench_function("IR ray set, open space (8 rays)", |b| b.iter(|| black_box(world.sense(&mut rng))));
+    c.bench_function("swept disk, 1 cm into a box (stops at contact)", |b| {
+        b.iter(|| {
+            world.place(Pose { x: 60.0, y: 30.8, heading: std::f64::consts::FRAC_PI_2 });
+            black_box(world.translate(1.0))
+        })
+    });
+    c.bench_function("swept disk, 1 cm in open space", |b| {
+        b.iter(|| {
+            world.place(open);
+            black_box(world.translate(1.0))
+        })
+    });
 }
 
 fn benches(c: &mut Criterion) {
@@ -44,5 +79,5 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-criterion_group!(engine, benches);
+criterion_group!(engine, parts, benches);
 criterion_main!(engine);
