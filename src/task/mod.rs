@@ -293,6 +293,11 @@ impl Env {
         self.start
     }
 
+    /// The step limit of an episode (`protocol.max_steps`).
+    pub fn max_steps(&self) -> u32 {
+        self.protocol.max_steps
+    }
+
     pub fn goal(&self) -> [f64; 2] {
         self.goal
     }

@@ -1,0 +1,412 @@
+//! `sfsl._sfsl`: the native half of the Python package. The task's `Env` (its rules, its
+//! arenas, its reward and recovery), a vector of them stepped in one call, a saved
+//! controller's greedy policy, and the batch. The Gymnasium classes around them are in
+//! `python/sfsl/`.
+//!
+//! Arrays cross the boundary as little-endian `bytes` of f64 (or u8), which numpy reads
+//! without a copy per element (`numpy.frombuffer`): no numpy crate, no Python loop.
+
+use pyo3::exceptions::{PyIOError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use sfsl::control::Behaviour;
+use sfsl::experiment::setup::{self, Inputs, Sources};
+use sfsl::experiment::{Keep, SavedController, run_batch};
+use sfsl::learn::CANDIDATES;
+use sfsl::seeds::{SimRng, rng_for, stream};
+use sfsl::sim::{Arena, Groups};
+use sfsl::{Agent, Config, Error, InputError, Method, Observation};
+
+/// An input error as Python's ValueError, with the same message (file, line, column).
+fn input_err(e: InputError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+fn err(e: Error) -> PyErr {
+    match e {
+        Error::Input(i) => input_err(i),
+        other => PyIOError::new_err(other.to_string()),
+    }
+}
+
+fn load_config(config: Option<PathBuf>, noise: bool) -> PyResult<Config> {
+    setup::load_config(config.as_deref(), !noise).map_err(input_err)
+}
+
+/// The observation as the Python side sees it: the eight raw IR values and theta, or
+/// the paper's three groups and theta.
+fn obs_values(o: &Observation, grouped: bool, out: &mut Vec<f64>) {
+    if grouped {
+        out.extend_from_slice(&[o.groups.left, o.groups.front, o.groups.right, o.theta_deg]);
+    } else {
+        out.extend_from_slice(&o.raw);
+        out.push(o.theta_deg);
+    }
+}
+
+fn f64_bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
+    let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+    PyBytes::new(py, &bytes)
+}
+
+fn behaviour_name(b: Behaviour) -> &'static str {
+    match b {
+        Behaviour::Avoid => "avoid",
+        Behaviour::Seek => "seek",
+    }
+}
+
+/// One robot: the task's environment with the run's generators, episode by episode as
+/// the batch draws them.
+struct Robot {
+    env: sfsl::Env,
+    rng: SimRng,
+    seed: u64,
+    episode: u64,
+}
+
+impl Robot {
+    fn new(arena: Arc<Arena>, cfg: &Config) -> PyResult<Robot> {
+        let env = sfsl::Env::new(arena, cfg);
+        env.check_room().map_err(input_err)?;
+        Ok(Robot { env, rng: rng_for(0, &[stream::POLICY]), seed: 0, episode: 0 })
+    }
+
+    /// A new episode: with `seed`, the first episode of that run seed; without, the next
+    /// one. Its start and goal are the batch's for (seed, episode).
+    fn reset(&mut self, seed: Option<u64>) -> PyResult<Observation> {
+        if let Some(s) = seed {
+            self.seed = s;
+            self.episode = 0;
+            self.rng = rng_for(s, &[stream::POLICY]);
+        }
+        let mut draw = rng_for(self.seed, &[stream::EPISODE, self.episode]);
+        self.episode += 1;
+        let (pose, goal) = self.env.draw_start_goal(&mut draw).ok_or_else(|| {
+            PyValueError::new_err(format!("no start and goal could be drawn in arena {}", self.env.arena().name))
+        })?;
+        Ok(self.env.reset(pose, goal, &mut self.rng))
+    }
+
+    /// One control step; after a failure the env's recovery (Section 5), so that the
+    /// observation returned is where the next action is taken.
+    fn step(&mut self, rotation_deg: f64) -> (Observation, sfsl::Transition) {
+        let t = self.env.step(rotation_deg, &mut self.rng);
+        let obs = if t.failure { self.env.recover(&mut self.rng) } else { t.obs };
+        (obs, t)
+    }
+}
+
+/// The rotation of an action: degrees for the continuous form, a candidate's index
+/// (0..13, the paper's -45..45) for the discrete one.
+fn rotation(action: f64, discrete: bool) -> PyResult<f64> {
+    if !discrete {
+        return Ok(action);
+    }
+    let k = action as i64;
+    if action.fract() != 0.0 || !(0..CANDIDATES.len() as i64).contains(&k) {
+        return Err(PyValueError::new_err(format!("a discrete action is 0..12, got {action}")));
+    }
+    Ok(CANDIDATES[k as usize])
+}
+
+fn load_arena(path: &Path, cfg: &Config) -> PyResult<Arc<Arena>> {
+    setup::load_arena(path, cfg).map_err(input_err)
+}
+
+/// The task of Section 5 for one e-puck (`sfsl.EPuckNavigationEnv` wraps it).
+#[pyclass(module = "sfsl._sfsl")]
+struct NativeEnv {
+    robot: Robot,
+    grouped: bool,
+    discrete: bool,
+}
+
+#[pymethods]
+impl NativeEnv {
+    #[new]
+    #[pyo3(signature = (arena, grouped=false, discrete=false, config=None, noise=true))]
+    fn new(arena: PathBuf, grouped: bool, discrete: bool, config: Option<PathBuf>, noise: bool) -> PyResult<Self> {
+        let cfg = load_config(config, noise)?;
+        let arena = load_arena(&arena, &cfg)?;
+        Ok(NativeEnv { robot: Robot::new(arena, &cfg)?, grouped, discrete })
+    }
+
+    /// Starts an episode; returns the observation as a list of floats.
+    #[pyo3(signature = (seed=None))]
+    fn reset(&mut self, seed: Option<u64>) -> PyResult<Vec<f64>> {
+        let o = self.robot.reset(seed)?;
+        let mut v = Vec::with_capacity(9);
+        obs_values(&o, self.grouped, &mut v);
+        Ok(v)
+    }
+
+    /// One step: (observation, reward, terminated, truncated, failure, contact,
+    /// behaviour, distance_cm).
+    #[allow(clippy::type_complexity)]
+    fn step(&mut self, action: f64) -> PyResult<(Vec<f64>, f64, bool, bool, bool, bool, &'static str, f64)> {
+        let (o, t) = self.robot.step(rotation(action, self.discrete)?);
+        let mut v = Vec::with_capacity(9);
+        obs_values(&o, self.grouped, &mut v);
+        Ok((
+            v,
+            t.reward,
+            t.reached,
+            t.truncated,
+            t.failure,
+            t.contact,
+            behaviour_name(o.behaviour),
+            self.robot.env.distance_cm(),
+        ))
+    }
+
+    /// The robot's pose (x cm, y cm, heading radians) and the goal (x, y).
+    fn state(&self) -> ([f64; 3], [f64; 2]) {
+        let p = self.robot.env.pose();
+        ([p.x, p.y, p.heading], self.robot.env.goal())
+    }
+
+    /// The most steps of an episode.
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.robot.env.max_steps()
+    }
+
+    /// The arena in text, as the workbench draws it (`cols` x `rows` characters).
+    #[pyo3(signature = (cols=122, rows=42))]
+    fn render(&self, cols: u16, rows: u16) -> String {
+        render_text(&self.robot.env, cols, rows)
+    }
+}
+
+fn render_text(env: &sfsl::Env, cols: u16, rows: u16) -> String {
+    use ratatui::buffer::Buffer;
+    use ratatui::layout::Rect;
+    use ratatui::widgets::Widget;
+    let area = Rect::new(0, 0, cols.max(10), rows.max(6));
+    let mut buf = Buffer::empty(area);
+    let cache = sfsl::tui::RasterCache::default();
+    let mut trail = std::iter::empty();
+    sfsl::tui::ArenaView {
+        arena: env.arena(),
+        cache: &cache,
+        robot: Some(env.pose()),
+        flash: false,
+        percept: Some(env.percept()),
+        goal: Some(env.goal()),
+        start: Some(env.start().pos()),
+        trail: &mut trail,
+        paths: &[],
+        starts: &[],
+        goals: &[],
+        numbered: false,
+    }
+    .render(area, &mut buf);
+    let mut out = String::new();
+    for y in 0..area.height {
+        let line: String = (0..area.width).map(|x| buf[(x, y)].symbol().to_string()).collect();
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+/// N robots in one arena, stepped in one call (`sfsl.EPuckNavigationVectorEnv`). Robot i
+/// of a reset with seed s is run seed s + i. A robot whose episode ends starts its next
+/// one in the same call (its final observation and info are kept aside).
+#[pyclass(module = "sfsl._sfsl")]
+struct NativeVecEnv {
+    robots: Vec<Robot>,
+    grouped: bool,
+    discrete: bool,
+}
+
+#[pymethods]
+impl NativeVecEnv {
+    #[new]
+    #[pyo3(signature = (arena, num_envs, grouped=false, discrete=false, config=None, noise=true))]
+    fn new(
+        arena: PathBuf,
+        num_envs: usize,
+        grouped: bool,
+        discrete: bool,
+        config: Option<PathBuf>,
+        noise: bool,
+    ) -> PyResult<Self> {
+        if num_envs == 0 || num_envs > 1_000_000 {
+            return Err(PyValueError::new_err(format!("num_envs must be 1..1000000, got {num_envs}")));
+        }
+        let cfg = load_config(config, noise)?;
+        let arena = load_arena(&arena, &cfg)?;
+        let robots = (0..num_envs).map(|_| Robot::new(arena.clone(), &cfg)).collect::<PyResult<Vec<_>>>()?;
+        Ok(NativeVecEnv { robots, grouped, discrete })
+    }
+
+    /// Resets every robot; returns the observations as bytes of f64, robot-major.
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyBytes>> {
+        let mut v = Vec::with_capacity(self.robots.len() * 9);
+        for (i, r) in self.robots.iter_mut().enumerate() {
+            let o = r.reset(seed.map(|s| s.wrapping_add(i as u64)))?;
+            obs_values(&o, self.grouped, &mut v);
+        }
+        Ok(f64_bytes(py, &v))
+    }
+
+    /// Steps every robot with `actions` (bytes of f64, one per robot). Returns bytes of
+    /// the observations, rewards, and u8 flags terminated, truncated, failure; robots that
+    /// ended have started their next episode (their final observations follow).
+    #[allow(clippy::type_complexity)]
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        actions: &[u8],
+    ) -> PyResult<(
+        Bound<'py, PyBytes>,
+        Bound<'py, PyBytes>,
+        Bound<'py, PyBytes>,
+        Bound<'py, PyBytes>,
+        Bound<'py, PyBytes>,
+        Bound<'py, PyBytes>,
+    )> {
+        let n = self.robots.len();
+        if actions.len() != 8 * n {
+            return Err(PyValueError::new_err(format!("expected {n} actions as f64, got {} bytes", actions.len())));
+        }
+        let width = if self.grouped { 4 } else { 9 };
+        let mut obs = Vec::with_capacity(n * width);
+        let mut finals = Vec::new();
+        let mut rewards = Vec::with_capacity(n);
+        let (mut term, mut trunc, mut fail) = (vec![0u8; n], vec![0u8; n], vec![0u8; n]);
+        for (i, r) in self.robots.iter_mut().enumerate() {
+            let a = f64::from_le_bytes(actions[8 * i..8 * i + 8].try_into().unwrap_or([0; 8]));
+            let (o, t) = r.step(rotation(a, self.discrete)?);
+            rewards.push(t.reward);
+            term[i] = u8::from(t.reached);
+            trunc[i] = u8::from(t.truncated);
+            fail[i] = u8::from(t.failure);
+            if t.done() {
+                obs_values(&o, self.grouped, &mut finals);
+                let next = r.reset(None)?;
+                obs_values(&next, self.grouped, &mut obs);
+            } else {
+                obs_values(&o, self.grouped, &mut obs);
+            }
+        }
+        Ok((
+            f64_bytes(py, &obs),
+            f64_bytes(py, &rewards),
+            PyBytes::new(py, &term),
+            PyBytes::new(py, &trunc),
+            PyBytes::new(py, &fail),
+            f64_bytes(py, &finals),
+        ))
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.robots.len()
+    }
+}
+
+/// A saved controller's greedy policy (`sfsl.Controller`).
+#[pyclass(module = "sfsl._sfsl", unsendable)]
+struct NativeController {
+    agent: Box<dyn Agent>,
+    method: String,
+    rng: SimRng,
+    threshold: f64,
+}
+
+#[pymethods]
+impl NativeController {
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Self> {
+        let saved = SavedController::load(&path).map_err(input_err)?;
+        let threshold = saved.controller.detect_threshold;
+        Ok(NativeController {
+            agent: saved.test_agent(),
+            method: saved.method.clone(),
+            rng: rng_for(saved.seed, &[stream::TEST]),
+            threshold,
+        })
+    }
+
+    /// The greedy rotation (degrees) for eight raw IR values and the goal angle.
+    fn act(&mut self, obs: Vec<f64>) -> PyResult<f64> {
+        if obs.len() != 9 || obs.iter().any(|v| !v.is_finite()) {
+            return Err(PyValueError::new_err("act needs 9 finite values: 8 raw IR readings and theta in degrees"));
+        }
+        let mut raw = [0.0; 8];
+        raw.copy_from_slice(&obs[..8]);
+        let groups = Groups::from_readings(&raw);
+        let o = Observation { raw, groups, theta_deg: obs[8], behaviour: Behaviour::select(&groups, self.threshold) };
+        Ok(self.agent.act(&o, &mut self.rng))
+    }
+
+    #[getter]
+    fn method(&self) -> String {
+        self.method.clone()
+    }
+}
+
+/// Table 1 as the binary's `--json` writes it, as a JSON string.
+#[pyfunction]
+#[pyo3(signature = (runs=30, seed=1, methods=None, arena=None, test_arenas=None, demos=None, config=None, noise=true))]
+#[allow(clippy::too_many_arguments)]
+fn run_batch_json(
+    py: Python<'_>,
+    runs: u32,
+    seed: u64,
+    methods: Option<Vec<String>>,
+    arena: Option<PathBuf>,
+    test_arenas: Option<Vec<PathBuf>>,
+    demos: Option<PathBuf>,
+    config: Option<PathBuf>,
+    noise: bool,
+) -> PyResult<String> {
+    let methods: Vec<Method> = match methods {
+        Some(m) => m.iter().map(|s| s.parse::<Method>().map_err(PyValueError::new_err)).collect::<PyResult<_>>()?,
+        None => Method::DEFAULT.to_vec(),
+    };
+    if runs == 0 {
+        return Err(PyValueError::new_err("runs must be at least 1"));
+    }
+    let src = Sources {
+        train: arena.unwrap_or_else(|| "arenas/training.toml".into()),
+        tests: test_arenas.unwrap_or_default(),
+        demos,
+        config,
+        no_noise: !noise,
+    };
+    py.allow_threads(|| {
+        let inputs = Inputs::load(&src, methods.iter().any(|m| m.supervised())).map_err(Error::from)?;
+        let exp = inputs.experiment(inputs.cfg.clone(), None);
+        let b = run_batch(&exp, &methods, seed, 0, runs, Keep::SUMMARY, &|| {}).map_err(Error::from)?;
+        let report = sfsl::report::Report::new(&exp, &b, &inputs.labels);
+        Ok::<String, Error>(report.compact_json().to_string())
+    })
+    .map_err(err)
+}
+
+/// The paper's 13 candidate rotations (degrees).
+#[pyfunction]
+fn candidates() -> Vec<f64> {
+    CANDIDATES.to_vec()
+}
+
+#[pymodule]
+fn _sfsl(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<NativeEnv>()?;
+    m.add_class::<NativeVecEnv>()?;
+    m.add_class::<NativeController>()?;
+    m.add_function(wrap_pyfunction!(run_batch_json, m)?)?;
+    m.add_function(wrap_pyfunction!(candidates, m)?)?;
+    let info = PyDict::new(m.py());
+    info.set_item("version", env!("CARGO_PKG_VERSION"))?;
+    m.add("build", info)?;
+    Ok(())
+}
