@@ -58,6 +58,11 @@ impl Encoders {
 
 /// Wraps an angle in radians to (-pi, pi].
 pub fn wrap_pi(a: f64) -> f64 {
+    // Already in range (nearly always: a heading plus one turn, a bearing difference):
+    // `a % TAU` would return `a` itself, so this is the same value without the division.
+    if a > -std::f64::consts::PI && a <= std::f64::consts::PI {
+        return a;
+    }
     let two_pi = std::f64::consts::TAU;
     let mut r = a % two_pi;
     if r <= -std::f64::consts::PI {
