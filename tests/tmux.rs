@@ -10,6 +10,20 @@ struct Session {
     name: String,
 }
 
+/// `tmux new-session ...`. The tests run in parallel, and when no tmux server is running
+/// two of them starting one at the same moment can both fail to reach it: a failed start
+/// is tried again a few times before it counts.
+fn new_session(args: &[&str]) {
+    for attempt in 0..6 {
+        let ok = Command::new("tmux").args(args).env("TERM", "xterm-256color").status().unwrap().success();
+        if ok {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(150 * (attempt + 1)));
+    }
+    panic!("tmux new-session failed six times: {args:?}");
+}
+
 impl Session {
     /// Starts `args` in a new detached tmux session of 160 x 50 (None without tmux).
     fn start(tag: &str, args: &[&str]) -> Option<Session> {
@@ -27,13 +41,7 @@ impl Session {
         let bin = env!("CARGO_BIN_EXE_sfsl");
         let cmd = format!("cd {} && exec {} {}", env!("CARGO_MANIFEST_DIR"), bin, args.join(" "));
         let (w, h) = (w.to_string(), h.to_string());
-        let ok = Command::new("tmux")
-            .args(["new-session", "-d", "-s", &name, "-x", &w, "-y", &h, &cmd])
-            .env("TERM", "xterm-256color")
-            .status()
-            .unwrap()
-            .success();
-        assert!(ok, "tmux new-session failed");
+        new_session(&["new-session", "-d", "-s", &name, "-x", &w, "-y", &h, &cmd]);
         Some(Session { name })
     }
 
@@ -45,13 +53,7 @@ impl Session {
         }
         let name = format!("sfsl-{tag}-{}", std::process::id());
         let cmd = format!("cd {} && {script}", env!("CARGO_MANIFEST_DIR"));
-        let ok = Command::new("tmux")
-            .args(["new-session", "-d", "-s", &name, "-x", "160", "-y", "50", &cmd])
-            .env("TERM", "xterm-256color")
-            .status()
-            .unwrap()
-            .success();
-        assert!(ok, "tmux new-session failed");
+        new_session(&["new-session", "-d", "-s", &name, "-x", "160", "-y", "50", &cmd]);
         Some(Session { name })
     }
 
