@@ -18,8 +18,6 @@
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-use crate::control::Behaviour;
-
 /// Steps at the end of a missed route that decide its class.
 pub const TAIL_STEPS: usize = 100;
 /// The last steps in which a new best distance to the goal counts as progress.
@@ -102,8 +100,8 @@ impl MissCounts {
 /// The tail of a route as it is driven.
 #[derive(Debug, Clone)]
 pub struct Tail {
-    /// Position, distance to the goal and behaviour of the last steps (the start first).
-    steps: VecDeque<([f64; 2], f64, Behaviour)>,
+    /// Position and distance to the goal of the last steps (the start first).
+    steps: VecDeque<([f64; 2], f64)>,
     /// The least distance to the goal of the steps no longer in the tail.
     dropped_min: f64,
 }
@@ -112,18 +110,18 @@ impl Tail {
     /// A tail that starts at `start`, `goal_cm` from the goal.
     pub fn new(start: [f64; 2], goal_cm: f64) -> Tail {
         let mut steps = VecDeque::with_capacity(TAIL_STEPS + 1);
-        steps.push_back((start, goal_cm, Behaviour::Seek));
+        steps.push_back((start, goal_cm));
         Tail { steps, dropped_min: f64::INFINITY }
     }
 
-    /// One step ended at `pos`, `goal_cm` from the goal, in `behaviour`.
-    pub fn push(&mut self, pos: [f64; 2], goal_cm: f64, behaviour: Behaviour) {
+    /// One step ended at `pos`, `goal_cm` from the goal.
+    pub fn push(&mut self, pos: [f64; 2], goal_cm: f64) {
         if self.steps.len() > TAIL_STEPS
             && let Some(s) = self.steps.pop_front()
         {
             self.dropped_min = self.dropped_min.min(s.1);
         }
-        self.steps.push_back((pos, goal_cm, behaviour));
+        self.steps.push_back((pos, goal_cm));
     }
 
     /// The class of a route that ended here without reaching its goal.
@@ -156,11 +154,6 @@ impl Tail {
         let circling = winding.abs() >= 0.75 * std::f64::consts::TAU && spread >= CIRCLE_CM;
         if spread >= SPOT_CM || circling { Miss::Loop } else { Miss::Oscillation }
     }
-
-    /// Switches between seeking and avoiding in the tail (for reports of one route).
-    pub fn switches(&self) -> usize {
-        self.steps.iter().zip(self.steps.iter().skip(1)).filter(|(a, b)| a.2 != b.2).count()
-    }
 }
 
 #[cfg(test)]
@@ -172,49 +165,42 @@ mod tests {
         let mut it = points;
         let p0 = it.next().unwrap();
         let mut t = Tail::new(p0, d(p0));
-        for (k, p) in it.enumerate() {
-            let b = if k % 2 == 0 { Behaviour::Seek } else { Behaviour::Avoid };
-            t.push(p, d(p), b);
+        for p in it {
+            t.push(p, d(p));
         }
         t
+    }
+
+    /// `n` steps round a circle of radius `r` about `c`, `step` radians apart.
+    fn circle(c: [f64; 2], r: f64, step: f64, n: usize) -> impl Iterator<Item = [f64; 2]> {
+        (0..n).map(move |k| {
+            let a = k as f64 * step;
+            [c[0] + r * a.cos(), c[1] + r * a.sin()]
+        })
     }
 
     #[test]
     fn a_circle_around_an_obstacle_is_a_loop() {
         // 300 steps round a 15 cm circle, the goal beyond it.
-        let circle = (0..300).map(|k| {
-            let a = k as f64 * 0.07;
-            [50.0 + 15.0 * a.cos(), 40.0 + 15.0 * a.sin()]
-        });
-        assert_eq!(drive(circle, [100.0, 40.0]).classify(), Miss::Loop);
+        assert_eq!(drive(circle([50.0, 40.0], 15.0, 0.07, 300), [100.0, 40.0]).classify(), Miss::Loop);
     }
 
     #[test]
     fn circling_a_small_cylinder_is_a_loop_though_it_stays_in_one_spot() {
         // Radius 10 cm: within SPOT_CM of its centre, but it turns full circles.
-        let circle = (0..300).map(|k| {
-            let a = k as f64 * 0.1;
-            [50.0 + 10.0 * a.cos(), 40.0 + 10.0 * a.sin()]
-        });
-        assert_eq!(drive(circle, [100.0, 40.0]).classify(), Miss::Loop);
+        assert_eq!(drive(circle([50.0, 40.0], 10.0, 0.1, 300), [100.0, 40.0]).classify(), Miss::Loop);
     }
 
     #[test]
     fn tight_cycles_in_a_corner_are_an_oscillation() {
         // Three-centimetre circles, many turns: stuck, not circling an obstacle.
-        let cycles = (0..300).map(|k| {
-            let a = k as f64 * 0.4;
-            [25.0 + 3.0 * a.cos(), 9.0 + 3.0 * a.sin()]
-        });
-        assert_eq!(drive(cycles, [110.0, 40.0]).classify(), Miss::Oscillation);
+        assert_eq!(drive(circle([25.0, 9.0], 3.0, 0.4, 300), [110.0, 40.0]).classify(), Miss::Oscillation);
     }
 
     #[test]
     fn dithering_in_place_is_an_oscillation() {
         let dither = (0..300).map(|k| [30.0 + if k % 2 == 0 { 0.0 } else { 1.5 }, 20.0 + (k % 5) as f64 * 0.5]);
-        let t = drive(dither, [100.0, 40.0]);
-        assert_eq!(t.classify(), Miss::Oscillation);
-        assert_eq!(t.switches(), TAIL_STEPS);
+        assert_eq!(drive(dither, [100.0, 40.0]).classify(), Miss::Oscillation);
     }
 
     #[test]
@@ -224,11 +210,8 @@ mod tests {
         assert_eq!(drive(zigzag, [200.0, 40.0]).classify(), Miss::OutOfSteps);
         // Only the tail counts: progress early, then a loop, is a loop.
         let early = (0..100).map(|k| [10.0 + k as f64 * 0.4, 40.0]);
-        let circle = (0..200).map(|k| {
-            let a = k as f64 * 0.07;
-            [50.0 + 15.0 * a.cos(), 40.0 + 15.0 * a.sin()]
-        });
-        assert_eq!(drive(early.chain(circle), [100.0, 40.0]).classify(), Miss::Loop);
+        let round = circle([50.0, 40.0], 15.0, 0.07, 200);
+        assert_eq!(drive(early.chain(round), [100.0, 40.0]).classify(), Miss::Loop);
     }
 
     #[test]

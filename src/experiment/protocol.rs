@@ -359,7 +359,7 @@ pub fn run_route(
         let t = control_step(&mut env, agent, false, &mut rng);
         let pose = env.pose();
         path.push(pose.pos());
-        tail.push(pose.pos(), to_goal(pose.pos()), t.obs.behaviour);
+        tail.push(pose.pos(), to_goal(pose.pos()));
         if t.done() {
             break;
         }

@@ -387,7 +387,7 @@ impl Geometry {
     pub fn rays(&self, from: [f64; 2], rays: &[([f64; 2], [f64; 2])], max_len: f64, out: &mut [Option<f64>]) {
         let extent = max_len + self.robot_radius;
         out.iter_mut().for_each(|o| *o = None);
-        let n = rays.len().min(out.len());
+        let n = rays.len().min(out.len()).min(16);
         let mut best = [max_len; 16];
         for &i in self.candidates(from, extent) {
             let b = &self.bodies[i as usize];
@@ -398,7 +398,7 @@ impl Geometry {
                 continue;
             }
             let wall = matches!(b.kind, Kind::Wall { .. });
-            for k in 0..n.min(16) {
+            for k in 0..n {
                 let (o, d) = rays[k];
                 if !wall {
                     // Skip the cast when the ray segment misses the shape's bounding circle.
@@ -522,7 +522,7 @@ impl Geometry {
     }
 }
 
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     // Not `hypot`: its care for overflow costs 20 ns, and arena coordinates are small.
     let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
     (dx * dx + dy * dy).sqrt()

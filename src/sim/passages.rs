@@ -16,7 +16,7 @@
 //! robot cannot be there), and two walls that meet at a corner have none.
 
 use super::arena::Arena;
-use super::geometry::Solid;
+use super::geometry::{Solid, dist};
 
 /// Width from which a passage counts as open, for a robot of `robot_radius` cm: the
 /// diameter plus 8 cm (twice the 1.42 cm failure band and about 5 cm to steer in), which
@@ -244,10 +244,6 @@ pub fn check(arena: &Arena, robot_radius: f64) -> Check {
         deliberate: arena.deliberate_narrow_passages,
         robot_radius,
     }
-}
-
-fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
 }
 
 /// The closest point of segment `a..b` to `p`.
