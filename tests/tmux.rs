@@ -220,11 +220,14 @@ fn every_screen_keeps_its_essentials_at_80_by_24() {
     s.keys(&["Up", "Up"]);
     s.wait_for("two rows", |t| t.contains("2 rows"));
     s.keys(&["l"]);
-    let t = s.wait_for("the worth initialisation", |t| t.contains("θFRL"));
-    assert!(t.contains("23 PNNF") && t.contains("q quit"), "rule 23 in view:\n{t}");
+    // Rule 23 must be in view of the table (a timeout prints the screen).
+    let t =
+        s.wait_for("the worth initialisation with rule 23 in view", |t| t.contains("θFRL") && t.contains("23 PNNF"));
+    assert!(t.contains("q quit"), "{t}");
     s.keys(&["Enter"]);
-    let t = s.wait_for("learning", |t| t.contains("rule 23"));
-    assert!(t.contains("total") && t.contains("q quit"), "{t}");
+    // The initialisation screen names rule 23 too: wait for what only learning shows.
+    let t = s.wait_for("learning", |t| t.contains("rule 23") && t.contains("total"));
+    assert!(t.contains("q quit"), "{t}");
     s.keys(&["Escape"]);
     s.wait_exit();
     assert_eq!(sfsl::demo::read(&out).unwrap().len(), 2);
