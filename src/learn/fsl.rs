@@ -74,7 +74,10 @@ fn softmax_terms(mu: f64, w: &[f64; N_CAND], temperature: f64) -> ([f64; N_CAND]
         let v = w[j] * scale;
         // Clamp so that extreme worths or temperatures never make inf - inf = NaN.
         z[j] = if v.is_nan() { 0.0 } else { v.clamp(-f64::MAX, f64::MAX) };
-        max = max.max(z[j]);
+        // Not `f64::max`: its NaN handling is not needed here (z is a number).
+        if z[j] > max {
+            max = z[j];
+        }
     }
     let mut sum = 0.0;
     for v in &mut z {

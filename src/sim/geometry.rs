@@ -81,12 +81,15 @@ impl Solid {
 
 #[derive(Debug, Clone)]
 enum Kind {
-    /// A box: parry's shape, and its centre, half extents and (cos, sin) of its angle.
+    /// A box: parry's shape, and its centre, half extents and (cos, sin) of its angle;
+    /// `aligned` when the angle is 0 (cos 1, sin 0 exactly), so that the frame change is
+    /// a translation: the same values without the rotation's products.
     Rect {
         shape: Cuboid,
         center: [f64; 2],
         half: [f64; 2],
         cs: [f64; 2],
+        aligned: bool,
     },
     Disk {
         shape: Ball,
@@ -118,7 +121,7 @@ impl Body {
                 let (s, c) = angle.sin_cos();
                 Body {
                     iso: Isometry::new(Vector::new(center[0] as f32, center[1] as f32), angle as f32),
-                    kind: Kind::Rect { shape, center, half, cs: [c, s] },
+                    kind: Kind::Rect { shape, center, half, cs: [c, s], aligned: c == 1.0 && s == 0.0 },
                     bound_center: center,
                     bound_radius: half[0].hypot(half[1]),
                 }
@@ -153,8 +156,8 @@ impl Body {
     /// double precision; 0 from inside.
     fn ray(&self, o: [f64; 2], d: [f64; 2], max: f64) -> Option<f64> {
         let t = match self.kind {
-            Kind::Rect { center, half, cs, .. } => {
-                let (lo, ld) = to_local(o, d, center, cs);
+            Kind::Rect { center, half, cs, aligned, .. } => {
+                let (lo, ld) = to_local(o, d, center, cs, aligned);
                 slab_toi(lo, ld, half)
             }
             Kind::Disk { center, radius, .. } => disk_ray_toi(o, d, center, radius),
@@ -179,9 +182,9 @@ impl Body {
     /// overlaps the body already.
     fn disk_toi(&self, o: [f64; 2], d: [f64; 2], r: f64, max: f64) -> Option<f64> {
         let t = match self.kind {
-            Kind::Rect { center, half, cs, .. } => {
+            Kind::Rect { center, half, cs, aligned, .. } => {
                 // In the box's frame; a rounded box is two slabs and four corner disks.
-                let (lo, ld) = to_local(o, d, center, cs);
+                let (lo, ld) = to_local(o, d, center, cs, aligned);
                 let mut best = slab_toi(lo, ld, [half[0] + r, half[1]]);
                 best = min_opt(best, slab_toi(lo, ld, [half[0], half[1] + r]));
                 for corner in [[half[0], half[1]], [-half[0], half[1]], [half[0], -half[1]], [-half[0], -half[1]]] {
@@ -211,10 +214,11 @@ impl Body {
     /// Distance from `p` to the body, 0 inside, exact in double precision.
     fn distance(&self, p: [f64; 2]) -> f64 {
         match self.kind {
-            Kind::Rect { center, half, cs, .. } => {
+            Kind::Rect { center, half, cs, aligned, .. } => {
                 let (x, y) = (p[0] - center[0], p[1] - center[1]);
-                let ex = ((x * cs[0] + y * cs[1]).abs() - half[0]).max(0.0);
-                let ey = ((-x * cs[1] + y * cs[0]).abs() - half[1]).max(0.0);
+                let (u, v) = if aligned { (x, y) } else { (x * cs[0] + y * cs[1], -x * cs[1] + y * cs[0]) };
+                let ex = (u.abs() - half[0]).max(0.0);
+                let ey = (v.abs() - half[1]).max(0.0);
                 (ex * ex + ey * ey).sqrt()
             }
             Kind::Disk { center, radius, .. } => (dist(center, p) - radius).max(0.0),
@@ -234,8 +238,13 @@ impl Body {
 }
 
 /// A point and a direction in the frame of a box at `center` turned by (cos, sin) `cs`.
-fn to_local(o: [f64; 2], d: [f64; 2], center: [f64; 2], cs: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+/// For an `aligned` box (cs = (1, 0)) the rotation is skipped: it would give the same
+/// values (x * 1 + y * 0 is x, up to the sign of a zero, which no query tells apart).
+fn to_local(o: [f64; 2], d: [f64; 2], center: [f64; 2], cs: [f64; 2], aligned: bool) -> ([f64; 2], [f64; 2]) {
     let (x, y) = (o[0] - center[0], o[1] - center[1]);
+    if aligned {
+        return ([x, y], d);
+    }
     ([x * cs[0] + y * cs[1], -x * cs[1] + y * cs[0]], [d[0] * cs[0] + d[1] * cs[1], -d[0] * cs[1] + d[1] * cs[0]])
 }
 
@@ -260,6 +269,12 @@ fn half_plane_toi(o: [f64; 2], d: [f64; 2], axis: usize, side: f64, at: f64) -> 
 /// The first `t >= 0` at which `o + t d` is in the axis-aligned box of half extents
 /// `half` about the origin (0 when `o` is).
 fn slab_toi(o: [f64; 2], d: [f64; 2], half: [f64; 2]) -> Option<f64> {
+    slab_toi_inv(o, d, [1.0 / d[0], 1.0 / d[1]], half)
+}
+
+/// [`slab_toi`] with the inverses of the direction's components given (a ray set
+/// computes them once for every aligned box); `inv[k]` is not read when `d[k]` is 0.
+fn slab_toi_inv(o: [f64; 2], d: [f64; 2], inv: [f64; 2], half: [f64; 2]) -> Option<f64> {
     let (mut t0, mut t1) = (0.0f64, f64::INFINITY);
     for k in 0..2 {
         if d[k] == 0.0 {
@@ -268,8 +283,7 @@ fn slab_toi(o: [f64; 2], d: [f64; 2], half: [f64; 2]) -> Option<f64> {
             }
             continue;
         }
-        let inv = 1.0 / d[k];
-        let (a, b) = ((-half[k] - o[k]) * inv, (half[k] - o[k]) * inv);
+        let (a, b) = ((-half[k] - o[k]) * inv[k], (half[k] - o[k]) * inv[k]);
         t0 = t0.max(a.min(b));
         t1 = t1.min(a.max(b));
         if t0 > t1 {
@@ -376,8 +390,10 @@ impl Geometry {
         if extent > self.reach || !inside {
             return &self.all;
         }
-        let gx = ((p[0] / CELL_CM) as usize).min(self.nx - 1);
-        let gy = ((p[1] / CELL_CM) as usize).min(self.ny - 1);
+        // Through i64 (the point is inside, so in range): a float-to-u64 cast costs a
+        // dozen instructions on x86-64, a float-to-i64 one.
+        let gx = ((p[0] / CELL_CM) as i64 as usize).min(self.nx - 1);
+        let gy = ((p[1] / CELL_CM) as i64 as usize).min(self.ny - 1);
         let k = gy * self.nx + gx;
         &self.items[self.offsets[k] as usize..self.offsets[k + 1] as usize]
     }
@@ -386,9 +402,13 @@ impl Geometry {
     /// writing the distances (or `None`) to `out`. Shares one candidate look-up.
     pub fn rays(&self, from: [f64; 2], rays: &[([f64; 2], [f64; 2])], max_len: f64, out: &mut [Option<f64>]) {
         let extent = max_len + self.robot_radius;
-        out.iter_mut().for_each(|o| *o = None);
         let n = rays.len().min(out.len()).min(16);
         let mut best = [max_len; 16];
+        let mut hit = [false; 16];
+        // The inverses of the rays' directions, for the slab tests of aligned boxes: made
+        // once, when the first such box is near (in open space never).
+        let mut inv = [[0.0; 2]; 16];
+        let mut have_inv = false;
         for &i in self.candidates(from, extent) {
             let b = &self.bodies[i as usize];
             // Every ray starts within the robot's radius of `from` and is at most
@@ -397,23 +417,52 @@ impl Geometry {
             if !b.near(from, extent) || b.distance(from) > extent {
                 continue;
             }
-            let wall = matches!(b.kind, Kind::Wall { .. });
-            for k in 0..n {
-                let (o, d) = rays[k];
-                if !wall {
-                    // Skip the cast when the ray segment misses the shape's bounding circle.
-                    let (cx, cy) = (b.bound_center[0] - o[0], b.bound_center[1] - o[1]);
-                    let along = cx * d[0] + cy * d[1];
-                    let r = b.bound_radius;
-                    if along < -r || along > best[k] + r || cx * cx + cy * cy - along * along > r * r {
-                        continue;
+            match b.kind {
+                Kind::Wall { axis, side, at } => {
+                    for k in 0..n {
+                        let (o, d) = rays[k];
+                        if let Some(t) = half_plane_toi(o, d, axis, side, at).filter(|&t| t <= best[k]) {
+                            best[k] = t;
+                            hit[k] = true;
+                        }
                     }
                 }
-                if let Some(t) = b.ray(o, d, best[k]) {
-                    best[k] = t;
-                    out[k] = Some(t);
+                Kind::Rect { center, half, aligned: true, .. } => {
+                    if !have_inv {
+                        for k in 0..n {
+                            let d = rays[k].1;
+                            inv[k] = [1.0 / d[0], 1.0 / d[1]];
+                        }
+                        have_inv = true;
+                    }
+                    for k in 0..n {
+                        let (o, d) = rays[k];
+                        if misses_bound(b, o, d, best[k]) {
+                            continue;
+                        }
+                        let lo = [o[0] - center[0], o[1] - center[1]];
+                        if let Some(t) = slab_toi_inv(lo, d, inv[k], half).filter(|&t| t <= best[k]) {
+                            best[k] = t;
+                            hit[k] = true;
+                        }
+                    }
+                }
+                _ => {
+                    for k in 0..n {
+                        let (o, d) = rays[k];
+                        if misses_bound(b, o, d, best[k]) {
+                            continue;
+                        }
+                        if let Some(t) = b.ray(o, d, best[k]) {
+                            best[k] = t;
+                            hit[k] = true;
+                        }
+                    }
                 }
             }
+        }
+        for k in 0..out.len() {
+            out[k] = if k < n && hit[k] { Some(best[k]) } else { None };
         }
     }
 
@@ -520,6 +569,15 @@ impl Geometry {
     pub fn point_in_solid(&self, p: [f64; 2]) -> bool {
         self.clearance(p) <= 0.0
     }
+}
+
+/// Whether the ray segment from `o` along the unit `d`, `len` long, misses the body's
+/// bounding circle (then it misses the body: a cheap rejection before a cast).
+fn misses_bound(b: &Body, o: [f64; 2], d: [f64; 2], len: f64) -> bool {
+    let (cx, cy) = (b.bound_center[0] - o[0], b.bound_center[1] - o[1]);
+    let along = cx * d[0] + cy * d[1];
+    let r = b.bound_radius;
+    along < -r || along > len + r || cx * cx + cy * cy - along * along > r * r
 }
 
 pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {

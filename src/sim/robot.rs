@@ -35,11 +35,10 @@ impl Encoders {
         let per_cm = cfg.pulses_per_rev / (std::f64::consts::PI * cfg.wheel_diameter_cm);
         self.frac_left += left_cm.abs() * per_cm;
         self.frac_right += right_cm.abs() * per_cm;
-        let wl = self.frac_left.floor();
-        let wr = self.frac_right.floor();
-        // `as` saturates a float beyond the range (and maps NaN to 0); the add saturates too.
-        self.left = self.left.saturating_add(wl as u64);
-        self.right = self.right.saturating_add(wr as u64);
+        let (wl, nl) = whole(self.frac_left);
+        let (wr, nr) = whole(self.frac_right);
+        self.left = self.left.saturating_add(nl);
+        self.right = self.right.saturating_add(nr);
         self.frac_left -= wl;
         self.frac_right -= wr;
     }
@@ -53,6 +52,22 @@ impl Encoders {
     /// The paper's traversed distance: (pulses_left + pulses_right) / 2 * 0.013 cm.
     pub fn distance_cm(&self, cfg: &RobotConfig) -> f64 {
         (self.left as f64 + self.right as f64) / 2.0 * cfg.cm_per_pulse
+    }
+}
+
+/// The whole pulses of a non-negative count: `x.floor()`, and that as a `u64` (an `as`
+/// cast saturates beyond the range and maps NaN to 0). Below 2^52 through `i64`, one
+/// instruction each way on x86-64, where `floor` is a library call (no SSE4.1 `roundsd`
+/// in the baseline) and a `u64` cast a dozen instructions: truncation is the floor there,
+/// and the integer converts back exactly. Anything else takes `floor` itself. The same
+/// values in every case (a test compares them).
+fn whole(x: f64) -> (f64, u64) {
+    if (0.0..4_503_599_627_370_496.0).contains(&x) {
+        let n = x as i64;
+        (n as f64, n as u64)
+    } else {
+        let f = x.floor();
+        (f, f as u64)
     }
 }
 
@@ -109,6 +124,18 @@ mod tests {
         let mut back = Encoders::default();
         back.add(&cfg, -5.0, -5.0);
         assert_eq!(back.left, 388);
+    }
+
+    #[test]
+    fn whole_pulses_are_the_floor() {
+        let big = 4_503_599_627_370_496.0;
+        let xs =
+            [0.0, 0.25, 0.999_999_999, 1.0, 77.6, 1e9 + 0.5, big - 0.5, big, big * 3.0, 1e300, f64::INFINITY, f64::NAN];
+        for x in xs.into_iter().chain((0..10_000).map(|k| k as f64 * 0.37)) {
+            let (f, n) = whole(x);
+            assert_eq!(f.to_bits(), x.floor().to_bits(), "{x}");
+            assert_eq!(n, x.floor() as u64, "{x}");
+        }
     }
 
     #[test]
