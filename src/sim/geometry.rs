@@ -475,6 +475,11 @@ impl Geometry {
         let [ca, sa] = dir;
         let mut toi = f64::INFINITY;
         let ids = self.candidates(center, len + self.robot_radius);
+        // The bodies the move can reach (the rest are farther than the move plus the
+        // radius and a skin, so no end point of it comes near them): the end-point check
+        // below looks at these alone, when there are few (nearly always).
+        let mut near = [0u32; 16];
+        let mut n_near = 0;
         for &i in ids {
             let b = &self.bodies[i as usize];
             // The distance to a body changes by at most the distance moved.
@@ -482,6 +487,10 @@ impl Geometry {
             {
                 continue;
             }
+            if n_near < near.len() {
+                near[n_near] = i;
+            }
+            n_near += 1;
             let probe = len + SKIN_CM;
             if let Some(t) = b.disk_toi(center, dir, self.robot_radius, probe) {
                 if t <= 0.0 {
@@ -497,6 +506,10 @@ impl Geometry {
         }
         let (mut travelled, contact) =
             if toi <= len + SKIN_CM { ((toi - SKIN_CM).clamp(0.0, len), true) } else { (len, false) };
+        if n_near == 0 {
+            return Sweep { travelled, contact };
+        }
+        let check = if n_near <= near.len() { &near[..n_near] } else { ids };
         // Check the end point with the exact point distances and back off until the disk
         // is clear (a guard: the cast is exact, so this only ever catches rounding).
         for _ in 0..12 {
@@ -504,7 +517,7 @@ impl Geometry {
                 break;
             }
             let end = [center[0] + travelled * ca, center[1] + travelled * sa];
-            let deficit = self.robot_radius + SKIN_CM / 2.0 - self.clearance_among(end, ids);
+            let deficit = self.robot_radius + SKIN_CM / 2.0 - self.clearance_among(end, check);
             if deficit <= 0.0 {
                 return Sweep { travelled, contact };
             }
