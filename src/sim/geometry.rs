@@ -385,6 +385,7 @@ impl Geometry {
     }
 
     /// The shapes that can matter to a query from `p` reaching `extent` cm.
+    #[inline]
     fn candidates(&self, p: [f64; 2], extent: f64) -> &[u32] {
         let inside = p[0] >= 0.0 && p[1] >= 0.0 && p[0] <= self.width && p[1] <= self.height;
         if extent > self.reach || !inside {
@@ -398,16 +399,21 @@ impl Geometry {
         &self.items[self.offsets[k] as usize..self.offsets[k + 1] as usize]
     }
 
-    /// Casts several rays from points around `from`, each `(origin, unit direction)`,
-    /// writing the distances (or `None`) to `out`. Shares one candidate look-up.
-    pub fn rays(&self, from: [f64; 2], rays: &[([f64; 2], [f64; 2])], max_len: f64, out: &mut [Option<f64>]) {
+    /// Casts `N` rays from points around `from`, each `(origin, unit direction)`, and
+    /// gives each one's distance to the first solid within `max_len` (`None`: nothing).
+    /// The rays share one candidate look-up.
+    pub fn rays<const N: usize>(
+        &self,
+        from: [f64; 2],
+        rays: &[([f64; 2], [f64; 2]); N],
+        max_len: f64,
+    ) -> [Option<f64>; N] {
         let extent = max_len + self.robot_radius;
-        let n = rays.len().min(out.len()).min(16);
-        let mut best = [max_len; 16];
-        let mut hit = [false; 16];
+        let mut best = [max_len; N];
+        let mut hit = [false; N];
         // The inverses of the rays' directions, for the slab tests of aligned boxes: made
         // once, when the first such box is near (in open space never).
-        let mut inv = [[0.0; 2]; 16];
+        let mut inv = [[0.0; 2]; N];
         let mut have_inv = false;
         for &i in self.candidates(from, extent) {
             let b = &self.bodies[i as usize];
@@ -419,7 +425,7 @@ impl Geometry {
             }
             match b.kind {
                 Kind::Wall { axis, side, at } => {
-                    for k in 0..n {
+                    for k in 0..N {
                         let (o, d) = rays[k];
                         if let Some(t) = half_plane_toi(o, d, axis, side, at).filter(|&t| t <= best[k]) {
                             best[k] = t;
@@ -429,13 +435,13 @@ impl Geometry {
                 }
                 Kind::Rect { center, half, aligned: true, .. } => {
                     if !have_inv {
-                        for k in 0..n {
+                        for k in 0..N {
                             let d = rays[k].1;
                             inv[k] = [1.0 / d[0], 1.0 / d[1]];
                         }
                         have_inv = true;
                     }
-                    for k in 0..n {
+                    for k in 0..N {
                         let (o, d) = rays[k];
                         if misses_bound(b, o, d, best[k]) {
                             continue;
@@ -448,7 +454,7 @@ impl Geometry {
                     }
                 }
                 _ => {
-                    for k in 0..n {
+                    for k in 0..N {
                         let (o, d) = rays[k];
                         if misses_bound(b, o, d, best[k]) {
                             continue;
@@ -461,9 +467,7 @@ impl Geometry {
                 }
             }
         }
-        for k in 0..out.len() {
-            out[k] = if k < n && hit[k] { Some(best[k]) } else { None };
-        }
+        std::array::from_fn(|k| hit[k].then_some(best[k]))
     }
 
     /// Sweeps the robot's disk from `center` along the unit vector `dir` for `len` cm,
@@ -615,9 +619,7 @@ mod tests {
 
     /// One ray through the production query.
     fn ray(g: &Geometry, from: [f64; 2], angle: f64, max_len: f64) -> Option<f64> {
-        let mut out = [None];
-        g.rays(from, &[(from, [angle.cos(), angle.sin()])], max_len, &mut out);
-        out[0]
+        g.rays(from, &[(from, [angle.cos(), angle.sin()])], max_len)[0]
     }
 
     #[test]
@@ -753,14 +755,11 @@ mod tests {
         for k in 0..2000 {
             // The sensors' query: eight rays from the body edge around the centre p.
             let p = [1.0 + (k as f64 * 7.3) % 118.0, 1.0 + (k as f64 * 3.7) % 78.0];
-            let rays: Vec<([f64; 2], [f64; 2])> = (0..8)
-                .map(|s| {
-                    let a = k as f64 * 0.37 + s as f64 * 0.785;
-                    ([p[0] + 3.5 * a.cos(), p[1] + 3.5 * a.sin()], [a.cos(), a.sin()])
-                })
-                .collect();
-            let mut fast = [None; 8];
-            g.rays(p, &rays, 5.0, &mut fast);
+            let rays: [([f64; 2], [f64; 2]); 8] = std::array::from_fn(|s| {
+                let a = k as f64 * 0.37 + s as f64 * 0.785;
+                ([p[0] + 3.5 * a.cos(), p[1] + 3.5 * a.sin()], [a.cos(), a.sin()])
+            });
+            let fast = g.rays(p, &rays, 5.0);
             for (s, &(o, d)) in rays.iter().enumerate() {
                 let slow = g.bodies.iter().filter_map(|b| b.ray(o, d, 5.0)).reduce(f64::min);
                 assert_eq!(fast[s], slow, "at {p:?}, ray {s}");

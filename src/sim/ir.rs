@@ -38,6 +38,25 @@ pub fn response(d: f64) -> (f64, f64) {
     if d <= 0.0 {
         return (IR_TABLE[0].1, IR_TABLE[0].2);
     }
+    // The row below `d`, found from the table's spacing (every 0.5 cm up to 2, then every
+    // cm) instead of a search whose exit a predictor guesses badly when readings vary:
+    // the same row, so the same interpolation (a test compares it with the search).
+    let i = if d < 2.0 { (d * 2.0) as i64 } else { d as i64 + 2 } as usize;
+    let (d0, v0, n0) = IR_TABLE[i];
+    let (d1, v1, n1) = IR_TABLE[i + 1];
+    let f = (d - d0) / (d1 - d0);
+    (v0 + f * (v1 - v0), n0 + f * (n1 - n0))
+}
+
+/// [`response`] by a search of the table's rows (the reference of the tests).
+#[cfg(test)]
+fn response_searched(d: f64) -> (f64, f64) {
+    if !d.is_finite() || d >= IR_TABLE[IR_TABLE.len() - 1].0 {
+        return (0.0, 0.0);
+    }
+    if d <= 0.0 {
+        return (IR_TABLE[0].1, IR_TABLE[0].2);
+    }
     for w in IR_TABLE.windows(2) {
         let (d0, v0, n0) = w[0];
         let (d1, v1, n1) = w[1];
@@ -97,6 +116,20 @@ mod tests {
         assert!((response(1.25).1 - 0.0235).abs() < 1e-12);
         // Between 4 and 5: 135 -> 0.
         assert!((response(4.5).0 - 67.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_row_by_spacing_is_the_row_by_search() {
+        let mut ds: Vec<f64> = (0..=600_000).map(|i| i as f64 * 1e-5).collect();
+        // Every row's distance, and the floats on either side of it.
+        for &(d, _, _) in &IR_TABLE {
+            ds.extend([d, f64::from_bits(d.to_bits().wrapping_sub(1)), f64::from_bits(d.to_bits() + 1)]);
+        }
+        ds.extend([-0.0, -1.0, 1e300, f64::INFINITY, f64::NAN, f64::MIN_POSITIVE]);
+        for d in ds {
+            let (a, b) = (response(d), response_searched(d));
+            assert_eq!((a.0.to_bits(), a.1.to_bits()), (b.0.to_bits(), b.1.to_bits()), "{d}");
+        }
     }
 
     #[test]

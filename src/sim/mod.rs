@@ -42,6 +42,8 @@ pub struct World {
     /// sin and cos of the heading, computed once per rotation (the move and the
     /// sensors of a step both need them).
     heading_sc: (f64, f64),
+    /// The encoders' pulses per cm of wheel travel (from the robot's settings).
+    pulses_per_cm: f64,
     encoders: Encoders,
     percept: Percept,
 }
@@ -64,6 +66,7 @@ impl World {
             noise: cfg.sensors.noise,
             pose,
             heading_sc: pose.heading.sin_cos(),
+            pulses_per_cm: Encoders::pulses_per_cm(&cfg.robot),
             encoders: Encoders::default(),
             percept: Percept::default(),
         }
@@ -113,8 +116,7 @@ impl World {
             let d = [ch * ca - sh * sa, sh * ca + ch * sa];
             rays[k] = ([c[0] + r * d[0], c[1] + r * d[1]], d);
         }
-        let mut dist = [None; 8];
-        self.arena.geometry.rays(c, &rays, ir::IR_RANGE_CM, &mut dist);
+        let dist = self.arena.geometry.rays(c, &rays, ir::IR_RANGE_CM);
         let mut raw = [0.0; 8];
         for k in 0..8 {
             raw[k] = ir::reading(dist[k], self.noise, rng);
@@ -135,7 +137,9 @@ impl World {
     pub fn rotate(&mut self, angle: f64) {
         self.pose.heading = wrap_pi(self.pose.heading + angle);
         self.heading_sc = self.pose.heading.sin_cos();
-        self.encoders.add_rotation(&self.robot, angle);
+        // Each wheel turns by angle * axle / 2 (as `Encoders::add_rotation`).
+        let arc = angle * self.robot.axle_cm / 2.0;
+        self.encoders.add_at(self.pulses_per_cm, -arc, arc);
     }
 
     /// Moves along the heading by `len` cm (negative: backwards), stopping at contact.
@@ -146,7 +150,7 @@ impl World {
         self.pose.x += sweep.travelled * dir[0];
         self.pose.y += sweep.travelled * dir[1];
         let signed = sweep.travelled * len.signum();
-        self.encoders.add(&self.robot, signed, signed);
+        self.encoders.add_at(self.pulses_per_cm, signed, signed);
         Motion { contact: sweep.contact, travelled: sweep.travelled }
     }
 
@@ -175,7 +179,7 @@ impl World {
         let sweep = self.arena.geometry.sweep(self.pose.pos(), t, rest * tl);
         self.pose.x += sweep.travelled * t[0];
         self.pose.y += sweep.travelled * t[1];
-        self.encoders.add(&self.robot, sweep.travelled, sweep.travelled);
+        self.encoders.add_at(self.pulses_per_cm, sweep.travelled, sweep.travelled);
         Motion { contact: true, travelled: first.travelled + sweep.travelled }
     }
 

@@ -30,9 +30,19 @@ pub struct Encoders {
 }
 
 impl Encoders {
+    /// Pulses per cm of wheel travel.
+    pub fn pulses_per_cm(cfg: &RobotConfig) -> f64 {
+        cfg.pulses_per_rev / (std::f64::consts::PI * cfg.wheel_diameter_cm)
+    }
+
     /// Adds the wheel travel (cm, signed) of one motion.
     pub fn add(&mut self, cfg: &RobotConfig, left_cm: f64, right_cm: f64) {
-        let per_cm = cfg.pulses_per_rev / (std::f64::consts::PI * cfg.wheel_diameter_cm);
+        self.add_at(Self::pulses_per_cm(cfg), left_cm, right_cm);
+    }
+
+    /// [`Encoders::add`] with the pulses per cm given (the world keeps them, so a step
+    /// divides no more).
+    pub(crate) fn add_at(&mut self, per_cm: f64, left_cm: f64, right_cm: f64) {
         self.frac_left += left_cm.abs() * per_cm;
         self.frac_right += right_cm.abs() * per_cm;
         let (wl, nl) = whole(self.frac_left);
