@@ -212,6 +212,7 @@ impl Body {
     }
 
     /// Distance from `p` to the body, 0 inside, exact in double precision.
+    #[inline]
     fn distance(&self, p: [f64; 2]) -> f64 {
         match self.kind {
             Kind::Rect { center, half, cs, aligned, .. } => {
