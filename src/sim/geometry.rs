@@ -267,6 +267,15 @@ fn half_plane_toi(o: [f64; 2], d: [f64; 2], axis: usize, side: f64, at: f64) -> 
     if rate <= 0.0 { None } else { Some(-g / rate) }
 }
 
+/// [`half_plane_toi`] as a number (infinity: never), computed without branches.
+fn half_plane_toi_flat(o: [f64; 2], d: [f64; 2], axis: usize, side: f64, at: f64) -> f64 {
+    let g = side * (o[axis] - at);
+    let rate = side * d[axis];
+    let t = -g / rate;
+    let t = if rate <= 0.0 { f64::INFINITY } else { t };
+    if g >= 0.0 { 0.0 } else { t }
+}
+
 /// The first `t >= 0` at which `o + t d` is in the axis-aligned box of half extents
 /// `half` about the origin (0 when `o` is).
 fn slab_toi(o: [f64; 2], d: [f64; 2], half: [f64; 2]) -> Option<f64> {
@@ -292,6 +301,21 @@ fn slab_toi_inv(o: [f64; 2], d: [f64; 2], inv: [f64; 2], half: [f64; 2]) -> Opti
         }
     }
     Some(t0)
+}
+
+/// [`slab_toi_inv`] as a number (infinity: no hit), without early exits: both axes'
+/// entry and exit, then one comparison. The same value: the early exit of the first axis
+/// only ever returns what the second would (t0 only grows, t1 only shrinks). A direction
+/// with a zero component takes [`slab_toi_inv`].
+fn slab_toi_flat(o: [f64; 2], d: [f64; 2], inv: [f64; 2], half: [f64; 2]) -> f64 {
+    if d[0] == 0.0 || d[1] == 0.0 {
+        return slab_toi_inv(o, d, inv, half).unwrap_or(f64::INFINITY);
+    }
+    let (a0, b0) = ((-half[0] - o[0]) * inv[0], (half[0] - o[0]) * inv[0]);
+    let (a1, b1) = ((-half[1] - o[1]) * inv[1], (half[1] - o[1]) * inv[1]);
+    let t0 = 0.0f64.max(a0.min(b0)).max(a1.min(b1));
+    let t1 = f64::INFINITY.min(a0.max(b0)).min(a1.max(b1));
+    if t0 > t1 { f64::INFINITY } else { t0 }
 }
 
 /// The first `t >= 0` at which `o + t d` (unit `d`) is in the disk (0 when `o` is).
@@ -425,13 +449,17 @@ impl Geometry {
                 continue;
             }
             match b.kind {
+                // Walls and aligned boxes (the common bodies) are cast without branches on
+                // the data: every ray's test, then a select. The rays near a body are where
+                // a branch predictor guesses worst (cachegrind's model: three mispredicts a
+                // ray set fewer); the values are those of the branching tests.
                 Kind::Wall { axis, side, at } => {
                     for k in 0..N {
                         let (o, d) = rays[k];
-                        if let Some(t) = half_plane_toi(o, d, axis, side, at).filter(|&t| t <= best[k]) {
-                            best[k] = t;
-                            hit[k] = true;
-                        }
+                        let t = half_plane_toi_flat(o, d, axis, side, at);
+                        let better = t <= best[k];
+                        best[k] = if better { t } else { best[k] };
+                        hit[k] |= better;
                     }
                 }
                 Kind::Rect { center, half, aligned: true, .. } => {
@@ -444,14 +472,11 @@ impl Geometry {
                     }
                     for k in 0..N {
                         let (o, d) = rays[k];
-                        if misses_bound(b, o, d, best[k]) {
-                            continue;
-                        }
                         let lo = [o[0] - center[0], o[1] - center[1]];
-                        if let Some(t) = slab_toi_inv(lo, d, inv[k], half).filter(|&t| t <= best[k]) {
-                            best[k] = t;
-                            hit[k] = true;
-                        }
+                        let t = slab_toi_flat(lo, d, inv[k], half);
+                        let better = t <= best[k];
+                        best[k] = if better { t } else { best[k] };
+                        hit[k] |= better;
                     }
                 }
                 _ => {
@@ -595,7 +620,8 @@ fn misses_bound(b: &Body, o: [f64; 2], d: [f64; 2], len: f64) -> bool {
     let (cx, cy) = (b.bound_center[0] - o[0], b.bound_center[1] - o[1]);
     let along = cx * d[0] + cy * d[1];
     let r = b.bound_radius;
-    along < -r || along > len + r || cx * cx + cy * cy - along * along > r * r
+    // One branch for the three tests (`|`, not `||`).
+    (along < -r) | (along > len + r) | (cx * cx + cy * cy - along * along > r * r)
 }
 
 pub(crate) fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
