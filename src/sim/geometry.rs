@@ -303,6 +303,9 @@ fn slab_toi_inv(o: [f64; 2], d: [f64; 2], inv: [f64; 2], half: [f64; 2]) -> Opti
     Some(t0)
 }
 
+/// Added to a time of impact: 0 for a hit, infinity for a miss.
+const MISS: [f64; 2] = [0.0, f64::INFINITY];
+
 /// [`slab_toi_inv`] as a number (infinity: no hit), without early exits: both axes'
 /// entry and exit, then one comparison. The same value: the early exit of the first axis
 /// only ever returns what the second would (t0 only grows, t1 only shrinks). A direction
@@ -315,7 +318,8 @@ fn slab_toi_flat(o: [f64; 2], d: [f64; 2], inv: [f64; 2], half: [f64; 2]) -> f64
     let (a1, b1) = ((-half[1] - o[1]) * inv[1], (half[1] - o[1]) * inv[1]);
     let t0 = 0.0f64.max(a0.min(b0)).max(a1.min(b1));
     let t1 = f64::INFINITY.min(a0.max(b0)).min(a1.max(b1));
-    if t0 > t1 { f64::INFINITY } else { t0 }
+    // `t0 + (0 or infinity)` from a table: a select the compiler would make a branch.
+    t0 + MISS[usize::from(t0 > t1)]
 }
 
 /// The first `t >= 0` at which `o + t d` (unit `d`) is in the disk (0 when `o` is).
@@ -457,9 +461,8 @@ impl Geometry {
                     for k in 0..N {
                         let (o, d) = rays[k];
                         let t = half_plane_toi_flat(o, d, axis, side, at);
-                        let better = t <= best[k];
-                        best[k] = if better { t } else { best[k] };
-                        hit[k] |= better;
+                        hit[k] |= t <= best[k];
+                        best[k] = best[k].min(t);
                     }
                 }
                 Kind::Rect { center, half, aligned: true, .. } => {
@@ -474,9 +477,8 @@ impl Geometry {
                         let (o, d) = rays[k];
                         let lo = [o[0] - center[0], o[1] - center[1]];
                         let t = slab_toi_flat(lo, d, inv[k], half);
-                        let better = t <= best[k];
-                        best[k] = if better { t } else { best[k] };
-                        hit[k] |= better;
+                        hit[k] |= t <= best[k];
+                        best[k] = best[k].min(t);
                     }
                 }
                 _ => {
