@@ -102,7 +102,23 @@ pub fn wrap_pi(a: f64) -> f64 {
 /// [-180, 180], positive when the goal is to the robot's right.
 pub fn goal_angle_deg(pose: &Pose, goal: [f64; 2]) -> f64 {
     let bearing = (goal[1] - pose.y).atan2(goal[0] - pose.x);
-    -wrap_pi(bearing - pose.heading).to_degrees()
+    -wrap_near(bearing - pose.heading).to_degrees()
+}
+
+/// What [`wrap_pi`] adds to an angle in (-2 pi, 2 pi): -0 inside (-pi, pi], which leaves
+/// every angle as it is, the sign of a zero too), 2 pi at or below -pi, -2 pi above pi.
+const WRAP_ADD: [f64; 3] = [-0.0, std::f64::consts::TAU, -std::f64::consts::TAU];
+
+/// [`wrap_pi`] of a bearing minus a heading, without the branch on whether it is already
+/// in range (for the goal angle it is out of range often and unpredictably): below 2 pi
+/// in size `fmod` returns the angle itself, so wrap_pi adds 2 pi or -2 pi, or nothing. The
+/// same value in every case; at 2 pi and beyond, `wrap_pi` itself.
+fn wrap_near(a: f64) -> f64 {
+    use std::f64::consts::{PI, TAU};
+    if a.abs() >= TAU {
+        return wrap_pi(a);
+    }
+    a + WRAP_ADD[usize::from(a <= -PI) + 2 * usize::from(a > PI)]
 }
 
 #[cfg(test)]
@@ -173,6 +189,21 @@ mod tests {
         let up = Pose { x: 0.0, y: 0.0, heading: std::f64::consts::FRAC_PI_2 };
         assert!((goal_angle_deg(&up, [10.0, 0.0]) - 90.0).abs() < 1e-9);
         assert!((goal_angle_deg(&p, [-10.0, 0.0]).abs() - 180.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn wrap_near_is_wrap_pi() {
+        use std::f64::consts::{PI, TAU};
+        let mut xs: Vec<f64> = (-200_000..=200_000).map(|k| k as f64 * (2.5 * TAU / 200_000.0) / 2.5 * 2.0).collect();
+        for e in [PI, TAU, 3.0 * PI] {
+            for v in [e, -e] {
+                xs.extend([v, f64::from_bits(v.to_bits() + 1), f64::from_bits(v.to_bits() - 1)]);
+            }
+        }
+        xs.extend([0.0, -0.0, 1e-300, -1e-300, f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e9]);
+        for x in xs {
+            assert_eq!(wrap_near(x).to_bits(), wrap_pi(x).to_bits(), "{x}");
+        }
     }
 
     #[test]
