@@ -267,7 +267,8 @@ fn half_plane_toi(o: [f64; 2], d: [f64; 2], axis: usize, side: f64, at: f64) -> 
     if rate <= 0.0 { None } else { Some(-g / rate) }
 }
 
-/// [`half_plane_toi`] as a number (infinity: never), computed without branches.
+/// [`half_plane_toi`] as a number (infinity: never), written as selects rather than
+/// early returns.
 fn half_plane_toi_flat(o: [f64; 2], d: [f64; 2], axis: usize, side: f64, at: f64) -> f64 {
     let g = side * (o[axis] - at);
     let rate = side * d[axis];

@@ -137,9 +137,7 @@ impl World {
     pub fn rotate(&mut self, angle: f64) {
         self.pose.heading = wrap_pi(self.pose.heading + angle);
         self.heading_sc = self.pose.heading.sin_cos();
-        // Each wheel turns by angle * axle / 2 (as `Encoders::add_rotation`).
-        let arc = angle * self.robot.axle_cm / 2.0;
-        self.encoders.add_at(self.pulses_per_cm, -arc, arc);
+        self.encoders.add_rotation_at(self.pulses_per_cm, self.robot.axle_cm, angle);
     }
 
     /// Moves along the heading by `len` cm (negative: backwards), stopping at contact.

@@ -55,8 +55,13 @@ impl Encoders {
 
     /// An in-place rotation by `angle` radians: each wheel turns by angle * axle / 2.
     pub fn add_rotation(&mut self, cfg: &RobotConfig, angle: f64) {
-        let arc = angle * cfg.axle_cm / 2.0;
-        self.add(cfg, -arc, arc);
+        self.add_rotation_at(Self::pulses_per_cm(cfg), cfg.axle_cm, angle);
+    }
+
+    /// [`Encoders::add_rotation`] with the pulses per cm given.
+    pub(crate) fn add_rotation_at(&mut self, per_cm: f64, axle_cm: f64, angle: f64) {
+        let arc = angle * axle_cm / 2.0;
+        self.add_at(per_cm, -arc, arc);
     }
 
     /// The paper's traversed distance: (pulses_left + pulses_right) / 2 * 0.013 cm.
