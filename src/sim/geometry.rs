@@ -769,13 +769,64 @@ mod tests {
         assert_eq!(g.clearance_near([30.0, 40.0]), g.reach);
     }
 
+    /// Directions all round, and the four axis directions exactly (a zero component).
+    fn directions() -> Vec<[f64; 2]> {
+        let mut ds: Vec<[f64; 2]> =
+            (0..720).map(|k| (k as f64 * 0.5f64).to_radians()).map(|a| [a.cos(), a.sin()]).collect();
+        ds.extend([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0], [1.0, -0.0], [-0.0, 1.0]]);
+        ds
+    }
+
+    #[test]
+    fn flat_casts_give_the_branching_casts_values() {
+        let half = [5.0, 3.0];
+        let mut origins = vec![[0.0, 0.0], [5.0, 3.0], [-5.0, 0.0], [0.0, 3.0], [5.0, 3.5], [-7.0, -3.0]];
+        for k in 0..400 {
+            let f = k as f64;
+            origins.push([-12.0 + (f * 7.31) % 24.0, -9.0 + (f * 3.77) % 18.0]);
+        }
+        for &o in &origins {
+            for d in directions() {
+                let inv = [1.0 / d[0], 1.0 / d[1]];
+                let branching = slab_toi_inv(o, d, inv, half).unwrap_or(f64::INFINITY);
+                assert_eq!(slab_toi_flat(o, d, inv, half).to_bits(), branching.to_bits(), "{o:?} {d:?}");
+                for (axis, side, at) in [(0, -1.0, -6.0), (0, 1.0, 6.0), (1, -1.0, -4.0), (1, 1.0, 4.0), (0, 1.0, 5.0)]
+                {
+                    let branching = half_plane_toi(o, d, axis, side, at).unwrap_or(f64::INFINITY);
+                    let flat = half_plane_toi_flat(o, d, axis, side, at);
+                    assert_eq!(flat.to_bits(), branching.to_bits(), "{o:?} {d:?} wall {axis} {side} {at}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_aligned_box_skips_the_rotation_without_changing_a_value() {
+        let aligned = Body::new(&Solid::rect([60.0, 40.0], [8.0, 5.0], 0.0));
+        let mut rotated = aligned.clone();
+        let Kind::Rect { aligned: flag, cs, .. } = &mut rotated.kind else { unreachable!() };
+        assert!(*flag && *cs == [1.0, 0.0]);
+        *flag = false;
+        for k in 0..400 {
+            let f = k as f64;
+            let o = [45.0 + (f * 7.31) % 30.0, 28.0 + (f * 3.77) % 24.0];
+            assert_eq!(aligned.distance(o), rotated.distance(o), "{o:?}");
+            for d in directions() {
+                assert_eq!(aligned.ray(o, d, 20.0), rotated.ray(o, d, 20.0), "{o:?} {d:?}");
+                assert_eq!(aligned.disk_toi(o, d, 3.5, 20.0), rotated.disk_toi(o, d, 3.5, 20.0), "{o:?} {d:?}");
+            }
+        }
+    }
+
     #[test]
     fn grid_and_brute_force_agree() {
         let solids: Vec<Solid> = (0..30)
             .map(|i| {
                 let f = i as f64;
                 if i % 2 == 0 {
-                    Solid::rect([10.0 + (f * 37.0) % 100.0, 10.0 + (f * 23.0) % 60.0], [2.0, 3.0], f * 0.3)
+                    // Every other box axis-aligned (the ray set's branch-free path).
+                    let angle = if i % 4 == 0 { 0.0 } else { f * 0.3 };
+                    Solid::rect([10.0 + (f * 37.0) % 100.0, 10.0 + (f * 23.0) % 60.0], [2.0, 3.0], angle)
                 } else {
                     Solid::disk([10.0 + (f * 41.0) % 100.0, 10.0 + (f * 17.0) % 60.0], 2.0)
                 }
