@@ -348,15 +348,18 @@ pub fn run_batch(
 ) -> Result<BatchResult, InputError> {
     Env::new(exp.train.clone(), &exp.cfg).check_room()?;
     // One job per run: its demonstrations (per run, a supervisor's drive) are made once
-    // and shared by its supervised methods.
+    // and shared by its supervised methods, which run as jobs of their own.
     let supervised = methods.iter().any(|m| m.supervised());
     let per_run: Vec<Vec<Result<RunResult, InputError>>> = (first..first + runs)
         .into_par_iter()
         .map(|r| {
             let s = run_seed(seed, r);
             let shared = if supervised { Some(exp.demos.supervision(&exp.train, &exp.cfg, s)) } else { None };
+            // The methods of a run are jobs of their own too, so a thread that runs out
+            // of runs takes another run's methods (runs learn for 100 to 500 episodes: with
+            // a job per run the last, long one ran alone).
             methods
-                .iter()
+                .par_iter()
                 .map(|&m| {
                     let out = match (&shared, m.supervised()) {
                         (Some(Ok(sup)), true) => run_with(exp, m, sup, s, keep.detail(m, r)),
