@@ -199,7 +199,7 @@ mod tests {
     #[test]
     fn wrap_near_is_wrap_pi() {
         use std::f64::consts::{PI, TAU};
-        let mut xs: Vec<f64> = (-200_000..=200_000).map(|k| k as f64 * (2.5 * TAU / 200_000.0) / 2.5 * 2.0).collect();
+        let mut xs: Vec<f64> = (-200_000..=200_000).map(|k| k as f64 * (2.0 * TAU / 200_000.0)).collect();
         for e in [PI, TAU, 3.0 * PI] {
             for v in [e, -e] {
                 xs.extend([v, f64::from_bits(v.to_bits() + 1), f64::from_bits(v.to_bits() - 1)]);
