@@ -15,7 +15,7 @@ use crate::experiment::{Learning, initial_agent};
 use crate::learn::Supervision;
 use crate::seeds::{rng_for, stream};
 use crate::sim::Arena;
-use crate::task::Env;
+use crate::task::{Env, Episode, MAX_ROTATION_DEG};
 
 #[derive(Debug, Clone, Serialize)]
 pub struct BenchResult {
@@ -29,17 +29,14 @@ pub struct BenchResult {
 /// away.
 pub fn sim_steps(arena: &Arc<Arena>, cfg: &Config, n: u64, seed: u64) -> f64 {
     let mut rng = rng_for(seed, &[stream::BENCH]);
-    let mut env = Env::new(arena.clone(), cfg);
-    let Some((pose, goal)) = env.draw_start_goal(&mut rng) else { return 0.0 };
-    env.reset(pose, goal, &mut rng);
+    let mut env = Env::new(arena.clone(), cfg).auto_recovering();
+    if env.reset(Episode::Sampled { face_goal: false }, &mut rng).is_err() {
+        return 0.0;
+    }
     let mut sum = 0.0;
     for _ in 0..n {
-        let cmd: f64 = rng.random_range(-45.0..45.0);
-        let t = env.step(cmd, &mut rng);
-        if t.failure {
-            env.recover(&mut rng);
-        }
-        sum += t.obs.groups.front;
+        let cmd: f64 = rng.random_range(-MAX_ROTATION_DEG..MAX_ROTATION_DEG);
+        sum += env.step(cmd, &mut rng).obs.groups.front;
     }
     sum
 }

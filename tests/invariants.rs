@@ -9,6 +9,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use sfsl::sim::Arena;
+use sfsl::task::Episode;
 use sfsl::{Config, Env};
 
 #[derive(Debug, Clone)]
@@ -56,17 +57,14 @@ fn drive(shapes: &[Shape], seed: u64, steps: usize, step_cm: f64) -> usize {
     cfg.robot.step_cm = step_cm;
     let arena = Arc::new(Arena::parse(Path::new("random.toml"), &arena_text(shapes), 3.5).unwrap());
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let mut env = Env::new(arena, &cfg);
-    let Some((start, goal)) = env.draw_start_goal(&mut rng) else {
+    let mut env = Env::new(arena, &cfg).auto_recovering();
+    if env.reset(Episode::Sampled { face_goal: false }, &mut rng).is_err() {
         return 0;
-    };
-    env.reset(start, goal, &mut rng);
+    }
     let mut prev = (0, 0);
     for _ in 0..steps {
         let cmd = rng.random_range(-45.0..=45.0);
-        if env.step(cmd, &mut rng).failure {
-            env.recover(&mut rng);
-        }
+        env.step(cmd, &mut rng);
         let w = env.world();
         let gap = w.gap();
         let pose = w.pose();

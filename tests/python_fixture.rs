@@ -11,6 +11,7 @@ use std::sync::Arc;
 use sfsl::experiment::{Keep, SaveControllers, run_batch};
 use sfsl::seeds::{rng_for, stream};
 use sfsl::sim::Arena;
+use sfsl::task::Episode;
 use sfsl::{Config, Method};
 
 fn root() -> &'static Path {
@@ -24,10 +25,9 @@ fn the_python_fixture_is_what_the_engine_produces() {
     // The Python env's episode 1 of run seed 7: start and goal from the batch's episode
     // stream, every step from the run's policy stream.
     let seed = 7;
-    let mut env = sfsl::Env::new(arena.clone(), &cfg);
+    let mut env = sfsl::Env::new(arena.clone(), &cfg).auto_recovering();
     let mut rng = rng_for(seed, &[stream::POLICY]);
-    let (pose, goal) = env.draw_start_goal(&mut rng_for(seed, &[stream::EPISODE, 0])).unwrap();
-    let first = env.reset(pose, goal, &mut rng);
+    let first = env.reset(Episode::Drawn { run_seed: seed, k: 0 }, &mut rng).unwrap();
     let mut obs = vec![first.raw.iter().copied().chain([first.theta_deg]).collect::<Vec<f64>>()];
     let (mut rewards, mut failures) = (Vec::new(), Vec::new());
     let mut actions = Vec::new();
@@ -35,7 +35,7 @@ fn the_python_fixture_is_what_the_engine_produces() {
         let a = 45.0 * ((f64::from(k) * 0.37).sin());
         actions.push(a);
         let t = env.step(a, &mut rng);
-        let o = if t.failure { env.recover(&mut rng) } else { t.obs };
+        let o = t.obs;
         obs.push(o.raw.iter().copied().chain([o.theta_deg]).collect());
         rewards.push(t.reward);
         failures.push(t.failure);

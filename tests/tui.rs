@@ -244,7 +244,7 @@ fn teleop_never_traps_the_robot_against_a_wall_or_in_a_corner() {
     let gap = a.teleop().env().world().gap();
     assert!(gap < 0.01, "driven against a solid: gap {gap}");
     assert!(a.status().contains("blocked") || a.status().contains("sliding"), "{}", a.status());
-    let stuck = a.teleop().env().pose();
+    let stuck = a.teleop().env().world().pose();
     // Whatever way the robot points, turning and driving on gets it free.
     for turns in 1..=8 {
         for _ in 0..turns {
@@ -253,7 +253,7 @@ fn teleop_never_traps_the_robot_against_a_wall_or_in_a_corner() {
         for _ in 0..10 {
             key(&mut a, KeyCode::Up);
         }
-        let p = a.teleop().env().pose();
+        let p = a.teleop().env().world().pose();
         if (p.x - stuck.x).hypot(p.y - stuck.y) > 5.0 {
             return;
         }
@@ -271,16 +271,16 @@ fn touching_a_wall_slides_along_it_and_backing_up_leaves_it() {
         n += 1;
         assert!(n < 200, "never touched a wall");
     }
-    let touch = a.teleop().env().pose();
+    let touch = a.teleop().env().world().pose();
     for _ in 0..5 {
         key(&mut a, KeyCode::Up);
     }
-    let slid = a.teleop().env().pose();
+    let slid = a.teleop().env().world().pose();
     assert!((slid.x - touch.x).hypot(slid.y - touch.y) > 1.0, "slid along the wall: {touch:?} -> {slid:?}");
     assert!(a.teleop().env().world().gap() > -1e-3, "never into it");
     key(&mut a, KeyCode::Down);
     key(&mut a, KeyCode::Down);
-    let back = a.teleop().env().pose();
+    let back = a.teleop().env().world().pose();
     assert!((back.x - slid.x).hypot(back.y - slid.y) > 1.5, "backing up moved {slid:?} -> {back:?}");
 }
 
@@ -297,15 +297,15 @@ fn real_time_teleop_stops_at_a_contact_until_the_next_arrow() {
         k += 1;
     }
     assert!(k < 500, "never reached a wall");
-    let at_wall = a.teleop().env().pose();
+    let at_wall = a.teleop().env().world().pose();
     for j in 0..20 {
         a.tick(ms(100 * (k + j)));
     }
-    assert_eq!(a.teleop().env().pose(), at_wall, "real time stopped at the contact");
+    assert_eq!(a.teleop().env().world().pose(), at_wall, "real time stopped at the contact");
     // An arrow starts it again.
     a.on_key(KeyEvent::new(KeyCode::Left, KeyModifiers::NONE), ms(100 * (k + 21)));
     a.tick(ms(100 * (k + 22)));
-    assert_ne!(a.teleop().env().pose(), at_wall);
+    assert_ne!(a.teleop().env().world().pose(), at_wall);
 }
 
 #[test]

@@ -18,6 +18,7 @@ use sfsl::experiment::{Keep, SavedController, run_batch};
 use sfsl::learn::CANDIDATES;
 use sfsl::seeds::{SimRng, rng_for, stream};
 use sfsl::sim::{Arena, Groups};
+use sfsl::task::Episode;
 use sfsl::{Agent, Config, Error, InputError, Method, Observation};
 
 /// An input error as Python's ValueError, with the same message (file, line, column).
@@ -59,8 +60,9 @@ fn behaviour_name(b: Behaviour) -> &'static str {
     }
 }
 
-/// One robot: the task's environment with the run's generators, episode by episode as
-/// the batch draws them.
+/// One robot: the task's environment (recovering by itself after a failure, so that the
+/// observation returned is where the next action is taken) with the run's generator,
+/// episode by episode as the batch draws them.
 struct Robot {
     env: sfsl::Env,
     rng: SimRng,
@@ -70,7 +72,7 @@ struct Robot {
 
 impl Robot {
     fn new(arena: Arc<Arena>, cfg: &Config) -> PyResult<Robot> {
-        let env = sfsl::Env::new(arena, cfg);
+        let env = sfsl::Env::new(arena, cfg).auto_recovering();
         env.check_room().map_err(input_err)?;
         Ok(Robot { env, rng: rng_for(0, &[stream::POLICY]), seed: 0, episode: 0 })
     }
@@ -83,20 +85,14 @@ impl Robot {
             self.episode = 0;
             self.rng = rng_for(s, &[stream::POLICY]);
         }
-        let mut draw = rng_for(self.seed, &[stream::EPISODE, self.episode]);
+        let k = self.episode;
         self.episode += 1;
-        let (pose, goal) = self.env.draw_start_goal(&mut draw).ok_or_else(|| {
-            PyValueError::new_err(format!("no start and goal could be drawn in arena {}", self.env.arena().name))
-        })?;
-        Ok(self.env.reset(pose, goal, &mut self.rng))
+        self.env.reset(Episode::Drawn { run_seed: self.seed, k }, &mut self.rng).map_err(input_err)
     }
 
-    /// One control step; after a failure the env's recovery (Section 5), so that the
-    /// observation returned is where the next action is taken.
-    fn step(&mut self, rotation_deg: f64) -> (Observation, sfsl::Transition) {
-        let t = self.env.step(rotation_deg, &mut self.rng);
-        let obs = if t.failure { self.env.recover(&mut self.rng) } else { t.obs };
-        (obs, t)
+    /// One control step (with the recovery after a failure).
+    fn step(&mut self, rotation_deg: f64) -> sfsl::Transition {
+        self.env.step(rotation_deg, &mut self.rng)
     }
 }
 
@@ -148,7 +144,8 @@ impl NativeEnv {
     /// behaviour, distance_cm).
     #[allow(clippy::type_complexity)]
     fn step(&mut self, action: f64) -> PyResult<(Vec<f64>, f64, bool, bool, bool, bool, &'static str, f64)> {
-        let (o, t) = self.robot.step(rotation(action, self.discrete)?);
+        let t = self.robot.step(rotation(action, self.discrete)?);
+        let o = t.obs;
         let mut v = Vec::with_capacity(9);
         obs_values(&o, self.grouped, &mut v);
         Ok((
@@ -159,13 +156,13 @@ impl NativeEnv {
             t.failure,
             t.contact,
             behaviour_name(o.behaviour),
-            self.robot.env.distance_cm(),
+            self.robot.env.world().distance_cm(),
         ))
     }
 
     /// The robot's pose (x cm, y cm, heading radians) and the goal (x, y).
     fn state(&self) -> ([f64; 3], [f64; 2]) {
-        let p = self.robot.env.pose();
+        let p = self.robot.env.world().pose();
         ([p.x, p.y, p.heading], self.robot.env.goal())
     }
 
@@ -191,11 +188,11 @@ fn render_text(env: &sfsl::Env, cols: u16, rows: u16) -> String {
     let cache = sfsl::tui::RasterCache::default();
     let mut trail = std::iter::empty();
     sfsl::tui::ArenaView {
-        arena: env.arena(),
+        arena: env.world().arena(),
         cache: &cache,
-        robot: Some(env.pose()),
+        robot: Some(env.world().pose()),
         flash: false,
-        percept: Some(env.percept()),
+        percept: Some(env.world().percept()),
         goal: Some(env.goal()),
         start: Some(env.start().pos()),
         trail: &mut trail,
@@ -283,7 +280,8 @@ impl NativeVecEnv {
         let (mut term, mut trunc, mut fail) = (vec![0u8; n], vec![0u8; n], vec![0u8; n]);
         for (i, r) in self.robots.iter_mut().enumerate() {
             let a = f64::from_le_bytes(actions[8 * i..8 * i + 8].try_into().unwrap_or([0; 8]));
-            let (o, t) = r.step(rotation(a, self.discrete)?);
+            let t = r.step(rotation(a, self.discrete)?);
+            let o = t.obs;
             rewards.push(t.reward);
             term[i] = u8::from(t.reached);
             trunc[i] = u8::from(t.truncated);

@@ -231,8 +231,12 @@ mod tests {
         assert_eq!(a.agent().worths(), b.agent().worths());
         // With lambda > 0 the same run learns otherwise.
         cfg.fsl.lambda = 0.7;
-        let mut c =
-            Learning::new(a.env().arena().clone(), &cfg, Box::new(SarsaLambda::new(Worths::default(), &cfg)), 3);
+        let mut c = Learning::new(
+            a.env().world().arena().clone(),
+            &cfg,
+            Box::new(SarsaLambda::new(Worths::default(), &cfg)),
+            3,
+        );
         for _ in 0..50_000 {
             if c.step().is_none() {
                 break;

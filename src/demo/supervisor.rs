@@ -12,11 +12,12 @@ use std::sync::Arc;
 
 use super::file::{DemoRow, DemoWriter, MAX_DEMO_ROWS};
 use crate::config::Config;
+use crate::control::clamp_rotation;
 use crate::control::fuzzy::Antecedents;
 use crate::error::{Error, InputError};
 use crate::seeds::{rng_for, stream};
 use crate::sim::{Arena, Groups};
-use crate::task::Env;
+use crate::task::{Env, Episode};
 
 /// The supervisor's memory between steps.
 #[derive(Debug, Clone, Default)]
@@ -58,7 +59,7 @@ impl Supervisor {
         } else {
             theta_deg.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg) + noise(s.seek_noise_deg, rng)
         };
-        cmd.clamp(-45.0, 45.0)
+        clamp_rotation(cmd)
     }
 }
 
@@ -76,10 +77,11 @@ pub struct DemoSummary {
 /// pairs cannot be collected within [`MAX_DEMO_ROWS`] rows, the most a demonstration file
 /// may hold: it never makes a file that `--demos` would refuse.
 ///
-/// The supervisor drives the task's [`Env`] in legs: at a goal it gets a new goal from
-/// where it stands, after the step limit a new start and goal; after a failure the env's
-/// recovery. It reads its sensors afresh before each command (the reading the failure
-/// test judged is the env's own), as a person at a joystick would look again.
+/// The supervisor drives the task's [`Env`] in legs: at a goal (the transition's
+/// `reached`) it gets a new goal from where it stands, at the step limit (`truncated`) a
+/// new start and goal; after a failure the env's own recovery (auto-recovery). It reads
+/// its sensors afresh before each command (the reading the failure test judged is the
+/// env's own), as a person at a joystick would look again.
 pub fn drive(
     arena: Arc<Arena>,
     cfg: &Config,
@@ -88,7 +90,7 @@ pub fn drive(
     mut sink: impl FnMut(&DemoRow) -> Result<(), Error>,
 ) -> Result<DemoSummary, Error> {
     let mut rng = rng_for(seed, &[stream::SUPERVISOR, stream::DRIVE]);
-    let no_room = || {
+    let no_room = |_| {
         InputError::invalid(
             &arena.source,
             format!(
@@ -97,10 +99,9 @@ pub fn drive(
             ),
         )
     };
-    let mut env = Env::new(arena.clone(), cfg);
+    let mut env = Env::new(arena.clone(), cfg).auto_recovering();
     env.check_room()?;
-    let (pose, goal) = env.draw_start_goal(&mut rng).ok_or_else(no_room)?;
-    env.reset(pose, goal, &mut rng);
+    env.reset(Episode::Sampled { face_goal: false }, &mut rng).map_err(no_room)?;
     let mut sup = Supervisor::default();
     let mut sum = DemoSummary { rows: 0, avoid_rows: 0, goals: 0, failures: 0 };
     while sum.avoid_rows < samples {
@@ -117,25 +118,22 @@ pub fn drive(
         }
         let obs = *env.observation();
         let cmd = sup.command(cfg, &obs.groups, obs.theta_deg, &mut rng);
-        sink(&DemoRow::new(sum.rows, env.pose(), &obs, cmd))?;
+        sink(&DemoRow::new(sum.rows, env.world().pose(), &obs, cmd))?;
         sum.rows += 1;
         if obs.behaviour == crate::control::Behaviour::Avoid {
             sum.avoid_rows += 1;
         }
+        // With auto-recovery a failed step has backed up and turned already.
         let t = env.step(cmd, &mut rng);
         if t.failure {
             sum.failures += 1;
-            env.recover(&mut rng);
             sup = Supervisor::default();
         }
-        let reached = env.at_goal();
-        if reached {
+        if t.reached {
             sum.goals += 1;
-            let g = env.draw_goal(&mut rng).ok_or_else(no_room)?;
-            env.set_goal(g);
-        } else if env.episode().steps >= cfg.protocol.max_steps {
-            let (p, g) = env.draw_start_goal(&mut rng).ok_or_else(no_room)?;
-            env.reset(p, g, &mut rng);
+            env.next_leg(&mut rng).map_err(no_room)?;
+        } else if t.truncated {
+            env.reset(Episode::Sampled { face_goal: false }, &mut rng).map_err(no_room)?;
             continue;
         }
         if !t.failure {

@@ -19,8 +19,8 @@ use crate::agent::Agent;
 use crate::config::Config;
 use crate::error::InputError;
 use crate::seeds::{SimRng, rng_for, stream};
-use crate::sim::{Arena, Pose};
-use crate::task::{Env, Transition};
+use crate::sim::Arena;
+use crate::task::{Env, Episode, Transition};
 
 /// One control step of `agent` in `env`, learning or not, in the order above.
 pub fn control_step(env: &mut Env, agent: &mut dyn Agent, learn: bool, rng: &mut SimRng) -> Transition {
@@ -132,14 +132,10 @@ impl Learning {
 
     fn begin_episode(&mut self) {
         self.episode_rng_pos = self.rng.get_word_pos();
-        let k = self.records.len() as u64;
-        let mut rng = rng_for(self.run_seed, &[stream::EPISODE, k]);
-        match self.env.draw_start_goal(&mut rng) {
-            Some((pose, goal)) => {
-                self.env.reset(pose, goal, &mut self.rng);
-                self.agent.reset();
-            }
-            None => {
+        let episode = Episode::Drawn { run_seed: self.run_seed, k: self.records.len() as u64 };
+        match self.env.reset(episode, &mut self.rng) {
+            Ok(_) => self.agent.reset(),
+            Err(_) => {
                 self.stuck = Some(self.records.len() as u32 + 1);
                 self.done = true;
             }
@@ -305,7 +301,7 @@ impl Learning {
     /// The error of a run that could not go on (see [`Learning::stuck`]).
     pub fn stuck_error(&self) -> Option<InputError> {
         let k = self.stuck?;
-        let a = self.env.arena();
+        let a = self.env.world().arena();
         Some(InputError::invalid(
             &a.source,
             format!(
@@ -350,14 +346,15 @@ pub fn run_route(
     let r = &arena.routes[route];
     let mut env = Env::new(arena.clone(), cfg);
     agent.reset();
-    env.reset(Pose { x: r.start[0], y: r.start[1], heading: r.start_heading() }, r.goal, &mut rng);
+    // The routes are the arena's own: the route exists.
+    let _ = env.reset(Episode::Route { arena: arena.clone(), route }, &mut rng);
     let mut path = Sampled::new(PATH_POINTS);
     path.push(r.start);
     let to_goal = |p: [f64; 2]| (p[0] - r.goal[0]).hypot(p[1] - r.goal[1]);
     let mut tail = super::missed::Tail::new(r.start, to_goal(r.start));
     loop {
         let t = control_step(&mut env, agent, false, &mut rng);
-        let pose = env.pose();
+        let pose = env.world().pose();
         path.push(pose.pos());
         tail.push(pose.pos(), to_goal(pose.pos()));
         if t.done() {
@@ -372,7 +369,7 @@ pub fn run_route(
         reached: e.reached,
         failures: e.failures,
         steps: e.steps,
-        distance_cm: env.distance_cm(),
+        distance_cm: env.world().distance_cm(),
         path: path.values(),
         missed: (!e.reached).then(|| tail.classify()),
     }

@@ -519,23 +519,16 @@ mod tests {
             row.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));
         }
         let mut test = s.test_agent();
-        let mut env = crate::task::Env::new(arena.clone(), &cfg);
-        let (pose, goal) = env.draw_start_goal(&mut rng).unwrap();
-        let mut obs = env.reset(pose, goal, &mut rng);
+        let mut env = crate::task::Env::new(arena.clone(), &cfg).auto_recovering();
+        let sampled = || crate::task::Episode::Sampled { face_goal: false };
+        let mut obs = env.reset(sampled(), &mut rng).unwrap();
         let mut avoid = 0;
         for _ in 0..5000 {
             let a = test.act(&obs, &mut rng);
             assert_eq!(s.rotation(&obs.raw, obs.theta_deg), a.clamp(-45.0, 45.0), "{obs:?}");
             avoid += usize::from(obs.behaviour == Behaviour::Avoid);
             let t = env.step(rng.random_range(-45.0..45.0), &mut rng);
-            obs = if t.done() {
-                let (pose, goal) = env.draw_start_goal(&mut rng).unwrap();
-                env.reset(pose, goal, &mut rng)
-            } else if t.failure {
-                env.recover(&mut rng)
-            } else {
-                t.obs
-            };
+            obs = if t.done() { env.reset(sampled(), &mut rng).unwrap() } else { t.obs };
         }
         assert!(avoid > 500, "only {avoid} avoidance steps");
     }

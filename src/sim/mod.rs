@@ -76,6 +76,11 @@ impl World {
         &self.arena
     }
 
+    /// Moves the robot to another arena (where it stands until it is placed).
+    pub(crate) fn set_arena(&mut self, arena: Arc<Arena>) {
+        self.arena = arena;
+    }
+
     pub fn robot(&self) -> &RobotConfig {
         &self.robot
     }

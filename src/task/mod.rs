@@ -1,33 +1,39 @@
 //! The task of Section 5 as an environment with the Gymnasium contract: [`Env::reset`]
-//! gives an [`Observation`], [`Env::step`] takes a rotation and gives a [`Transition`]
-//! (observation, reward, failure, contact, reached, truncated).
+//! starts an [`Episode`] and gives an [`Observation`], [`Env::step`] takes a rotation
+//! and gives a [`Transition`] (observation, reward, failure, contact, reached,
+//! truncated).
 //!
-//! This is the one place the task's rules live: the goal and its test (`< 5 cm`, the
-//! paper's "within"), the reward of Eqs. 10 and 11, the failure test (a contact, or
-//! N >= 2500), the step limit, the recovery after a failure, and where episodes may start.
-//! Learning, the greedy tests, teleop, the scripted supervisor and `sfsl bench` all drive
-//! it. The agent outside it chooses rotations ([`crate::agent`]).
+//! This is the one place the task's rules live: where episodes start (the batch's
+//! draws, the test routes, a given pose), the goal and its test (`< 5 cm`, the paper's
+//! "within"), the reward of Eqs. 10 and 11, the failure test (a contact, or N >= 2500),
+//! the step limit, and the recovery after a failure. Learning, the greedy tests, teleop,
+//! the scripted supervisor, `sfsl bench` and the Python package all drive it; the agent
+//! outside it chooses rotations ([`crate::agent`]).
 //!
 //! Two decisions of the written model, taken here:
 //! - A step that reaches the goal *and* fails is a failure (reward -1, counted), and it
 //!   still ends the episode at the goal (not a success: a success has no failure).
-//! - After a failure the paper learns from the contact state, then recovers. So
-//!   [`Env::step`] returns the contact state as the transition's observation and the
-//!   driver calls [`Env::recover`] once the agent has learned from it (the learning
-//!   protocol and the supervisor do; a person in teleop backs up by hand). The
-//!   randomness of both is drawn in that order from the one generator passed in.
+//! - After a failure the paper learns from the contact state, then recovers. So by
+//!   default [`Env::step`] returns the contact state as the transition's observation and
+//!   the driver calls [`Env::recover`] once the agent has learned from it (the learning
+//!   protocol does; a person in teleop backs up by hand). A driver that does not learn
+//!   from the contact state turns [`Env::auto_recovering`] on, as Gymnasium wraps an
+//!   environment: the recovery is then made inside `step`, whose observation is where the
+//!   next action is taken (the Python package, `sfsl bench`, the scripted supervisor).
+//!   The randomness of the step and of the recovery is drawn in that order from the one
+//!   generator passed in, either way.
 
 use rand::Rng;
 use std::sync::Arc;
 
 use crate::config::{Config, ProtocolConfig, RewardConfig};
-use crate::control::{Behaviour, reward};
+use crate::control::{Behaviour, clamp_rotation, reward};
 use crate::error::InputError;
-use crate::seeds::rng_for;
-use crate::sim::{Arena, Groups, Percept, Pose, World, goal_angle_deg, random_free_point};
+use crate::seeds::{rng_for, stream};
+use crate::sim::ir::IR_MAX;
+use crate::sim::{Arena, Groups, Pose, World, goal_angle_deg, random_free_point};
 
-/// The action space: rotations in degrees, controller convention (+ clockwise).
-pub const MAX_ROTATION_DEG: f64 = 45.0;
+pub use crate::control::MAX_ROTATION_DEG;
 
 /// What the robot's controller sees at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -42,10 +48,25 @@ pub struct Observation {
     pub behaviour: Behaviour,
 }
 
+impl Observation {
+    /// The observation of eight raw readings ps0..ps7 and a goal angle, as the robot's
+    /// controller makes it: readings taken within 0..3500 (one that is not a number
+    /// counts as 0), theta within ±180 (0 when not a number), the groups of Eq. 7, and
+    /// the subsumption's pick with `detect_threshold`. The environment, a saved
+    /// controller's rotation and the Python controller all build it here.
+    pub fn from_raw(raw: &[f64; 8], theta_deg: f64, detect_threshold: f64) -> Observation {
+        let raw = raw.map(|v| if v.is_finite() { v.clamp(0.0, IR_MAX) } else { 0.0 });
+        let groups = Groups::from_readings(&raw);
+        let theta_deg = if theta_deg.is_finite() { theta_deg.clamp(-180.0, 180.0) } else { 0.0 };
+        Observation { raw, groups, theta_deg, behaviour: Behaviour::select(&groups, detect_threshold) }
+    }
+}
+
 /// What one control step did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transition {
-    /// The observation where the move ended (the contact state after a failure).
+    /// The observation where the move ended: the contact state after a failure, or
+    /// (with [`Env::auto_recovering`]) the observation after the recovery.
     pub obs: Observation,
     /// The rotation applied (the action, clamped to the action space).
     pub action_deg: f64,
@@ -70,12 +91,52 @@ impl Transition {
     }
 }
 
-/// Counters of the current episode.
+/// Counters of the current episode (or leg, after [`Env::next_leg`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct EpisodeStats {
+    /// Control steps made.
     pub steps: u32,
+    /// Failures counted.
     pub failures: u32,
+    /// Whether the goal was reached.
     pub reached: bool,
+}
+
+/// Where an episode starts, for [`Env::reset`].
+#[derive(Debug, Clone)]
+pub enum Episode {
+    /// Learning episode `k` (0-based) of the run with seed `run_seed`: start and goal
+    /// drawn from the run's `[EPISODE, k]` stream, so that every driver (the batch, the
+    /// workbench, Python) draws the batch's episodes.
+    Drawn {
+        /// The run's seed.
+        run_seed: u64,
+        /// The episode's index in the run.
+        k: u64,
+    },
+    /// A start and goal drawn from the generator given to `reset` (a driver with a stream
+    /// of its own: the scripted supervisor, teleop); the heading uniform, or facing the
+    /// goal with `face_goal`.
+    Sampled {
+        /// Turn the robot toward the goal instead of a uniform heading.
+        face_goal: bool,
+    },
+    /// Test route `route` of `arena` (the greedy tests): the route's start, heading and
+    /// goal; the environment moves to that arena.
+    Route {
+        /// The test arena.
+        arena: Arc<Arena>,
+        /// The route's index in it.
+        route: usize,
+    },
+    /// At `pose`, toward `goal`, or toward a goal drawn from the generator (at least
+    /// `protocol.min_start_goal_cm` from the pose) when `goal` is None.
+    At {
+        /// The start pose.
+        pose: Pose,
+        /// The goal, or None to draw one.
+        goal: Option<[f64; 2]>,
+    },
 }
 
 /// The robot, its goal and the rules of the task.
@@ -88,6 +149,8 @@ pub struct Env {
     step_cm: f64,
     /// Moves slide along surfaces (teleop) instead of stopping at contact (the model).
     sliding: bool,
+    /// A failed step recovers inside `step` (Gymnasium-style wrapper).
+    auto_recover: bool,
     start: Pose,
     goal: [f64; 2],
     obs: Observation,
@@ -106,6 +169,7 @@ impl Env {
             detect_threshold: cfg.sensors.detect_threshold,
             step_cm: cfg.robot.step_cm,
             sliding: false,
+            auto_recover: false,
             start,
             goal: [0.0, 0.0],
             obs: Observation { raw: [0.0; 8], groups: Groups::default(), theta_deg: 0.0, behaviour: Behaviour::Seek },
@@ -113,23 +177,65 @@ impl Env {
         }
     }
 
-    /// Starts an episode at `start` toward `goal`: encoders and counters cleared, the
-    /// sensors read.
-    pub fn reset<R: Rng + ?Sized>(&mut self, start: Pose, goal: [f64; 2], rng: &mut R) -> Observation {
+    /// The same task with the recovery made inside [`Env::step`] after every failure
+    /// (the step's observation is then the one after the recovery): for drivers that do
+    /// not learn from the contact state.
+    pub fn auto_recovering(mut self) -> Env {
+        self.auto_recover = true;
+        self
+    }
+
+    /// The same task with moves that slide along a solid they touch instead of stopping
+    /// (a person driving in teleop is never trapped); the learning protocol keeps the
+    /// model's stop at contact.
+    pub fn sliding(mut self) -> Env {
+        self.sliding = true;
+        self
+    }
+
+    /// Starts `episode`: the robot placed, encoders and counters cleared, the sensors
+    /// read. Fails, naming the arena, when no start and goal can be drawn (or the route
+    /// does not exist).
+    pub fn reset<R: Rng + ?Sized>(&mut self, episode: Episode, rng: &mut R) -> Result<Observation, InputError> {
+        let (start, goal) = match episode {
+            Episode::Drawn { run_seed, k } => self.draw_start_goal(&mut rng_for(run_seed, &[stream::EPISODE, k])),
+            Episode::Sampled { face_goal } => self.draw_start_goal(rng).map(|(mut p, g)| {
+                if face_goal {
+                    p.heading = (g[1] - p.y).atan2(g[0] - p.x);
+                }
+                (p, g)
+            }),
+            Episode::Route { arena, route } => {
+                let Some(r) = arena.routes.get(route) else {
+                    return Err(InputError::invalid(
+                        &arena.source,
+                        format!("arena {} has no route {}", arena.name, route + 1),
+                    ));
+                };
+                let at = (Pose { x: r.start[0], y: r.start[1], heading: r.start_heading() }, r.goal);
+                if !Arc::ptr_eq(self.world.arena(), &arena) {
+                    self.world.set_arena(arena);
+                }
+                Some(at)
+            }
+            Episode::At { pose, goal: Some(g) } => Some((pose, g)),
+            Episode::At { pose, goal: None } => self.draw_goal_from(pose.pos(), rng).map(|g| (pose, g)),
+        }
+        .ok_or_else(|| self.no_room())?;
         self.world.place(start);
         self.world.clear_encoders();
         self.start = start;
         self.goal = goal;
         self.episode = EpisodeStats::default();
-        self.observe(rng)
+        Ok(self.observe(rng))
     }
 
-    /// One control step: rotate in place by `rotation_deg` (clamped to +-45; a value that
+    /// One control step: rotate in place by `rotation_deg` (clamped to ±45; a value that
     /// is not finite is 0), move one step forward stopping at contact, read the sensors,
-    /// and judge the move (Eqs. 10-11, the goal test, the step limit).
+    /// and judge the move (Eqs. 10-11, the goal test, the step limit); with
+    /// [`Env::auto_recovering`], recover after a failure.
     pub fn step<R: Rng + ?Sized>(&mut self, rotation_deg: f64, rng: &mut R) -> Transition {
-        let action_deg =
-            if rotation_deg.is_finite() { rotation_deg.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG) } else { 0.0 };
+        let action_deg = clamp_rotation(rotation_deg);
         let prev_theta = self.obs.theta_deg;
         let motion = if self.sliding {
             self.world.rotate(-action_deg.to_radians());
@@ -147,8 +253,9 @@ impl Env {
         if reached {
             self.episode.reached = true;
         }
+        let obs = if r.failure && self.auto_recover { self.recover(rng) } else { self.obs };
         Transition {
-            obs: self.obs,
+            obs,
             action_deg,
             reward: r.value,
             failure: r.failure,
@@ -170,17 +277,24 @@ impl Env {
         self.observe(rng)
     }
 
+    /// A new leg of a goal chain (teleop and the supervisor, at a goal): a goal drawn
+    /// from the generator at least `protocol.min_start_goal_cm` from where the robot
+    /// stands; the step count and the leg's counters start again, the encoders and the
+    /// sensors are left as they are. Returns the new goal.
+    pub fn next_leg<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<[f64; 2], InputError> {
+        let goal = self.draw_goal_from(self.world.pose().pos(), rng).ok_or_else(|| self.no_room())?;
+        self.goal = goal;
+        self.start = self.world.pose();
+        self.episode = EpisodeStats::default();
+        self.obs.theta_deg = goal_angle_deg(&self.world.pose(), goal);
+        Ok(goal)
+    }
+
     /// Backs straight up by `cm` (stopping at contact, or sliding along the surface in
     /// sliding mode) without reading the sensors; returns whether it touched a solid.
     /// Teleop's down arrow, and the first half of [`Env::recover`].
     pub fn back_up(&mut self, cm: f64) -> bool {
         if self.sliding { self.world.translate_sliding(-cm).contact } else { self.world.translate(-cm).contact }
-    }
-
-    /// Moves slide along a solid they touch instead of stopping (a person driving in
-    /// teleop is never trapped); the learning protocol leaves it off, as the model says.
-    pub fn set_sliding(&mut self, on: bool) {
-        self.sliding = on;
     }
 
     /// Reads the sensors afresh at the current pose (a new noisy reading).
@@ -190,27 +304,13 @@ impl Env {
     }
 
     fn read<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        let groups = self.world.sense(rng);
-        let p = self.world.percept();
-        self.obs = Observation {
-            raw: p.raw,
-            groups,
-            theta_deg: goal_angle_deg(&self.world.pose(), self.goal),
-            behaviour: Behaviour::select(&groups, self.detect_threshold),
-        };
-    }
-
-    /// A new leg toward `goal` from where the robot stands: the step count and the
-    /// episode's counters start again, the encoders and the sensors are left as they are.
-    pub fn set_goal(&mut self, goal: [f64; 2]) {
-        self.goal = goal;
-        self.start = self.world.pose();
-        self.episode = EpisodeStats::default();
-        self.obs.theta_deg = goal_angle_deg(&self.world.pose(), goal);
+        self.world.sense(rng);
+        let theta = goal_angle_deg(&self.world.pose(), self.goal);
+        self.obs = Observation::from_raw(&self.world.percept().raw, theta, self.detect_threshold);
     }
 
     /// The goal test: the robot's centre is less than the goal radius from the goal.
-    pub fn at_goal(&self) -> bool {
+    fn at_goal(&self) -> bool {
         let p = &self.world.pose();
         let (dx, dy) = (p.x - self.goal[0], p.y - self.goal[1]);
         dx * dx + dy * dy < self.protocol.goal_radius_cm * self.protocol.goal_radius_cm
@@ -219,7 +319,7 @@ impl Env {
     /// A random start pose and goal for an episode: both in free space with
     /// `protocol.clearance_cm` to spare around the robot, at least
     /// `protocol.min_start_goal_cm` apart, the heading uniform.
-    pub fn draw_start_goal<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<(Pose, [f64; 2])> {
+    fn draw_start_goal<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<(Pose, [f64; 2])> {
         let arena = self.world.arena();
         for _ in 0..1000 {
             let s = random_free_point(arena, self.room(), rng)?;
@@ -232,15 +332,30 @@ impl Env {
         None
     }
 
+    /// A random goal at least `protocol.min_start_goal_cm` from `from`.
+    fn draw_goal_from<R: Rng + ?Sized>(&self, from: [f64; 2], rng: &mut R) -> Option<[f64; 2]> {
+        for _ in 0..1000 {
+            let g = random_free_point(self.world.arena(), self.room(), rng)?;
+            if (from[0] - g[0]).hypot(from[1] - g[1]) >= self.protocol.min_start_goal_cm {
+                return Some(g);
+            }
+        }
+        None
+    }
+
     /// Whether episodes can start in this arena at all: one start and goal drawn with a
     /// fixed generator, before any run depends on it. The error names the arena and what
     /// did not fit.
     pub fn check_room(&self) -> Result<(), InputError> {
-        if self.draw_start_goal(&mut rng_for(0, &[])).is_some() {
-            return Ok(());
+        match self.draw_start_goal(&mut rng_for(0, &[])) {
+            Some(_) => Ok(()),
+            None => Err(self.no_room()),
         }
+    }
+
+    fn no_room(&self) -> InputError {
         let a = self.world.arena();
-        Err(InputError::invalid(
+        InputError::invalid(
             &a.source,
             format!(
                 "no start and goal {} cm apart fit in arena {} ({} x {} cm) for a robot of radius {} cm with {} cm to spare",
@@ -251,24 +366,7 @@ impl Env {
                 self.world.robot().radius_cm,
                 self.protocol.clearance_cm
             ),
-        ))
-    }
-
-    /// A random goal at least `protocol.min_start_goal_cm` from where the robot stands
-    /// (teleop and the scripted supervisor, after reaching one).
-    pub fn draw_goal<R: Rng + ?Sized>(&self, rng: &mut R) -> Option<[f64; 2]> {
-        self.draw_goal_from(self.world.pose().pos(), rng)
-    }
-
-    /// A random goal at least `protocol.min_start_goal_cm` from `from`.
-    pub fn draw_goal_from<R: Rng + ?Sized>(&self, from: [f64; 2], rng: &mut R) -> Option<[f64; 2]> {
-        for _ in 0..1000 {
-            let g = random_free_point(self.world.arena(), self.room(), rng)?;
-            if (from[0] - g[0]).hypot(from[1] - g[1]) >= self.protocol.min_start_goal_cm {
-                return Some(g);
-            }
-        }
-        None
+        )
     }
 
     /// The radius a start or goal needs free around it.
@@ -281,42 +379,29 @@ impl Env {
         &self.obs
     }
 
+    /// The counters of the current episode.
     pub fn episode(&self) -> EpisodeStats {
         self.episode
     }
 
-    pub fn pose(&self) -> Pose {
-        self.world.pose()
-    }
-
+    /// Where the current episode (or leg) started.
     pub fn start(&self) -> Pose {
         self.start
     }
 
-    /// The step limit of an episode (`protocol.max_steps`).
+    /// The step limit of an episode (`protocol.max_steps`; Gymnasium's
+    /// `max_episode_steps`).
     pub fn max_steps(&self) -> u32 {
         self.protocol.max_steps
     }
 
+    /// The current goal.
     pub fn goal(&self) -> [f64; 2] {
         self.goal
     }
 
-    pub fn arena(&self) -> &Arc<Arena> {
-        self.world.arena()
-    }
-
-    /// The last reading with the distance each ray saw (for drawing the rays).
-    pub fn percept(&self) -> &Percept {
-        self.world.percept()
-    }
-
-    /// Traversed distance of the episode (Section 5, from the encoders), cm.
-    pub fn distance_cm(&self) -> f64 {
-        self.world.distance_cm()
-    }
-
-    /// The simulated robot (for invariant checks and drawing).
+    /// The simulated robot: its pose, arena, last percept (the rays), and the encoders'
+    /// distance of the episode (Section 5).
     pub fn world(&self) -> &World {
         &self.world
     }
@@ -333,18 +418,33 @@ mod tests {
         Env::new(Arc::new(arena), cfg)
     }
 
+    fn at(x: f64, y: f64, goal: [f64; 2]) -> Episode {
+        Episode::At { pose: Pose { x, y, heading: 0.0 }, goal: Some(goal) }
+    }
+
     const BOX: &str = "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [30.0, 30.0]\n";
 
     #[test]
     fn random_poses_have_room() {
-        let e = env(BOX, &Config::default());
+        let mut e = env(BOX, &Config::default());
         let mut rng = rng_for(3, &[]);
-        for _ in 0..200 {
-            let (p, g) = e.draw_start_goal(&mut rng).unwrap();
-            assert!(e.arena().geometry.clearance(p.pos()) >= 4.5 - 1e-4);
-            assert!(e.arena().geometry.clearance(g) >= 4.5 - 1e-4);
+        for k in 0..200 {
+            let episode =
+                if k % 2 == 0 { Episode::Sampled { face_goal: k % 4 == 0 } } else { Episode::Drawn { run_seed: 1, k } };
+            e.reset(episode, &mut rng).unwrap();
+            let (p, g) = (e.world().pose(), e.goal());
+            assert!(e.world().arena().geometry.clearance(p.pos()) >= 4.5 - 1e-4);
+            assert!(e.world().arena().geometry.clearance(g) >= 4.5 - 1e-4);
             assert!((p.x - g[0]).hypot(p.y - g[1]) >= 40.0);
+            if k % 4 == 0 {
+                assert!((goal_angle_deg(&p, g)).abs() < 1e-9, "facing the goal");
+            }
         }
+        // The batch's episode k is the same wherever it is drawn.
+        let mut other = env(BOX, &Config::default());
+        let a = e.reset(Episode::Drawn { run_seed: 7, k: 3 }, &mut rng_for(1, &[])).unwrap();
+        let b = other.reset(Episode::Drawn { run_seed: 7, k: 3 }, &mut rng_for(1, &[])).unwrap();
+        assert_eq!((a, e.world().pose(), e.goal()), (b, other.world().pose(), other.goal()));
     }
 
     #[test]
@@ -355,7 +455,7 @@ mod tests {
         cfg.sensors.noise = false;
         let mut e = env("size_cm = [120.0, 80.0]\n", &cfg);
         let mut rng = rng_for(1, &[]);
-        let obs = e.reset(Pose { x: 10.0, y: 20.0, heading: 0.0 }, [110.0, 20.0], &mut rng);
+        let obs = e.reset(at(10.0, 20.0, [110.0, 20.0]), &mut rng).unwrap();
         assert_eq!((obs.theta_deg, obs.behaviour), (0.0, Behaviour::Seek));
         for k in 1..=96 {
             let t = e.step(0.0, &mut rng);
@@ -374,17 +474,24 @@ mod tests {
         let mut rng = rng_for(2, &[]);
         // Facing the right wall, 1.1 cm from it: one step ends 0.1 cm from it, where the
         // front reading is above the failure threshold.
-        e.reset(Pose { x: 115.4, y: 40.0, heading: 0.0 }, [10.0, 40.0], &mut rng);
+        e.reset(at(115.4, 40.0, [10.0, 40.0]), &mut rng).unwrap();
         let t = e.step(0.0, &mut rng);
         assert!(t.failure && t.reward == -1.0, "{t:?}");
         assert_eq!(t.obs.behaviour, Behaviour::Avoid);
         assert_eq!(e.episode().failures, 1);
-        let x = e.pose().x;
+        let x = e.world().pose().x;
         let after = e.recover(&mut rng);
-        assert!(e.pose().x < x - 4.9, "backed up 5 cm: {} -> {}", x, e.pose().x);
+        assert!(e.world().pose().x < x - 4.9, "backed up 5 cm: {} -> {}", x, e.world().pose().x);
         assert!(after.groups.front < t.obs.groups.front);
         // The recovery is no step.
         assert_eq!(e.episode().steps, 1);
+        // Auto-recovery makes the same recovery inside the step, from the same draws.
+        let mut auto = env("size_cm = [120.0, 80.0]\n", &cfg).auto_recovering();
+        let mut rng = rng_for(2, &[]);
+        auto.reset(at(115.4, 40.0, [10.0, 40.0]), &mut rng).unwrap();
+        let u = auto.step(0.0, &mut rng);
+        assert!(u.failure && u.contact == t.contact && u.reward == t.reward);
+        assert_eq!((u.obs, auto.world().pose()), (after, e.world().pose()));
     }
 
     #[test]
@@ -397,7 +504,7 @@ mod tests {
         let mut rng = rng_for(5, &[]);
         // 5 cm from a goal on the wall (not within), 1.5 cm of front gap; one step ends
         // 4 cm from the goal with 0.5 cm of gap, above the failure threshold.
-        e.reset(Pose { x: 115.4, y: 40.0, heading: 0.0 }, [119.9, 43.0], &mut rng);
+        e.reset(at(115.4, 40.0, [119.9, 43.0]), &mut rng).unwrap();
         assert!(!e.at_goal());
         let t = e.step(0.0, &mut rng);
         assert!(t.reached && t.failure && t.done(), "{t:?}");
@@ -415,11 +522,57 @@ mod tests {
         cfg.protocol.max_steps = 3;
         let mut e = env("size_cm = [120.0, 80.0]\n", &cfg);
         let mut rng = rng_for(4, &[]);
-        e.reset(Pose { x: 60.0, y: 40.0, heading: 0.0 }, [10.0, 10.0], &mut rng);
+        e.reset(at(60.0, 40.0, [10.0, 10.0]), &mut rng).unwrap();
         let t = e.step(90.0, &mut rng);
         assert_eq!(t.action_deg, 45.0);
         assert_eq!(e.step(f64::NAN, &mut rng).action_deg, 0.0);
         let t = e.step(0.0, &mut rng);
         assert!(t.truncated && !t.reached && t.done());
+    }
+
+    #[test]
+    fn routes_legs_and_drawn_goals() {
+        let cfg = Config::default();
+        let text = format!("{BOX}[[route]]\nstart_cm = [10.0, 10.0]\ngoal_cm = [110.0, 70.0]\n");
+        let other = Arc::new(Arena::parse(Path::new("r.toml"), &text, cfg.robot.radius_cm).unwrap());
+        let mut e = env("size_cm = [120.0, 80.0]\n", &cfg);
+        let mut rng = rng_for(6, &[]);
+        // A test route moves the env to its arena and faces its goal.
+        e.reset(Episode::Route { arena: other.clone(), route: 0 }, &mut rng).unwrap();
+        assert!(Arc::ptr_eq(e.world().arena(), &other));
+        assert_eq!((e.world().pose().pos(), e.goal()), ([10.0, 10.0], [110.0, 70.0]));
+        assert!((e.world().pose().heading - 60f64.atan2(100.0)).abs() < 1e-12);
+        let missing = e.reset(Episode::Route { arena: other.clone(), route: 1 }, &mut rng).unwrap_err();
+        assert!(missing.message.contains("no route 2"), "{missing}");
+        // A leg starts where the robot stands, its counters cleared, the encoders kept.
+        for _ in 0..3 {
+            e.step(0.0, &mut rng);
+        }
+        let (pose, dist) = (e.world().pose(), e.world().distance_cm());
+        let g = e.next_leg(&mut rng).unwrap();
+        assert_eq!((e.start(), e.goal(), e.episode()), (pose, g, EpisodeStats::default()));
+        assert!((pose.x - g[0]).hypot(pose.y - g[1]) >= cfg.protocol.min_start_goal_cm);
+        assert_eq!(e.world().distance_cm(), dist);
+        // At a pose with no goal given, one is drawn far enough away.
+        let pose = Pose { x: 30.0, y: 20.0, heading: 1.0 };
+        e.reset(Episode::At { pose, goal: None }, &mut rng).unwrap();
+        assert_eq!(e.world().pose(), pose);
+        assert!((30.0 - e.goal()[0]).hypot(20.0 - e.goal()[1]) >= 40.0);
+        // No room: the error names the arena.
+        let tiny = Arc::new(Arena::parse(Path::new("tiny.toml"), "size_cm = [20.0, 20.0]\n", 3.5).unwrap());
+        let mut t = Env::new(tiny, &cfg);
+        let err = t.reset(Episode::Drawn { run_seed: 1, k: 0 }, &mut rng).unwrap_err();
+        assert!(err.to_string().starts_with("tiny.toml: no start and goal 40 cm apart fit"), "{err}");
+    }
+
+    #[test]
+    fn observations_from_raw_readings_are_sanitised() {
+        let raw = [900.0, f64::NAN, 5000.0, 0.0, 0.0, -3.0, 150.0, 1200.0];
+        let o = Observation::from_raw(&raw, f64::INFINITY, 100.0);
+        assert_eq!(o.raw, [900.0, 0.0, 3500.0, 0.0, 0.0, 0.0, 150.0, 1200.0]);
+        assert_eq!((o.groups.front, o.groups.right, o.groups.left), (1200.0, 3500.0, 150.0));
+        assert_eq!((o.theta_deg, o.behaviour), (0.0, Behaviour::Avoid));
+        assert_eq!(Observation::from_raw(&[0.0; 8], -200.0, 100.0).theta_deg, -180.0);
+        assert_eq!(Observation::from_raw(&[99.0; 8], 0.0, 100.0).behaviour, Behaviour::Seek);
     }
 }

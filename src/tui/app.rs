@@ -71,7 +71,7 @@ pub struct App {
 
 impl App {
     pub fn new(s: Setup) -> App {
-        let env = Env::new(s.ws.arena.clone(), &s.ws.cfg);
+        let env = Env::new(s.ws.arena.clone(), &s.ws.cfg).sliding();
         let teleop = Teleop::new(env, s.ws.seed, s.recording, s.record_label, s.existing_rows);
         App {
             ws: s.ws,

@@ -137,11 +137,11 @@ impl Widget for LiveArena<'_> {
         block.render(area, buf);
         let mut points = self.trail.items.iter().copied();
         ArenaView {
-            arena: self.env.arena(),
+            arena: self.env.world().arena(),
             cache: self.cache,
-            robot: Some(self.env.pose()),
+            robot: Some(self.env.world().pose()),
             flash: self.flash,
-            percept: Some(self.env.percept()),
+            percept: Some(self.env.world().percept()),
             goal: Some(self.env.goal()),
             start: Some(self.start),
             trail: &mut points,

@@ -87,7 +87,7 @@ impl Learn {
         }
         let tries = Tries::new(learning.agent().worths().unwrap_or(&Worths::default()));
         let mut trail = Bounded::new(TRAIL_POINTS);
-        trail.push(learning.env().pose().pos());
+        trail.push(learning.env().world().pose().pos());
         let start = learning.agent().worths().cloned();
         Learn {
             method,
@@ -189,7 +189,7 @@ impl Learn {
                 self.episode_failures.push(rec.failures);
                 self.trail.clear();
             }
-            self.trail.push(self.learning.env().pose().pos());
+            self.trail.push(self.learning.env().world().pose().pos());
         }
     }
 

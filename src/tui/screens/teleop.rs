@@ -15,7 +15,7 @@ use crate::demo::file::MAX_DEMO_ROWS;
 use crate::demo::{DemoRow, DemoWriter};
 use crate::seeds::{SimRng, rng_for, stream};
 use crate::sim::Pose;
-use crate::task::Env;
+use crate::task::{Env, Episode};
 use crate::tui::history::Bounded;
 use crate::tui::widgets::{DIM, LiveArena, fit_title, kv, signed_deg, split_side};
 
@@ -83,22 +83,22 @@ pub enum Recording {
 
 impl Teleop {
     /// The robot in `env`'s arena at a start drawn from the seed's teleop stream, facing
-    /// its goal (as the test routes do), recording to `recording` after `rows`. Moves
-    /// slide along solids: a person is never trapped against a wall.
+    /// its goal (as the test routes do), recording to `recording` after `rows`. `env`
+    /// should slide ([`Env::sliding`]): a person is never trapped against a wall.
     pub fn new(mut env: Env, seed: u64, recording: Recording, label: String, rows: Vec<DemoRow>) -> Teleop {
-        env.set_sliding(true);
         let (writer, pending) = match recording {
             Recording::Off => (None, None),
             Recording::Open(w) => (Some(*w), None),
             Recording::New(p) => (None, Some(p)),
         };
         let mut rng = rng_for(seed, &[stream::TELEOP]);
-        let a = env.arena();
-        let (mut start, goal) = env
-            .draw_start_goal(&mut rng)
-            .unwrap_or((Pose { x: a.width / 2.0, y: a.height / 2.0, heading: 0.0 }, [0.0, 0.0]));
-        start.heading = (goal[1] - start.y).atan2(goal[0] - start.x);
-        env.reset(start, goal, &mut rng);
+        if env.reset(Episode::Sampled { face_goal: true }, &mut rng).is_err() {
+            // No room for a start and goal: the centre (the arena was checked before).
+            let a = env.world().arena();
+            let pose = Pose { x: a.width / 2.0, y: a.height / 2.0, heading: 0.0 };
+            let _ = env.reset(Episode::At { pose, goal: Some([0.0, 0.0]) }, &mut rng);
+        }
+        let start = env.start();
         let mut trail = Bounded::new(TRAIL_POINTS);
         trail.push(start.pos());
         Teleop {
@@ -178,9 +178,10 @@ impl Teleop {
         }
         match k.code {
             KeyCode::Down => {
+                // Backing up is no control step: it cannot reach the goal.
                 let contact = self.env.back_up(1.0);
                 self.env.observe(&mut self.rng);
-                self.after_move(contact, 1.0, status);
+                self.after_move(contact, 1.0, false, status);
             }
             KeyCode::Char('[') => self.turn_index = self.turn_index.saturating_sub(1),
             KeyCode::Char(']') => self.turn_index = (self.turn_index + 1).min(TURN_SIZES.len() - 1),
@@ -216,7 +217,7 @@ impl Teleop {
             Dir::Left => -self.turn(),
             Dir::Right => self.turn(),
         };
-        let row = DemoRow::new(self.rows.len(), self.env.pose(), self.env.observation(), cmd);
+        let row = DemoRow::new(self.rows.len(), self.env.world().pose(), self.env.observation(), cmd);
         if self.recording
             && let Some(p) = self.pending.take()
         {
@@ -245,10 +246,10 @@ impl Teleop {
             }
         }
         let t = self.env.step(cmd, &mut self.rng);
-        self.after_move(t.contact, t.moved_cm, status);
+        self.after_move(t.contact, t.moved_cm, t.reached, status);
     }
 
-    fn after_move(&mut self, contact: bool, moved: f64, status: &mut String) {
+    fn after_move(&mut self, contact: bool, moved: f64, reached: bool, status: &mut String) {
         if contact {
             self.collisions += 1;
             self.flash = FLASH_FRAMES;
@@ -263,19 +264,20 @@ impl Teleop {
                 self.held = None;
             }
         }
-        self.trail.push(self.env.pose().pos());
-        if self.env.at_goal() {
+        self.trail.push(self.env.world().pose().pos());
+        if reached {
             self.goals += 1;
-            if let Some(g) = self.env.draw_goal(&mut self.rng) {
-                self.env.set_goal(g);
-            }
+            // With no room for another goal, the leg goes on toward the one reached.
+            let _ = self.env.next_leg(&mut self.rng);
             *status = format!("goal {} reached; a new goal is drawn", self.goals);
         }
     }
 
     fn reset(&mut self, status: &mut String) {
-        let goal = self.env.draw_goal_from(self.start.pos(), &mut self.rng).unwrap_or(self.env.goal());
-        self.env.reset(self.start, goal, &mut self.rng);
+        if self.env.reset(Episode::At { pose: self.start, goal: None }, &mut self.rng).is_err() {
+            let goal = Some(self.env.goal());
+            let _ = self.env.reset(Episode::At { pose: self.start, goal }, &mut self.rng);
+        }
         self.trail.clear();
         self.trail.push(self.start.pos());
         *status = "back at the start, new goal".into();
