@@ -19,10 +19,11 @@ from typing import Any, Optional, Sequence
 import gymnasium
 
 from . import _sfsl
-from .env import CANDIDATES, EPuckNavigationEnv, EPuckNavigationVectorEnv
+from .env import CANDIDATES, MAX_ROTATION_DEG, EPuckNavigationEnv, EPuckNavigationVectorEnv
 
 __all__ = [
     "CANDIDATES",
+    "MAX_ROTATION_DEG",
     "Controller",
     "EPuckNavigationEnv",
     "EPuckNavigationVectorEnv",

@@ -23,7 +23,9 @@ from . import _sfsl
 #: The paper's 13 candidate rotations in degrees; ``Discrete(13)`` action k is CANDIDATES[k].
 CANDIDATES = np.array(_sfsl.candidates(), dtype=np.float64)
 
-_IR_MAX = 3500.0
+_IR_MAX = _sfsl.ir_max()
+#: The action space's bound: a continuous action is a rotation within ±MAX_ROTATION_DEG.
+MAX_ROTATION_DEG = _sfsl.max_rotation_deg()
 
 
 def _spaces(observation: str, action: str) -> "tuple[spaces.Box, spaces.Space]":
@@ -37,7 +39,7 @@ def _spaces(observation: str, action: str) -> "tuple[spaces.Box, spaces.Space]":
         raise ValueError(f"observation must be 'raw' or 'grouped', got {observation!r}")
     obs_space = spaces.Box(low=low, high=high, dtype=np.float64)
     if action == "continuous":
-        act_space: spaces.Space = spaces.Box(low=-45.0, high=45.0, shape=(1,), dtype=np.float64)
+        act_space: spaces.Space = spaces.Box(low=-MAX_ROTATION_DEG, high=MAX_ROTATION_DEG, shape=(1,), dtype=np.float64)
     elif action == "discrete":
         act_space = spaces.Discrete(len(CANDIDATES))
     else:

@@ -17,8 +17,9 @@ use sfsl::experiment::setup::{self, Inputs, Sources};
 use sfsl::experiment::{Keep, SavedController, run_batch};
 use sfsl::learn::CANDIDATES;
 use sfsl::seeds::{SimRng, rng_for, stream};
-use sfsl::sim::{Arena, Groups};
-use sfsl::task::Episode;
+use sfsl::sim::Arena;
+use sfsl::sim::ir::IR_MAX;
+use sfsl::task::{Episode, MAX_ROTATION_DEG};
 use sfsl::{Agent, Config, Error, InputError, Method, Observation};
 
 /// An input error as Python's ValueError, with the same message (file, line, column).
@@ -340,8 +341,7 @@ impl NativeController {
         }
         let mut raw = [0.0; 8];
         raw.copy_from_slice(&obs[..8]);
-        let groups = Groups::from_readings(&raw);
-        let o = Observation { raw, groups, theta_deg: obs[8], behaviour: Behaviour::select(&groups, self.threshold) };
+        let o = Observation::from_raw(&raw, obs[8], self.threshold);
         Ok(self.agent.act(&o, &mut self.rng))
     }
 
@@ -396,6 +396,18 @@ fn candidates() -> Vec<f64> {
     CANDIDATES.to_vec()
 }
 
+/// The action space's bound: a rotation is within ±this many degrees.
+#[pyfunction]
+fn max_rotation_deg() -> f64 {
+    MAX_ROTATION_DEG
+}
+
+/// The largest raw IR reading.
+#[pyfunction]
+fn ir_max() -> f64 {
+    IR_MAX
+}
+
 #[pymodule]
 fn _sfsl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeEnv>()?;
@@ -403,6 +415,8 @@ fn _sfsl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeController>()?;
     m.add_function(wrap_pyfunction!(run_batch_json, m)?)?;
     m.add_function(wrap_pyfunction!(candidates, m)?)?;
+    m.add_function(wrap_pyfunction!(max_rotation_deg, m)?)?;
+    m.add_function(wrap_pyfunction!(ir_max, m)?)?;
     let info = PyDict::new(m.py());
     info.set_item("version", env!("CARGO_PKG_VERSION"))?;
     m.add("build", info)?;

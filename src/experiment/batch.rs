@@ -10,7 +10,7 @@ use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::protocol::{EpisodeRecord, Learning, RouteResult, run_tests};
+use super::protocol::{EpisodeRecord, Learning, RouteResult, TestSummary, run_tests};
 use super::sampled::Sampled;
 use super::saved::SavedController;
 use crate::agent::{Agent, Method};
@@ -242,26 +242,17 @@ fn run_with(
             t.path = Vec::new();
         }
     }
-    let reached: Vec<&RouteResult> = tests.iter().filter(|t| t.reached).collect();
-    let test_distance_cm = if reached.is_empty() {
-        None
-    } else {
-        Some(reached.iter().map(|t| t.distance_cm).sum::<f64>() / reached.len() as f64)
-    };
-    let mut missed = super::missed::MissCounts::default();
-    for m in tests.iter().filter_map(|t| t.missed) {
-        missed.add(m);
-    }
+    let t = TestSummary::of(&tests);
     let summary = RunSummary {
         seed,
         ldi: learned.as_ref().map(|l| l.ldi),
         train_failures: learned.as_ref().map(|l| l.train_failures),
         early_failures: learned.as_ref().map(|l| l.early_failures),
-        test_failures: tests.iter().map(|t| t.failures).sum(),
-        test_reached: reached.len() as u32,
-        test_routes: tests.len() as u32,
-        test_distance_cm,
-        missed,
+        test_failures: t.failures,
+        test_reached: t.reached,
+        test_routes: t.routes,
+        test_distance_cm: t.mean_distance_cm,
+        missed: t.missed,
     };
     let (episodes, rule23, controller) = match learned {
         Some(l) => (l.episodes, l.trace, l.controller),

@@ -15,6 +15,8 @@ pub use batch::{
     BatchResult, Demos, Detail, Experiment, Keep, MethodResult, PER_RUN_PAIRS, RunResult, RunSummary, SaveControllers,
     initial_agent, run_batch, run_one, run_seed,
 };
-pub use protocol::{Checkpoint, EpisodeRecord, Learning, RouteResult, StepOutcome, control_step, run_route, run_tests};
+pub use protocol::{
+    Checkpoint, EpisodeRecord, Learning, RouteResult, StepOutcome, TestSummary, control_step, run_route, run_tests,
+};
 pub use saved::SavedController;
 pub use setup::{Inputs, Labels, Sources};

@@ -332,6 +332,44 @@ pub struct RouteResult {
     pub missed: Option<super::missed::Miss>,
 }
 
+/// What the greedy test phase measured over its routes (Section 5, Table 1): Failure
+/// Rate 2, the routes reached, their mean traversed distance, and why the others were
+/// missed. The batch, `sfsl test`, and the workbench's test and compare screens all
+/// summarise their routes here.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TestSummary {
+    /// Failure Rate 2: the failures of all the routes.
+    pub failures: u32,
+    /// Routes that reached their goal.
+    pub reached: u32,
+    /// Routes driven.
+    pub routes: u32,
+    /// Mean traversed distance of the reached routes (None when none was reached).
+    pub mean_distance_cm: Option<f64>,
+    /// The missed routes by cause.
+    pub missed: super::missed::MissCounts,
+}
+
+impl TestSummary {
+    /// The summary of `routes`.
+    pub fn of(routes: &[RouteResult]) -> TestSummary {
+        let mut s = TestSummary { routes: routes.len() as u32, ..TestSummary::default() };
+        let mut distance = 0.0;
+        for r in routes {
+            s.failures += r.failures;
+            if r.reached {
+                s.reached += 1;
+                distance += r.distance_cm;
+            }
+            if let Some(m) = r.missed {
+                s.missed.add(m);
+            }
+        }
+        s.mean_distance_cm = (s.reached > 0).then(|| distance / f64::from(s.reached));
+        s
+    }
+}
+
 /// Drives `agent` (not learning) along route `route` of `arena`, the test arena at
 /// position `arena_index`, with the run seed's `[TEST, arena_index, route]` stream.
 pub fn run_route(

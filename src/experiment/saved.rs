@@ -39,14 +39,14 @@ use std::sync::Arc;
 use super::protocol::{Checkpoint, EpisodeRecord, Learning, RouteResult, run_tests};
 use crate::agent::{Agent, Consequents, Controller, Method, test_agent};
 use crate::config::{Config, FuzzyConfig};
-use crate::control::Behaviour;
 use crate::control::fuzzy::{Antecedents, N_RULES};
+use crate::control::{Behaviour, clamp_rotation, seek_command};
 use crate::error::{Error, InputError};
 use crate::files::{read_text_limited, write_atomic};
 use crate::learn::{CANDIDATES, N_CAND, Worths, fsl};
 use crate::sim::Arena;
 use crate::sim::arena::fnv1a;
-use crate::sim::ir::Groups;
+use crate::task::Observation;
 
 /// The version of the format this code writes and reads.
 pub const SCHEMA: u32 = 1;
@@ -361,18 +361,13 @@ impl SavedController {
     /// number counts as 0). This is the function the C export computes.
     pub fn rotation(&self, ir: &[f64; 8], theta_deg: f64) -> f64 {
         let q = self.robot_consequents();
-        let mut raw = [0.0; 8];
-        for (r, v) in raw.iter_mut().zip(ir) {
-            *r = if v.is_finite() { v.clamp(0.0, 3500.0) } else { 0.0 };
-        }
-        let g = Groups::from_readings(&raw);
-        let theta = if theta_deg.is_finite() { theta_deg.clamp(-180.0, 180.0) } else { 0.0 };
         let s = &self.controller;
-        if Behaviour::select(&g, s.detect_threshold) == Behaviour::Seek {
-            return theta.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg);
+        let obs = Observation::from_raw(ir, theta_deg, s.detect_threshold);
+        if obs.behaviour == Behaviour::Seek {
+            return seek_command(obs.theta_deg, s.seek_max_turn_deg);
         }
-        let firing = s.controller().antecedents.firing(&g, theta);
-        firing.iter().map(|(i, mu)| mu * q[i]).sum::<f64>().clamp(-45.0, 45.0)
+        let firing = s.controller().antecedents.firing(&obs.groups, obs.theta_deg);
+        clamp_rotation(firing.iter().map(|(i, mu)| mu * q[i]).sum::<f64>())
     }
 
     /// The greedy test of this controller on every route of `tests`, once per seed of

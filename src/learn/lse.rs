@@ -7,6 +7,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::Pair;
+use crate::control::clamp_rotation;
 use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
 
 /// The fitted consequents and what the fit looked like.
@@ -24,7 +25,7 @@ pub struct LseFit {
 impl LseFit {
     /// The controller's output, a = sum_i mu_i q_i, clamped to [-45, 45].
     pub fn action(&self, firing: &Firing) -> f64 {
-        firing.iter().map(|(r, m)| m * self.q[r]).sum::<f64>().clamp(-45.0, 45.0)
+        clamp_rotation(firing.iter().map(|(r, m)| m * self.q[r]).sum::<f64>())
     }
 }
 

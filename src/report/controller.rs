@@ -7,8 +7,8 @@ use std::fmt::Write as _;
 
 use super::stats::summarize;
 use crate::control::fuzzy::{N_RULES, describe_rule};
-use crate::experiment::RouteResult;
 use crate::experiment::saved::{SavedController, best_candidates};
+use crate::experiment::{RouteResult, TestSummary};
 use crate::learn::CANDIDATES;
 
 /// One route of one test run.
@@ -37,17 +37,13 @@ pub struct TestRun {
 
 impl TestRun {
     pub fn new(seed: u64, routes: &[RouteResult]) -> TestRun {
-        let reached: Vec<f64> = routes.iter().filter(|r| r.reached).map(|r| r.distance_cm).collect();
+        let t = TestSummary::of(routes);
         TestRun {
             seed,
-            test_failures: routes.iter().map(|r| r.failures).sum(),
-            test_reached: reached.len() as u32,
-            test_routes: routes.len() as u32,
-            test_distance_cm: if reached.is_empty() {
-                None
-            } else {
-                Some(reached.iter().sum::<f64>() / reached.len() as f64)
-            },
+            test_failures: t.failures,
+            test_reached: t.reached,
+            test_routes: t.routes,
+            test_distance_cm: t.mean_distance_cm,
             routes: routes
                 .iter()
                 .map(|r| RouteRow {

@@ -56,8 +56,14 @@ impl Observation {
     /// controller's rotation and the Python controller all build it here.
     pub fn from_raw(raw: &[f64; 8], theta_deg: f64, detect_threshold: f64) -> Observation {
         let raw = raw.map(|v| if v.is_finite() { v.clamp(0.0, IR_MAX) } else { 0.0 });
-        let groups = Groups::from_readings(&raw);
         let theta_deg = if theta_deg.is_finite() { theta_deg.clamp(-180.0, 180.0) } else { 0.0 };
+        Observation::of_reading(raw, Groups::from_readings(&raw), theta_deg, detect_threshold)
+    }
+
+    /// The observation of a reading the simulator made (within range by construction,
+    /// its groups already taken): what [`Observation::from_raw`] makes of it, without
+    /// the checks on the hot path.
+    fn of_reading(raw: [f64; 8], groups: Groups, theta_deg: f64, detect_threshold: f64) -> Observation {
         Observation { raw, groups, theta_deg, behaviour: Behaviour::select(&groups, detect_threshold) }
     }
 }
@@ -304,9 +310,9 @@ impl Env {
     }
 
     fn read<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        self.world.sense(rng);
+        let groups = self.world.sense(rng);
         let theta = goal_angle_deg(&self.world.pose(), self.goal);
-        self.obs = Observation::from_raw(&self.world.percept().raw, theta, self.detect_threshold);
+        self.obs = Observation::of_reading(self.world.percept().raw, groups, theta, self.detect_threshold);
     }
 
     /// The goal test: the robot's centre is less than the goal radius from the goal.

@@ -19,7 +19,7 @@ use std::time::{Duration, Instant};
 use super::learn::{FAST_BUDGET, Learn, SPEEDS};
 use super::{Action, Ctx};
 use crate::agent::Method;
-use crate::experiment::{RouteResult, run_tests};
+use crate::experiment::{RouteResult, TestSummary, run_tests};
 use crate::tui::rule_view::View;
 use crate::tui::widgets::{DIM, LABEL, kv};
 
@@ -43,17 +43,16 @@ pub struct Row {
 impl Row {
     fn new(l: &Learn, tests: &[RouteResult]) -> Row {
         let r = l.learning();
-        let reached: Vec<&RouteResult> = tests.iter().filter(|t| t.reached).collect();
+        let t = TestSummary::of(tests);
         Row {
             method: l.method(),
             ldi: r.ldi(),
             train_failures: r.total_failures(),
             early_failures: r.early_failures(),
-            test_failures: tests.iter().map(|t| t.failures).sum(),
-            test_reached: reached.len() as u32,
-            test_routes: tests.len() as u32,
-            test_distance_cm: (!reached.is_empty())
-                .then(|| reached.iter().map(|t| t.distance_cm).sum::<f64>() / reached.len() as f64),
+            test_failures: t.failures,
+            test_reached: t.reached,
+            test_routes: t.routes,
+            test_distance_cm: t.mean_distance_cm,
         }
     }
 }

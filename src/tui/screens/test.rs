@@ -11,7 +11,7 @@ use ratatui::widgets::{Block, Paragraph, Widget};
 
 use super::{Action, Ctx};
 use crate::agent::Method;
-use crate::experiment::RouteResult;
+use crate::experiment::{RouteResult, TestSummary};
 use crate::tui::arena_view::{ArenaView, GOAL, PathLayer, START, TRAIL};
 use crate::tui::widgets::{LABEL, fit_title, kv, split_side};
 
@@ -147,15 +147,13 @@ impl Test {
             };
             lines.push(Line::from(Span::styled(row, st)));
         }
-        let reached: Vec<&RouteResult> = self.results.iter().filter(|r| r.reached).collect();
-        let fails: u32 = self.results.iter().map(|r| r.failures).sum();
+        let t = TestSummary::of(&self.results);
         lines.push(Line::raw(""));
         lines.push(kv(&[
-            ("Failure Rate 2", fails.to_string()),
-            ("reached", format!("{} / {}", reached.len(), self.results.len())),
+            ("Failure Rate 2", t.failures.to_string()),
+            ("reached", format!("{} / {}", t.reached, t.routes)),
         ]));
-        if !reached.is_empty() {
-            let d = reached.iter().map(|r| r.distance_cm).sum::<f64>() / reached.len() as f64;
+        if let Some(d) = t.mean_distance_cm {
             lines.push(kv(&[("Avg. Distance", format!("{d:.1} cm"))]));
         }
         lines.push(Line::raw(""));
