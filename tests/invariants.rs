@@ -117,7 +117,7 @@ mod controller {
     use proptest::prelude::*;
     use rand::SeedableRng;
     use sfsl::config::FuzzyConfig;
-    use sfsl::control::fuzzy::{Antecedents, Firing, Inputs};
+    use sfsl::control::fuzzy::{Antecedents, Firing, Normalised};
     use sfsl::learn::fsl::{self, N_CAND, Worths};
     use sfsl::learn::init;
     use sfsl::learn::{CANDIDATES, Pair};
@@ -141,7 +141,7 @@ mod controller {
 
         #[test]
         fn firing_strengths_are_a_partition_of_unity(l in sensor(), f in sensor(), r in sensor(), t in theta()) {
-            let firing = Firing::new(&Inputs::new(&Groups { left: l, front: f, right: r }, t, 2500.0), &FuzzyConfig::default());
+            let firing = Firing::new(&Normalised::new(&Groups { left: l, front: f, right: r }, t, 2500.0), &FuzzyConfig::default());
             prop_assert!(firing.len >= 1 && firing.len <= 16);
             let mut sum = 0.0;
             for (_, mu) in firing.iter() {
@@ -154,7 +154,7 @@ mod controller {
         #[test]
         fn output_stays_within_candidates(l in sensor(), f in sensor(), r in sensor(), t in theta(),
                                           ws in prop::collection::vec(worth(), 24 * N_CAND), seed in any::<u64>()) {
-            let firing = Firing::new(&Inputs::new(&Groups { left: l, front: f, right: r }, t, 2500.0), &FuzzyConfig::default());
+            let firing = Firing::new(&Normalised::new(&Groups { left: l, front: f, right: r }, t, 2500.0), &FuzzyConfig::default());
             let mut w = Worths::default();
             for (k, v) in ws.iter().enumerate() {
                 w.0[k / N_CAND][k % N_CAND] = *v;
@@ -175,7 +175,7 @@ mod controller {
             let p = fsl::softmax(mu, &row, t);
             prop_assert!(p.iter().all(|v| v.is_finite() && *v >= 0.0));
             prop_assert!((p.iter().sum::<f64>() - 1.0).abs() < 1e-9);
-            let firing = Firing::new(&Inputs { left: 0.3, front: 0.6, right: 1.0, theta: 0.4 }, &FuzzyConfig::default());
+            let firing = Firing::new(&Normalised([0.4, 0.6, 1.0, 0.3]), &FuzzyConfig::default());
             let mut w = Worths::default();
             for (rule, _) in firing.iter() {
                 w.0[rule] = row;

@@ -24,6 +24,8 @@ from . import _sfsl
 CANDIDATES = np.array(_sfsl.candidates(), dtype=np.float64)
 
 _IR_MAX = _sfsl.ir_max()
+#: The sensor groups of Eq. 7, in the order of the ``"grouped"`` observation (then theta).
+GROUP_NAMES = tuple(_sfsl.group_names())
 #: The action space's bound: a continuous action is a rotation within ±MAX_ROTATION_DEG.
 MAX_ROTATION_DEG = _sfsl.max_rotation_deg()
 
@@ -33,8 +35,8 @@ def _spaces(observation: str, action: str) -> "tuple[spaces.Box, spaces.Space]":
         low = np.array([0.0] * 8 + [-180.0])
         high = np.array([_IR_MAX] * 8 + [180.0])
     elif observation == "grouped":
-        low = np.array([0.0, 0.0, 0.0, -180.0])
-        high = np.array([_IR_MAX, _IR_MAX, _IR_MAX, 180.0])
+        low = np.array([0.0] * len(GROUP_NAMES) + [-180.0])
+        high = np.array([_IR_MAX] * len(GROUP_NAMES) + [180.0])
     else:
         raise ValueError(f"observation must be 'raw' or 'grouped', got {observation!r}")
     obs_space = spaces.Box(low=low, high=high, dtype=np.float64)

@@ -18,7 +18,7 @@ use sfsl::experiment::{Keep, SavedController, run_batch};
 use sfsl::learn::CANDIDATES;
 use sfsl::seeds::{SimRng, rng_for, stream};
 use sfsl::sim::Arena;
-use sfsl::sim::ir::IR_MAX;
+use sfsl::sim::ir::{GROUPS, IR_MAX};
 use sfsl::task::{Episode, MAX_ROTATION_DEG};
 use sfsl::{Agent, Config, Error, InputError, Method, Observation};
 
@@ -42,7 +42,8 @@ fn load_config(config: Option<PathBuf>, noise: bool) -> PyResult<Config> {
 /// the paper's three groups and theta.
 fn obs_values(o: &Observation, grouped: bool, out: &mut Vec<f64>) {
     if grouped {
-        out.extend_from_slice(&[o.groups.left, o.groups.front, o.groups.right, o.theta_deg]);
+        out.extend_from_slice(&o.groups.values());
+        out.push(o.theta_deg);
     } else {
         out.extend_from_slice(&o.raw);
         out.push(o.theta_deg);
@@ -274,7 +275,7 @@ impl NativeVecEnv {
         if actions.len() != 8 * n {
             return Err(PyValueError::new_err(format!("expected {n} actions as f64, got {} bytes", actions.len())));
         }
-        let width = if self.grouped { 4 } else { 9 };
+        let width = if self.grouped { GROUPS.len() + 1 } else { 9 };
         let mut obs = Vec::with_capacity(n * width);
         let mut finals = Vec::new();
         let mut rewards = Vec::with_capacity(n);
@@ -402,6 +403,12 @@ fn max_rotation_deg() -> f64 {
     MAX_ROTATION_DEG
 }
 
+/// The sensor groups of Eq. 7, in the order of the grouped observation.
+#[pyfunction]
+fn group_names() -> Vec<&'static str> {
+    GROUPS.iter().map(|g| g.name).collect()
+}
+
 /// The largest raw IR reading.
 #[pyfunction]
 fn ir_max() -> f64 {
@@ -417,6 +424,7 @@ fn _sfsl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(candidates, m)?)?;
     m.add_function(wrap_pyfunction!(max_rotation_deg, m)?)?;
     m.add_function(wrap_pyfunction!(ir_max, m)?)?;
+    m.add_function(wrap_pyfunction!(group_names, m)?)?;
     let info = PyDict::new(m.py());
     info.set_item("version", env!("CARGO_PKG_VERSION"))?;
     m.add("build", info)?;

@@ -6,7 +6,7 @@ pub mod fuzzy;
 pub mod reward;
 
 pub use behaviour::{Behaviour, seek_command};
-pub use fuzzy::{Firing, N_RULES, describe_rule};
+pub use fuzzy::{Firing, N_RULES, describe_rule, short_rule};
 pub use reward::{Reward, closeness, reward};
 
 /// The action space: a rotation in degrees, controller convention (+ clockwise), within

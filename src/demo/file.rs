@@ -16,14 +16,25 @@ use std::path::{Path, PathBuf};
 
 use crate::config::RowSelection;
 use crate::control::Behaviour;
+use crate::control::MAX_ROTATION_DEG;
 use crate::error::{Error, InputError, io_error};
 use crate::files::regular_file;
 use crate::learn::Pair;
+use crate::sim::ir::{GROUPS, IR_MAX};
 use crate::sim::{Groups, Pose};
 use crate::task::Observation;
+use std::sync::LazyLock;
 
-pub const HEADER: [&str; 10] =
-    ["t", "x_cm", "y_cm", "heading_deg", "s_left", "s_front", "s_right", "theta_deg", "action_deg", "mode"];
+/// The columns: the pose, then one `s_NAME` per sensor group of Eq. 7 ([`GROUPS`]'s
+/// order), the goal angle, the command and the mode.
+pub static HEADER: LazyLock<Vec<String>> = LazyLock::new(|| {
+    let pose = ["t", "x_cm", "y_cm", "heading_deg"].map(String::from);
+    let groups = GROUPS.iter().map(|g| format!("s_{}", g.name));
+    pose.into_iter().chain(groups).chain(["theta_deg", "action_deg", "mode"].map(String::from)).collect()
+});
+
+/// The numeric columns before the groups' (t, x, y, heading).
+const POSE_COLUMNS: usize = 4;
 
 /// Largest demonstration file read.
 pub const MAX_DEMO_BYTES: u64 = 64 << 20;
@@ -62,19 +73,17 @@ impl DemoRow {
         Pair { groups: self.groups, theta_deg: self.theta_deg, action_deg: self.action_deg }
     }
 
-    fn fields(&self) -> [String; 10] {
-        [
+    fn fields(&self) -> Vec<String> {
+        let pose = [
             format!("{}", self.t),
             format!("{:.3}", self.x_cm),
             format!("{:.3}", self.y_cm),
             format!("{:.2}", self.heading_deg),
-            format!("{:.1}", self.groups.left),
-            format!("{:.1}", self.groups.front),
-            format!("{:.1}", self.groups.right),
-            format!("{:.3}", self.theta_deg),
-            format!("{:.3}", self.action_deg),
-            self.mode.as_str().to_string(),
-        ]
+        ];
+        let groups = self.groups.values().map(|v| format!("{v:.1}"));
+        let rest =
+            [format!("{:.3}", self.theta_deg), format!("{:.3}", self.action_deg), self.mode.as_str().to_string()];
+        pose.into_iter().chain(groups).chain(rest).collect()
     }
 }
 
@@ -180,7 +189,7 @@ impl DemoWriter {
     }
 
     fn header(&mut self) -> Result<(), Error> {
-        self.out.write_record(HEADER).map_err(|e| csv_write(&self.path, e))?;
+        self.out.write_record(HEADER.iter()).map_err(|e| csv_write(&self.path, e))?;
         self.out.flush().map_err(|e| Error::io(&self.path, "write", e))
     }
 
@@ -283,7 +292,7 @@ pub fn parse<R: Read>(path: &Path, reader: R) -> Result<Vec<DemoRow>, InputError
         let n = record.position().map_or(0, |p| p.line() as usize);
         if !header_seen {
             header_seen = true;
-            if !record.iter().eq(HEADER.iter().copied()) {
+            if !record.iter().eq(HEADER.iter().map(String::as_str)) {
                 let found = record.iter().collect::<Vec<_>>().join(",");
                 return Err(InputError::at_line(
                     path,
@@ -316,44 +325,39 @@ fn parse_row(record: &csv::StringRecord) -> Result<DemoRow, String> {
     if cols.len() != HEADER.len() {
         return Err(format!("expected {} columns, found {}", HEADER.len(), cols.len()));
     }
-    let mut v = [0.0f64; 9];
-    for k in 0..9 {
-        let x: f64 = cols[k]
+    // Every column but the mode is a finite number.
+    let mut v = vec![0.0f64; HEADER.len() - 1];
+    for (k, x) in v.iter_mut().enumerate() {
+        *x = cols[k]
             .parse()
             .map_err(|_| format!("column {} (`{}`) is not a number: `{}`", k + 1, HEADER[k], truncate(cols[k], 40)))?;
         if !x.is_finite() {
             return Err(format!("column {} (`{}`) is not finite: `{}`", k + 1, HEADER[k], cols[k]));
         }
-        v[k] = x;
     }
-    for (k, name) in [(4, "s_left"), (5, "s_front"), (6, "s_right")] {
-        if !(0.0..=3500.0).contains(&v[k]) {
-            return Err(format!("{name} = {} is outside [0, 3500]", v[k]));
+    let mut groups = Groups::default();
+    for (k, g) in GROUPS.iter().enumerate() {
+        let x = v[POSE_COLUMNS + k];
+        if !(0.0..=IR_MAX).contains(&x) {
+            return Err(format!("s_{} = {x} is outside [0, {IR_MAX}]", g.name));
         }
+        (g.set)(&mut groups, x);
     }
-    if !(-180.0..=180.0).contains(&v[7]) {
-        return Err(format!("theta_deg = {} is outside [-180, 180]", v[7]));
+    let (theta_deg, action_deg) = (v[POSE_COLUMNS + GROUPS.len()], v[POSE_COLUMNS + GROUPS.len() + 1]);
+    if !(-180.0..=180.0).contains(&theta_deg) {
+        return Err(format!("theta_deg = {theta_deg} is outside [-180, 180]"));
     }
-    if !(-45.0..=45.0).contains(&v[8]) {
-        return Err(format!("action_deg = {} is outside [-45, 45]", v[8]));
+    if !(-MAX_ROTATION_DEG..=MAX_ROTATION_DEG).contains(&action_deg) {
+        return Err(format!("action_deg = {action_deg} is outside [-{MAX_ROTATION_DEG}, {MAX_ROTATION_DEG}]"));
     }
-    let mode = match cols[9] {
+    let mode = match cols[HEADER.len() - 1] {
         "avoid" => Behaviour::Avoid,
         "seek" => Behaviour::Seek,
         other => {
             return Err(format!("mode must be `avoid` or `seek`, found `{}`", truncate(other, 40)));
         }
     };
-    Ok(DemoRow {
-        t: v[0],
-        x_cm: v[1],
-        y_cm: v[2],
-        heading_deg: v[3],
-        groups: Groups { left: v[4], front: v[5], right: v[6] },
-        theta_deg: v[7],
-        action_deg: v[8],
-        mode,
-    })
+    Ok(DemoRow { t: v[0], x_cm: v[1], y_cm: v[2], heading_deg: v[3], groups, theta_deg, action_deg, mode })
 }
 
 #[cfg(test)]

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use super::file::{DemoRow, DemoWriter, MAX_DEMO_ROWS};
 use crate::config::Config;
 use crate::control::clamp_rotation;
-use crate::control::fuzzy::Antecedents;
+use crate::control::fuzzy::{Antecedents, LEFT, RIGHT};
 use crate::error::{Error, InputError};
 use crate::seeds::{rng_for, stream};
 use crate::sim::{Arena, Groups};
@@ -50,7 +50,7 @@ impl Supervisor {
         } else if detected {
             let x = Antecedents::new(cfg).inputs(g, theta_deg);
             // Obstacle on the right (positive theta side) or on the left.
-            let (free_sign, x_side) = if g.right >= g.left { (-1.0, x.right) } else { (1.0, x.left) };
+            let (free_sign, x_side) = if g.right >= g.left { (-1.0, x.0[RIGHT]) } else { (1.0, x.0[LEFT]) };
             if theta_deg * free_sign > 0.0 {
                 theta_deg.clamp(-s.seek_max_turn_deg, s.seek_max_turn_deg) + noise(s.avoid_noise_deg, rng)
             } else {

@@ -15,8 +15,80 @@
 //! candidates goes to the one nearest 0° ([`crate::experiment::saved::robot_pick`]).
 
 use super::literal;
-use crate::control::fuzzy::{N_RULES, describe_rule};
+use crate::control::MAX_ROTATION_DEG;
+use crate::control::fuzzy::{INPUTS, Input, MAX_FIRING, N_INPUTS, N_RULES, STRIDES, Source, Terms, describe_rule};
 use crate::experiment::SavedController;
+use crate::sim::ir::{GROUPS, IR_MAX};
+
+/// An input's name as a C identifier ("θ" is "theta").
+fn ident(input: &Input) -> String {
+    input.name.replace('θ', "theta")
+}
+
+/// The C of Eq. 7's groups, each the largest of its sensors.
+fn groups_code() -> String {
+    let mut out = String::new();
+    for g in &GROUPS {
+        let mut e = format!("ps[{}]", g.sensors[0]);
+        for i in &g.sensors[1..] {
+            e = format!("sfsl_max({e}, ps[{i}])");
+        }
+        out.push_str(&format!("    {} = {e};\n", g.name));
+    }
+    out
+}
+
+/// The C of each input's normalisation and memberships, into `m_NAME`.
+fn inputs_code() -> String {
+    let mut out = String::new();
+    for input in &INPUTS {
+        let m = format!("m_{}", ident(input));
+        let x = match input.source {
+            Source::Group { group, gain } => {
+                format!("sfsl_clamp({} * {} / SFSL_FAILURE_N, 0.0, 1.0)", literal(gain), GROUPS[group].name)
+            }
+            Source::Theta => "sfsl_clamp(theta / 180.0, -1.0, 1.0)".to_string(),
+        };
+        match input.terms {
+            Terms::NearFar => out.push_str(&format!("    sfsl_near_far({x}, {m});\n")),
+            Terms::Triangles => out.push_str(&format!("    sfsl_triangles({x}, {m});\n")),
+        }
+    }
+    out
+}
+
+/// The C of the grid's loops: every rule whose inputs' terms all have a membership
+/// above zero, in rule order, its strength the product taken input by input.
+fn rules_code() -> String {
+    let mut out = String::new();
+    let mut pad = String::from("    ");
+    for (k, input) in INPUTS.iter().enumerate() {
+        let m = format!("m_{}", ident(input));
+        out.push_str(&format!("{pad}for (i[{k}] = 0; i[{k}] < {}; i[{k}]++) {{\n", input.terms.count()));
+        out.push_str(&format!("{pad}    if ({m}[i[{k}]] <= 0.0) continue;\n"));
+        pad.push_str("    ");
+    }
+    let product: Vec<String> = INPUTS.iter().enumerate().map(|(k, p)| format!("m_{}[i[{k}]]", ident(p))).collect();
+    let index: Vec<String> = STRIDES.iter().enumerate().map(|(k, s)| format!("{s} * i[{k}]")).collect();
+    out.push_str(&format!("{pad}double m = {};\n", product.join(" * ")));
+    out.push_str(&format!("{pad}if (m > 0.0 && n < SFSL_MAX_FIRING) {{\n"));
+    out.push_str(&format!("{pad}    rule[n] = {};\n", index.join(" + ")));
+    out.push_str(&format!("{pad}    mu[n] = m;\n{pad}    n++;\n{pad}    sum += m;\n{pad}}}\n"));
+    for _ in 0..N_INPUTS {
+        pad.truncate(pad.len() - 4);
+        out.push_str(&format!("{pad}}}\n"));
+    }
+    out
+}
+
+/// The rule numbering in words, for the header: "1 + 8 theta + 4 front + ..., with
+/// theta in (Neg, Zero, Pos), ...".
+fn numbering_comment() -> String {
+    let sum: Vec<String> = INPUTS.iter().zip(STRIDES).map(|(p, s)| format!("{s} {}", ident(p))).collect();
+    let terms: Vec<String> =
+        INPUTS.iter().map(|p| format!("{} in ({})", ident(p), p.terms.names().join(", "))).collect();
+    format!("Rule i (1-based) = 1 + {}, each the index of the input's term:\n * {}.", sum.join(" + "), terms.join(", "))
+}
 
 /// The C source of `saved`; `from` names the controller file in the header comment.
 pub fn source(saved: &SavedController, from: &str) -> String {
@@ -34,6 +106,16 @@ pub fn source(saved: &SavedController, from: &str) -> String {
     } else {
         "the least-squares consequents"
     };
+    let group_words: Vec<String> = GROUPS
+        .iter()
+        .map(|g| {
+            let ps: Vec<String> = g.sensors.iter().map(|i| format!("ps{i}")).collect();
+            format!("{} = max({})", g.name, ps.join(", "))
+        })
+        .collect();
+    let names: Vec<&str> = GROUPS.iter().map(|g| g.name).collect();
+    let sensed: Vec<String> = names.iter().map(|g| format!("{g} >= SFSL_DETECT")).collect();
+    let memberships: Vec<String> = INPUTS.iter().map(|p| format!("m_{}[{}]", ident(p), p.terms.count())).collect();
     format!(
         r#"/* SFSL obstacle-avoidance controller for an e-puck, written by sfsl {version}.
  *
@@ -45,29 +127,32 @@ pub fn source(saved: &SavedController, from: &str) -> String {
  *     double sfsl_rotation(const double ir[8], double theta_deg);
  *
  * where ir[0..7] are the proximity sensors ps0..ps7 on the model's scale (0 = nothing
- * within 5 cm .. 3500 = touching; Webots' e-puck reads 0..4095: multiply by 3500/4095),
+ * within 5 cm .. {ir_max} = touching; Webots' e-puck reads 0..4095: multiply by {ir_max}/4095),
  * and theta_deg is the goal's bearing from the heading in degrees, positive when the goal
  * is to the right (clockwise), within [-180, 180]. It returns the rotation to make in
- * place before the next 1 cm step forward: degrees, positive clockwise, within [-45, 45].
- * Readings outside 0..3500 are clamped and a reading that is not a number counts as 0.
+ * place before the next 1 cm step forward: degrees, positive clockwise, within
+ * [-{max_rot}, {max_rot}]. Readings outside 0..{ir_max} are clamped and a reading that is not a
+ * number counts as 0.
  *
- * When no sensor group (front = max(ps0, ps7), right = max(ps1, ps2),
- * left = max(ps5, ps6)) reaches SFSL_DETECT, the robot seeks the goal (theta clamped
- * to +-SFSL_SEEK_MAX); otherwise the 24 fuzzy rules fire and the rotation is
+ * The sensor groups of Eq. 7:
+ *     {group_words}.
+ * When none reaches SFSL_DETECT, the robot seeks the goal (theta clamped to
+ * +-SFSL_SEEK_MAX); otherwise the {n_rules} fuzzy rules fire and the rotation is
  * sum_i mu_i q_i (Eq. 3), q_i being {what}.
  * Do not build with -ffast-math: the checks for numbers rely on IEEE arithmetic.
  */
 
-#define SFSL_N_RULES 24
-#define SFSL_MAX_FIRING 16
+#define SFSL_N_RULES {n_rules}
+#define SFSL_MAX_FIRING {max_firing}
 
 static const double SFSL_DETECT = {detect};
 static const double SFSL_SEEK_MAX = {seek};
 static const double SFSL_FAILURE_N = {failure_n};
 static const double SFSL_NEAR_FULL = {near_full};
+static const double SFSL_IR_MAX = {ir_max_lit};
+static const double SFSL_MAX_ROTATION = {max_rot_lit};
 
-/* Rule i (1-based) = 1 + 8 t + 4 f + 2 r + l, with t in (theta Neg, Zero, Pos) and
- * f, r, l in (Far, Near) for front, right and left. */
+/* {numbering} */
 static const double SFSL_CONSEQUENT[SFSL_N_RULES] = {{
 {rules}}};
 
@@ -95,64 +180,45 @@ static void sfsl_near_far(double x, double m[2])
     m[1] = n;
 }}
 
+/* Neg, Zero, Pos: triangles centred at -1, 0, 1 with half-width 1. */
+static void sfsl_triangles(double x, double m[3])
+{{
+    x = sfsl_clamp(x, -1.0, 1.0);
+    m[0] = sfsl_max(-x, 0.0);
+    m[1] = 1.0 - (x < 0.0 ? -x : x);
+    m[2] = sfsl_max(x, 0.0);
+}}
+
 double sfsl_rotation(const double ir[8], double theta_deg);
 
 double sfsl_rotation(const double ir[8], double theta_deg)
 {{
-    double ps[8], front, right, left, theta, x;
-    double mt[3], mf[2], mr[2], ml[2], mu[SFSL_MAX_FIRING];
+    double ps[8], {group_vars}, theta;
+    double {memberships}, mu[SFSL_MAX_FIRING];
     double sum = 0.0, out = 0.0;
-    int rule[SFSL_MAX_FIRING];
-    int i, n = 0, t, f, r, l;
+    int rule[SFSL_MAX_FIRING], i[{n_inputs}];
+    int k, n = 0;
 
-    for (i = 0; i < 8; i++) {{
-        ps[i] = sfsl_finite(ir[i]) ? sfsl_clamp(ir[i], 0.0, 3500.0) : 0.0;
+    for (k = 0; k < 8; k++) {{
+        ps[k] = sfsl_finite(ir[k]) ? sfsl_clamp(ir[k], 0.0, SFSL_IR_MAX) : 0.0;
     }}
-    front = sfsl_max(ps[0], ps[7]);
-    right = sfsl_max(ps[1], ps[2]);
-    left = sfsl_max(ps[5], ps[6]);
-    theta = sfsl_finite(theta_deg) ? sfsl_clamp(theta_deg, -180.0, 180.0) : 0.0;
+{groups}    theta = sfsl_finite(theta_deg) ? sfsl_clamp(theta_deg, -180.0, 180.0) : 0.0;
 
     /* Subsumption: nothing sensed, seek the goal. */
-    if (!(left >= SFSL_DETECT || front >= SFSL_DETECT || right >= SFSL_DETECT)) {{
+    if (!({sensed})) {{
         return sfsl_clamp(theta, -SFSL_SEEK_MAX, SFSL_SEEK_MAX);
     }}
 
-    /* Inputs normalised to the failure threshold, membership degrees. */
-    sfsl_near_far(sfsl_clamp(4.0 * left / SFSL_FAILURE_N, 0.0, 1.0), ml);
-    sfsl_near_far(sfsl_clamp(front / SFSL_FAILURE_N, 0.0, 1.0), mf);
-    sfsl_near_far(sfsl_clamp(4.0 * right / SFSL_FAILURE_N, 0.0, 1.0), mr);
-    x = sfsl_clamp(sfsl_clamp(theta / 180.0, -1.0, 1.0), -1.0, 1.0);
-    mt[0] = sfsl_max(-x, 0.0);
-    mt[1] = 1.0 - (x < 0.0 ? -x : x);
-    mt[2] = sfsl_max(x, 0.0);
-
+    /* Inputs normalised (the groups to the failure threshold), membership degrees. */
+{inputs}
     /* The firing rules (product t-norm), normalised to sum to 1. */
-    for (t = 0; t < 3; t++) {{
-        if (mt[t] <= 0.0) continue;
-        for (f = 0; f < 2; f++) {{
-            if (mf[f] <= 0.0) continue;
-            for (r = 0; r < 2; r++) {{
-                if (mr[r] <= 0.0) continue;
-                for (l = 0; l < 2; l++) {{
-                    double m = mt[t] * mf[f] * mr[r] * ml[l];
-                    if (m > 0.0 && n < SFSL_MAX_FIRING) {{
-                        rule[n] = 8 * t + 4 * f + 2 * r + l;
-                        mu[n] = m;
-                        n++;
-                        sum += m;
-                    }}
-                }}
-            }}
-        }}
-    }}
-    if (sum > 0.0) {{
-        for (i = 0; i < n; i++) mu[i] /= sum;
+{loops}    if (sum > 0.0) {{
+        for (k = 0; k < n; k++) mu[k] /= sum;
     }}
 
     /* Eq. 3: the weighted consequents. */
-    for (i = 0; i < n; i++) out += mu[i] * SFSL_CONSEQUENT[rule[i]];
-    return sfsl_clamp(out, -45.0, 45.0);
+    for (k = 0; k < n; k++) out += mu[k] * SFSL_CONSEQUENT[rule[k]];
+    return sfsl_clamp(out, -SFSL_MAX_ROTATION, SFSL_MAX_ROTATION);
 }}
 "#,
         version = env!("CARGO_PKG_VERSION"),
@@ -167,6 +233,21 @@ double sfsl_rotation(const double ir[8], double theta_deg)
         seek = literal(s.seek_max_turn_deg),
         failure_n = literal(s.failure_n),
         near_full = literal(s.near_full),
+        ir_max = IR_MAX,
+        ir_max_lit = literal(IR_MAX),
+        max_rot = MAX_ROTATION_DEG,
+        max_rot_lit = literal(MAX_ROTATION_DEG),
+        group_words = group_words.join(", "),
+        n_rules = N_RULES,
+        max_firing = MAX_FIRING,
+        n_inputs = N_INPUTS,
+        numbering = numbering_comment(),
+        group_vars = names.join(", "),
+        memberships = memberships.join(", "),
+        groups = groups_code(),
+        sensed = sensed.join(" || "),
+        inputs = inputs_code(),
+        loops = rules_code(),
     )
 }
 

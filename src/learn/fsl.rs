@@ -194,7 +194,7 @@ pub fn td_update(w: &mut Worths, choice: &Choice, reward: f64, q_next: f64, gamm
 mod tests {
     use super::*;
     use crate::config::FuzzyConfig;
-    use crate::control::fuzzy::Inputs;
+    use crate::control::fuzzy::Normalised;
     use rand::SeedableRng;
 
     #[test]
@@ -226,7 +226,7 @@ mod tests {
     #[test]
     fn eqs3_to_6_hand_worked() {
         // Two rules fire: theta = 0.5 (Zero 0.5, Pos 0.5), all sensors Far.
-        let f = Firing::new(&Inputs { left: 0.0, front: 0.0, right: 0.0, theta: 0.5 }, &FuzzyConfig::default());
+        let f = Firing::new(&Normalised([0.5, 0.0, 0.0, 0.0]), &FuzzyConfig::default());
         assert_eq!(f.len, 2);
         let (r1, r2) = (f.rules[0] as usize, f.rules[1] as usize);
         let mut w = Worths::default();

@@ -82,20 +82,62 @@ pub fn reading<R: Rng + ?Sized>(d: Option<f64>, noise: bool, rng: &mut R) -> f64
 /// The three groups of Eq. 7 from the eight readings.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Groups {
+    /// S_left = max(ps5, ps6).
     pub left: f64,
+    /// S_front = max(ps0, ps7).
     pub front: f64,
+    /// S_right = max(ps1, ps2).
     pub right: f64,
 }
+
+/// One group of Eq. 7: its name (the demonstration files' `s_NAME` column, the fuzzy
+/// inputs and the C export name it by it), the sensors whose maximum it is, and where
+/// [`Groups`] keeps it.
+#[derive(Clone, Copy)]
+pub struct Group {
+    /// The group's name: "left", "front", "right".
+    pub name: &'static str,
+    /// The sensors ps0..ps7 whose largest reading the group is.
+    pub sensors: &'static [usize],
+    /// The group's value in a [`Groups`].
+    pub get: fn(&Groups) -> f64,
+    /// Sets the group's value in a [`Groups`].
+    pub set: fn(&mut Groups, f64),
+}
+
+impl std::fmt::Debug for Group {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Group").field("name", &self.name).field("sensors", &self.sensors).finish_non_exhaustive()
+    }
+}
+
+/// Eq. 7, the one statement of the groups (in the order of the demonstration files'
+/// columns): a new group is a field of [`Groups`] and a line here.
+pub const GROUPS: [Group; 3] = [
+    Group { name: "left", sensors: &[5, 6], get: |g| g.left, set: |g, v| g.left = v },
+    Group { name: "front", sensors: &[0, 7], get: |g| g.front, set: |g, v| g.front = v },
+    Group { name: "right", sensors: &[1, 2], get: |g| g.right, set: |g, v| g.right = v },
+];
 
 impl Groups {
     /// Eq. 7: front = max(ps0, ps7), right = max(ps1, ps2), left = max(ps5, ps6).
     pub fn from_readings(ps: &[f64; 8]) -> Groups {
-        Groups { front: ps[0].max(ps[7]), right: ps[1].max(ps[2]), left: ps[5].max(ps[6]) }
+        let mut g = Groups::default();
+        for d in &GROUPS {
+            let v = d.sensors.iter().fold(f64::NEG_INFINITY, |m, &i| m.max(ps[i]));
+            (d.set)(&mut g, v);
+        }
+        g
+    }
+
+    /// The groups' values in the order of [`GROUPS`].
+    pub fn values(&self) -> [f64; GROUPS.len()] {
+        GROUPS.map(|d| (d.get)(self))
     }
 
     /// Whether any group reaches the detection threshold (subsumption).
     pub fn detects(&self, threshold: f64) -> bool {
-        self.left >= threshold || self.front >= threshold || self.right >= threshold
+        GROUPS.iter().any(|d| (d.get)(self) >= threshold)
     }
 }
 

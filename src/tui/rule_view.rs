@@ -14,8 +14,8 @@ use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Widget
 
 use super::history::WorthHistory;
 use super::widgets::{DIM, LABEL, worth};
-use crate::control::describe_rule;
 use crate::control::fuzzy::N_RULES;
+use crate::control::{describe_rule, short_rule};
 use crate::learn::init::Counts;
 use crate::learn::{CANDIDATES, N_CAND, Worths, fsl};
 
@@ -235,12 +235,6 @@ impl RuleView<'_> {
         lines.push(Line::from(Span::styled(" reversed: ▶ ★", DIM)));
         Paragraph::new(lines).render(legend, buf);
     }
-}
-
-/// A rule in four letters: θ Neg/Zero/Pos, then front, right, left Near or Far ("θP NNF").
-pub fn short_rule(rule: usize) -> String {
-    let nf = |b: usize| if b == 1 { 'N' } else { 'F' };
-    format!("θ{} {}{}{}", ['N', 'Z', 'P'][rule / 8], nf((rule >> 2) & 1), nf((rule >> 1) & 1), nf(rule & 1))
 }
 
 /// A bar of `frac` (0..=1) of `width` cells, in eighths.

@@ -12,6 +12,7 @@ use std::cell::Cell;
 
 use super::{Action, Ctx};
 use crate::agent::{Agent, Method};
+use crate::control::fuzzy::{INPUTS, N_INPUTS, N_RULES, term_name};
 use crate::experiment::initial_agent;
 use crate::learn::{CANDIDATES, Supervision, Worths, fsl};
 use crate::tui::widgets::{DIM, LABEL, fit_title, worth, worth_short};
@@ -133,10 +134,11 @@ impl Init {
         // Narrow terminals get narrower columns: the whole table still fits 80 columns.
         let wide = inner.width >= 110;
         let col = if wide { 5 } else { 4 };
+        let letters: Vec<&str> = INPUTS.iter().map(|i| i.letter).collect();
         let mut head = if wide {
-            vec![Span::styled(format!("{:>4} {:<11}{:>6} ", "rule", "θ F R L", "Σc"), LABEL)]
+            vec![Span::styled(format!("{:>4} {:<11}{:>6} ", "rule", letters.join(" "), "Σc"), LABEL)]
         } else {
-            vec![Span::styled(format!("{:>2} {:<4}{:>5} ", "#", "θFRL", "Σc"), LABEL)]
+            vec![Span::styled(format!("{:>2} {:<4}{:>5} ", "#", letters.concat(), "Σc"), LABEL)]
         };
         for o in CANDIDATES {
             head.push(Span::styled(format!("{o:>col$}"), LABEL));
@@ -144,18 +146,19 @@ impl Init {
         head.push(Span::styled(if wide { "   start (greedy, worth)" } else { " start" }, LABEL));
         let max = counts.0.iter().flatten().copied().max().unwrap_or(1).max(1);
         let mut rows = Vec::new();
-        for rule in 0..24 {
+        for rule in 0..N_RULES {
             let c = &counts.0[rule];
             let total: u32 = c.iter().sum();
-            let nf = |b: usize| if b == 1 { 'N' } else { 'F' };
-            let (f, r, l) = (nf((rule >> 2) & 1), nf((rule >> 1) & 1), nf(rule & 1));
             let style = if rule == self.focus { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
+            // Wide: the first input's term in full ("Pos "), the others' first letters.
+            let terms: Vec<&str> = (0..N_INPUTS).map(|k| term_name(rule, k)).collect();
             let mut spans = if wide {
-                let t = ["Neg ", "Zero", "Pos "][rule / 8];
-                vec![Span::styled(format!("{:>4} {:<11}{:>6} ", rule + 1, format!("{t} {f} {r} {l}"), total), style)]
+                let rest: Vec<&str> = terms[1..].iter().map(|t| &t[..1]).collect();
+                let label = format!("{:<4} {}", terms[0], rest.join(" "));
+                vec![Span::styled(format!("{:>4} {:<11}{:>6} ", rule + 1, label, total), style)]
             } else {
-                let t = ['N', 'Z', 'P'][rule / 8];
-                vec![Span::styled(format!("{:>2} {t}{f}{r}{l}{:>5} ", rule + 1, total), style)]
+                let label: String = terms.iter().map(|t| &t[..1]).collect();
+                vec![Span::styled(format!("{:>2} {label}{:>5} ", rule + 1, total), style)]
             };
             for &v in c {
                 let heat = if v == 0 {
