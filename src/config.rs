@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-use crate::error::InputError;
+use crate::error::{InputError, ValueError};
 use crate::files::read_text_limited;
 
 /// The whole model configuration.
@@ -270,18 +270,19 @@ impl Config {
 
     /// Checks every key against its range ([`Config::ranges`]): the first key outside
     /// its range is named with the range.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), ValueError> {
         for r in Config::ranges() {
             let v = (r.get)(self);
             if !r.contains(v) {
-                return Err(format!("{} must be {}, got {v}", r.key, r.describe()));
+                return Err(format!("{} must be {}, got {v}", r.key, r.describe()).into());
             }
         }
         if self.reward.near_n > self.reward.failure_n {
             return Err(format!(
                 "reward.near_n must not exceed reward.failure_n ({}), got {}",
                 self.reward.failure_n, self.reward.near_n
-            ));
+            )
+            .into());
         }
         Ok(())
     }

@@ -1,7 +1,10 @@
-//! The crate's one error type, [`Error`], and [`InputError`], the error of bad input
-//! that names the file and, where known, line and column. [`Error::exit_code`] is the
-//! one place that says which failures are bad input (status 2) and which are not
-//! (status 1).
+//! The engine's errors: [`Error`] (bad input, or an output that could not be written),
+//! [`InputError`], the error of bad input that names the file and, where known, line and
+//! column, and [`ValueError`], a value that breaks a rule of the model before anyone
+//! knows which file it came from. [`Error::exit_code`] is the one place that says which
+//! failures are bad input (status 2) and which are not (status 1). The faces have
+//! errors of their own ([`crate::report::ReportError`] for figures,
+//! [`crate::tui::TuiError`] for the terminal), converted by the binary at its edge.
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -21,18 +24,6 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
-    /// A figure that plotters could not draw.
-    #[error("figure {name}: {message}")]
-    Figure { name: String, message: String },
-    /// The terminal could not be set up or drawn to.
-    #[error("terminal: {0}")]
-    Terminal(#[source] std::io::Error),
-    /// The workbench was started without a terminal to draw on.
-    #[error("the workbench needs a terminal; use --batch for the headless experiment")]
-    NoTerminal,
-    /// A check that ran and found a problem (`sfsl arena check`): exit 1, not bad input.
-    #[error("{0}")]
-    Finding(String),
 }
 
 impl Error {
@@ -47,6 +38,39 @@ impl Error {
     /// An I/O failure on `path` while attempting `what`.
     pub fn io(path: &Path, what: &'static str, source: std::io::Error) -> Error {
         Error::Io { path: path.to_path_buf(), what, source }
+    }
+}
+
+/// A value that breaks a rule of the model (a configuration key out of its range, a
+/// controller file that does not hold together, a parameter that is not a number, an
+/// unknown method), with the message that names it. Where the value came from a file
+/// or a flag, the caller makes it an [`InputError`] naming that ([`ValueError::at`]).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct ValueError(pub String);
+
+impl From<String> for ValueError {
+    fn from(s: String) -> Self {
+        ValueError(s)
+    }
+}
+
+impl From<&str> for ValueError {
+    fn from(s: &str) -> Self {
+        ValueError(s.to_string())
+    }
+}
+
+impl From<ValueError> for String {
+    fn from(e: ValueError) -> String {
+        e.0
+    }
+}
+
+impl ValueError {
+    /// The error as bad input from `path` (a file, or a flag such as `--param`).
+    pub fn at(self, path: &Path) -> InputError {
+        InputError::invalid(path, self.0)
     }
 }
 
@@ -143,9 +167,6 @@ mod tests {
         let io = Error::io(Path::new("out/r.json"), "write", denied);
         assert_eq!(io.exit_code(), 1);
         assert!(io.to_string().starts_with("out/r.json: cannot write: "), "{io}");
-        let fig = Error::Figure { name: "a.svg".into(), message: "no room".into() };
-        assert_eq!((fig.exit_code(), fig.to_string()), (1, "figure a.svg: no room".to_string()));
-        assert_eq!(Error::NoTerminal.exit_code(), 1);
     }
 
     #[test]

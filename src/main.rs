@@ -16,13 +16,16 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use sfsl::agent::{Method, parse_list};
+use sfsl::error::ValueError;
 use sfsl::experiment::saved::config_hash;
 use sfsl::experiment::setup::{self, Inputs, Sources};
 use sfsl::experiment::sweep::{self, Param};
 use sfsl::experiment::{Keep, SaveControllers, SavedController, run_batch};
+use sfsl::report::ReportError;
 use sfsl::report::controller::{TestReport, TestRun};
 use sfsl::report::{self, Report, controller_files, listed_controllers, write_json, write_report_dir};
 use sfsl::sim::{Arena, passages};
+use sfsl::tui::TuiError;
 use sfsl::{Error, demo, tui};
 
 #[derive(Parser, Debug)]
@@ -85,9 +88,9 @@ impl Workbench {
     }
 }
 
-fn parse_learning_method(s: &str) -> Result<Method, String> {
+fn parse_learning_method(s: &str) -> Result<Method, ValueError> {
     let m: Method = s.parse()?;
-    if m.learns() { Ok(m) } else { Err(format!("`{m}` does not learn; pick sfsl, fsl, sfsl-p, fql, ...")) }
+    if m.learns() { Ok(m) } else { Err(format!("`{m}` does not learn; pick sfsl, fsl, sfsl-p, fql, ...").into()) }
 }
 
 #[derive(Args, Debug)]
@@ -111,7 +114,7 @@ struct BatchArgs {
     run_range: Option<(u32, u32)>,
     /// Which runs' controllers --out writes to DIR/controllers/METHOD-seedS.toml.
     #[arg(long, value_enum, value_name = "WHICH", default_value = "first", requires = "out")]
-    save_controllers: SaveControllers,
+    save_controllers: SaveArg,
 }
 
 /// The inputs of an experiment, shared by `--batch` and `sweep`.
@@ -153,15 +156,15 @@ impl ExpArgs {
     }
 }
 
-fn parse_range(s: &str) -> Result<(u32, u32), String> {
+fn parse_range(s: &str) -> Result<(u32, u32), ValueError> {
     let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B, e.g. 0..10"))?;
     let a: u32 = a.trim().parse().map_err(|_| format!("`{a}` is not a run index"))?;
     let b: u32 = b.trim().parse().map_err(|_| format!("`{b}` is not a run index"))?;
     if b <= a {
-        return Err(format!("`{s}`: the range is empty"));
+        return Err(format!("`{s}`: the range is empty").into());
     }
     if b - a > 100_000 {
-        return Err(format!("`{s}`: at most 100000 runs"));
+        return Err(format!("`{s}`: at most 100000 runs").into());
     }
     Ok((a, b))
 }
@@ -183,11 +186,32 @@ fn learning_methods_help() -> String {
 }
 
 /// Two different learning methods, `A,B`.
-fn parse_pair(s: &str) -> Result<(Method, Method), String> {
+fn parse_pair(s: &str) -> Result<(Method, Method), ValueError> {
     match parse_list(s)?.as_slice() {
         [a, b] if a.learns() && b.learns() => Ok((*a, *b)),
         [_, _] => Err("both methods must learn (sfsl, fsl, sfsl-p, fql, ...)".into()),
-        _ => Err(format!("`{s}`: give two methods, e.g. sfsl,fsl")),
+        _ => Err(format!("`{s}`: give two methods, e.g. sfsl,fsl").into()),
+    }
+}
+
+/// `--save-controllers`: which runs' controllers the batch keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum SaveArg {
+    /// None.
+    None,
+    /// Run 0 of every method (seed = the batch's seed), the run whose figures are drawn.
+    First,
+    /// Every run.
+    All,
+}
+
+impl From<SaveArg> for SaveControllers {
+    fn from(a: SaveArg) -> Self {
+        match a {
+            SaveArg::None => SaveControllers::None,
+            SaveArg::First => SaveControllers::First,
+            SaveArg::All => SaveControllers::All,
+        }
     }
 }
 
@@ -212,7 +236,7 @@ enum ArenaCmd {
     },
 }
 
-fn parse_methods(s: &str) -> Result<MethodList, String> {
+fn parse_methods(s: &str) -> Result<MethodList, ValueError> {
     parse_list(s).map(MethodList)
 }
 
@@ -349,6 +373,39 @@ enum Cmd {
     },
 }
 
+/// Every failure of the command line: the engine's, the faces' (a figure, the
+/// terminal), and a check's finding; [`CliError::exit_code`] gives each its status.
+#[derive(Debug, thiserror::Error)]
+enum CliError {
+    #[error(transparent)]
+    Engine(#[from] Error),
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    #[error(transparent)]
+    Tui(#[from] TuiError),
+    /// A check that ran and found a problem (`sfsl arena check`): exit 1, not bad input.
+    #[error("{0}")]
+    Finding(String),
+}
+
+impl From<sfsl::InputError> for CliError {
+    fn from(e: sfsl::InputError) -> Self {
+        CliError::Engine(e.into())
+    }
+}
+
+impl CliError {
+    /// 2 for bad input (wherever it was found), 1 for everything else.
+    fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Engine(e) | CliError::Report(ReportError::Engine(e)) | CliError::Tui(TuiError::Engine(e)) => {
+                e.exit_code()
+            }
+            _ => 1,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
@@ -361,11 +418,11 @@ fn main() -> ExitCode {
 
 /// Prints to stdout: a closed pipe ends the output quietly (the reader wanted no more),
 /// any other failure (a full disk) is an error.
-fn out(text: &str) -> Result<(), Error> {
+fn out(text: &str) -> Result<(), CliError> {
     use std::io::Write;
     let mut o = std::io::stdout().lock();
     match o.write_all(text.as_bytes()).and_then(|()| o.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("stdout".as_ref(), "write", e)),
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(Error::io("stdout".as_ref(), "write", e).into()),
         _ => Ok(()),
     }
 }
@@ -376,7 +433,7 @@ fn note(text: &str) {
     let _ = writeln!(std::io::stderr(), "{text}");
 }
 
-fn run(cli: Cli) -> Result<(), Error> {
+fn run(cli: Cli) -> Result<(), CliError> {
     match cli.cmd {
         Some(Cmd::Demo { arena, samples, seed, out: path, force, common }) => {
             report::check_file_target(&path)?;
@@ -413,13 +470,13 @@ fn run(cli: Cli) -> Result<(), Error> {
         }
         Some(Cmd::Teleop { arena, out, ws }) => {
             let path = out.unwrap_or_else(|| demo::new_recording_path("demos".as_ref()));
-            tui::launch(ws.launch(arena, Some(path), Method::SFSL, false))
+            Ok(tui::launch(ws.launch(arena, Some(path), Method::SFSL, false))?)
         }
         Some(Cmd::Train { arena, method, compare, controller, ws }) => {
             let mut l = ws.launch(arena, None, method, true);
             l.compare = compare;
             l.resume = controller;
-            tui::launch(l)
+            Ok(tui::launch(l)?)
         }
         Some(Cmd::Test { controller, test_arena, runs, seed, json, common }) => {
             test(&controller, &test_arena, runs, seed, json.as_deref(), &common)
@@ -456,7 +513,7 @@ fn run(cli: Cli) -> Result<(), Error> {
             }
             let demos = e.demos.unwrap_or_else(|| setup::DEFAULT_DEMOS.into());
             let ws = Workbench { demos, seed: e.seed, test_arena: e.test_arena, common: e.common };
-            tui::launch(ws.launch(e.arena, Some(demo::new_recording_path("demos".as_ref())), Method::SFSL, false))
+            Ok(tui::launch(ws.launch(e.arena, Some(demo::new_recording_path("demos".as_ref())), Method::SFSL, false))?)
         }
     }
 }
@@ -476,7 +533,7 @@ fn progress_bar(total: u64, what: &str) -> indicatif::ProgressBar {
     pb
 }
 
-fn batch(a: BatchArgs) -> Result<(), Error> {
+fn batch(a: BatchArgs) -> Result<(), CliError> {
     if let Some(p) = &a.json {
         report::check_file_target(p)?;
     }
@@ -497,7 +554,7 @@ fn batch(a: BatchArgs) -> Result<(), Error> {
     let pb = progress_bar(u64::from(runs) * methods.len() as u64, "batch");
     let keep = Keep {
         report: a.out.is_some(),
-        controllers: if a.out.is_some() { a.save_controllers } else { SaveControllers::None },
+        controllers: if a.out.is_some() { a.save_controllers.into() } else { SaveControllers::None },
     };
     let result = run_batch(&exp, &methods, a.exp.seed, first, runs, keep, &|| pb.inc(1))?;
     pb.finish_and_clear();
@@ -547,7 +604,7 @@ fn test(
     seed: Option<u64>,
     json: Option<&std::path::Path>,
     common: &Common,
-) -> Result<(), Error> {
+) -> Result<(), CliError> {
     if let Some(p) = json {
         report::check_file_target(p)?;
     }
@@ -575,7 +632,7 @@ fn test(
 
 /// `sfsl arena check`: every arena is read first (a bad file is exit 2 before any
 /// report), then each is reported; a narrow passage not declared is exit 1.
-fn arena_check(paths: &[PathBuf], common: &Common) -> Result<(), Error> {
+fn arena_check(paths: &[PathBuf], common: &Common) -> Result<(), CliError> {
     let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
     let arenas = paths.iter().map(|p| setup::load_arena(p, &cfg)).collect::<Result<Vec<_>, _>>()?;
     let mut text = String::new();
@@ -588,7 +645,7 @@ fn arena_check(paths: &[PathBuf], common: &Common) -> Result<(), Error> {
         }
     }
     out(&text)?;
-    if failed.is_empty() { Ok(()) } else { Err(Error::Finding(format!("narrow passages in {}", failed.join(", ")))) }
+    if failed.is_empty() { Ok(()) } else { Err(CliError::Finding(format!("narrow passages in {}", failed.join(", ")))) }
 }
 
 /// `sfsl export`: a controller as C, or an arena as a Webots world.
@@ -598,7 +655,7 @@ fn export(
     format: ExportFormat,
     path: &std::path::Path,
     webots: &str,
-) -> Result<(), Error> {
+) -> Result<(), CliError> {
     report::check_file_target(path)?;
     let text = match (format, controller, arena) {
         (ExportFormat::C, Some(c), _) => {
@@ -628,7 +685,7 @@ fn export(
     Ok(())
 }
 
-fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), Error> {
+fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), CliError> {
     report::check_dir_target(dest)?;
     let report = Report::merge_dirs(dirs)?;
     let tests = report.load_test_arenas()?;
@@ -651,7 +708,7 @@ fn sweep(
     seed: u64,
     runs: u32,
     dest: Option<PathBuf>,
-) -> Result<(), Error> {
+) -> Result<(), CliError> {
     let spec = sweep::Spec { inputs, params, methods, seed, runs };
     let t = Instant::now();
     let cells = spec.cells().len();

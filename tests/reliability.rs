@@ -428,7 +428,7 @@ fn merge_checks_the_structure_of_its_slices() {
         let mut r = good.clone();
         tamper(&mut r);
         let e = r.check().unwrap_err();
-        assert!(e.contains(what), "{what}: {e}");
+        assert!(e.0.contains(what), "{what}: {e}");
     }
     // Through the binary: a slice whose manifest was made to match a tampered file is
     // still refused for its structure, quickly (an empty trace once made merge spin).

@@ -368,7 +368,9 @@ fn run_batch_json(
     noise: bool,
 ) -> PyResult<String> {
     let methods: Vec<Method> = match methods {
-        Some(m) => m.iter().map(|s| s.parse::<Method>().map_err(PyValueError::new_err)).collect::<PyResult<_>>()?,
+        Some(m) => {
+            m.iter().map(|s| s.parse::<Method>().map_err(|e| PyValueError::new_err(e.0))).collect::<PyResult<_>>()?
+        }
         None => Method::DEFAULT.to_vec(),
     };
     if runs == 0 {

@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use super::{Agent, Consequents, REGISTRY, SimRng};
 use crate::config::Config;
+use crate::error::ValueError;
 use crate::learn::Supervision;
 
 /// One entry of the registry.
@@ -111,25 +112,25 @@ impl fmt::Display for Method {
 }
 
 impl FromStr for Method {
-    type Err = String;
+    type Err = ValueError;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let want = s.trim().to_ascii_lowercase();
         Method::all().find(|m| m.name() == want).ok_or_else(|| {
-            format!(
+            ValueError(format!(
                 "unknown method `{s}`; expected one of {}",
                 Method::all().map(Method::name).collect::<Vec<_>>().join(", ")
-            )
+            ))
         })
     }
 }
 
 /// Parses a comma-separated list of methods, keeping the given order, no repeats.
-pub fn parse_list(s: &str) -> Result<Vec<Method>, String> {
+pub fn parse_list(s: &str) -> Result<Vec<Method>, ValueError> {
     let mut out = Vec::new();
     for part in s.split(',').filter(|p| !p.trim().is_empty()) {
         let m: Method = part.parse()?;
         if out.contains(&m) {
-            return Err(format!("method `{m}` is listed twice"));
+            return Err(format!("method `{m}` is listed twice").into());
         }
         out.push(m);
     }

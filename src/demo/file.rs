@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use crate::config::RowSelection;
 use crate::control::Behaviour;
 use crate::control::MAX_ROTATION_DEG;
-use crate::error::{Error, InputError, io_error};
+use crate::error::{Error, InputError, ValueError, io_error};
 use crate::files::regular_file;
 use crate::learn::Pair;
 use crate::sim::ir::{GROUPS, IR_MAX};
@@ -320,10 +320,10 @@ fn truncate(s: &str, n: usize) -> String {
     if s.chars().count() <= n { s.to_string() } else { format!("{}...", s.chars().take(n).collect::<String>()) }
 }
 
-fn parse_row(record: &csv::StringRecord) -> Result<DemoRow, String> {
+fn parse_row(record: &csv::StringRecord) -> Result<DemoRow, ValueError> {
     let cols: Vec<&str> = record.iter().collect();
     if cols.len() != HEADER.len() {
-        return Err(format!("expected {} columns, found {}", HEADER.len(), cols.len()));
+        return Err(format!("expected {} columns, found {}", HEADER.len(), cols.len()).into());
     }
     // Every column but the mode is a finite number.
     let mut v = vec![0.0f64; HEADER.len() - 1];
@@ -332,29 +332,29 @@ fn parse_row(record: &csv::StringRecord) -> Result<DemoRow, String> {
             .parse()
             .map_err(|_| format!("column {} (`{}`) is not a number: `{}`", k + 1, HEADER[k], truncate(cols[k], 40)))?;
         if !x.is_finite() {
-            return Err(format!("column {} (`{}`) is not finite: `{}`", k + 1, HEADER[k], cols[k]));
+            return Err(format!("column {} (`{}`) is not finite: `{}`", k + 1, HEADER[k], cols[k]).into());
         }
     }
     let mut groups = Groups::default();
     for (k, g) in GROUPS.iter().enumerate() {
         let x = v[POSE_COLUMNS + k];
         if !(0.0..=IR_MAX).contains(&x) {
-            return Err(format!("s_{} = {x} is outside [0, {IR_MAX}]", g.name));
+            return Err(format!("s_{} = {x} is outside [0, {IR_MAX}]", g.name).into());
         }
         (g.set)(&mut groups, x);
     }
     let (theta_deg, action_deg) = (v[POSE_COLUMNS + GROUPS.len()], v[POSE_COLUMNS + GROUPS.len() + 1]);
     if !(-180.0..=180.0).contains(&theta_deg) {
-        return Err(format!("theta_deg = {theta_deg} is outside [-180, 180]"));
+        return Err(format!("theta_deg = {theta_deg} is outside [-180, 180]").into());
     }
     if !(-MAX_ROTATION_DEG..=MAX_ROTATION_DEG).contains(&action_deg) {
-        return Err(format!("action_deg = {action_deg} is outside [-{MAX_ROTATION_DEG}, {MAX_ROTATION_DEG}]"));
+        return Err(format!("action_deg = {action_deg} is outside [-{MAX_ROTATION_DEG}, {MAX_ROTATION_DEG}]").into());
     }
     let mode = match cols[HEADER.len() - 1] {
         "avoid" => Behaviour::Avoid,
         "seek" => Behaviour::Seek,
         other => {
-            return Err(format!("mode must be `avoid` or `seek`, found `{}`", truncate(other, 40)));
+            return Err(format!("mode must be `avoid` or `seek`, found `{}`", truncate(other, 40)).into());
         }
     };
     Ok(DemoRow { t: v[0], x_cm: v[1], y_cm: v[2], heading_deg: v[3], groups, theta_deg, action_deg, mode })

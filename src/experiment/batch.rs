@@ -284,7 +284,7 @@ pub fn run_seed(seed: u64, i: u32) -> u64 {
 }
 
 /// Which runs of a batch keep their controller (`--save-controllers`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SaveControllers {
     /// None.
     None,

@@ -41,7 +41,7 @@ use crate::agent::{Agent, Consequents, Controller, Method, test_agent};
 use crate::config::{Config, FuzzyConfig};
 use crate::control::fuzzy::{Antecedents, N_RULES};
 use crate::control::{Behaviour, clamp_rotation, seek_command};
-use crate::error::{Error, InputError};
+use crate::error::{Error, InputError, ValueError};
 use crate::files::{read_text_limited, write_atomic};
 use crate::learn::{CANDIDATES, N_CAND, Worths, fsl};
 use crate::sim::Arena;
@@ -233,21 +233,21 @@ impl SavedController {
     /// Parses and checks controller text; `path` names it in messages.
     pub fn parse(path: &Path, text: &str) -> Result<SavedController, InputError> {
         let s: SavedController = toml::from_str(text).map_err(|e| InputError::toml(path, text, &e))?;
-        s.check().map_err(|m| InputError::invalid(path, m))?;
+        s.check().map_err(|m| m.at(path))?;
         Ok(s)
     }
 
     /// The checks of [`SavedController::parse`].
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ValueError> {
         if self.schema != SCHEMA {
-            return Err(format!("schema {} is not the version this sfsl reads ({SCHEMA})", self.schema));
+            return Err(format!("schema {} is not the version this sfsl reads ({SCHEMA})", self.schema).into());
         }
         self.method_of()?;
         match (&self.worths, &self.consequents) {
             (Some(w), None) => grid(w, "worths")?,
             (None, Some(q)) => {
                 if q.len() != N_RULES || q.iter().any(|v| !v.is_finite() || v.abs() > 1e12) {
-                    return Err(format!("consequents: {N_RULES} finite numbers are needed, found {}", q.len()));
+                    return Err(format!("consequents: {N_RULES} finite numbers are needed, found {}", q.len()).into());
                 }
             }
             _ => return Err("a controller holds either worths (24 x 13) or consequents (24), not both".into()),
@@ -261,10 +261,12 @@ impl SavedController {
         if let Some(r) = &self.resume {
             let n = r.episode_steps.len();
             if r.episode_failures.len() != n || r.episode_reached.len() != n || n != self.episodes as usize {
-                return Err(format!("resume: the episode series must all have the {} episodes learned", self.episodes));
+                return Err(
+                    format!("resume: the episode series must all have the {} episodes learned", self.episodes).into()
+                );
             }
             if r.rng_word_pos.parse::<u128>().is_err() {
-                return Err(format!("resume.rng_word_pos: `{}` is not a whole number", r.rng_word_pos));
+                return Err(format!("resume.rng_word_pos: `{}` is not a whole number", r.rng_word_pos).into());
             }
             if u64::from(r.total_failures) != r.episode_failures.iter().map(|&f| u64::from(f)).sum::<u64>() {
                 return Err("resume.total_failures: not the sum of the episodes' failures".into());
@@ -273,14 +275,14 @@ impl SavedController {
                 return Err("resume.early_failures: more than resume.total_failures".into());
             }
             if r.streak as usize > n {
-                return Err(format!("resume.streak: {} is more than the {n} episodes", r.streak));
+                return Err(format!("resume.streak: {} is more than the {n} episodes", r.streak).into());
             }
         }
         Ok(())
     }
 
-    pub fn method_of(&self) -> Result<Method, String> {
-        self.method.parse::<Method>().map_err(|e| format!("method: {e}"))
+    pub fn method_of(&self) -> Result<Method, ValueError> {
+        self.method.parse::<Method>().map_err(|e| ValueError(format!("method: {e}")))
     }
 
     /// The learned part.
@@ -310,10 +312,10 @@ impl SavedController {
 
     /// The learning run this file resumes: the same run seed, its episodes, the learning
     /// rate going on. Exact when the file was saved at an episode boundary.
-    pub fn resume_learning(&self, train: Arc<Arena>, cfg: &Config) -> Result<Learning, String> {
+    pub fn resume_learning(&self, train: Arc<Arena>, cfg: &Config) -> Result<Learning, ValueError> {
         let method = self.method_of()?;
         if !method.learns() {
-            return Err(format!("{} does not learn", method.label()));
+            return Err(format!("{} does not learn", method.label()).into());
         }
         let cfg = self.controller.apply(cfg);
         let agent = method
@@ -424,12 +426,12 @@ fn now() -> std::time::SystemTime {
     }
 }
 
-fn grid(w: &[Vec<f64>], what: &str) -> Result<(), String> {
+fn grid(w: &[Vec<f64>], what: &str) -> Result<(), ValueError> {
     if w.len() != N_RULES || w.iter().any(|r| r.len() != N_CAND) {
-        return Err(format!("{what}: {N_RULES} rows of {N_CAND} worths are needed"));
+        return Err(format!("{what}: {N_RULES} rows of {N_CAND} worths are needed").into());
     }
     if w.iter().flatten().any(|v| !v.is_finite() || v.abs() > 1e12) {
-        return Err(format!("{what}: every worth must be a finite number within 1e12"));
+        return Err(format!("{what}: every worth must be a finite number within 1e12").into());
     }
     Ok(())
 }

@@ -10,7 +10,7 @@ use super::batch::{BatchResult, Experiment, run_batch};
 use super::setup::Inputs;
 use crate::agent::Method;
 use crate::config::Config;
-use crate::error::InputError;
+use crate::error::{InputError, ValueError};
 use crate::task::Env;
 use std::path::Path;
 
@@ -38,12 +38,12 @@ pub struct Param {
 }
 
 /// Parses `name=v1,v2,...`.
-pub fn parse_param(s: &str) -> Result<Param, String> {
+pub fn parse_param(s: &str) -> Result<Param, ValueError> {
     let (name, vals) = s.split_once('=').ok_or_else(|| format!("`{s}`: expected NAME=V1,V2,..."))?;
     let name = name.trim();
     let values: Vec<String> = vals.split(',').map(|v| v.trim().to_string()).filter(|v| !v.is_empty()).collect();
     if values.is_empty() {
-        return Err(format!("`{s}`: no values"));
+        return Err(format!("`{s}`: no values").into());
     }
     let key = if name == "demos" {
         for v in &values {
@@ -64,7 +64,7 @@ pub fn parse_param(s: &str) -> Result<Param, String> {
 }
 
 /// The configuration with `key` set to `value` (checked like a `--config` file).
-pub fn set(cfg: &Config, key: &str, value: &str) -> Result<Config, String> {
+pub fn set(cfg: &Config, key: &str, value: &str) -> Result<Config, ValueError> {
     let mut root = toml::Value::try_from(cfg).map_err(|e| e.to_string())?;
     let (section, field) = key.split_once('.').ok_or_else(|| unknown(key))?;
     let table = root.get_mut(section).and_then(|t| t.as_table_mut()).ok_or_else(|| unknown(key))?;
@@ -85,11 +85,11 @@ pub fn set(cfg: &Config, key: &str, value: &str) -> Result<Config, String> {
     Ok(cfg)
 }
 
-fn unknown(key: &str) -> String {
-    format!(
+fn unknown(key: &str) -> ValueError {
+    ValueError(format!(
         "unknown parameter `{key}`; use a configuration key like fsl.temperature, `demos`, or one of {}",
         ALIASES.iter().map(|(a, _)| *a).collect::<Vec<_>>().join(", ")
-    )
+    ))
 }
 
 /// What a sweep runs: every cell of the grid of `params` over the experiment's inputs.
@@ -130,7 +130,7 @@ pub fn run(
     progress: &(dyn Fn() + Sync),
     cell: &mut dyn FnMut(&[String], &Experiment, &BatchResult),
 ) -> Result<(), InputError> {
-    let param_error = |e: String| InputError::invalid(Path::new("--param"), e);
+    let param_error = |e: ValueError| e.at(Path::new("--param"));
     let mut cells = Vec::new();
     for values in spec.cells() {
         let mut cfg = spec.inputs.cfg.clone();
@@ -169,8 +169,8 @@ mod tests {
         assert_eq!(c.fsl.temperature, 0.01);
         let c = set(&Config::default(), "protocol.max_episodes", "20").unwrap();
         assert_eq!(c.protocol.max_episodes, 20);
-        assert!(parse_param("lambda=1").unwrap_err().contains("unknown parameter"));
-        assert!(parse_param("temperature=-1").unwrap_err().contains("fsl.temperature must be within [1e-12, 1e6]"));
+        assert!(parse_param("lambda=1").unwrap_err().0.contains("unknown parameter"));
+        assert!(parse_param("temperature=-1").unwrap_err().0.contains("fsl.temperature must be within [1e-12, 1e6]"));
         assert!(parse_param("temperature").is_err());
         assert!(parse_param("demos=0").is_err());
         assert_eq!(parse_param("demos=10,20").unwrap().key, "demos");

@@ -8,7 +8,6 @@ use super::results::Report;
 use super::stats;
 use super::table::Metric;
 use crate::agent::Method;
-use crate::error::Error;
 use crate::learn::CANDIDATES;
 use crate::sim::{Arena, Solid};
 
@@ -21,8 +20,23 @@ type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 /// learning in it).
 pub type CurvePoint = (f64, f64, f64, usize);
 
-fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("drawing a figure: {e:?}")
+/// Why plotters could not draw a figure (its drawing error, as it prints it).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct DrawError(String);
+
+/// A figure of a report that could not be drawn: its file name and why.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("figure {name}: {source}")]
+pub struct FigureError {
+    /// The figure's file name.
+    pub name: String,
+    /// What plotters said.
+    pub source: DrawError,
+}
+
+pub(crate) fn err<E: std::fmt::Debug>(e: E) -> DrawError {
+    DrawError(format!("drawing a figure: {e:?}"))
 }
 
 /// A colour per method, stable across figures: the registry's order picks it from a
@@ -99,7 +113,7 @@ fn worth_label(v: &f64) -> String {
     format!("{}", if r == 0.0 { 0.0 } else { r })
 }
 
-fn learning_panel(area: &Area, report: &Report, survival: bool) -> Result<(), String> {
+fn learning_panel(area: &Area, report: &Report, survival: bool) -> Result<(), DrawError> {
     let methods: Vec<Method> = report.iter().map(|(m, _)| m).filter(|m| m.learns()).collect();
     let curves: Vec<(Method, Vec<CurvePoint>)> = methods.iter().map(|&m| (m, curve(report, m))).collect();
     let xmax = curves.iter().flat_map(|(_, c)| c.iter().map(|p| p.0 + BLOCK as f64)).fold(10.0, f64::max);
@@ -158,7 +172,7 @@ fn learning_panel(area: &Area, report: &Report, survival: bool) -> Result<(), St
 }
 
 /// Two panels side by side in one SVG of `height` pixels.
-fn side_by_side(height: u32, panel: impl Fn(&Area, bool) -> Result<(), String>) -> Result<String, String> {
+fn side_by_side(height: u32, panel: impl Fn(&Area, bool) -> Result<(), DrawError>) -> Result<String, DrawError> {
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (1100, height)).into_drawing_area();
@@ -173,12 +187,12 @@ fn side_by_side(height: u32, panel: impl Fn(&Area, bool) -> Result<(), String>) 
 
 /// Learning curves: failures per episode over every run, and the share of runs still
 /// learning, each learning method.
-pub fn learning_curves(report: &Report) -> Result<String, String> {
+pub fn learning_curves(report: &Report) -> Result<String, DrawError> {
     side_by_side(440, |area, survival| learning_panel(area, report, survival))
 }
 
 /// Fig. 10: rule 23's 13 candidate worths over learning steps, run 0 of `m`.
-pub fn rule23(report: &Report, m: Method) -> Result<Option<String>, String> {
+pub fn rule23(report: &Report, m: Method) -> Result<Option<String>, DrawError> {
     let Some(t) = report.method(m).and_then(|r| r.rule23.as_ref()) else { return Ok(None) };
     let mut s = String::new();
     {
@@ -259,7 +273,7 @@ fn draw_arena<DB: DrawingBackend>(
         Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
     >,
     arena: &Arena,
-) -> Result<(), String> {
+) -> Result<(), DrawError> {
     let fill = RGBColor(90, 90, 90).filled();
     for s in &arena.solids {
         let pts: Vec<(f64, f64)> = match s {
@@ -271,17 +285,15 @@ fn draw_arena<DB: DrawingBackend>(
                 })
                 .collect(),
         };
-        chart.draw_series(std::iter::once(Polygon::new(pts, fill))).map_err(|e| format!("{e:?}"))?;
+        chart.draw_series(std::iter::once(Polygon::new(pts, fill))).map_err(err)?;
     }
     let border = vec![(0.0, 0.0), (arena.width, 0.0), (arena.width, arena.height), (0.0, arena.height), (0.0, 0.0)];
-    chart
-        .draw_series(std::iter::once(PathElement::new(border, BLACK.stroke_width(3))))
-        .map_err(|e| format!("{e:?}"))?;
+    chart.draw_series(std::iter::once(PathElement::new(border, BLACK.stroke_width(3)))).map_err(err)?;
     Ok(())
 }
 
 /// Fig. 9: the greedy test paths of run 1 in one test arena, one panel per method.
-pub fn test_paths(report: &Report, arena: &Arena) -> Result<String, String> {
+pub fn test_paths(report: &Report, arena: &Arena) -> Result<String, DrawError> {
     let methods: Vec<(Method, &super::results::MethodRecord)> =
         report.iter().filter(|(_, r)| r.test_paths.is_some()).collect();
     let n = methods.len().max(1);
@@ -343,7 +355,7 @@ pub fn test_paths(report: &Report, arena: &Arena) -> Result<String, String> {
     Ok(s)
 }
 
-fn strip_panel(area: &Area, report: &Report, metric: Metric) -> Result<(), String> {
+fn strip_panel(area: &Area, report: &Report, metric: Metric) -> Result<(), DrawError> {
     let methods: Vec<(Method, Vec<f64>)> =
         report.iter().map(|(m, r)| (m, metric.values(r))).filter(|(_, v)| !v.is_empty()).collect();
     let ymax = methods.iter().flat_map(|(_, v)| v.iter().copied()).fold(1.0, f64::max) * 1.08;
@@ -401,7 +413,7 @@ fn strip_panel(area: &Area, report: &Report, metric: Metric) -> Result<(), Strin
 }
 
 /// The distributions of LDI and Failure Rate 1 per learning method.
-pub fn distributions(report: &Report) -> Result<String, String> {
+pub fn distributions(report: &Report) -> Result<String, DrawError> {
     side_by_side(420, |area, second| {
         strip_panel(area, report, if second { Metric::TrainFailures } else { Metric::Ldi })
     })
@@ -449,15 +461,15 @@ pub struct Figure {
     pub svg: String,
 }
 
-fn figure(file: String, caption: String, svg: Result<String, String>) -> Result<Figure, Error> {
+fn figure(file: String, caption: String, svg: Result<String, DrawError>) -> Result<Figure, FigureError> {
     match svg {
         Ok(svg) => Ok(Figure { file, caption, svg }),
-        Err(message) => Err(Error::Figure { name: file, message }),
+        Err(source) => Err(FigureError { name: file, source }),
     }
 }
 
 /// Every figure of a report.
-pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<Figure>, Error> {
+pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<Figure>, FigureError> {
     let mut out = Vec::new();
     if report.iter().any(|(m, _)| m.learns()) {
         out.push(figure(
@@ -478,7 +490,7 @@ pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<Figure>, Error> {
         match rule23(report, m) {
             Ok(None) => {}
             Ok(Some(svg)) => out.push(Figure { file, caption, svg }),
-            Err(message) => return Err(Error::Figure { name: file, message }),
+            Err(source) => return Err(FigureError { name: file, source }),
         }
     }
     let slugs = unique_slugs(tests.iter().map(|a| a.name.as_str()));

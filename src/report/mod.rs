@@ -13,6 +13,7 @@ pub mod stats;
 pub mod sweep;
 pub mod table;
 
+pub use figures::{DrawError, FigureError};
 pub use manifest::verify_dir;
 pub use output::{
     check_dir_target, check_file_target, controller_files, listed_controllers, write_atomic, write_json,
@@ -20,3 +21,22 @@ pub use output::{
 };
 pub use results::Report;
 pub use table::{Metric, markdown, table};
+
+/// What writing a report directory can fail with: an output that could not be written
+/// (or bad input found on the way), or a figure that could not be drawn. The binary maps
+/// both to their exit status.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// An output or an input.
+    #[error(transparent)]
+    Engine(#[from] crate::error::Error),
+    /// A figure.
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+}
+
+impl From<crate::error::InputError> for ReportError {
+    fn from(e: crate::error::InputError) -> Self {
+        ReportError::Engine(e.into())
+    }
+}

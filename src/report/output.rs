@@ -91,7 +91,7 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
 }
 
 /// The files of a report directory `dir`: `results.json`, every figure and `report.md`.
-pub fn report_files(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<(String, Vec<u8>)>, Error> {
+pub fn report_files(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<(String, Vec<u8>)>, super::ReportError> {
     let figs = figures::all(r, tests)?;
     let mut files = vec![("results.json".to_string(), json_bytes(&dir.join("results.json"), r)?)];
     let captions: Vec<(String, String)> = figs.iter().map(|f| (f.file.clone(), f.caption.clone())).collect();
@@ -145,7 +145,7 @@ pub fn write_report_dir(
     r: &Report,
     tests: &[&Arena],
     extra: Vec<(String, Vec<u8>)>,
-) -> Result<Vec<String>, Error> {
+) -> Result<Vec<String>, super::ReportError> {
     check_dir_target(dir)?;
     let mut files = report_files(dir, r, tests)?;
     files.extend(extra);

@@ -11,7 +11,7 @@ use std::sync::Arc;
 use super::stats;
 use crate::agent::Method;
 use crate::config::Config;
-use crate::error::InputError;
+use crate::error::{InputError, ValueError};
 use crate::experiment::setup::{Labels, load_arena};
 use crate::experiment::{BatchResult, Demos, Experiment, RunResult, RunSummary};
 use crate::files::read_text_with_limit;
@@ -363,7 +363,7 @@ impl Report {
     /// consecutive seeds, per-episode series as long as the LDI and adding up to Failure
     /// Rate 1, test counts within the routes, a rule-23 trace with one row per step, and
     /// every number finite and in range. The message names the method, run and field.
-    pub fn check(&self) -> Result<(), String> {
+    pub fn check(&self) -> Result<(), ValueError> {
         let routes = self.test_routes() as u32;
         let first = self.first_run.unwrap_or(0);
         let p = &self.config.protocol;
@@ -373,7 +373,9 @@ impl Report {
         for (name, m) in &self.methods {
             let method: Method = name.parse().map_err(|e| format!("methods.{name}: {e}"))?;
             if m.runs.len() != self.runs as usize {
-                return Err(format!("methods.{name}.runs: {} runs listed, the file says {}", m.runs.len(), self.runs));
+                return Err(
+                    format!("methods.{name}.runs: {} runs listed, the file says {}", m.runs.len(), self.runs).into()
+                );
             }
             for (i, r) in m.runs.iter().enumerate() {
                 let at = format!("methods.{name}.runs[{i}]");
@@ -385,29 +387,31 @@ impl Report {
                         s.seed,
                         first + i as u32,
                         self.seed
-                    ));
+                    )
+                    .into());
                 }
                 if s.test_routes != routes || s.test_reached > routes {
                     return Err(format!(
                         "{at}: {} of {} routes reached, the test arenas have {routes}",
                         s.test_reached, s.test_routes
-                    ));
+                    )
+                    .into());
                 }
                 if s.test_distance_cm.is_some_and(|d| !(d.is_finite() && d >= 0.0)) {
-                    return Err(format!("{at}.test_distance_cm: not a distance"));
+                    return Err(format!("{at}.test_distance_cm: not a distance").into());
                 }
                 if s.ldi.is_some() != method.learns()
                     || s.train_failures.is_some() != method.learns()
                     || s.early_failures.is_some() != method.learns()
                 {
-                    return Err(format!("{at}: learning metrics do not match the method {name}"));
+                    return Err(format!("{at}: learning metrics do not match the method {name}").into());
                 }
                 // Learning ends at the success streak or at the episode cap, not before.
                 let least = p.success_streak.min(p.max_episodes);
                 if let Some(ldi) = s.ldi
                     && !(least..=p.max_episodes).contains(&ldi)
                 {
-                    return Err(format!("{at}.ldi: {ldi} is not within {least}..={}", p.max_episodes));
+                    return Err(format!("{at}.ldi: {ldi} is not within {least}..={}", p.max_episodes).into());
                 }
                 if let Some(e) = &r.episodes {
                     if e.failures.len() != e.steps.len() || Some(e.failures.len() as u32) != s.ldi {
@@ -416,13 +420,14 @@ impl Report {
                             e.failures.len(),
                             e.steps.len(),
                             s.ldi
-                        ));
+                        )
+                        .into());
                     }
                     if Some(e.failures.iter().map(|&f| u64::from(f)).sum::<u64>()) != s.train_failures.map(u64::from) {
-                        return Err(format!("{at}.episodes.failures: they do not add up to train_failures"));
+                        return Err(format!("{at}.episodes.failures: they do not add up to train_failures").into());
                     }
                     if e.steps.iter().any(|&n| n == 0 || n > p.max_steps) {
-                        return Err(format!("{at}.episodes.steps: an episode outside 1..={} steps", p.max_steps));
+                        return Err(format!("{at}.episodes.steps: an episode outside 1..={} steps", p.max_steps).into());
                     }
                 }
             }
@@ -432,18 +437,23 @@ impl Report {
                         "methods.{name}.rule23: {} steps and {} rows of worths",
                         t.steps.len(),
                         t.worths.len()
-                    ));
+                    )
+                    .into());
                 }
                 if t.steps.windows(2).any(|w| w[0] >= w[1]) {
-                    return Err(format!("methods.{name}.rule23.steps: not increasing"));
+                    return Err(format!("methods.{name}.rule23.steps: not increasing").into());
                 }
                 if t.worths.iter().flatten().any(|w| !(w.is_finite() && w.abs() <= 1e12)) {
-                    return Err(format!("methods.{name}.rule23.worths: a worth is not a finite number within 1e12"));
+                    return Err(
+                        format!("methods.{name}.rule23.worths: a worth is not a finite number within 1e12").into()
+                    );
                 }
             }
             for (k, path) in m.test_paths.iter().flatten().enumerate() {
                 if path.path.iter().flatten().any(|v| !v.is_finite()) || !path.distance_cm.is_finite() {
-                    return Err(format!("methods.{name}.test_paths[{k}]: a coordinate or distance is not finite"));
+                    return Err(
+                        format!("methods.{name}.test_paths[{k}]: a coordinate or distance is not finite").into()
+                    );
                 }
             }
         }

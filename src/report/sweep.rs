@@ -5,12 +5,12 @@ use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use super::figures::{DrawError, FigureError, err as draw_err};
 use super::output::{self, check_dir_target, json_bytes};
 use super::results::Report;
 use super::stats::{mean, welch};
 use super::table::{Metric, fmt_p};
 use crate::agent::Method;
-use crate::error::Error;
 use crate::experiment::setup::Labels;
 use crate::experiment::sweep::Param;
 use crate::experiment::{BatchResult, Experiment};
@@ -88,12 +88,12 @@ pub fn table(params: &[Param], cells: &[Cell], runs: u32) -> String {
 }
 
 /// A heat map of one metric: one panel per method, cells over the first two parameters.
-pub fn heat_map(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, Error> {
+pub fn heat_map(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, FigureError> {
     heat_map_svg(params, cells, metric)
-        .map_err(|message| Error::Figure { name: format!("heat-{}.svg", metric.key()), message })
+        .map_err(|source| FigureError { name: format!("heat-{}.svg", metric.key()), source })
 }
 
-fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, String> {
+fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, DrawError> {
     let k = Metric::ALL.iter().position(|m| *m == metric).unwrap_or(0);
     let methods: Vec<String> =
         cells.first().map(|c| c.means.iter().map(|(m, _)| m.clone()).collect()).unwrap_or_default();
@@ -109,7 +109,7 @@ fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<Stri
         let pw = 120 + 90 * xs.len() as u32;
         let ph = 110 + 50 * ys.len() as u32;
         let root = SVGBackend::with_string(&mut s, (pw * methods.len().max(1) as u32, ph)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| format!("{e:?}"))?;
+        root.fill(&WHITE).map_err(draw_err)?;
         let panels = root.split_evenly((1, methods.len().max(1)));
         for (mi, (m, area)) in methods.iter().zip(panels.iter()).enumerate() {
             let title = format!("{}: mean {} (darker is higher)", m, metric.title());
@@ -119,7 +119,7 @@ fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<Stri
                 .x_label_area_size(40)
                 .y_label_area_size(60)
                 .build_cartesian_2d(0.0..xs.len() as f64, 0.0..ys.len() as f64)
-                .map_err(|e| format!("{e:?}"))?;
+                .map_err(draw_err)?;
             let xname = params.first().map_or(String::new(), |p| p.name.clone());
             let yname = params.get(1).map_or(String::new(), |p| p.name.clone());
             chart
@@ -132,7 +132,7 @@ fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<Stri
                 .x_desc(xname)
                 .y_desc(yname)
                 .draw()
-                .map_err(|e| format!("{e:?}"))?;
+                .map_err(draw_err)?;
             for (ci, c) in cells.iter().enumerate() {
                 let (xi, yi) = (ci / ys.len(), ci % ys.len());
                 let Some(v) = c.means.get(mi).and_then(|(_, m)| m[k]) else { continue };
@@ -144,7 +144,7 @@ fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<Stri
                         [(xi as f64, yi as f64), (xi as f64 + 1.0, yi as f64 + 1.0)],
                         color.filled(),
                     )))
-                    .map_err(|e| format!("{e:?}"))?;
+                    .map_err(draw_err)?;
                 let text_color = if t > 0.6 { WHITE } else { BLACK };
                 chart
                     .draw_series(std::iter::once(Text::new(
@@ -152,10 +152,10 @@ fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<Stri
                         (xi as f64 + 0.35, yi as f64 + 0.6),
                         ("sans-serif", 13).into_font().color(&text_color),
                     )))
-                    .map_err(|e| format!("{e:?}"))?;
+                    .map_err(draw_err)?;
             }
         }
-        root.present().map_err(|e| format!("{e:?}"))?;
+        root.present().map_err(draw_err)?;
     }
     Ok(s)
 }
@@ -168,7 +168,7 @@ fn label_at(values: &[String], x: f64) -> String {
 
 /// Writes `sweep.md` (the table and, for one or two parameters, a heat map per metric),
 /// `sweep.json` and the heat maps into `dir`, then its manifest.
-pub fn write_dir(dir: &Path, params: &[Param], cells: &[Cell], table: &str) -> Result<(), Error> {
+pub fn write_dir(dir: &Path, params: &[Param], cells: &[Cell], table: &str) -> Result<(), super::ReportError> {
     check_dir_target(dir)?;
     let mut files = Vec::new();
     let mut md = format!("# sfsl sweep\n\n{table}\n");
@@ -181,5 +181,5 @@ pub fn write_dir(dir: &Path, params: &[Param], cells: &[Cell], table: &str) -> R
     }
     files.push(("sweep.md".to_string(), md.into_bytes()));
     files.push(("sweep.json".to_string(), json_bytes(&dir.join("sweep.json"), &cells)?));
-    output::write_dir(dir, &files)
+    Ok(output::write_dir(dir, &files)?)
 }

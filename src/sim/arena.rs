@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 use toml::Spanned;
 
 use super::geometry::{Geometry, Solid};
-use crate::error::InputError;
+use crate::error::{InputError, ValueError};
 use crate::files::read_text_limited;
 
 /// Largest arena side accepted.
@@ -127,10 +127,11 @@ impl Arena {
     pub fn parse(path: &Path, text: &str, robot_radius: f64) -> Result<Arena, InputError> {
         let file: ArenaFile = toml::from_str(text).map_err(|e| InputError::toml(path, text, &e))?;
         let at = |span: std::ops::Range<usize>, msg: String| InputError::at_offset(path, text, span.start, msg);
+        let at_value = |span: std::ops::Range<usize>, e: ValueError| at(span, e.0);
 
         let size = *file.size_cm.get_ref();
         let size_span = file.size_cm.span();
-        check_finite(&size, "size_cm").map_err(|m| at(size_span.clone(), m))?;
+        check_finite(&size, "size_cm").map_err(|e| at_value(size_span.clone(), e))?;
         if size[0] <= 0.0 || size[1] <= 0.0 {
             return Err(at(size_span, format!("size_cm must be positive, got [{}, {}]", size[0], size[1])));
         }
@@ -271,11 +272,11 @@ impl Arena {
     }
 }
 
-fn check_finite(v: &[f64; 2], what: &str) -> Result<(), String> {
+fn check_finite(v: &[f64; 2], what: &str) -> Result<(), ValueError> {
     if v.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {
-        Err(format!("{what} must be finite numbers, got [{}, {}]", v[0], v[1]))
+        Err(format!("{what} must be finite numbers, got [{}, {}]", v[0], v[1]).into())
     }
 }
 
@@ -284,12 +285,12 @@ fn check_finite(v: &[f64; 2], what: &str) -> Result<(), String> {
 /// works in single precision, where a huge angle would lose every digit); an angle already
 /// in that range is kept bit for bit. Angles beyond a million degrees are refused as
 /// mistakes.
-fn degrees(v: f64) -> Result<f64, String> {
+fn degrees(v: f64) -> Result<f64, ValueError> {
     if !v.is_finite() {
-        return Err(format!("must be finite, got {v}"));
+        return Err(format!("must be finite, got {v}").into());
     }
     if v.abs() > MAX_ANGLE_DEG {
-        return Err(format!("must be within [-{MAX_ANGLE_DEG}, {MAX_ANGLE_DEG}] degrees, got {v}"));
+        return Err(format!("must be within [-{MAX_ANGLE_DEG}, {MAX_ANGLE_DEG}] degrees, got {v}").into());
     }
     Ok(v - 360.0 * (v / 360.0).round())
 }

@@ -23,6 +23,7 @@ use super::widgets::{DIM, KEY, keys_line};
 use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
 use crate::demo::{self, DemoRow};
+use crate::error::ValueError;
 use crate::experiment::{Learning, RouteResult, SavedController, initial_agent, run_tests};
 use crate::task::Env;
 
@@ -321,7 +322,7 @@ impl App {
 
     /// Goes on learning from a saved controller (`sfsl train --controller`): its
     /// method, its seed, its episodes. `label` names the file on screen.
-    pub fn resume(&mut self, saved: &SavedController, label: &str) -> Result<(), String> {
+    pub fn resume(&mut self, saved: &SavedController, label: &str) -> Result<(), ValueError> {
         let method = saved.method_of()?;
         let learning = saved.resume_learning(self.ws.arena.clone(), &self.ws.cfg)?;
         self.method = method;

@@ -54,9 +54,29 @@ pub struct Launch {
     pub resume: Option<PathBuf>,
 }
 
+/// What the workbench can fail with.
+#[derive(Debug, thiserror::Error)]
+pub enum TuiError {
+    /// Bad input (reported before the terminal is taken over), or an output.
+    #[error(transparent)]
+    Engine(#[from] Error),
+    /// The terminal could not be set up or drawn to.
+    #[error("terminal: {0}")]
+    Terminal(#[source] std::io::Error),
+    /// The workbench was started without a terminal to draw on.
+    #[error("the workbench needs a terminal; use --batch for the headless experiment")]
+    NoTerminal,
+}
+
+impl From<InputError> for TuiError {
+    fn from(e: InputError) -> Self {
+        TuiError::Engine(e.into())
+    }
+}
+
 /// Loads and checks the inputs (bad input is reported before the terminal is taken
 /// over), opens the recording, and runs the workbench until the user quits.
-pub fn launch(l: Launch) -> Result<(), Error> {
+pub fn launch(l: Launch) -> Result<(), TuiError> {
     let src = &l.inputs;
     let cfg = setup::load_config(src.config.as_deref(), src.no_noise)?;
     let arena = setup::load_arena(&src.train, &cfg)?;
@@ -87,7 +107,7 @@ pub fn launch(l: Launch) -> Result<(), Error> {
         if supervised { setup::load_demos(&demos_path).map(drop)? } else { demo::read(&demos_path).map(drop)? }
     }
     if !stdout().is_terminal() {
-        return Err(Error::NoTerminal);
+        return Err(TuiError::NoTerminal);
     }
     // An existing recording is checked and locked now; a new one is made at the first
     // recorded row, so a session that records nothing leaves no file.
@@ -119,7 +139,7 @@ pub fn launch(l: Launch) -> Result<(), Error> {
         (None, true, None) => app.start_learning(),
         (None, false, None) => {}
     }
-    run(app).map_err(Error::Terminal)?;
+    run(app).map_err(TuiError::Terminal)?;
     if let Some(p) = &l.record {
         use std::io::Write;
         let what =
