@@ -8,9 +8,9 @@ use std::hint::black_box;
 use std::path::Path;
 use std::sync::Arc;
 
-use sfsl::Config;
 use sfsl::bench::{fresh_fsl, sim_steps};
-use sfsl::learn::N_CAND;
+use sfsl::config::Config;
+use sfsl::learn::fsl::N_CAND;
 use sfsl::learn::fsl::sample_softmax;
 use sfsl::sim::{Arena, Pose, World};
 

@@ -7,7 +7,7 @@ use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::time::Instant;
 
-use sfsl::Config;
+use sfsl::config::Config;
 use sfsl::tui::App;
 
 #[path = "../tests/common/mod.rs"]

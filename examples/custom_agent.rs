@@ -7,11 +7,14 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use sfsl::control::Behaviour;
+use sfsl::agent::{Agent, Method};
+use sfsl::config::Config;
+use sfsl::control::behaviour::Behaviour;
 use sfsl::experiment::{Learning, initial_agent, run_tests};
 use sfsl::learn::Supervision;
+use sfsl::seeds::SimRng;
 use sfsl::sim::Arena;
-use sfsl::{Agent, Config, Method, Observation, SimRng};
+use sfsl::task::Observation;
 
 /// Turns away from what it senses, harder the closer it is; seeks the goal otherwise.
 #[derive(Clone)]
@@ -40,7 +43,7 @@ impl Agent for ReactiveAvoider {
     }
 }
 
-fn main() -> Result<(), sfsl::Error> {
+fn main() -> Result<(), sfsl::error::Error> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let cfg = Config::default();
     let load = |p: &str| Arena::load(&root.join(p), cfg.robot.radius_cm).map(Arc::new);

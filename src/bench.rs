@@ -18,10 +18,15 @@ use crate::sim::Arena;
 use crate::task::{Env, Episode, MAX_ROTATION_DEG};
 
 #[derive(Debug, Clone, Serialize)]
+/// What `sfsl bench` measured.
 pub struct BenchResult {
+    /// Control steps a second of the environment alone (median of the repeats).
     pub sim_steps_per_s: f64,
+    /// Control steps a second of FSL learning (median of the repeats).
     pub learn_steps_per_s: f64,
+    /// Timed repeats of each.
     pub repeats: usize,
+    /// Control steps per repeat.
     pub steps_per_repeat: u64,
 }
 

@@ -13,15 +13,25 @@ use crate::files::read_text_limited;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
+    /// The e-puck.
     pub robot: RobotConfig,
+    /// The IR sensors.
     pub sensors: SensorConfig,
+    /// Subsumption.
     pub control: ControlConfig,
+    /// Membership functions.
     pub fuzzy: FuzzyConfig,
+    /// Fuzzy Sarsa Learning.
     pub fsl: FslConfig,
+    /// The reward.
     pub reward: RewardConfig,
+    /// The learning and test protocol.
     pub protocol: ProtocolConfig,
+    /// The supervised worth initialisation.
     pub init: InitConfig,
+    /// The least-squares baseline.
     pub lse: LseConfig,
+    /// The scripted supervisor.
     pub supervisor: SupervisorConfig,
 }
 
@@ -29,9 +39,13 @@ pub struct Config {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotConfig {
+    /// Radius of the body (cm).
     pub radius_cm: f64,
+    /// Distance between the wheels (cm).
     pub axle_cm: f64,
+    /// Wheel diameter (cm).
     pub wheel_diameter_cm: f64,
+    /// Encoder pulses per wheel revolution.
     pub pulses_per_rev: f64,
     /// The paper's conversion from pulses to centimetres (Section 5).
     pub cm_per_pulse: f64,
@@ -100,10 +114,13 @@ impl Default for FuzzyConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct FslConfig {
+    /// The discount factor of Eq. 6.
     pub gamma: f64,
+    /// The learning rate at t = 0.
     pub alpha0: f64,
     /// alpha_t = alpha0 * tau / (tau + t), t counted in learning steps.
     pub tau: f64,
+    /// The softmax temperature T of Eq. 2.
     pub temperature: f64,
     /// Bootstrap from the rules at a goal-seeking next state instead of Q' = 0.
     pub bootstrap_seek: bool,
@@ -122,7 +139,9 @@ impl Default for FslConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AngleUnit {
+    /// Delta in radians (the default).
     Radians,
+    /// Delta in degrees (the paper read literally).
     Degrees,
 }
 
@@ -130,12 +149,19 @@ pub enum AngleUnit {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RewardConfig {
+    /// The unit of Delta.
     pub delta_unit: AngleUnit,
+    /// N at or above this is a failure (reward -1).
     pub failure_n: f64,
+    /// N at or above this (below failure_n) is near an obstacle.
     pub near_n: f64,
+    /// The reward near an obstacle.
     pub near_reward: f64,
+    /// The reward at the goal.
     pub goal_reward: f64,
+    /// The reward of a failure.
     pub failure_reward: f64,
+    /// The constant of -0.05 + Delta/100 when the robot turned away from the goal.
     pub away_penalty: f64,
 }
 
@@ -157,13 +183,21 @@ impl Default for RewardConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ProtocolConfig {
+    /// Steps after which an episode ends without the goal.
     pub max_steps: u32,
+    /// Episodes after which learning ends.
     pub max_episodes: u32,
+    /// Successive failure-free episodes at the goal that end learning.
     pub success_streak: u32,
+    /// The goal is reached when the centre is closer than this (cm).
     pub goal_radius_cm: f64,
+    /// Least distance between an episode's start and goal (cm).
     pub min_start_goal_cm: f64,
+    /// Room around the robot at a start or goal (cm).
     pub clearance_cm: f64,
+    /// How far the recovery backs up (cm).
     pub backup_cm: f64,
+    /// The recovery turns by a uniform angle within ±this (degrees).
     pub recovery_turn_deg: f64,
     /// "Early failures" counts the failures of this many first episodes.
     pub early_episodes: u32,
@@ -189,7 +223,9 @@ impl Default for ProtocolConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RowSelection {
+    /// The avoid rows (the avoidance module's; the default).
     Avoid,
+    /// Every row.
     All,
 }
 
@@ -197,6 +233,7 @@ pub enum RowSelection {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct InitConfig {
+    /// Which demonstration rows count.
     pub rows: RowSelection,
     /// Dominant rules credited per pair (Fig. 5: four).
     pub top_rules: usize,
@@ -204,6 +241,7 @@ pub struct InitConfig {
     pub scaled_k: f64,
     /// k and b of SFSL-P: w = k * c / sum c - b * (1 - c / max c).
     pub pessimistic_k: f64,
+    /// b of SFSL-P.
     pub pessimistic_b: f64,
 }
 
@@ -231,9 +269,13 @@ impl Default for LseConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SupervisorConfig {
+    /// Its largest turn toward the goal (degrees).
     pub seek_max_turn_deg: f64,
+    /// Noise of its goal-seeking commands (sd, degrees).
     pub seek_noise_deg: f64,
+    /// Its turn in front of an obstacle (degrees).
     pub avoid_turn_deg: f64,
+    /// Noise of its avoidance commands (sd, degrees).
     pub avoid_noise_deg: f64,
     /// Steer away from a side obstacle by gain * x_side degrees.
     pub side_gain_deg: f64,
@@ -343,14 +385,20 @@ impl Config {
 /// `hi`.
 #[derive(Clone, Copy)]
 pub struct KeyRange {
+    /// The key (`section.name`).
     pub key: &'static str,
+    /// The lower bound.
     pub lo: f64,
+    /// Whether the lower bound is excluded.
     pub lo_open: bool,
+    /// The upper bound (included).
     pub hi: f64,
+    /// The key's value in a configuration.
     pub get: fn(&Config) -> f64,
 }
 
 impl KeyRange {
+    /// Whether `v` is finite and within the range.
     pub fn contains(&self, v: f64) -> bool {
         v.is_finite() && v <= self.hi && if self.lo_open { v > self.lo } else { v >= self.lo }
     }

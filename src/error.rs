@@ -18,9 +18,11 @@ pub enum Error {
     /// An output that could not be written (or a directory that could not be made).
     #[error("{}: cannot {what}: {source}", path.display())]
     Io {
+        /// The output.
         path: PathBuf,
         /// What was attempted: "create", "write", "create its directory"...
         what: &'static str,
+        /// What the system said.
         #[source]
         source: std::io::Error,
     },
@@ -77,9 +79,13 @@ impl ValueError {
 /// A problem with a file or a value given by the user.
 #[derive(Debug, Clone, PartialEq)]
 pub struct InputError {
+    /// The file (or flag) at fault.
     pub path: PathBuf,
+    /// The line, where known (1-based).
     pub line: Option<usize>,
+    /// The column, where known (1-based, characters).
     pub column: Option<usize>,
+    /// What is wrong.
     pub message: String,
 }
 
@@ -99,10 +105,12 @@ impl fmt::Display for InputError {
 impl std::error::Error for InputError {}
 
 impl InputError {
+    /// An error of `path` with no position.
     pub fn invalid(path: &Path, message: impl Into<String>) -> Self {
         Self { path: path.to_path_buf(), line: None, column: None, message: message.into() }
     }
 
+    /// An error at line `line` of `path`.
     pub fn at_line(path: &Path, line: usize, message: impl Into<String>) -> Self {
         Self { path: path.to_path_buf(), line: Some(line), column: None, message: message.into() }
     }

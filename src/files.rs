@@ -20,6 +20,7 @@ use crate::error::{Error, InputError, io_error};
 
 /// The prefix and suffix of sfsl's temporary files.
 pub const TMP_PREFIX: &str = ".sfsl-";
+/// The suffix of sfsl's temporary files.
 pub const TMP_SUFFIX: &str = ".tmp";
 
 /// The largest input file read (arenas, configurations); demonstration files have

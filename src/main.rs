@@ -1,6 +1,6 @@
 //! The `sfsl` command line: clap definitions and dispatch. The workbench (default),
 //! `--batch`, and the subcommands; every error is mapped to its exit status in one
-//! place ([`sfsl::Error::exit_code`]).
+//! place ([`sfsl::error::Error::exit_code`]).
 //!
 //! Output files are written before anything is printed, so they exist whatever happens
 //! to stdout; a closed stdout (`| head`) ends the printing quietly, any other failure of
@@ -16,17 +16,18 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use sfsl::agent::{Method, parse_list};
+use sfsl::error::Error;
 use sfsl::error::ValueError;
-use sfsl::experiment::saved::config_hash;
-use sfsl::experiment::setup::{self, Inputs, Sources};
-use sfsl::experiment::sweep::{self, Param};
+use sfsl::experiment::config_hash;
+use sfsl::experiment::{self as setup, Inputs, Sources};
 use sfsl::experiment::{Keep, SaveControllers, SavedController, run_batch};
+use sfsl::experiment::{Param, SweepSpec, parse_param, run_sweep};
 use sfsl::report::ReportError;
-use sfsl::report::controller::{TestReport, TestRun};
 use sfsl::report::{self, Report, controller_files, listed_controllers, write_json, write_report_dir};
+use sfsl::report::{TestReport, TestRun};
 use sfsl::sim::{Arena, passages};
 use sfsl::tui::TuiError;
-use sfsl::{Error, demo, tui};
+use sfsl::{demo, tui};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -298,7 +299,7 @@ enum Cmd {
     Sweep {
         /// NAME=V1,V2,... (repeat for a grid): a configuration key, a short name
         /// (temperature, alpha0, gamma, tau, b, k, near_full, seek_max_turn, scaled_k) or demos.
-        #[arg(long = "param", value_name = "NAME=VALUES", required = true, value_parser = sweep::parse_param)]
+        #[arg(long = "param", value_name = "NAME=VALUES", required = true, value_parser = parse_param)]
         params: Vec<Param>,
         #[command(flatten)]
         exp: ExpArgs,
@@ -388,8 +389,8 @@ enum CliError {
     Finding(String),
 }
 
-impl From<sfsl::InputError> for CliError {
-    fn from(e: sfsl::InputError) -> Self {
+impl From<sfsl::error::InputError> for CliError {
+    fn from(e: sfsl::error::InputError) -> Self {
         CliError::Engine(e.into())
     }
 }
@@ -436,7 +437,7 @@ fn note(text: &str) {
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.cmd {
         Some(Cmd::Demo { arena, samples, seed, out: path, force, common }) => {
-            report::check_file_target(&path)?;
+            sfsl::files::check_file_target(&path)?;
             let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
             let arena = setup::load_arena(&arena, &cfg)?;
             let t = Instant::now();
@@ -483,7 +484,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
         Some(Cmd::Diff { a, b }) => {
             let (ca, cb) = (SavedController::load(&a)?, SavedController::load(&b)?);
-            out(&report::controller::diff((&a.display().to_string(), &ca), (&b.display().to_string(), &cb)))
+            out(&report::diff((&a.display().to_string(), &ca), (&b.display().to_string(), &cb)))
         }
         Some(Cmd::Export { controller, arena, format, out: path, webots_controller }) => {
             export(controller.as_deref(), arena.as_deref(), format, &path, &webots_controller)
@@ -492,7 +493,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Some(Cmd::Arena { cmd: ArenaCmd::Check { arenas, common } }) => arena_check(&arenas, &common),
         Some(Cmd::Sweep { params, exp, runs, out: dest }) => {
             if let Some(d) = &dest {
-                report::check_dir_target(d)?;
+                sfsl::files::check_dir_target(d)?;
             }
             let methods = exp.methods_or(&[Method::SFSL, Method::FSL]);
             let inputs = exp.load(&methods)?;
@@ -505,7 +506,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         None => {
             let e = cli.batch.exp;
             if e.methods.is_some() {
-                return Err(sfsl::InputError::invalid(
+                return Err(sfsl::error::InputError::invalid(
                     "--methods".as_ref(),
                     "needs --batch (the workbench picks its method with `m`, or `sfsl train --method`)",
                 )
@@ -535,10 +536,10 @@ fn progress_bar(total: u64, what: &str) -> indicatif::ProgressBar {
 
 fn batch(a: BatchArgs) -> Result<(), CliError> {
     if let Some(p) = &a.json {
-        report::check_file_target(p)?;
+        sfsl::files::check_file_target(p)?;
     }
     if let Some(d) = &a.out {
-        report::check_dir_target(d)?;
+        sfsl::files::check_dir_target(d)?;
     }
     let methods = a.exp.methods_or(&Method::DEFAULT);
     let inputs = a.exp.load(&methods)?;
@@ -582,7 +583,7 @@ fn batch(a: BatchArgs) -> Result<(), CliError> {
 /// The files of an output directory for a message: the report's by name, the
 /// controllers counted.
 fn listing(files: &[String]) -> String {
-    let prefix = format!("{}/", report::output::CONTROLLERS);
+    let prefix = format!("{}/", report::CONTROLLERS);
     let n = files.iter().filter(|f| f.starts_with(&prefix)).count();
     let mut names: Vec<&str> = files.iter().filter(|f| !f.starts_with(&prefix)).map(String::as_str).collect();
     let c = match n {
@@ -606,7 +607,7 @@ fn test(
     common: &Common,
 ) -> Result<(), CliError> {
     if let Some(p) = json {
-        report::check_file_target(p)?;
+        sfsl::files::check_file_target(p)?;
     }
     let saved = SavedController::load(path)?;
     let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
@@ -656,37 +657,39 @@ fn export(
     path: &std::path::Path,
     webots: &str,
 ) -> Result<(), CliError> {
-    report::check_file_target(path)?;
+    sfsl::files::check_file_target(path)?;
     let text = match (format, controller, arena) {
         (ExportFormat::C, Some(c), _) => {
             let saved = SavedController::load(c)?;
             sfsl::export::c::source(&saved, &c.display().to_string())
         }
         (ExportFormat::Wbt, _, Some(a)) => {
-            let cfg = sfsl::Config::default();
+            let cfg = sfsl::config::Config::default();
             let arena = setup::load_arena(a, &cfg)?;
             sfsl::export::wbt::world(&arena, webots, cfg.robot.radius_cm)
         }
         (ExportFormat::C, None, _) => {
-            return Err(sfsl::InputError::invalid(
+            return Err(sfsl::error::InputError::invalid(
                 "--format c".as_ref(),
                 "exports a controller: give --controller FILE",
             )
             .into());
         }
         (ExportFormat::Wbt, _, None) => {
-            return Err(
-                sfsl::InputError::invalid("--format wbt".as_ref(), "exports an arena: give --arena PATH").into()
-            );
+            return Err(sfsl::error::InputError::invalid(
+                "--format wbt".as_ref(),
+                "exports an arena: give --arena PATH",
+            )
+            .into());
         }
     };
-    report::write_atomic(path, text.as_bytes())?;
+    sfsl::files::write_atomic(path, text.as_bytes())?;
     note(&format!("wrote {}", path.display()));
     Ok(())
 }
 
 fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), CliError> {
-    report::check_dir_target(dest)?;
+    sfsl::files::check_dir_target(dest)?;
     let report = Report::merge_dirs(dirs)?;
     let tests = report.load_test_arenas()?;
     let refs: Vec<&Arena> = tests.iter().map(|a| a.as_ref()).collect();
@@ -709,18 +712,18 @@ fn sweep(
     runs: u32,
     dest: Option<PathBuf>,
 ) -> Result<(), CliError> {
-    let spec = sweep::Spec { inputs, params, methods, seed, runs };
+    let spec = SweepSpec { inputs, params, methods, seed, runs };
     let t = Instant::now();
     let cells = spec.cells().len();
     let pb = progress_bar((cells * methods.len()) as u64 * u64::from(runs), "sweep");
     let mut grid = Vec::new();
-    sweep::run(&spec, &|| pb.inc(1), &mut |values, exp, b| {
-        grid.push(report::sweep::Cell::new(values, exp, b, &inputs.labels));
+    run_sweep(&spec, &|| pb.inc(1), &mut |values, exp, b| {
+        grid.push(report::SweepCell::new(values, exp, b, &inputs.labels));
     })?;
     pb.finish_and_clear();
-    let table = report::sweep::table(params, &grid, runs);
+    let table = report::sweep_table(params, &grid, runs);
     if let Some(dir) = dest {
-        report::sweep::write_dir(&dir, params, &grid, &table)?;
+        report::write_sweep_dir(&dir, params, &grid, &table)?;
         note(&format!("wrote sweep.md, sweep.json and heat maps in {}", dir.display()));
     }
     out(&table)?;

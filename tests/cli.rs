@@ -84,7 +84,7 @@ fn demo_writes_the_requested_avoid_rows() {
     let o = run(&["demo", "--samples", "50", "--seed", "2", "--out", out.to_str().unwrap()]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = sfsl::demo::read(&out).unwrap();
-    let avoid = rows.iter().filter(|r| r.mode == sfsl::control::Behaviour::Avoid).count();
+    let avoid = rows.iter().filter(|r| r.mode == sfsl::control::behaviour::Behaviour::Avoid).count();
     assert_eq!(avoid, 50);
     assert!(rows.len() > 50);
 }

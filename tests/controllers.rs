@@ -140,16 +140,17 @@ fn diff_lists_the_rules_whose_greedy_candidates_differ() {
 #[test]
 fn a_controller_saved_with_rules_never_visited_says_so() {
     // FSL starts from zeros; a short run leaves rules untouched, and their candidates tie.
-    let cfg = sfsl::Config::default();
+    let cfg = sfsl::config::Config::default();
     let arena = common::workspace(cfg.clone()).arena;
     let sup = sfsl::learn::Supervision::none(&cfg);
-    let agent = sfsl::experiment::initial_agent(sfsl::Method::FSL, &sup, &cfg, 1);
+    let agent = sfsl::experiment::initial_agent(sfsl::agent::Method::FSL, &sup, &cfg, 1);
     let start = agent.worths().cloned();
     let mut l = sfsl::experiment::Learning::new(arena.clone(), &cfg, agent, 1);
     for _ in 0..200 {
         l.step();
     }
-    let s = SavedController::new(sfsl::Method::FSL, l.agent(), start.as_ref(), Some(&l), &cfg, &arena, 1).unwrap();
+    let s =
+        SavedController::new(sfsl::agent::Method::FSL, l.agent(), start.as_ref(), Some(&l), &cfg, &arena, 1).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("short.toml");
     s.save(&p).unwrap();
@@ -248,7 +249,7 @@ int main(int argc, char **argv)
 /// A controller of each kind: learned worths with ties (FSL, short), learned worths
 /// (SFSL, to the end), random worths, and least-squares consequents.
 fn controllers() -> Vec<(String, SavedController)> {
-    let cfg = sfsl::Config::default();
+    let cfg = sfsl::config::Config::default();
     let ws = common::workspace(cfg.clone());
     let rows = sfsl::demo::read(&common::root("demos/training.csv")).unwrap();
     let exp = sfsl::experiment::Experiment::new(cfg.clone(), ws.arena.clone(), ws.tests.clone(), &ws.demos_path, &rows);
@@ -377,16 +378,17 @@ fn refused(dir: &Path, name: &str, text: &str, want: &str) {
 #[test]
 fn bad_controller_files_are_refused_with_status_2_and_the_file_named() {
     let dir = tempfile::tempdir().unwrap();
-    let cfg = sfsl::Config::default();
+    let cfg = sfsl::config::Config::default();
     let ws = common::workspace(cfg.clone());
     let sup = sfsl::learn::Supervision::none(&cfg);
-    let agent = sfsl::experiment::initial_agent(sfsl::Method::FSL, &sup, &cfg, 1);
+    let agent = sfsl::experiment::initial_agent(sfsl::agent::Method::FSL, &sup, &cfg, 1);
     let mut l = sfsl::experiment::Learning::new(ws.arena.clone(), &cfg, agent, 1);
     for _ in 0..500 {
         l.step();
     }
-    let good =
-        SavedController::new(sfsl::Method::FSL, l.agent(), None, Some(&l), &cfg, &ws.arena, 1).unwrap().to_toml();
+    let good = SavedController::new(sfsl::agent::Method::FSL, l.agent(), None, Some(&l), &cfg, &ws.arena, 1)
+        .unwrap()
+        .to_toml();
     // The good file is good.
     let p = dir.path().join("good.toml");
     std::fs::write(&p, &good).unwrap();

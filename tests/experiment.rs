@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::Arc;
 
-use sfsl::Config;
 use sfsl::agent::Method;
+use sfsl::config::Config;
 use sfsl::experiment::{Demos, Experiment, PER_RUN_PAIRS, run_one, run_seed};
 use sfsl::sim::Arena;
 

@@ -8,9 +8,10 @@ use rand::{Rng, SeedableRng};
 use std::path::Path;
 use std::sync::Arc;
 
+use sfsl::config::Config;
 use sfsl::sim::Arena;
+use sfsl::task::Env;
 use sfsl::task::Episode;
-use sfsl::{Config, Env};
 
 #[derive(Debug, Clone)]
 enum Shape {
@@ -118,10 +119,11 @@ mod controller {
     use rand::SeedableRng;
     use sfsl::config::FuzzyConfig;
     use sfsl::control::fuzzy::{Antecedents, Firing, Normalised};
+    use sfsl::learn::Pair;
+    use sfsl::learn::fsl::CANDIDATES;
     use sfsl::learn::fsl::{self, N_CAND, Worths};
     use sfsl::learn::init;
-    use sfsl::learn::{CANDIDATES, Pair};
-    use sfsl::sim::Groups;
+    use sfsl::sim::ir::Groups;
 
     /// Sensor values, including the corners 0 and 3500 and the thresholds.
     fn sensor() -> impl Strategy<Value = f64> {
@@ -197,7 +199,7 @@ mod controller {
                 .into_iter()
                 .map(|(l, f, r, t, y)| Pair { groups: Groups { left: l, front: f, right: r }, theta_deg: t, action_deg: y })
                 .collect();
-            let a = Antecedents::new(&sfsl::Config::default());
+            let a = Antecedents::new(&sfsl::config::Config::default());
             let c = init::count(&pairs, &a, 4);
             let expected: u64 = pairs
                 .iter()
@@ -218,9 +220,11 @@ mod configurations {
     use std::path::Path;
     use std::sync::Arc;
 
+    use sfsl::agent::Method;
+    use sfsl::config::Config;
     use sfsl::experiment::{Learning, initial_agent, run_tests};
     use sfsl::sim::Arena;
-    use sfsl::{Config, Env, Method};
+    use sfsl::task::Env;
 
     /// A value of every numeric key within its documented range: the ends, or a point
     /// between them drawn log-uniformly where the range spans decades.
@@ -249,7 +253,7 @@ mod configurations {
                     || r.key.ends_with("streak")
                     || r.key.ends_with("rules");
                 let value = if int { format!("{}", v.round().max(r.lo.max(0.0))) } else { format!("{v:?}") };
-                if let Ok(c) = sfsl::experiment::sweep::set(&cfg, r.key, &value) {
+                if let Ok(c) = sfsl::experiment::set_param(&cfg, r.key, &value) {
                     cfg = c;
                 }
             }

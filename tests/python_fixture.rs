@@ -8,11 +8,12 @@ use serde_json::json;
 use std::path::Path;
 use std::sync::Arc;
 
+use sfsl::agent::Method;
+use sfsl::config::Config;
 use sfsl::experiment::{Keep, SaveControllers, run_batch};
 use sfsl::seeds::{rng_for, stream};
 use sfsl::sim::Arena;
 use sfsl::task::Episode;
-use sfsl::{Config, Method};
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -25,7 +26,7 @@ fn the_python_fixture_is_what_the_engine_produces() {
     // The Python env's episode 1 of run seed 7: start and goal from the batch's episode
     // stream, every step from the run's policy stream.
     let seed = 7;
-    let mut env = sfsl::Env::new(arena.clone(), &cfg).auto_recovering();
+    let mut env = sfsl::task::Env::new(arena.clone(), &cfg).auto_recovering();
     let mut rng = rng_for(seed, &[stream::POLICY]);
     let first = env.reset(Episode::Drawn { run_seed: seed, k: 0 }, &mut rng).unwrap();
     let mut obs = vec![first.raw.iter().copied().chain([first.theta_deg]).collect::<Vec<f64>>()];
@@ -66,18 +67,18 @@ fn the_python_fixture_is_what_the_engine_produces() {
         .map(|p| {
             let mut raw = [0.0; 8];
             raw.copy_from_slice(&p[..8]);
-            let groups = sfsl::sim::Groups::from_readings(&raw);
-            let o = sfsl::Observation {
+            let groups = sfsl::sim::ir::Groups::from_readings(&raw);
+            let o = sfsl::task::Observation {
                 raw,
                 groups,
                 theta_deg: p[8],
-                behaviour: sfsl::control::Behaviour::select(&groups, cfg.sensors.detect_threshold),
+                behaviour: sfsl::control::behaviour::Behaviour::select(&groups, cfg.sensors.detect_threshold),
             };
             agent.act(&o, &mut crng)
         })
         .collect();
     // A small batch, as `run_batch(runs=2, seed=5, methods=["fsl", "lse"])` returns it.
-    let inputs = sfsl::experiment::setup::Inputs::load(
+    let inputs = sfsl::experiment::Inputs::load(
         &sfsl::experiment::Sources {
             train: "arenas/training.toml".into(),
             tests: vec![],

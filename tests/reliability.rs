@@ -251,7 +251,7 @@ fn demo_never_destroys_an_existing_file() {
     let o = run(&["demo", "--samples", "5", "--force", "--out", s(&out)]);
     assert!(o.status.success(), "{}", stderr(&o));
     let rows = sfsl::demo::read(&out).unwrap();
-    assert_eq!(rows.iter().filter(|r| r.mode == sfsl::control::Behaviour::Avoid).count(), 5);
+    assert_eq!(rows.iter().filter(|r| r.mode == sfsl::control::behaviour::Behaviour::Avoid).count(), 5);
     let names: Vec<String> =
         std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(!names.iter().any(|n| n.ends_with(".tmp")), "{names:?}");
@@ -437,7 +437,7 @@ fn merge_checks_the_structure_of_its_slices() {
     t.steps.clear();
     t.worths.clear();
     let files = vec![("results.json".to_string(), serde_json::to_vec_pretty(&r).unwrap())];
-    sfsl::report::output::write_dir(&d, &files).unwrap();
+    sfsl::report::write_dir(&d, &files).unwrap();
     let t = Instant::now();
     let o = run(&["merge", s(&d), "--out", s(&dir.path().join("m"))]);
     refused(&o, 2, "rule23");
@@ -446,14 +446,14 @@ fn merge_checks_the_structure_of_its_slices() {
 
 #[test]
 fn runs_keep_only_what_the_outputs_need() {
-    use sfsl::experiment::{Experiment, Keep, SaveControllers, run_batch, setup};
+    use sfsl::experiment::{self as setup, Experiment, Keep, SaveControllers, run_batch};
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let cfg = sfsl::Config::default();
+    let cfg = sfsl::config::Config::default();
     let rows = sfsl::demo::read(&root.join("demos/training.csv")).unwrap();
     let train = setup::load_arena(&root.join("arenas/training.toml"), &cfg).unwrap();
     let tests = setup::load_tests(&setup::test_paths(&[]), &cfg, true).unwrap();
     let exp = Experiment::new(cfg.clone(), train.clone(), tests.clone(), Path::new("d"), &rows);
-    let methods = [sfsl::Method::FSL, sfsl::Method::LSE];
+    let methods = [sfsl::agent::Method::FSL, sfsl::agent::Method::LSE];
     let summary = run_batch(&exp, &methods, 1, 0, 3, Keep::SUMMARY, &|| {}).unwrap();
     for m in &summary.methods {
         for r in &m.runs {
@@ -481,18 +481,18 @@ fn runs_keep_only_what_the_outputs_need() {
     long.protocol.max_steps = 100_000;
     let r = sfsl::experiment::run_route(&tests[0], &long, &mut Spinner, 0, 1, 0);
     assert_eq!(r.steps, 100_000);
-    assert!(r.path.len() <= sfsl::experiment::protocol::PATH_POINTS + 1, "{}", r.path.len());
+    assert!(r.path.len() <= sfsl::experiment::PATH_POINTS + 1, "{}", r.path.len());
 }
 
 /// Turns in circles forever: a route that runs to the step limit.
 struct Spinner;
 
-impl sfsl::Agent for Spinner {
-    fn act(&mut self, _obs: &sfsl::Observation, _rng: &mut sfsl::SimRng) -> f64 {
+impl sfsl::agent::Agent for Spinner {
+    fn act(&mut self, _obs: &sfsl::task::Observation, _rng: &mut sfsl::seeds::SimRng) -> f64 {
         45.0
     }
 
-    fn greedy(&self) -> Box<dyn sfsl::Agent> {
+    fn greedy(&self) -> Box<dyn sfsl::agent::Agent> {
         Box::new(Spinner)
     }
 }

@@ -6,11 +6,12 @@ use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
 use std::time::Instant;
 
+use sfsl::agent::Method;
+use sfsl::config::Config;
 use sfsl::demo::DemoWriter;
-use sfsl::tui::screens::learn::HISTORY_POINTS;
-use sfsl::tui::screens::teleop::TRAIL_POINTS;
+use sfsl::tui::HISTORY_POINTS;
+use sfsl::tui::TRAIL_POINTS;
 use sfsl::tui::{App, Screen};
-use sfsl::{Config, Method};
 
 mod common;
 use common::{app_with, root};
@@ -228,7 +229,7 @@ fn empty_arena_app() -> App {
     App::new(sfsl::tui::Setup {
         ws,
         method: Method::SFSL,
-        recording: sfsl::tui::screens::teleop::Recording::Off,
+        recording: sfsl::tui::Recording::Off,
         record_label: String::new(),
         existing_rows: Vec::new(),
     })
@@ -315,7 +316,7 @@ fn a_new_recording_is_made_at_the_first_row() {
     let mut a = App::new(sfsl::tui::Setup {
         ws: common::workspace(Config::default()),
         method: Method::SFSL,
-        recording: sfsl::tui::screens::teleop::Recording::New(path.clone()),
+        recording: sfsl::tui::Recording::New(path.clone()),
         record_label: "new.csv".into(),
         existing_rows: Vec::new(),
     });
@@ -457,7 +458,7 @@ fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
     let setup = |ws: sfsl::tui::Workspace| sfsl::tui::Setup {
         ws,
         method: Method::SFSL,
-        recording: sfsl::tui::screens::teleop::Recording::Off,
+        recording: sfsl::tui::Recording::Off,
         record_label: String::new(),
         existing_rows: Vec::new(),
     };

@@ -12,15 +12,18 @@ use pyo3::types::{PyBytes, PyDict};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use sfsl::control::Behaviour;
-use sfsl::experiment::setup::{self, Inputs, Sources};
+use sfsl::agent::{Agent, Method};
+use sfsl::config::Config;
+use sfsl::control::behaviour::Behaviour;
+use sfsl::error::{Error, InputError};
+use sfsl::experiment::{self as setup, Inputs, Sources};
 use sfsl::experiment::{Keep, SavedController, run_batch};
-use sfsl::learn::CANDIDATES;
+use sfsl::learn::fsl::CANDIDATES;
 use sfsl::seeds::{SimRng, rng_for, stream};
 use sfsl::sim::Arena;
 use sfsl::sim::ir::{GROUPS, IR_MAX};
+use sfsl::task::Observation;
 use sfsl::task::{Episode, MAX_ROTATION_DEG};
-use sfsl::{Agent, Config, Error, InputError, Method, Observation};
 
 /// An input error as Python's ValueError, with the same message (file, line, column).
 fn input_err(e: InputError) -> PyErr {
@@ -66,7 +69,7 @@ fn behaviour_name(b: Behaviour) -> &'static str {
 /// observation returned is where the next action is taken) with the run's generator,
 /// episode by episode as the batch draws them.
 struct Robot {
-    env: sfsl::Env,
+    env: sfsl::task::Env,
     rng: SimRng,
     seed: u64,
     episode: u64,
@@ -74,7 +77,7 @@ struct Robot {
 
 impl Robot {
     fn new(arena: Arc<Arena>, cfg: &Config) -> PyResult<Robot> {
-        let env = sfsl::Env::new(arena, cfg).auto_recovering();
+        let env = sfsl::task::Env::new(arena, cfg).auto_recovering();
         env.check_room().map_err(input_err)?;
         Ok(Robot { env, rng: rng_for(0, &[stream::POLICY]), seed: 0, episode: 0 })
     }
@@ -93,7 +96,7 @@ impl Robot {
     }
 
     /// One control step (with the recovery after a failure).
-    fn step(&mut self, rotation_deg: f64) -> sfsl::Transition {
+    fn step(&mut self, rotation_deg: f64) -> sfsl::task::Transition {
         self.env.step(rotation_deg, &mut self.rng)
     }
 }
@@ -181,7 +184,7 @@ impl NativeEnv {
     }
 }
 
-fn render_text(env: &sfsl::Env, cols: u16, rows: u16) -> String {
+fn render_text(env: &sfsl::task::Env, cols: u16, rows: u16) -> String {
     use ratatui::buffer::Buffer;
     use ratatui::layout::Rect;
     use ratatui::widgets::Widget;

@@ -10,7 +10,7 @@
 
 use super::{Agent, Consequents, Controller, MethodInfo, Observation, SimRng, Transition};
 use crate::config::{Config, FslConfig};
-use crate::control::Behaviour;
+use crate::control::behaviour::Behaviour;
 use crate::learn::fsl::{self, Choice, Worths};
 use crate::learn::init;
 
@@ -27,7 +27,7 @@ pub enum Bootstrap {
 /// the rules' picks of Eq. 2 otherwise, and the on-policy bookkeeping (an act uses the
 /// pick that the last update bootstrapped from).
 #[derive(Debug, Clone)]
-pub(super) struct Picker {
+pub(super) struct SoftmaxPolicy {
     fsl: FslConfig,
     ctl: Controller,
     /// The pick made at the next state by the last update, used by the next act.
@@ -36,9 +36,9 @@ pub(super) struct Picker {
     current: Option<Choice>,
 }
 
-impl Picker {
-    pub(super) fn new(cfg: &Config) -> Picker {
-        Picker { fsl: cfg.fsl, ctl: Controller::new(cfg), pending: None, current: None }
+impl SoftmaxPolicy {
+    pub(super) fn new(cfg: &Config) -> SoftmaxPolicy {
+        SoftmaxPolicy { fsl: cfg.fsl, ctl: Controller::new(cfg), pending: None, current: None }
     }
 
     pub(super) fn fsl(&self) -> &FslConfig {
@@ -95,13 +95,14 @@ impl Picker {
 pub struct FuzzySarsa {
     worths: Worths,
     bootstrap: Bootstrap,
-    picker: Picker,
+    policy: SoftmaxPolicy,
     learn_steps: u64,
 }
 
 impl FuzzySarsa {
+    /// An agent starting from `worths`, bootstrapping by Sarsa (FSL) or by the greedy next value (FQL).
     pub fn new(worths: Worths, bootstrap: Bootstrap, cfg: &Config) -> FuzzySarsa {
-        FuzzySarsa { worths, bootstrap, picker: Picker::new(cfg), learn_steps: 0 }
+        FuzzySarsa { worths, bootstrap, policy: SoftmaxPolicy::new(cfg), learn_steps: 0 }
     }
 
     /// Going on from `worths` after `steps` learning steps (the learning rate continues).
@@ -112,31 +113,31 @@ impl FuzzySarsa {
 
 impl Agent for FuzzySarsa {
     fn act(&mut self, obs: &Observation, rng: &mut SimRng) -> f64 {
-        self.picker.act(&self.worths, obs, rng)
+        self.policy.act(&self.worths, obs, rng)
     }
 
     fn learn(&mut self, t: &Transition, rng: &mut SimRng) {
-        let Some(c) = self.picker.take_current() else { return };
-        let q_next = if !self.picker.bootstraps(t) {
+        let Some(c) = self.policy.take_current() else { return };
+        let q_next = if !self.policy.bootstraps(t) {
             0.0
         } else {
             match self.bootstrap {
-                Bootstrap::Sarsa => self.picker.sarsa_next(&self.worths, t, rng),
-                Bootstrap::QLearning => fsl::greedy_value(&self.worths, &self.picker.controller().firing(&t.obs)),
+                Bootstrap::Sarsa => self.policy.sarsa_next(&self.worths, t, rng),
+                Bootstrap::QLearning => fsl::greedy_value(&self.worths, &self.policy.controller().firing(&t.obs)),
             }
         };
-        let f = self.picker.fsl();
+        let f = self.policy.fsl();
         let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
         fsl::td_update(&mut self.worths, &c, t.reward, q_next, f.gamma, alpha);
         self.learn_steps += 1;
     }
 
     fn reset(&mut self) {
-        self.picker.clear();
+        self.policy.clear();
     }
 
     fn greedy(&self) -> Box<dyn Agent> {
-        Box::new(super::Greedy::new(self.worths.clone(), self.picker.controller()))
+        Box::new(super::Greedy::new(self.worths.clone(), self.policy.controller()))
     }
 
     fn worths(&self) -> Option<&Worths> {
@@ -248,7 +249,7 @@ pub(super) const SFQL: MethodInfo = MethodInfo {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::Groups;
+    use crate::sim::ir::Groups;
     use crate::task::Observation;
 
     fn avoid_obs(front: f64, theta: f64) -> Observation {
@@ -294,13 +295,13 @@ mod tests {
         let s = avoid_obs(2500.0, 0.0);
         a.act(&s, &mut rng);
         a.learn(&transition(s, -0.5), &mut rng);
-        let pending = a.picker.pending.expect("the next state is an avoidance state: a' is kept");
+        let pending = a.policy.pending.expect("the next state is an avoidance state: a' is kept");
         // Eq. 5 with dQ = -0.5 + 0.9 * 0 - 0 at alpha 0.4: the first pick's worth is -0.2.
         assert!(a.worths.0.iter().flatten().any(|&w| (w + 0.2).abs() < 1e-12));
         assert_eq!(a.act(&s, &mut rng), pending.action);
         // A failure drops a': the robot is moved before it acts again.
         a.learn(&Transition { failure: true, ..transition(s, -1.0) }, &mut rng);
-        assert!(a.picker.pending.is_none());
+        assert!(a.policy.pending.is_none());
         assert_eq!(a.learning_steps(), 2);
     }
 }

@@ -3,7 +3,7 @@
 //! Also the `init` method: Eq. 8's worths tested as they are.
 
 use super::{Agent, Consequents, Controller, MethodInfo, Observation, SimRng};
-use crate::control::Behaviour;
+use crate::control::behaviour::Behaviour;
 use crate::learn::fsl::{self, Worths};
 use crate::learn::init;
 
@@ -15,6 +15,7 @@ pub struct Greedy {
 }
 
 impl Greedy {
+    /// The greedy policy over `worths`.
     pub fn new(worths: Worths, ctl: Controller) -> Greedy {
         Greedy { worths, ctl }
     }

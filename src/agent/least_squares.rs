@@ -3,17 +3,19 @@
 //! clamped to [-45, 45]; no reinforcement learning.
 
 use super::{Agent, Consequents, Controller, MethodInfo, Observation, SimRng};
-use crate::control::Behaviour;
+use crate::control::behaviour::Behaviour;
 use crate::control::fuzzy::N_RULES;
 use crate::learn::lse::LseFit;
 
 #[derive(Debug, Clone)]
+/// The supervised baseline's controller: one fixed consequent per rule, no learning.
 pub struct LeastSquares {
     fit: LseFit,
     ctl: Controller,
 }
 
 impl LeastSquares {
+    /// The controller of a least-squares fit.
     pub fn new(fit: LseFit, ctl: Controller) -> LeastSquares {
         LeastSquares { fit, ctl }
     }

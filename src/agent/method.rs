@@ -36,9 +36,13 @@ pub struct MethodInfo {
 pub struct Method(&'static MethodInfo);
 
 impl Method {
+    /// Supervised Fuzzy Sarsa Learning: Eq. 8's start, then FSL.
     pub const SFSL: Method = Method(&super::fuzzy_sarsa::SFSL);
+    /// Fuzzy Sarsa Learning from w = 0.
     pub const FSL: Method = Method(&super::fuzzy_sarsa::FSL);
+    /// The least-squares baseline (no learning).
     pub const LSE: Method = Method(&super::least_squares::LSE);
+    /// SFSL with the pessimistic start (beyond the paper).
     pub const SFSL_P: Method = Method(&super::fuzzy_sarsa::SFSL_P);
 
     /// The default methods of `--batch`: the paper's three and SFSL-P beside them.
@@ -49,22 +53,27 @@ impl Method {
         REGISTRY.iter().map(Method)
     }
 
+    /// The registry name (`sfsl`, `fsl-lambda`...), as the command line and files give it.
     pub fn name(self) -> &'static str {
         self.0.name
     }
 
+    /// The label in tables and figures (`SFSL`, `FSL-lambda`...).
     pub fn label(self) -> &'static str {
         self.0.label
     }
 
+    /// One line on what the method is (`--help`).
     pub fn about(self) -> &'static str {
         self.0.about
     }
 
+    /// Whether it learns (has a learning phase, an LDI and a Failure Rate 1).
     pub fn learns(self) -> bool {
         self.0.learns
     }
 
+    /// Whether it starts from demonstrations.
     pub fn supervised(self) -> bool {
         self.0.supervised
     }

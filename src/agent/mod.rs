@@ -34,11 +34,11 @@ pub use method::{Method, MethodInfo, parse_list};
 pub use sarsa_lambda::SarsaLambda;
 
 use crate::config::Config;
+use crate::control::behaviour::seek_command;
 use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
-use crate::control::seek_command;
-use crate::learn::Worths;
-pub use crate::seeds::SimRng;
-pub use crate::task::{Observation, Transition};
+use crate::learn::fsl::Worths;
+use crate::seeds::SimRng;
+use crate::task::{Observation, Transition};
 
 /// A controller of the robot: acts on observations, and may learn from transitions.
 pub trait Agent: Send {
@@ -114,11 +114,14 @@ pub(crate) const REGISTRY: &[MethodInfo] = &[
 /// clamp(theta, +-20) when nothing is sensed; otherwise the fuzzy module's rules fire.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Controller {
+    /// The fuzzy IF part: normalisation and membership.
     pub antecedents: Antecedents,
+    /// Goal seeking's largest turn, degrees.
     pub seek_max_turn_deg: f64,
 }
 
 impl Controller {
+    /// The controller of `cfg`.
     pub fn new(cfg: &Config) -> Controller {
         Controller { antecedents: Antecedents::new(cfg), seek_max_turn_deg: cfg.control.seek_max_turn_deg }
     }

@@ -19,10 +19,10 @@
 //! This learner is one file plus its two entries in the registry
 //! ([`super::REGISTRY`]); `lambda` is `[fsl] lambda` of the configuration.
 
-use super::fuzzy_sarsa::Picker;
+use super::fuzzy_sarsa::SoftmaxPolicy;
 use super::{Agent, Consequents, MethodInfo, Observation, SimRng, Transition};
 use crate::config::Config;
-use crate::control::Behaviour;
+use crate::control::behaviour::Behaviour;
 use crate::control::fuzzy::N_RULES;
 use crate::learn::fsl::{self, Choice, N_CAND, Worths};
 use crate::learn::init;
@@ -66,13 +66,19 @@ pub fn trace_update(w: &mut Worths, e: &mut Traces, c: &Choice, target: f64, alp
 pub struct SarsaLambda {
     worths: Worths,
     traces: Box<Traces>,
-    picker: Picker,
+    policy: SoftmaxPolicy,
     learn_steps: u64,
 }
 
 impl SarsaLambda {
+    /// Fuzzy Sarsa(λ) from `worths`, its traces cleared.
     pub fn new(worths: Worths, cfg: &Config) -> SarsaLambda {
-        SarsaLambda { worths, traces: Box::new([[0.0; N_CAND]; N_RULES]), picker: Picker::new(cfg), learn_steps: 0 }
+        SarsaLambda {
+            worths,
+            traces: Box::new([[0.0; N_CAND]; N_RULES]),
+            policy: SoftmaxPolicy::new(cfg),
+            learn_steps: 0,
+        }
     }
 
     /// Going on from `worths` after `steps` learning steps (traces start empty, as at
@@ -84,15 +90,15 @@ impl SarsaLambda {
 
 impl Agent for SarsaLambda {
     fn act(&mut self, obs: &Observation, rng: &mut SimRng) -> f64 {
-        self.picker.act(&self.worths, obs, rng)
+        self.policy.act(&self.worths, obs, rng)
     }
 
     fn learn(&mut self, t: &Transition, rng: &mut SimRng) {
-        let Some(c) = self.picker.take_current() else { return };
-        let bootstraps = self.picker.bootstraps(t);
-        let q_next = if bootstraps { self.picker.sarsa_next(&self.worths, t, rng) } else { 0.0 };
+        let Some(c) = self.policy.take_current() else { return };
+        let bootstraps = self.policy.bootstraps(t);
+        let q_next = if bootstraps { self.policy.sarsa_next(&self.worths, t, rng) } else { 0.0 };
         let cut = !bootstraps || t.obs.behaviour != Behaviour::Avoid || t.failure || t.truncated;
-        let f = self.picker.fsl();
+        let f = self.policy.fsl();
         let decay = (!cut).then_some(f.gamma * f.lambda);
         let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
         trace_update(&mut self.worths, &mut self.traces, &c, t.reward + f.gamma * q_next, alpha, decay);
@@ -100,12 +106,12 @@ impl Agent for SarsaLambda {
     }
 
     fn reset(&mut self) {
-        self.picker.clear();
+        self.policy.clear();
         *self.traces = [[0.0; N_CAND]; N_RULES];
     }
 
     fn greedy(&self) -> Box<dyn Agent> {
-        Box::new(super::Greedy::new(self.worths.clone(), self.picker.controller()))
+        Box::new(super::Greedy::new(self.worths.clone(), self.policy.controller()))
     }
 
     fn worths(&self) -> Option<&Worths> {

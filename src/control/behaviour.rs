@@ -1,7 +1,7 @@
 //! Subsumption (Section 3.2): goal seeking suppresses obstacle avoidance when no
 //! obstacle is sensed.
 
-use crate::sim::Groups;
+use crate::sim::ir::Groups;
 
 /// The active behaviour of one control step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -18,6 +18,7 @@ impl Behaviour {
         if g.detects(threshold) { Behaviour::Avoid } else { Behaviour::Seek }
     }
 
+    /// The name in demonstration files ("seek", "avoid").
     pub fn as_str(self) -> &'static str {
         match self {
             Behaviour::Seek => "seek",

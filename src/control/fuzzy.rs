@@ -19,8 +19,8 @@
 //! membership functions.
 
 use crate::config::{Config, FuzzyConfig};
-use crate::sim::Groups;
 use crate::sim::ir::GROUPS;
+use crate::sim::ir::Groups;
 
 /// A membership family: the fuzzy terms an input is partitioned into.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,7 +89,9 @@ pub struct Input {
     pub name: &'static str,
     /// Its one-letter name in rule labels ("θ", "F"...).
     pub letter: &'static str,
+    /// Where its value comes from.
     pub source: Source,
+    /// Its membership family.
     pub terms: Terms,
 }
 
@@ -134,8 +136,11 @@ pub const INPUTS: [Input; 4] = [
 pub const N_INPUTS: usize = INPUTS.len();
 /// Indices of the inputs in [`INPUTS`] (and in [`Normalised`]).
 pub const THETA: usize = 0;
+/// The front group's input.
 pub const FRONT: usize = 1;
+/// The right group's input.
 pub const RIGHT: usize = 2;
+/// The left group's input.
 pub const LEFT: usize = 3;
 
 /// The number of rules: the grid over every input's terms (24 for the paper's inputs).
@@ -220,12 +225,14 @@ pub fn short_rule(index: usize) -> String {
 /// The antecedent part of the controller: what turns a reading into firing strengths.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Antecedents {
+    /// The membership functions' settings.
     pub fuzzy: FuzzyConfig,
     /// The failure threshold of Eq. 11 that the inputs are normalised to.
     pub failure_n: f64,
 }
 
 impl Antecedents {
+    /// The antecedents of `cfg`.
     pub fn new(cfg: &Config) -> Antecedents {
         Antecedents { fuzzy: cfg.fuzzy, failure_n: cfg.reward.failure_n }
     }
@@ -277,8 +284,11 @@ pub fn theta_memberships(x: f64) -> [f64; 3] {
 /// The rules that fire for one input, with their normalised strengths mu_i > 0.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Firing {
+    /// The firing rules (0-based), in rule order.
     pub rules: [u8; MAX_FIRING],
+    /// Their normalised strengths.
     pub mu: [f64; MAX_FIRING],
+    /// How many fire.
     pub len: usize,
 }
 
@@ -341,6 +351,7 @@ impl Firing {
         }
     }
 
+    /// The firing rules and their strengths.
     pub fn iter(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
         self.rules[..self.len].iter().zip(&self.mu[..self.len]).map(|(&r, &m)| (r as usize, m))
     }

@@ -5,10 +5,6 @@ pub mod behaviour;
 pub mod fuzzy;
 pub mod reward;
 
-pub use behaviour::{Behaviour, seek_command};
-pub use fuzzy::{Firing, N_RULES, describe_rule, short_rule};
-pub use reward::{Reward, closeness, reward};
-
 /// The action space: a rotation in degrees, controller convention (+ clockwise), within
 /// ±this. The environment clamps what it is given to it; the supervisor, the
 /// least-squares controller, a saved controller, the C export and the Python spaces

@@ -1,7 +1,7 @@
 //! The reinforcement signal (Eqs. 10 and 11) and what counts as a failure.
 
 use crate::config::{AngleUnit, RewardConfig};
-use crate::sim::Groups;
+use crate::sim::ir::Groups;
 
 /// Eq. 11: N = max(4 S_left, 4 S_right, S_front).
 pub fn closeness(g: &Groups) -> f64 {
@@ -11,7 +11,9 @@ pub fn closeness(g: &Groups) -> f64 {
 /// The reward of one transition and whether it was a failure.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reward {
+    /// Eq. 10's value.
     pub value: f64,
+    /// A failure: a contact, or N at or above the failure threshold.
     pub failure: bool,
 }
 

@@ -15,13 +15,14 @@ use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use crate::config::RowSelection;
-use crate::control::Behaviour;
 use crate::control::MAX_ROTATION_DEG;
+use crate::control::behaviour::Behaviour;
 use crate::error::{Error, InputError, ValueError, io_error};
 use crate::files::regular_file;
 use crate::learn::Pair;
+use crate::sim::Pose;
+use crate::sim::ir::Groups;
 use crate::sim::ir::{GROUPS, IR_MAX};
-use crate::sim::{Groups, Pose};
 use crate::task::Observation;
 use std::sync::LazyLock;
 
@@ -44,13 +45,21 @@ pub const MAX_DEMO_ROWS: usize = 500_000;
 /// One recorded control step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DemoRow {
+    /// The row's index in the drive.
     pub t: f64,
+    /// The robot's x (cm).
     pub x_cm: f64,
+    /// The robot's y (cm).
     pub y_cm: f64,
+    /// Its heading (degrees, counter-clockwise from +x).
     pub heading_deg: f64,
+    /// The groups of Eq. 7 it sensed.
     pub groups: Groups,
+    /// The goal angle (degrees, + to the right).
     pub theta_deg: f64,
+    /// The command it was given (degrees, + clockwise).
     pub action_deg: f64,
+    /// The subsumption's pick for the reading.
     pub mode: Behaviour,
 }
 
@@ -69,6 +78,7 @@ impl DemoRow {
         }
     }
 
+    /// The row as a demonstration pair.
     pub fn pair(&self) -> Pair {
         Pair { groups: self.groups, theta_deg: self.theta_deg, action_deg: self.action_deg }
     }
@@ -223,6 +233,7 @@ impl DemoWriter {
         self.rows
     }
 
+    /// The file written.
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -24,7 +24,7 @@ pub fn first_pairs(rows: &[DemoRow], n: usize) -> Vec<DemoRow> {
         if k >= n {
             break;
         }
-        if r.mode == crate::control::Behaviour::Avoid {
+        if r.mode == crate::control::behaviour::Behaviour::Avoid {
             k += 1;
         }
         out.push(*r);
@@ -38,8 +38,8 @@ mod tests {
 
     #[test]
     fn first_pairs_counts_avoid_rows() {
-        use crate::control::Behaviour;
-        use crate::sim::Groups;
+        use crate::control::behaviour::Behaviour;
+        use crate::sim::ir::Groups;
         let row = |mode| DemoRow {
             t: 0.0,
             x_cm: 0.0,

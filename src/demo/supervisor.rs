@@ -16,7 +16,8 @@ use crate::control::clamp_rotation;
 use crate::control::fuzzy::{Antecedents, LEFT, RIGHT};
 use crate::error::{Error, InputError};
 use crate::seeds::{rng_for, stream};
-use crate::sim::{Arena, Groups};
+use crate::sim::Arena;
+use crate::sim::ir::Groups;
 use crate::task::{Env, Episode};
 
 /// The supervisor's memory between steps.
@@ -66,9 +67,13 @@ impl Supervisor {
 /// What `sfsl demo` did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DemoSummary {
+    /// Rows written.
     pub rows: usize,
+    /// Avoid rows among them (the pairs).
     pub avoid_rows: usize,
+    /// Goals reached.
     pub goals: usize,
+    /// Failures of the supervisor.
     pub failures: usize,
 }
 
@@ -120,7 +125,7 @@ pub fn drive(
         let cmd = sup.command(cfg, &obs.groups, obs.theta_deg, &mut rng);
         sink(&DemoRow::new(sum.rows, env.world().pose(), &obs, cmd))?;
         sum.rows += 1;
-        if obs.behaviour == crate::control::Behaviour::Avoid {
+        if obs.behaviour == crate::control::behaviour::Behaviour::Avoid {
             sum.avoid_rows += 1;
         }
         // With auto-recovery a failed step has backed up and turned already.

@@ -18,7 +18,8 @@ use crate::config::Config;
 use crate::control::fuzzy::RULE_23;
 use crate::demo::DemoRow;
 use crate::error::InputError;
-use crate::learn::{N_CAND, Supervision};
+use crate::learn::Supervision;
+use crate::learn::fsl::N_CAND;
 use crate::seeds::{rng_for, stream};
 use crate::sim::Arena;
 use crate::task::Env;
@@ -31,12 +32,20 @@ pub const PER_RUN_PAIRS: usize = 1200;
 pub enum Demos {
     /// One demonstration file for every run (`--demos FILE`): the paper's situation, one
     /// person and one recording. Its counts and fit are made once.
-    File { path: PathBuf, supervision: Arc<Supervision> },
+    File {
+        /// The file.
+        path: PathBuf,
+        /// Its counts and fit.
+        supervision: Arc<Supervision>,
+    },
     /// Each run its own (the default): the scripted supervisor drives in the training
     /// arena with the run's seed until `pairs` avoid rows are recorded, so that a run is a
     /// new supervisor and a new learner. The first N pairs of a longer drive are exactly
     /// the drive that stops at N, so `pairs` is also the sweep's `demos=N`.
-    PerRun { pairs: usize },
+    PerRun {
+        /// Avoid rows each run records.
+        pairs: usize,
+    },
 }
 
 impl Demos {
@@ -63,9 +72,13 @@ impl Demos {
 /// Everything a run needs, shared by all runs.
 #[derive(Debug, Clone)]
 pub struct Experiment {
+    /// The model's parameters.
     pub cfg: Config,
+    /// The training arena.
     pub train: Arc<Arena>,
+    /// The test arenas of the greedy test phase.
     pub tests: Vec<Arc<Arena>>,
+    /// Where each run's demonstrations come from.
     pub demos: Demos,
     /// The supervision of the unsupervised methods (no pairs), made once.
     none: Arc<Supervision>,
@@ -110,6 +123,7 @@ impl Experiment {
 /// The metrics of one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
+    /// The run's seed.
     pub seed: u64,
     /// Learning Duration Index; None for methods without learning.
     pub ldi: Option<u32>,
@@ -119,11 +133,13 @@ pub struct RunSummary {
     pub early_failures: Option<u32>,
     /// Failure Rate 2: failures in the greedy test runs.
     pub test_failures: u32,
+    /// Test routes that reached their goal.
     pub test_reached: u32,
+    /// Test routes driven.
     pub test_routes: u32,
     /// Mean traversed distance of the reached test routes.
     pub test_distance_cm: Option<f64>,
-    /// The missed test routes by cause ([`super::missed`]).
+    /// The missed test routes by cause ([`super::Miss`]).
     #[serde(default)]
     pub missed: super::missed::MissCounts,
 }
@@ -131,6 +147,7 @@ pub struct RunSummary {
 /// The result of one run of one method.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
+    /// The run's metrics.
     pub summary: RunSummary,
     /// Per-episode records (kept for reports, empty for a summary).
     pub episodes: Vec<EpisodeRecord>,
@@ -264,17 +281,22 @@ fn run_with(
 /// All runs of one method.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MethodResult {
+    /// The method.
     pub method: Method,
+    /// Its runs, in run order.
     pub runs: Vec<RunResult>,
 }
 
 /// A whole batch.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BatchResult {
+    /// The batch's base seed (run i uses seed + i).
     pub seed: u64,
     /// Index of the first run (non-zero for a slice).
     pub first_run: u32,
+    /// Runs per method.
     pub runs: u32,
+    /// Every method's runs, in the order asked for.
     pub methods: Vec<MethodResult>,
 }
 
@@ -301,6 +323,7 @@ pub struct Keep {
     /// What a report directory draws: every run's per-episode records, run 0's rule-23
     /// trace and test paths.
     pub report: bool,
+    /// Which runs keep their controller.
     pub controllers: SaveControllers,
 }
 

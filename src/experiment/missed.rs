@@ -43,6 +43,7 @@ pub enum Miss {
 }
 
 impl Miss {
+    /// Every cause, in the order reports list them.
     pub const ALL: [Miss; 3] = [Miss::Loop, Miss::Oscillation, Miss::OutOfSteps];
 
     /// The words a report uses.
@@ -59,16 +60,21 @@ impl Miss {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct MissCounts {
     #[serde(rename = "loop")]
+    /// Routes missed in a wall-following loop.
     pub looping: u32,
+    /// Routes missed oscillating between seeking and avoiding.
     pub oscillation: u32,
+    /// Routes that ran out of steps while still progressing.
     pub out_of_steps: u32,
 }
 
 impl MissCounts {
+    /// Counts one more route missed for `m`.
     pub fn add(&mut self, m: Miss) {
         *self.get_mut(m) += 1;
     }
 
+    /// The routes missed for `m`.
     pub fn get(&self, m: Miss) -> u32 {
         match m {
             Miss::Loop => self.looping,
@@ -85,10 +91,12 @@ impl MissCounts {
         }
     }
 
+    /// Every route missed.
     pub fn total(&self) -> u32 {
         self.looping + self.oscillation + self.out_of_steps
     }
 
+    /// The counts of both.
     pub fn merged(mut self, other: &MissCounts) -> MissCounts {
         for m in Miss::ALL {
             *self.get_mut(m) += other.get(m);

@@ -1,22 +1,31 @@
-//! Running the experiment of Section 5: the protocol (learning episodes, greedy tests)
-//! in [`protocol`], runs over seeds in [`batch`], the inputs and their checks in
-//! [`setup`], parameter grids in [`sweep`]. What the results become (tables, figures,
-//! reports) is [`crate::report`]'s.
+//! Running the experiment of Section 5: the protocol ([`Learning`]: learning episodes
+//! until the streak; [`run_tests`]: the greedy test routes), runs over seeds
+//! ([`run_batch`]), the inputs and their checks ([`Inputs`]), parameter grids
+//! ([`run_sweep`]), why test routes are missed ([`Miss`]) and the saved controller
+//! ([`SavedController`]). What the results become (tables, figures, reports) is
+//! [`crate::report`]'s. The files behind this list are private; this list is the
+//! module's surface.
 
-pub mod batch;
-pub mod missed;
-pub mod protocol;
-pub mod sampled;
-pub mod saved;
-pub mod setup;
-pub mod sweep;
+pub(crate) mod batch;
+pub(crate) mod missed;
+pub(crate) mod protocol;
+pub(crate) mod sampled;
+pub(crate) mod saved;
+pub(crate) mod setup;
+pub(crate) mod sweep;
 
 pub use batch::{
     BatchResult, Demos, Detail, Experiment, Keep, MethodResult, PER_RUN_PAIRS, RunResult, RunSummary, SaveControllers,
-    initial_agent, run_batch, run_one, run_seed,
+    TRACE_ROWS, initial_agent, run_batch, run_one, run_seed,
 };
+pub use missed::{Miss, MissCounts};
 pub use protocol::{
-    Checkpoint, EpisodeRecord, Learning, RouteResult, StepOutcome, TestSummary, control_step, run_route, run_tests,
+    Checkpoint, EpisodeRecord, Learning, PATH_POINTS, RouteResult, StepOutcome, TestSummary, control_step, run_route,
+    run_tests,
 };
-pub use saved::SavedController;
-pub use setup::{Inputs, Labels, Sources};
+pub use saved::{ArenaRef, ResumeState, SCHEMA, SavedController, Settings, best_candidates, config_hash, robot_pick};
+pub use setup::{
+    DEFAULT_DEMOS, DEFAULT_TESTS, Inputs, Labels, Sources, load_arena, load_config, load_demos, load_tests, resolve,
+    test_paths,
+};
+pub use sweep::{ALIASES, Param, SweepSpec, parse_param, run_sweep, set_param};

@@ -38,8 +38,11 @@ pub fn control_step(env: &mut Env, agent: &mut dyn Agent, learn: bool, rng: &mut
 /// One finished learning episode.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct EpisodeRecord {
+    /// Control steps of the episode.
     pub steps: u32,
+    /// Failures counted in it.
     pub failures: u32,
+    /// Whether it reached the goal.
     pub reached: bool,
 }
 
@@ -54,12 +57,17 @@ impl EpisodeRecord {
 /// generator's position and the learning steps (the agent's worths are the agent's).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Checkpoint {
+    /// The episodes learned so far.
     pub records: Vec<EpisodeRecord>,
+    /// Successive successful episodes up to now.
     pub streak: u32,
+    /// Failure Rate 1 so far.
     pub total_failures: u32,
+    /// Failures of the first `protocol.early_episodes` episodes.
     pub early_failures: u32,
     /// The policy stream's position at the start of the episode resumed.
     pub rng_word_pos: u128,
+    /// Learning updates made (the t of the learning rate).
     pub learning_steps: u64,
     /// Taken at an episode boundary (resuming is then exact).
     pub at_boundary: bool,
@@ -81,6 +89,7 @@ impl Checkpoint {
 /// What one step of [`Learning`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepOutcome {
+    /// What the environment did.
     pub transition: Transition,
     /// Whether the agent made a learning update (an avoidance step).
     pub learned: bool,
@@ -237,6 +246,7 @@ impl Learning {
         l
     }
 
+    /// The run's seed.
     pub fn run_seed(&self) -> u64 {
         self.run_seed
     }
@@ -256,10 +266,12 @@ impl Learning {
         if self.done { self.ldi() } else { self.ldi() + 1 }
     }
 
+    /// The environment learned in.
     pub fn env(&self) -> &Env {
         &self.env
     }
 
+    /// The learning agent.
     pub fn agent(&self) -> &dyn Agent {
         self.agent.as_ref()
     }
@@ -269,6 +281,7 @@ impl Learning {
         self.agent
     }
 
+    /// The episodes finished so far.
     pub fn records(&self) -> &[EpisodeRecord] {
         &self.records
     }
@@ -288,6 +301,7 @@ impl Learning {
         self.early_failures
     }
 
+    /// Whether learning is over (the streak, the episode limit, or stuck).
     pub fn done(&self) -> bool {
         self.done
     }
@@ -318,13 +332,19 @@ pub const PATH_POINTS: usize = 4096;
 /// The result of one greedy test run on a route.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RouteResult {
+    /// The test arena's name.
     pub arena: String,
     /// The test arena's position in the list given.
     pub arena_index: usize,
+    /// The route's index in its arena (0-based).
     pub route: usize,
+    /// Whether the goal was reached.
     pub reached: bool,
+    /// Failures on the route (Failure Rate 2's share).
     pub failures: u32,
+    /// Control steps driven.
     pub steps: u32,
+    /// Traversed distance from the encoders (Section 5), cm.
     pub distance_cm: f64,
     /// The centre's path, one point per step (thinned evenly beyond [`PATH_POINTS`]).
     pub path: Vec<[f64; 2]>,
@@ -428,7 +448,7 @@ pub fn run_tests(tests: &[Arc<Arena>], cfg: &Config, agent: &dyn Agent, seed: u6
 mod tests {
     use super::*;
     use crate::agent::{Bootstrap, FuzzySarsa, Greedy};
-    use crate::learn::Worths;
+    use crate::learn::fsl::Worths;
     use std::path::Path;
 
     fn arena() -> Arc<Arena> {

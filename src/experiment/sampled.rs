@@ -37,12 +37,9 @@ impl<T: Clone> Sampled<T> {
     }
 
     /// Points pushed so far (kept or not).
-    pub fn len(&self) -> u64 {
+    #[cfg(test)]
+    fn pushed(&self) -> u64 {
         self.next
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.next == 0
     }
 
     /// The kept points in order, the last point included.
@@ -87,6 +84,6 @@ mod tests {
         assert_eq!(p[0], (0, 0));
         assert_eq!(*p.last().unwrap(), (999_999, 999_999));
         assert!(p.windows(2).all(|w| w[0].0 < w[1].0));
-        assert_eq!(s.len(), 1_000_000);
+        assert_eq!(s.pushed(), 1_000_000);
     }
 }

@@ -39,11 +39,13 @@ use std::sync::Arc;
 use super::protocol::{Checkpoint, EpisodeRecord, Learning, RouteResult, run_tests};
 use crate::agent::{Agent, Consequents, Controller, Method, test_agent};
 use crate::config::{Config, FuzzyConfig};
+use crate::control::behaviour::{Behaviour, seek_command};
+use crate::control::clamp_rotation;
 use crate::control::fuzzy::{Antecedents, N_RULES};
-use crate::control::{Behaviour, clamp_rotation, seek_command};
 use crate::error::{Error, InputError, ValueError};
 use crate::files::{read_text_limited, write_atomic};
-use crate::learn::{CANDIDATES, N_CAND, Worths, fsl};
+use crate::learn::fsl;
+use crate::learn::fsl::{CANDIDATES, N_CAND, Worths};
 use crate::sim::Arena;
 use crate::sim::arena::fnv1a;
 use crate::task::Observation;
@@ -55,25 +57,40 @@ pub const SCHEMA: u32 = 1;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SavedController {
+    /// The format's version ([`SCHEMA`]).
     pub schema: u32,
+    /// The sfsl version that wrote the file.
     pub sfsl: String,
+    /// The method's registry name.
     pub method: String,
+    /// When the file was written (RFC 3339, UTC).
     pub created_utc: String,
+    /// The run seed it learned with.
     pub seed: u64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The LDI, when learning had ended.
     pub ldi: Option<u32>,
+    /// Episodes learned.
     pub episodes: u32,
+    /// Learning updates made.
     pub learning_steps: u64,
+    /// FNV-1a of the configuration it learned with ([`config_hash`]).
     pub config_hash: String,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The worths (24 rows of 13), for the fuzzy learners.
     pub worths: Option<Vec<Vec<f64>>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The worths it started from (`sfsl diff`, the never-visited rules).
     pub start_worths: Option<Vec<Vec<f64>>>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// One consequent per rule, for least squares.
     pub consequents: Option<Vec<f64>>,
+    /// The training arena.
     pub train_arena: ArenaRef,
+    /// The settings the controller needs on a robot.
     pub controller: Settings,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// What learning needs to go on, when the file came from a learning run.
     pub resume: Option<ResumeState>,
 }
 
@@ -81,6 +98,7 @@ pub struct SavedController {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ArenaRef {
+    /// The arena's name.
     pub name: String,
     /// FNV-1a of the arena file, hexadecimal.
     pub hash: String,
@@ -91,9 +109,13 @@ pub struct ArenaRef {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Settings {
+    /// Near(x) = min(1, x / near_full).
     pub near_full: f64,
+    /// Eq. 11's failure threshold, which the inputs are normalised to.
     pub failure_n: f64,
+    /// Goal seeking's largest turn, degrees.
     pub seek_max_turn_deg: f64,
+    /// The subsumption's detection threshold.
     pub detect_threshold: f64,
 }
 
@@ -104,13 +126,19 @@ pub struct ResumeState {
     /// The policy stream's position at the start of the episode to resume (a decimal
     /// u128: TOML integers stop at 64 bits).
     pub rng_word_pos: String,
+    /// Successive successful episodes at the save.
     pub streak: u32,
+    /// Failure Rate 1 at the save.
     pub total_failures: u32,
+    /// Failures of the early episodes at the save.
     pub early_failures: u32,
     /// Saved at an episode boundary: resuming is then exact.
     pub at_boundary: bool,
+    /// Each episode's steps.
     pub episode_steps: Vec<u32>,
+    /// Each episode's failures.
     pub episode_failures: Vec<u32>,
+    /// Whether each episode reached its goal.
     pub episode_reached: Vec<bool>,
 }
 
@@ -124,6 +152,7 @@ pub fn config_hash(cfg: &Config) -> String {
 }
 
 impl Settings {
+    /// The settings of `cfg`.
     pub fn of(cfg: &Config) -> Settings {
         Settings {
             near_full: cfg.fuzzy.near_full,
@@ -143,6 +172,7 @@ impl Settings {
         c
     }
 
+    /// The controller these settings make.
     pub fn controller(&self) -> Controller {
         Controller {
             antecedents: Antecedents { fuzzy: FuzzyConfig { near_full: self.near_full }, failure_n: self.failure_n },
@@ -281,6 +311,7 @@ impl SavedController {
         Ok(())
     }
 
+    /// The file's method, from the registry.
     pub fn method_of(&self) -> Result<Method, ValueError> {
         self.method.parse::<Method>().map_err(|e| ValueError(format!("method: {e}")))
     }

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use super::batch::Experiment;
 use crate::config::Config;
-use crate::control::Behaviour;
+use crate::control::behaviour::Behaviour;
 use crate::demo::{self, DemoRow};
 use crate::error::InputError;
 use crate::sim::Arena;
@@ -78,7 +78,9 @@ pub fn load_demos(path: &Path) -> Result<Vec<DemoRow>, InputError> {
 /// How the inputs were named on the command line (for the report).
 #[derive(Debug, Clone)]
 pub struct Labels {
+    /// How the training arena was named.
     pub train: String,
+    /// How each test arena was named.
     pub tests: Vec<String>,
     /// The demonstration file as given; None: each run's own (the scripted supervisor).
     pub demos: Option<String>,
@@ -89,24 +91,31 @@ pub struct Labels {
 /// Where an experiment's inputs are, as the command line gives them.
 #[derive(Debug, Clone)]
 pub struct Sources {
+    /// The training arena's file.
     pub train: PathBuf,
     /// Empty: the default test arenas.
     pub tests: Vec<PathBuf>,
     /// One demonstration file for every run; None: each run records its own.
     pub demos: Option<PathBuf>,
+    /// The configuration file, if any.
     pub config: Option<PathBuf>,
+    /// Switch the IR sensor noise off.
     pub no_noise: bool,
 }
 
 /// The loaded inputs of an experiment: what `--batch` and `sweep` run on.
 #[derive(Debug, Clone)]
 pub struct Inputs {
+    /// The checked configuration.
     pub cfg: Config,
+    /// The training arena.
     pub train: Arc<Arena>,
+    /// The test arenas.
     pub tests: Vec<Arc<Arena>>,
     /// The demonstration file and its rows (rows empty when no method is supervised);
     /// None: each run records its own.
     pub demos: Option<(PathBuf, Vec<DemoRow>)>,
+    /// How the inputs were named, for reports.
     pub labels: Labels,
 }
 

@@ -34,6 +34,7 @@ pub struct Param {
     pub name: String,
     /// The configuration key, or "demos".
     pub key: String,
+    /// The values, as given.
     pub values: Vec<String>,
 }
 
@@ -56,7 +57,7 @@ pub fn parse_param(s: &str) -> Result<Param, ValueError> {
     } else {
         let key = ALIASES.iter().find(|(a, _)| *a == name).map_or(name.to_string(), |(_, k)| k.to_string());
         for v in &values {
-            set(&Config::default(), &key, v)?;
+            set_param(&Config::default(), &key, v)?;
         }
         key
     };
@@ -64,7 +65,7 @@ pub fn parse_param(s: &str) -> Result<Param, ValueError> {
 }
 
 /// The configuration with `key` set to `value` (checked like a `--config` file).
-pub fn set(cfg: &Config, key: &str, value: &str) -> Result<Config, ValueError> {
+pub fn set_param(cfg: &Config, key: &str, value: &str) -> Result<Config, ValueError> {
     let mut root = toml::Value::try_from(cfg).map_err(|e| e.to_string())?;
     let (section, field) = key.split_once('.').ok_or_else(|| unknown(key))?;
     let table = root.get_mut(section).and_then(|t| t.as_table_mut()).ok_or_else(|| unknown(key))?;
@@ -93,15 +94,20 @@ fn unknown(key: &str) -> ValueError {
 }
 
 /// What a sweep runs: every cell of the grid of `params` over the experiment's inputs.
-pub struct Spec<'a> {
+pub struct SweepSpec<'a> {
+    /// The experiment's inputs.
     pub inputs: &'a Inputs,
+    /// The parameters of the grid.
     pub params: &'a [Param],
+    /// The methods run in every cell.
     pub methods: &'a [Method],
+    /// The batch's seed in every cell.
     pub seed: u64,
+    /// Runs per method and cell.
     pub runs: u32,
 }
 
-impl Spec<'_> {
+impl SweepSpec<'_> {
     /// The cells of the grid, the first parameter varying slowest.
     pub fn cells(&self) -> Vec<Vec<String>> {
         let mut grid: Vec<Vec<String>> = vec![Vec::new()];
@@ -125,8 +131,8 @@ struct CellInputs {
 /// Runs the grid, handing each cell's values, experiment and batch to `cell` as it is
 /// done (the report summarises them; nothing is kept here). Every cell is checked (its
 /// values, and that episodes can start in the arena) before the first one runs.
-pub fn run(
-    spec: &Spec,
+pub fn run_sweep(
+    spec: &SweepSpec,
     progress: &(dyn Fn() + Sync),
     cell: &mut dyn FnMut(&[String], &Experiment, &BatchResult),
 ) -> Result<(), InputError> {
@@ -139,7 +145,7 @@ pub fn run(
             if p.key == "demos" {
                 pairs = Some(v.parse().unwrap_or(usize::MAX));
             } else {
-                cfg = set(&cfg, &p.key, v).map_err(param_error)?;
+                cfg = set_param(&cfg, &p.key, v).map_err(param_error)?;
             }
         }
         Env::new(spec.inputs.train.clone(), &cfg).check_room().map_err(|e| {
@@ -165,9 +171,9 @@ mod tests {
         let p = parse_param("temperature=0.001,0.01").unwrap();
         assert_eq!(p.key, "fsl.temperature");
         assert_eq!(p.values, vec!["0.001", "0.01"]);
-        let c = set(&Config::default(), "fsl.temperature", "0.01").unwrap();
+        let c = set_param(&Config::default(), "fsl.temperature", "0.01").unwrap();
         assert_eq!(c.fsl.temperature, 0.01);
-        let c = set(&Config::default(), "protocol.max_episodes", "20").unwrap();
+        let c = set_param(&Config::default(), "protocol.max_episodes", "20").unwrap();
         assert_eq!(c.protocol.max_episodes, 20);
         assert!(parse_param("lambda=1").unwrap_err().0.contains("unknown parameter"));
         assert!(parse_param("temperature=-1").unwrap_err().0.contains("fsl.temperature must be within [1e-12, 1e6]"));

@@ -13,6 +13,7 @@ use crate::control::fuzzy::{Firing, MAX_FIRING, N_RULES};
 
 /// Candidate actions of every rule (Eq. 9), degrees, controller convention.
 pub const CANDIDATES: [f64; N_CAND] = [-45.0, -30.0, -20.0, -15.0, -10.0, -5.0, 0.0, 5.0, 10.0, 15.0, 20.0, 30.0, 45.0];
+/// The number of candidate actions per rule.
 pub const N_CAND: usize = 13;
 
 /// The worths w_ij of all rules.
@@ -26,10 +27,12 @@ impl Default for Worths {
 }
 
 impl Worths {
+    /// The 13 worths of rule `i` (0-based).
     pub fn rule(&self, i: usize) -> &[f64; N_CAND] {
         &self.0[i]
     }
 
+    /// Whether every worth is a finite number.
     pub fn is_finite(&self) -> bool {
         self.0.iter().flatten().all(|w| w.is_finite())
     }
@@ -38,7 +41,9 @@ impl Worths {
 /// The candidate each firing rule picked, and the resulting action and value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Choice {
+    /// The rules that fired.
     pub firing: Firing,
+    /// The candidate each firing rule picked.
     pub picks: [u8; MAX_FIRING],
     /// Eq. 3: a = sum_i mu_i o_i,picked (degrees).
     pub action: f64,

@@ -18,6 +18,7 @@ use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
 pub struct Counts(pub [[u32; N_CAND]; N_RULES]);
 
 impl Counts {
+    /// Every count added up.
     pub fn total(&self) -> u64 {
         self.0.iter().flatten().map(|&c| u64::from(c)).sum()
     }

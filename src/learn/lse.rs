@@ -13,6 +13,7 @@ use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
 /// The fitted consequents and what the fit looked like.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LseFit {
+    /// One consequent per rule (degrees).
     pub q: [f64; N_RULES],
     /// Largest over smallest non-zero singular value of the design matrix.
     pub condition: f64,
@@ -64,8 +65,11 @@ pub fn fit(pairs: &[Pair], antecedents: &Antecedents, cutoff: f64) -> LseFit {
 /// what the fitted controller outputs on those same inputs.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Inconsistency {
+    /// Head-on pairs.
     pub pairs: usize,
+    /// Among them, turned hard left.
     pub left: usize,
+    /// Among them, turned hard right.
     pub right: usize,
     /// Mean |output| of the fit on those inputs (degrees).
     pub mean_abs_output: f64,
@@ -104,7 +108,7 @@ pub fn inconsistency(pairs: &[Pair], fit: &LseFit, antecedents: &Antecedents, th
 mod tests {
     use super::*;
     use crate::config::Config;
-    use crate::sim::Groups;
+    use crate::sim::ir::Groups;
 
     fn ante() -> Antecedents {
         Antecedents::new(&Config::default())

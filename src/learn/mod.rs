@@ -6,19 +6,20 @@ pub mod fsl;
 pub mod init;
 pub mod lse;
 
-pub use fsl::{CANDIDATES, Choice, N_CAND, Worths};
-
 use crate::config::Config;
 use crate::control::fuzzy::Antecedents;
-use crate::sim::Groups;
+use crate::sim::ir::Groups;
 use init::Counts;
 use lse::LseFit;
 
 /// One demonstration pair: the controller's raw inputs and the supervisor's rotation.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pair {
+    /// The groups of Eq. 7.
     pub groups: Groups,
+    /// The goal angle (degrees).
     pub theta_deg: f64,
+    /// The supervisor's rotation (degrees).
     pub action_deg: f64,
 }
 
@@ -27,12 +28,16 @@ pub struct Pair {
 /// make it here, once per set of pairs.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Supervision {
+    /// The pairs used.
     pub pairs: Vec<Pair>,
+    /// Fig. 5's counts.
     pub counts: Counts,
+    /// The least-squares fit.
     pub lse: LseFit,
 }
 
 impl Supervision {
+    /// Fig. 5's counts and the least-squares fit of `pairs`.
     pub fn new(pairs: Vec<Pair>, cfg: &Config) -> Supervision {
         let a = Antecedents::new(cfg);
         let counts = init::count(&pairs, &a, cfg.init.top_rules);

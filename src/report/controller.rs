@@ -9,33 +9,44 @@ use super::stats::summarize;
 use crate::control::fuzzy::{N_RULES, describe_rule};
 use crate::experiment::saved::{SavedController, best_candidates};
 use crate::experiment::{RouteResult, TestSummary};
-use crate::learn::CANDIDATES;
+use crate::learn::fsl::CANDIDATES;
 
 /// One route of one test run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RouteRow {
+    /// The test arena's name.
     pub arena: String,
     /// 1-based, as on screen.
     pub route: usize,
+    /// Whether the goal was reached.
     pub reached: bool,
+    /// Failures on the route.
     pub failures: u32,
+    /// Control steps driven.
     pub steps: u32,
+    /// Traversed distance, cm.
     pub distance_cm: f64,
 }
 
 /// One test run: the batch's test metrics for that seed, and its routes.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TestRun {
+    /// The run's seed (the sensor noise's).
     pub seed: u64,
+    /// Failure Rate 2.
     pub test_failures: u32,
+    /// Routes reached.
     pub test_reached: u32,
+    /// Routes driven.
     pub test_routes: u32,
     /// Mean distance of the reached routes, as the batch's `test_distance_cm`.
     pub test_distance_cm: Option<f64>,
+    /// Every route.
     pub routes: Vec<RouteRow>,
 }
 
 impl TestRun {
+    /// The test run of `seed` over `routes`.
     pub fn new(seed: u64, routes: &[RouteResult]) -> TestRun {
         let t = TestSummary::of(routes);
         TestRun {
@@ -62,14 +73,19 @@ impl TestRun {
 /// What `sfsl test` reports (and writes with `--json`).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct TestReport {
+    /// The controller file, as named.
     pub controller: String,
+    /// Its method.
     pub method: String,
     /// The seed the controller learned with.
     pub trained_seed: u64,
+    /// Its LDI, when learning had ended.
     pub ldi: Option<u32>,
     /// Whether this test ran with the configuration the controller learned with.
     pub same_config: bool,
+    /// The test arenas' names.
     pub test_arenas: Vec<String>,
+    /// One run per seed.
     pub runs: Vec<TestRun>,
 }
 
@@ -183,14 +199,14 @@ fn max(x: &[f64]) -> f64 {
 fn greedy_text(c: &SavedController, i: usize) -> (String, Vec<usize>) {
     match (&c.worths, &c.consequents) {
         (Some(w), _) => {
-            let mut row = [0.0; crate::learn::N_CAND];
+            let mut row = [0.0; crate::learn::fsl::N_CAND];
             for (j, v) in row.iter_mut().enumerate() {
                 *v = w[i][j];
             }
             let best = best_candidates(&row);
             let text = match best.as_slice() {
                 [j] => format!("{:+.1}", CANDIDATES[*j]),
-                all if all.len() == crate::learn::N_CAND => "tie (all 13)".into(),
+                all if all.len() == crate::learn::fsl::N_CAND => "tie (all 13)".into(),
                 all => {
                     format!("tie {}", all.iter().map(|&j| format!("{:+}", CANDIDATES[j])).collect::<Vec<_>>().join("/"))
                 }

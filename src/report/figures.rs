@@ -8,7 +8,7 @@ use super::results::Report;
 use super::stats;
 use super::table::Metric;
 use crate::agent::Method;
-use crate::learn::CANDIDATES;
+use crate::learn::fsl::CANDIDATES;
 use crate::sim::{Arena, Solid};
 
 /// Episodes per point of the learning curves.
@@ -456,8 +456,11 @@ pub fn unique_slugs<'a>(names: impl Iterator<Item = &'a str>) -> Vec<String> {
 /// One figure of a report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
+    /// The file name in the report directory.
     pub file: String,
+    /// The caption `report.md` gives it.
     pub caption: String,
+    /// The SVG.
     pub svg: String,
 }
 

@@ -1,26 +1,30 @@
 //! Reporting: what a batch's results become. [`Report`] is the data (`results.json`,
-//! what `sfsl merge` combines), [`table`](mod@table) Table 1 and `report.md`, [`figures`] the SVG
-//! figures, [`stats`] the tests, [`sweep`] a sweep's table and heat maps, [`output`]
-//! the atomic writes. Reporting reads the running side's results
-//! ([`crate::experiment`]); running never imports reporting.
+//! what `sfsl merge` combines), [`table()`] Table 1 and [`markdown`] `report.md`,
+//! [`Figure`] the SVG figures, [`welch`] and [`mann_whitney`] the tests, [`sweep_table`]
+//! and [`heat_map`] a sweep's, [`TestReport`] and [`diff`] what `sfsl test` and
+//! `sfsl diff` print, [`write_report_dir`] the atomic writes of an output directory.
+//! Reporting reads the running side's results ([`crate::experiment`]); running never
+//! imports reporting.
 
-pub mod controller;
-pub mod figures;
-pub mod manifest;
-pub mod output;
-pub mod results;
-pub mod stats;
-pub mod sweep;
-pub mod table;
+pub(crate) mod controller;
+pub(crate) mod figures;
+pub(crate) mod manifest;
+pub(crate) mod output;
+pub(crate) mod results;
+pub(crate) mod stats;
+pub(crate) mod sweep;
+pub(crate) mod table;
 
-pub use figures::{DrawError, FigureError};
-pub use manifest::verify_dir;
-pub use output::{
-    check_dir_target, check_file_target, controller_files, listed_controllers, write_atomic, write_json,
-    write_report_dir,
+pub use controller::{RouteRow, TestReport, TestRun, diff};
+pub use figures::{DrawError, Figure, FigureError};
+pub use manifest::{MANIFEST, verify_dir};
+pub use output::{CONTROLLERS, controller_files, listed_controllers, write_dir, write_json, write_report_dir};
+pub use results::{
+    ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace,
 };
-pub use results::Report;
-pub use table::{Metric, markdown, table};
+pub use stats::{Significance, Summary, mann_whitney, mean, summarize, welch};
+pub use sweep::{Cell as SweepCell, heat_map, table as sweep_table, write_dir as write_sweep_dir};
+pub use table::{Metric, PAPER, markdown, table};
 
 /// What writing a report directory can fail with: an output that could not be written
 /// (or bad input found on the way), or a figure that could not be drawn. The binary maps

@@ -20,7 +20,7 @@ use super::table;
 use crate::error::Error;
 use crate::experiment::BatchResult;
 use crate::files::{TMP_PREFIX, TMP_SUFFIX};
-pub use crate::files::{check_dir_target, check_file_target, write_atomic};
+use crate::files::{check_dir_target, write_atomic};
 use crate::sim::Arena;
 
 /// `value` as pretty JSON with a final newline, for the file `path`.
@@ -159,6 +159,7 @@ pub fn write_report_dir(
 mod tests {
     use super::super::manifest::verify_dir;
     use super::*;
+    use crate::files::check_file_target;
 
     #[test]
     fn special_files_are_written_in_place_and_links_followed() {

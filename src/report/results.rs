@@ -15,7 +15,7 @@ use crate::error::{InputError, ValueError};
 use crate::experiment::setup::{Labels, load_arena};
 use crate::experiment::{BatchResult, Demos, Experiment, RunResult, RunSummary};
 use crate::files::read_text_with_limit;
-use crate::learn::N_CAND;
+use crate::learn::fsl::N_CAND;
 use crate::sim::Arena;
 
 /// Points kept of the rule-23 worth trajectory.
@@ -24,7 +24,9 @@ pub const TRACE_POINTS: usize = 1500;
 /// Per-episode series of one learning run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Series {
+    /// Failures per episode.
     pub failures: Vec<u32>,
+    /// Steps per episode.
     pub steps: Vec<u32>,
 }
 
@@ -32,47 +34,65 @@ pub struct Series {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRecord {
     #[serde(flatten)]
+    /// The run's metrics.
     pub summary: RunSummary,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// Per-episode series (with `--out`).
     pub episodes: Option<Series>,
 }
 
 /// The means over runs (null where no run has the metric).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MeanRecord {
+    /// Mean LDI.
     pub ldi: Option<f64>,
+    /// Mean Failure Rate 1.
     pub train_failures: Option<f64>,
+    /// Mean failures of the first ten episodes.
     pub early_failures: Option<f64>,
+    /// Mean Failure Rate 2.
     pub test_failures: Option<f64>,
+    /// Mean routes reached.
     pub test_reached: Option<f64>,
+    /// Mean traversed distance of the reached routes, cm.
     pub test_distance_cm: Option<f64>,
 }
 
 /// Rule 23's 13 worths over learning steps (downsampled), for Fig. 10.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trace {
+    /// The learning step of each row.
     pub steps: Vec<u64>,
+    /// Rule 23's 13 worths at that step.
     pub worths: Vec<[f64; N_CAND]>,
 }
 
 /// One greedy test route's path, for Fig. 9.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PathRecord {
+    /// The test arena's name.
     pub arena: String,
+    /// The route's index (0-based).
     pub route: usize,
+    /// Whether the goal was reached.
     pub reached: bool,
+    /// Failures on the route.
     pub failures: u32,
+    /// Traversed distance, cm.
     pub distance_cm: f64,
     /// Why the goal was missed (absent when reached).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub missed: Option<crate::experiment::missed::Miss>,
+    /// The centre's path, one point per step.
     pub path: Vec<[f64; 2]>,
 }
 
 /// All runs of one method.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MethodRecord {
+    /// Every run, in run order.
     pub runs: Vec<RunRecord>,
+    /// The means over the runs.
     pub mean: MeanRecord,
     /// From the batch's run 0, for learning methods.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -85,10 +105,13 @@ pub struct MethodRecord {
 /// An arena as the report names it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ArenaInfo {
+    /// The arena's name.
     pub name: String,
+    /// Its file, as given.
     pub path: String,
     /// FNV-1a of the file, hexadecimal.
     pub hash: String,
+    /// Its test routes.
     pub routes: usize,
 }
 
@@ -120,8 +143,11 @@ impl DemoInfo {
 /// What the least-squares fit looked like.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LseInfo {
+    /// Singular values kept.
     pub rank: usize,
+    /// Largest over smallest non-zero singular value.
     pub condition: f64,
+    /// Root mean squared residual, degrees.
     pub rmse_deg: f64,
     /// The head-on rule: left and right demonstrations and the fitted consequent.
     pub head_on: crate::learn::lse::Inconsistency,
@@ -130,16 +156,23 @@ pub struct LseInfo {
 /// Everything a batch produced and was made from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
+    /// The batch's base seed.
     pub seed: u64,
+    /// Runs per method.
     pub runs: u32,
     /// The first run index of a slice (`--run-range`); absent for a batch from run 0, so
     /// that a merged report equals a whole one byte for byte.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub first_run: Option<u32>,
+    /// Every method's runs and means, in the order run.
     pub methods: IndexMap<String, MethodRecord>,
+    /// The configuration of the batch.
     pub config: Config,
+    /// The training arena.
     pub train_arena: ArenaInfo,
+    /// The test arenas.
     pub test_arenas: Vec<ArenaInfo>,
+    /// Where the demonstrations came from, when a method is supervised.
     pub demos: Option<DemoInfo>,
     /// The least-squares fit of run 0's demonstrations (of the file's, for mode `file`).
     pub lse: Option<LseInfo>,
@@ -268,10 +301,12 @@ impl Report {
         self.methods.iter().filter_map(|(k, v)| k.parse::<Method>().ok().map(|m| (m, v)))
     }
 
+    /// The record of `m`, if it ran.
     pub fn method(&self, m: Method) -> Option<&MethodRecord> {
         self.methods.get(m.name())
     }
 
+    /// Routes per test run.
     pub fn test_routes(&self) -> usize {
         self.test_arenas.iter().map(|a| a.routes).sum()
     }

@@ -7,7 +7,9 @@ use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 /// Summary of a sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Summary {
+    /// Values summarised.
     pub n: usize,
+    /// Their mean.
     pub mean: f64,
     /// Sample standard deviation (n - 1); NaN below two values.
     pub sd: f64,
@@ -15,6 +17,7 @@ pub struct Summary {
     pub ci95: f64,
 }
 
+/// The mean (NaN for none).
 pub fn mean(x: &[f64]) -> f64 {
     if x.is_empty() { f64::NAN } else { x.iter().sum::<f64>() / x.len() as f64 }
 }
@@ -28,6 +31,7 @@ pub fn variance(x: &[f64]) -> f64 {
     x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (x.len() - 1) as f64
 }
 
+/// Mean and 95% half-width of `x`.
 pub fn summarize(x: &[f64]) -> Summary {
     let n = x.len();
     let sd = variance(x).sqrt();
@@ -42,14 +46,16 @@ pub fn summarize(x: &[f64]) -> Summary {
 
 /// A two-sided test result.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Test {
+pub struct Significance {
+    /// The test statistic (t or U).
     pub statistic: f64,
+    /// The two-sided p-value.
     pub p: f64,
 }
 
 /// Welch's t-test of equal means; t = (mean_a - mean_b) / sqrt(va/na + vb/nb) with the
 /// Welch-Satterthwaite degrees of freedom. Two identical constant samples give p = 1.
-pub fn welch(a: &[f64], b: &[f64]) -> Option<Test> {
+pub fn welch(a: &[f64], b: &[f64]) -> Option<Significance> {
     if a.len() < 2 || b.len() < 2 {
         return None;
     }
@@ -58,7 +64,7 @@ pub fn welch(a: &[f64], b: &[f64]) -> Option<Test> {
     let diff = mean(a) - mean(b);
     let se2 = va + vb;
     if se2 == 0.0 {
-        return Some(Test {
+        return Some(Significance {
             statistic: if diff == 0.0 { 0.0 } else { diff.signum() * f64::INFINITY },
             p: if diff == 0.0 { 1.0 } else { 0.0 },
         });
@@ -67,13 +73,13 @@ pub fn welch(a: &[f64], b: &[f64]) -> Option<Test> {
     let df = se2 * se2 / (va * va / (na - 1.0) + vb * vb / (nb - 1.0));
     let dist = StudentsT::new(0.0, 1.0, df).ok()?;
     let p = 2.0 * (1.0 - dist.cdf(t.abs()));
-    Some(Test { statistic: t, p: p.clamp(0.0, 1.0) })
+    Some(Significance { statistic: t, p: p.clamp(0.0, 1.0) })
 }
 
 /// Mann-Whitney U of sample `a` against `b` (U of a = sum of a's ranks - na(na+1)/2),
 /// with a two-sided p from the normal approximation, tie-corrected, with continuity
 /// correction.
-pub fn mann_whitney(a: &[f64], b: &[f64]) -> Option<Test> {
+pub fn mann_whitney(a: &[f64], b: &[f64]) -> Option<Significance> {
     if a.is_empty() || b.is_empty() {
         return None;
     }
@@ -103,11 +109,11 @@ pub fn mann_whitney(a: &[f64], b: &[f64]) -> Option<Test> {
     let mu = naf * nbf / 2.0;
     let var = naf * nbf / 12.0 * ((nf + 1.0) - tie_term / (nf * (nf - 1.0)).max(1.0));
     if var <= 0.0 {
-        return Some(Test { statistic: u, p: 1.0 });
+        return Some(Significance { statistic: u, p: 1.0 });
     }
     let z = ((u - mu).abs() - 0.5).max(0.0) / var.sqrt();
     let p = Normal::new(0.0, 1.0).map_or(f64::NAN, |d| 2.0 * (1.0 - d.cdf(z)));
-    Some(Test { statistic: u, p: p.clamp(0.0, 1.0) })
+    Some(Significance { statistic: u, p: p.clamp(0.0, 1.0) })
 }
 
 #[cfg(test)]

@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::figures::{DrawError, FigureError, err as draw_err};
-use super::output::{self, check_dir_target, json_bytes};
+use super::output::{self, json_bytes};
 use super::results::Report;
 use super::stats::{mean, welch};
 use super::table::{Metric, fmt_p};
@@ -14,15 +14,18 @@ use crate::agent::Method;
 use crate::experiment::setup::Labels;
 use crate::experiment::sweep::Param;
 use crate::experiment::{BatchResult, Experiment};
+use crate::files::check_dir_target;
 
 /// One cell of the grid.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Cell {
+    /// The cell's values, one per parameter.
     pub values: Vec<String>,
     /// Per method and metric: the mean over runs.
     pub means: Vec<(String, Vec<Option<f64>>)>,
     /// Welch p of SFSL against FSL for LDI and Failure Rate 1.
     pub p_ldi: Option<f64>,
+    /// Welch's p of Failure Rate 1 against FSL.
     pub p_fr1: Option<f64>,
 }
 

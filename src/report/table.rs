@@ -15,15 +15,22 @@ pub const PAPER: [(&str, f64, f64, f64, f64); 2] =
 /// The metrics of Table 1, in column order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Metric {
+    /// Learning Duration Index.
     Ldi,
+    /// Failure Rate 1.
     TrainFailures,
+    /// Failures of the first ten learning episodes.
     EarlyFailures,
+    /// Failure Rate 2.
     TestFailures,
+    /// Traversed distance of the reached test routes.
     TestDistance,
+    /// Test routes reached.
     TestReached,
 }
 
 impl Metric {
+    /// Every metric, in Table 1's column order.
     pub const ALL: [Metric; 6] = [
         Metric::Ldi,
         Metric::TrainFailures,
@@ -45,6 +52,7 @@ impl Metric {
         }
     }
 
+    /// The column's title.
     pub fn title(self) -> &'static str {
         match self {
             Metric::Ldi => "Avg. LDI",
@@ -77,6 +85,7 @@ impl Metric {
         }
     }
 
+    /// The metric's value in every run of `m` that has one.
     pub fn values(self, m: &MethodRecord) -> Vec<f64> {
         m.runs.iter().filter_map(|r| self.of(&r.summary)).collect()
     }

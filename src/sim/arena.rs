@@ -82,9 +82,11 @@ struct RouteSpec {
 /// A fixed start and goal of a test arena.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Route {
+    /// Where the robot starts (cm).
     pub start: [f64; 2],
     /// World heading in degrees (counter-clockwise from +x); `None`: facing the goal.
     pub heading_deg: Option<f64>,
+    /// The goal (cm).
     pub goal: [f64; 2],
 }
 
@@ -101,14 +103,19 @@ impl Route {
 /// A validated arena with its collision geometry.
 #[derive(Debug, Clone)]
 pub struct Arena {
+    /// The arena's name (the file's, or its stem).
     pub name: String,
     /// Where it was read from (for messages and reports), or a label.
     pub source: PathBuf,
     /// FNV-1a hash of the file text, for reports.
     pub content_hash: u64,
+    /// Width (cm, x).
     pub width: f64,
+    /// Height (cm, y).
     pub height: f64,
+    /// The obstacles.
     pub solids: Vec<Solid>,
+    /// The test routes.
     pub routes: Vec<Route>,
     /// The file says its passages between the robot's diameter and 15 cm are meant
     /// (`deliberate_narrow_passages = true`; see [`super::passages`]).

@@ -37,16 +37,30 @@ const WALL_CM: f64 = 10.0;
 #[derive(Debug, Clone, PartialEq)]
 pub enum Solid {
     /// A rectangle: centre, half extents before rotation, angle (radians, CCW).
-    Rect { center: [f64; 2], half: [f64; 2], angle: f64 },
+    Rect {
+        /// The centre (cm).
+        center: [f64; 2],
+        /// Half the width and height before rotation (cm).
+        half: [f64; 2],
+        /// The rotation (radians, counter-clockwise).
+        angle: f64,
+    },
     /// A disk: centre and radius.
-    Disk { center: [f64; 2], radius: f64 },
+    Disk {
+        /// The centre (cm).
+        center: [f64; 2],
+        /// The radius (cm).
+        radius: f64,
+    },
 }
 
 impl Solid {
+    /// A rectangle.
     pub fn rect(center: [f64; 2], half: [f64; 2], angle: f64) -> Solid {
         Solid::Rect { center, half, angle }
     }
 
+    /// A disk.
     pub fn disk(center: [f64; 2], radius: f64) -> Solid {
         Solid::Disk { center, radius }
     }

@@ -16,10 +16,10 @@ use std::sync::Arc;
 
 pub use arena::{Arena, Route};
 pub use geometry::Solid;
-pub use ir::Groups;
 pub use robot::{Encoders, Pose, goal_angle_deg, wrap_pi};
 
 use crate::config::{Config, RobotConfig};
+use ir::Groups;
 
 /// What the robot senses at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -72,6 +72,7 @@ impl World {
         }
     }
 
+    /// The arena the robot is in.
     pub fn arena(&self) -> &Arc<Arena> {
         &self.arena
     }
@@ -81,6 +82,7 @@ impl World {
         self.arena = arena;
     }
 
+    /// The robot's settings.
     pub fn robot(&self) -> &RobotConfig {
         &self.robot
     }
@@ -90,6 +92,7 @@ impl World {
         &self.percept
     }
 
+    /// The robot's pose.
     pub fn pose(&self) -> Pose {
         self.pose
     }
@@ -133,7 +136,7 @@ impl World {
 
     /// Rotates in place by `command_deg` in the controller convention (positive turns
     /// clockwise), then moves forward `len` cm, stopping at contact.
-    pub fn act(&mut self, command_deg: f64, len: f64) -> Motion {
+    pub fn turn_and_move(&mut self, command_deg: f64, len: f64) -> Motion {
         self.rotate(-command_deg.to_radians());
         self.translate(len)
     }
@@ -242,13 +245,13 @@ mod tests {
     }
 
     #[test]
-    fn act_rotates_clockwise_for_positive_commands_and_stops_at_walls() {
+    fn turn_and_move_rotates_clockwise_for_positive_commands_and_stops_at_walls() {
         let mut w = world("size_cm = [120.0, 80.0]\n", Pose { x: 10.0, y: 40.0, heading: 0.0 });
-        let m = w.act(90.0, 1.0);
+        let m = w.turn_and_move(90.0, 1.0);
         assert!(!m.contact);
         assert!((w.pose().y - 39.0).abs() < 1e-9, "{:?}", w.pose());
         // Towards the bottom wall: 39 - 3.5 = 35.5 cm to go.
-        let m = w.act(0.0, 40.0);
+        let m = w.turn_and_move(0.0, 40.0);
         assert!(m.contact);
         assert!(w.gap() >= 0.0 && w.gap() < 0.01, "{}", w.gap());
         assert!(w.encoders().left > 0);

@@ -60,12 +60,15 @@ pub enum Class {
 /// The gap between two bodies.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Passage {
+    /// One body.
     pub a: Body,
+    /// The other.
     pub b: Body,
     /// Shortest distance between the two (cm); 0 when they touch or overlap.
     pub width_cm: f64,
     /// The middle of the shortest segment.
     pub at: [f64; 2],
+    /// What the width means for the robot.
     pub class: Class,
 }
 
@@ -86,6 +89,7 @@ pub struct Check {
     pub passages: Vec<Passage>,
     /// The arena says its narrow passages are deliberate.
     pub deliberate: bool,
+    /// The robot's radius the check was made for (cm).
     pub robot_radius: f64,
 }
 

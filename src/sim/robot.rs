@@ -5,12 +5,16 @@ use crate::config::RobotConfig;
 /// World pose: centre (cm) and heading (radians, counter-clockwise from +x).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
+    /// x (cm).
     pub x: f64,
+    /// y (cm).
     pub y: f64,
+    /// Heading (radians, counter-clockwise from +x).
     pub heading: f64,
 }
 
 impl Pose {
+    /// The position (x, y).
     pub fn pos(&self) -> [f64; 2] {
         [self.x, self.y]
     }
@@ -23,7 +27,9 @@ impl Pose {
 /// be a silently wrong distance.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Encoders {
+    /// Pulses of the left wheel.
     pub left: u64,
+    /// Pulses of the right wheel.
     pub right: u64,
     frac_left: f64,
     frac_right: f64,

@@ -27,11 +27,14 @@ use rand::Rng;
 use std::sync::Arc;
 
 use crate::config::{Config, ProtocolConfig, RewardConfig};
-use crate::control::{Behaviour, clamp_rotation, reward};
+use crate::control::behaviour::Behaviour;
+use crate::control::clamp_rotation;
+use crate::control::reward::reward;
 use crate::error::InputError;
 use crate::seeds::{rng_for, stream};
+use crate::sim::ir::Groups;
 use crate::sim::ir::IR_MAX;
-use crate::sim::{Arena, Groups, Pose, World, goal_angle_deg, random_free_point};
+use crate::sim::{Arena, Pose, World, goal_angle_deg, random_free_point};
 
 pub use crate::control::MAX_ROTATION_DEG;
 
@@ -247,7 +250,7 @@ impl Env {
             self.world.rotate(-action_deg.to_radians());
             self.world.translate_sliding(self.step_cm)
         } else {
-            self.world.act(action_deg, self.step_cm)
+            self.world.turn_and_move(action_deg, self.step_cm)
         };
         self.read(rng);
         let reached = self.at_goal();

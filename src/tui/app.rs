@@ -33,20 +33,29 @@ pub const MIN_SIZE: (u16, u16) = (60, 20);
 /// Which screen is up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Screen {
+    /// Driving with the arrow keys, recording.
     Teleop,
+    /// The worth initialisation (Fig. 5).
     Init,
+    /// Live learning (Fig. 10).
     Learn,
+    /// The greedy test.
     Test,
+    /// Two learners side by side.
     Compare,
 }
 
 /// What the workbench opens with.
 pub struct Setup {
+    /// What the workbench works on.
     pub ws: Workspace,
+    /// The method learning starts with.
     pub method: Method,
     /// The recording, its label and the rows already in it.
     pub recording: Recording,
+    /// How the recording is named on screen.
     pub record_label: String,
+    /// The rows already in the recording.
     pub existing_rows: Vec<DemoRow>,
 }
 
@@ -71,6 +80,7 @@ pub struct App {
 }
 
 impl App {
+    /// The workbench in teleop.
     pub fn new(s: Setup) -> App {
         let env = Env::new(s.ws.arena.clone(), &s.ws.cfg).sliding();
         let teleop = Teleop::new(env, s.ws.seed, s.recording, s.record_label, s.existing_rows);
@@ -91,6 +101,7 @@ impl App {
         }
     }
 
+    /// The screen that is up.
     pub fn screen(&self) -> Screen {
         self.screen
     }
@@ -105,22 +116,27 @@ impl App {
         self.help
     }
 
+    /// What the workbench works on.
     pub fn workspace(&self) -> &Workspace {
         &self.ws
     }
 
+    /// The status line's message.
     pub fn status(&self) -> &str {
         &self.status
     }
 
+    /// The teleop screen.
     pub fn teleop(&self) -> &Teleop {
         &self.teleop
     }
 
+    /// The worth initialisation screen, once opened.
     pub fn init(&self) -> Option<&Init> {
         self.init.as_ref()
     }
 
+    /// The learning screen, once learning started.
     pub fn learning(&self) -> Option<&Learn> {
         self.learn.as_ref()
     }

@@ -96,18 +96,27 @@ pub struct PathLayer<'a> {
 
 /// The arena widget; every field but the arena is optional.
 pub struct ArenaView<'a> {
+    /// The arena drawn.
     pub arena: &'a Arena,
+    /// Its solid cells, per size.
     pub cache: &'a RasterCache,
+    /// The robot, if drawn.
     pub robot: Option<Pose>,
     /// The robot is drawn red (a failure just happened).
     pub flash: bool,
+    /// The sensors' rays, if drawn.
     pub percept: Option<&'a Percept>,
+    /// The goal marker.
     pub goal: Option<[f64; 2]>,
+    /// The start marker.
     pub start: Option<[f64; 2]>,
+    /// The trail's points, oldest first.
     pub trail: &'a mut dyn Iterator<Item = [f64; 2]>,
+    /// Test paths, each its own glyph.
     pub paths: &'a [PathLayer<'a>],
     /// More starts and goals (the routes of a test arena).
     pub starts: &'a [[f64; 2]],
+    /// Numbered goals of the routes.
     pub goals: &'a [[f64; 2]],
     /// Number the starts and goals of `starts` and `goals` (route k: `Sk`, `Gk`).
     pub numbered: bool,

@@ -2,8 +2,8 @@
 //! holds at most `cap` points per line (halving its resolution when full), so memory
 //! stays flat.
 
-use crate::control::N_RULES;
-use crate::learn::{N_CAND, Worths};
+use crate::control::fuzzy::N_RULES;
+use crate::learn::fsl::{N_CAND, Worths};
 
 /// The worths of every rule and candidate over learning steps, downsampled.
 #[derive(Debug, Clone)]
@@ -18,6 +18,7 @@ pub struct WorthHistory {
 }
 
 impl WorthHistory {
+    /// A history of at most `cap` rows.
     pub fn new(cap: usize) -> WorthHistory {
         let cap = cap.max(4);
         let lines = (0..N_RULES).map(|_| (0..N_CAND).map(|_| Vec::with_capacity(cap)).collect()).collect();
@@ -52,10 +53,12 @@ impl WorthHistory {
         }
     }
 
+    /// Rows kept.
     pub fn len(&self) -> usize {
         self.lines[0][0].len()
     }
 
+    /// No row kept.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -73,6 +76,7 @@ impl WorthHistory {
         if lo > hi { (0.0, 0.0) } else { (lo, hi) }
     }
 
+    /// The most rows kept.
     pub fn cap(&self) -> usize {
         self.cap
     }
@@ -81,15 +85,18 @@ impl WorthHistory {
 /// A FIFO of at most `cap` values (trails, per-episode series).
 #[derive(Debug, Clone)]
 pub struct Bounded<T> {
+    /// The values kept, oldest first.
     pub items: std::collections::VecDeque<T>,
     cap: usize,
 }
 
 impl<T> Bounded<T> {
+    /// A buffer of at most `cap` values.
     pub fn new(cap: usize) -> Self {
         Bounded { items: std::collections::VecDeque::with_capacity(cap.min(4096)), cap: cap.max(1) }
     }
 
+    /// Adds `v`, dropping the oldest when full.
     pub fn push(&mut self, v: T) {
         if self.items.len() == self.cap {
             self.items.pop_front();
@@ -97,18 +104,22 @@ impl<T> Bounded<T> {
         self.items.push_back(v);
     }
 
+    /// Drops every value.
     pub fn clear(&mut self) {
         self.items.clear();
     }
 
+    /// Values kept.
     pub fn len(&self) -> usize {
         self.items.len()
     }
 
+    /// No value kept.
     pub fn is_empty(&self) -> bool {
         self.items.is_empty()
     }
 
+    /// The most values kept.
     pub fn cap(&self) -> usize {
         self.cap
     }

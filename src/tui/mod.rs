@@ -6,18 +6,23 @@
 //! something changed. The terminal is restored on every exit and on a panic: raw mode,
 //! the alternate screen and any keyboard enhancement flags pushed.
 
-mod app;
-mod arena_view;
-mod history;
-pub mod picker;
-pub mod rule_view;
-pub mod screens;
-mod widgets;
+pub(crate) mod app;
+pub(crate) mod arena_view;
+pub(crate) mod history;
+pub(crate) mod picker;
+pub(crate) mod rule_view;
+pub(crate) mod screens;
+pub(crate) mod widgets;
 
 pub use app::{App, MIN_SIZE, Screen, Setup};
 pub use arena_view::{ArenaView, RasterCache};
 pub use history::{Bounded, WorthHistory};
+pub use picker::CONTROLLERS_DIR;
 pub use screens::Workspace;
+pub use screens::compare::Compare;
+pub use screens::init::Init;
+pub use screens::learn::{HISTORY_POINTS, Learn};
+pub use screens::teleop::{Recording, TRAIL_POINTS, Teleop};
 
 use ratatui::crossterm::event::{
     self, Event, KeyboardEnhancementFlags, PopKeyboardEnhancementFlags, PushKeyboardEnhancementFlags,
@@ -34,7 +39,6 @@ use crate::demo::{self, DemoWriter};
 use crate::error::{Error, InputError};
 use crate::experiment::SavedController;
 use crate::experiment::setup::{self, Sources};
-use screens::teleop::Recording;
 
 /// What the command line asks of the workbench.
 #[derive(Debug, Clone)]
@@ -42,9 +46,11 @@ pub struct Launch {
     /// The arena driven in, the test arenas of `e`, the demonstrations learned from when
     /// the recording has none, the configuration.
     pub inputs: Sources,
+    /// The learning run's seed.
     pub seed: u64,
     /// The recording (appended to when it exists), or none.
     pub record: Option<PathBuf>,
+    /// The method learning starts with.
     pub method: Method,
     /// Open straight into live learning.
     pub learn: bool,

@@ -51,7 +51,7 @@ impl Picker {
         &self.files
     }
 
-    pub fn on_key(&mut self, k: KeyEvent) -> Pick {
+    pub(crate) fn on_key(&mut self, k: KeyEvent) -> Pick {
         let n = self.files.len();
         match k.code {
             KeyCode::Esc | KeyCode::Char('o') => Pick::Close,
@@ -68,7 +68,7 @@ impl Picker {
         }
     }
 
-    pub fn render(&self, area: Rect, buf: &mut Buffer) {
+    pub(crate) fn render(&self, area: Rect, buf: &mut Buffer) {
         let w = 70.min(area.width);
         let h = (self.files.len() as u16 + 4).clamp(5, area.height.min(20));
         let r = Rect::new(area.x + (area.width - w) / 2, area.y + (area.height - h) / 2, w, h);

@@ -15,9 +15,10 @@ use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Widget
 use super::history::WorthHistory;
 use super::widgets::{DIM, LABEL, worth};
 use crate::control::fuzzy::N_RULES;
-use crate::control::{describe_rule, short_rule};
+use crate::control::fuzzy::{describe_rule, short_rule};
+use crate::learn::fsl;
+use crate::learn::fsl::{CANDIDATES, N_CAND, Worths};
 use crate::learn::init::Counts;
-use crate::learn::{CANDIDATES, N_CAND, Worths, fsl};
 
 /// One colour per candidate action, -45 ... 45.
 pub const CANDIDATE_COLORS: [Color; N_CAND] = [

@@ -5,11 +5,12 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use sfsl::agent::Method;
+use sfsl::config::Config;
 use sfsl::demo::DemoWriter;
 use sfsl::sim::Arena;
-use sfsl::tui::screens::teleop::Recording;
+use sfsl::tui::Recording;
 use sfsl::tui::{App, Setup, Workspace};
-use sfsl::{Config, Method};
 
 pub fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)

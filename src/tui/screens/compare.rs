@@ -84,6 +84,7 @@ impl Compare {
         }
     }
 
+    /// Both learners.
     pub fn runs(&self) -> &[Learn; 2] {
         &self.runs
     }
@@ -106,7 +107,7 @@ impl Compare {
         }
     }
 
-    pub fn tick(&mut self, ctx: &Ctx, now: Instant) -> bool {
+    pub(crate) fn tick(&mut self, ctx: &Ctx, now: Instant) -> bool {
         if self.paused || self.rows.is_some() {
             return false;
         }
@@ -120,7 +121,7 @@ impl Compare {
         true
     }
 
-    pub fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
+    pub(crate) fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
         match k.code {
             KeyCode::Char(' ') => self.paused = !self.paused,
             KeyCode::Char('+') | KeyCode::Char('=') => {
@@ -145,7 +146,7 @@ impl Compare {
     }
 
     /// By priority: what does not fit the key bar is in `?`.
-    pub const KEYS: [(&'static str, &'static str); 8] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 8] = [
         ("space", "pause"),
         ("+/-", "speed"),
         ("f", "fastest"),
@@ -156,14 +157,14 @@ impl Compare {
         ("q", "quit"),
     ];
 
-    pub const HELP: [&'static str; 4] = [
+    pub(crate) const HELP: [&'static str; 4] = [
         "",
         "Two learners on the same episodes (same starts, goals, seeds),",
         "stepped together; the chart counts their failures episode by",
         "episode. When both are done: their rows of Table 1 for the seed.",
     ];
 
-    pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let big = area.width >= 120 && area.height >= 40;
         let top_rows = if big { area.height * 2 / 5 } else { 7 };
         let table_rows = if self.rows.is_some() { 4 } else { 0 };

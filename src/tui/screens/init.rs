@@ -14,7 +14,8 @@ use super::{Action, Ctx};
 use crate::agent::{Agent, Method};
 use crate::control::fuzzy::{INPUTS, N_INPUTS, N_RULES, term_name};
 use crate::experiment::initial_agent;
-use crate::learn::{CANDIDATES, Supervision, Worths, fsl};
+use crate::learn::fsl::{CANDIDATES, Worths};
+use crate::learn::{Supervision, fsl};
 use crate::tui::widgets::{DIM, LABEL, fit_title, worth, worth_short};
 
 /// Where the worth initialisation takes its demonstrations from.
@@ -55,18 +56,22 @@ impl Init {
         Init { source, label, supervision, method, start, focus, top: None, rows_shown: Cell::new(24) }
     }
 
+    /// Where the demonstrations came from.
     pub fn source(&self) -> Source {
         self.source
     }
 
+    /// How they are named on screen.
     pub fn label(&self) -> &str {
         &self.label
     }
 
+    /// The method whose start is shown.
     pub fn method(&self) -> Method {
         self.method
     }
 
+    /// The demonstrations' counts and fit.
     pub fn supervision(&self) -> &Supervision {
         &self.supervision
     }
@@ -76,7 +81,7 @@ impl Init {
         self.start.worths().cloned().unwrap_or_default()
     }
 
-    pub fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
+    pub(crate) fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
         match k.code {
             KeyCode::Enter | KeyCode::Char('l') => Some(Action::StartLearning),
             KeyCode::Char('m') => Some(Action::Init { method: next_method(self.method), source: self.source }),
@@ -100,7 +105,7 @@ impl Init {
         }
     }
 
-    pub const KEYS: [(&'static str, &'static str); 8] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 8] = [
         ("enter", "start learning"),
         ("m", "SFSL/FSL/SFSL-P"),
         ("c", "compare two"),
@@ -111,13 +116,13 @@ impl Init {
         ("q", "quit"),
     ];
 
-    pub const HELP: [&'static str; 3] = [
+    pub(crate) const HELP: [&'static str; 3] = [
         "",
         "Counts c_ij of Fig. 5 per rule and candidate;",
         "the learner starts from the worths of the method shown.",
     ];
 
-    pub fn render(&self, area: Rect, buf: &mut Buffer) {
+    pub(crate) fn render(&self, area: Rect, buf: &mut Buffer) {
         let src = if self.source == Source::Recording { "this recording" } else { "file" };
         let parts = [
             (1, "worth initialisation (Fig. 5)".to_string()),

@@ -13,8 +13,9 @@ use std::time::{Duration, Instant};
 use super::{Action, Ctx, FLASH_FRAMES};
 use crate::agent::{Controller, Method};
 use crate::experiment::Learning;
+use crate::learn::fsl::Worths;
 use crate::learn::init::Counts;
-use crate::learn::{Supervision, Worths, fsl};
+use crate::learn::{Supervision, fsl};
 use crate::tui::history::{Bounded, WorthHistory};
 use crate::tui::rule_view::{RuleView, Tries, View};
 use crate::tui::widgets::{DIM, LABEL, LiveArena, fit_title, kv, signed_deg, split_side};
@@ -141,30 +142,37 @@ impl Learn {
         self.resumed.as_deref()
     }
 
+    /// The speed, the plotted rule and the view, carried to the next run.
     pub fn pace(&self) -> Pace {
         Pace { rule: self.rule, speed_index: self.speed_index, fastest: self.fastest, view: self.view }
     }
 
+    /// The method learning.
     pub fn method(&self) -> Method {
         self.method
     }
 
+    /// The learning run.
     pub fn learning(&self) -> &Learning {
         &self.learning
     }
 
+    /// The plotted rule's worth history.
     pub fn history(&self) -> &WorthHistory {
         &self.history
     }
 
+    /// The robot's trail in the current episode.
     pub fn trail(&self) -> &Bounded<[f64; 2]> {
         &self.trail
     }
 
+    /// Failures of the last episodes.
     pub fn episode_failures(&self) -> &Bounded<u32> {
         &self.episode_failures
     }
 
+    /// Control steps per frame.
     pub fn speed(&self) -> u32 {
         SPEEDS[self.speed_index]
     }
@@ -193,7 +201,7 @@ impl Learn {
         }
     }
 
-    pub fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
+    pub(crate) fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
         match k.code {
             KeyCode::Char(' ') => self.paused = !self.paused,
             KeyCode::Char('n') => {
@@ -223,7 +231,7 @@ impl Learn {
     }
 
     /// Learns for this frame (a number of steps, or the time budget at "fastest").
-    pub fn tick(&mut self, now: Instant) -> bool {
+    pub(crate) fn tick(&mut self, now: Instant) -> bool {
         let mut changed = false;
         if self.flash > 0 {
             self.flash -= 1;
@@ -238,7 +246,7 @@ impl Learn {
     }
 
     /// By priority: what does not fit the key bar is in `?`.
-    pub const KEYS: [(&'static str, &'static str); 13] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 13] = [
         ("space", "pause"),
         ("e", "test"),
         ("+/-", "speed"),
@@ -254,7 +262,7 @@ impl Learn {
         ("q", "quit"),
     ];
 
-    pub const HELP: [&'static str; 9] = [
+    pub(crate) const HELP: [&'static str; 9] = [
         "",
         "s saves the controller to controllers/ (exactly resumable when",
         "saved between episodes): sfsl train --controller FILE goes on,",
@@ -266,7 +274,7 @@ impl Learn {
         "< > picks the rule.",
     ];
 
-    pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
         let (left, right) = split_side(area, side);
         let parts = [

@@ -4,11 +4,11 @@
 //! [`Action`] when the answer needs the rest of the workbench; [`App`](super::App) does
 //! it.
 
-pub mod compare;
-pub mod init;
-pub mod learn;
-pub mod teleop;
-pub mod test;
+pub(crate) mod compare;
+pub(crate) mod init;
+pub(crate) mod learn;
+pub(crate) mod teleop;
+pub(crate) mod test;
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -22,7 +22,9 @@ use init::Source;
 /// What the workbench works on: the model, the arenas, the demonstrations, the seed.
 #[derive(Debug, Clone)]
 pub struct Workspace {
+    /// The model's parameters.
     pub cfg: Config,
+    /// The arena driven and learned in.
     pub arena: Arc<Arena>,
     /// How the arena was named on the command line (shown in titles).
     pub arena_label: String,
@@ -30,7 +32,9 @@ pub struct Workspace {
     pub tests: Vec<Arc<Arena>>,
     /// The demonstrations learned from when the recording has none.
     pub demos_path: PathBuf,
+    /// How the demonstrations file is named on screen.
     pub demos_label: String,
+    /// The learning run's seed.
     pub seed: u64,
     /// Where `s` saves controllers and `o` looks for them (`controllers/`).
     pub controllers: PathBuf,

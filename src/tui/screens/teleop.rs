@@ -127,6 +127,7 @@ impl Teleop {
         self.writer.is_some() || self.pending.is_some()
     }
 
+    /// The turn size of the arrow keys, degrees.
     pub fn turn(&self) -> f64 {
         TURN_SIZES[self.turn_index]
     }
@@ -138,29 +139,32 @@ impl Teleop {
 
     /// Rows recorded with mode `avoid`.
     pub fn avoid_rows(&self) -> usize {
-        self.rows.iter().filter(|r| r.mode == crate::control::Behaviour::Avoid).count()
+        self.rows.iter().filter(|r| r.mode == crate::control::behaviour::Behaviour::Avoid).count()
     }
 
+    /// How the recording is named on screen.
     pub fn label(&self) -> &str {
         &self.label
     }
 
+    /// Whether the robot moves in real time.
     pub fn realtime(&self) -> bool {
         self.realtime
     }
 
+    /// The environment driven.
     pub fn env(&self) -> &Env {
         &self.env
     }
 
     /// A key release: in real time, the held arrow is let go.
-    pub fn on_release(&mut self, code: KeyCode) {
+    pub(crate) fn on_release(&mut self, code: KeyCode) {
         if self.realtime && is_arrow(code) {
             self.held = None;
         }
     }
 
-    pub fn on_key(&mut self, k: KeyEvent, now: Instant, status: &mut String) -> Option<Action> {
+    pub(crate) fn on_key(&mut self, k: KeyEvent, now: Instant, status: &mut String) -> Option<Action> {
         let dir = match k.code {
             KeyCode::Up => Some(Dir::Straight),
             KeyCode::Left => Some(Dir::Left),
@@ -284,7 +288,7 @@ impl Teleop {
     }
 
     /// Real time: a step every tick, steered by the arrow held. The flash counts down.
-    pub fn tick(&mut self, now: Instant, status: &mut String) -> bool {
+    pub(crate) fn tick(&mut self, now: Instant, status: &mut String) -> bool {
         let mut changed = false;
         if self.flash > 0 {
             self.flash -= 1;
@@ -306,7 +310,7 @@ impl Teleop {
     }
 
     /// Counts the flash down when another screen is up.
-    pub fn fade(&mut self) -> bool {
+    pub(crate) fn fade(&mut self) -> bool {
         if self.flash > 0 {
             self.flash -= 1;
             return true;
@@ -314,7 +318,7 @@ impl Teleop {
         false
     }
 
-    pub const KEYS: [(&'static str, &'static str); 10] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 10] = [
         ("↑", "straight"),
         ("← →", "turn"),
         ("↓", "back up"),
@@ -327,7 +331,7 @@ impl Teleop {
         ("q", "quit"),
     ];
 
-    pub const HELP: [&'static str; 6] = [
+    pub(crate) const HELP: [&'static str; 6] = [
         "",
         "Step mode: every arrow press is one control step and,",
         "while recording, one demonstration row. Left turns",
@@ -336,7 +340,7 @@ impl Teleop {
         "Rows are flushed to the file as they are made.",
     ];
 
-    pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let (left, right) = split_side(area, 46);
         let rec = match (self.records(), self.recording) {
             (true, true) => format!("recording → {}", self.label),

@@ -37,16 +37,11 @@ impl Test {
         Test { from: Some(from), ..Test::new(method, results, after_learning) }
     }
 
-    /// The controller file tested, if one was opened.
-    pub fn from(&self) -> Option<&str> {
-        self.from.as_deref()
-    }
-
     pub fn results(&self) -> &[RouteResult] {
         &self.results
     }
 
-    pub fn on_key(&mut self, k: KeyEvent, arenas: usize) -> Option<Action> {
+    pub(crate) fn on_key(&mut self, k: KeyEvent, arenas: usize) -> Option<Action> {
         match k.code {
             KeyCode::Tab | KeyCode::Right | KeyCode::Left => {
                 let n = arenas.max(1);
@@ -61,17 +56,17 @@ impl Test {
         }
     }
 
-    pub const KEYS: [(&'static str, &'static str); 6] =
+    pub(crate) const KEYS: [(&'static str, &'static str); 6] =
         [("tab", "next arena"), ("e", "test again"), ("o", "open saved"), ("b", "back"), ("?", "keys"), ("q", "quit")];
 
-    pub const HELP: [&'static str; 4] = [
+    pub(crate) const HELP: [&'static str; 4] = [
         "",
         "Greedy policy, no learning, on each test route.",
         "o opens a saved controller of controllers/ and tests it with its",
         "own seed: the numbers of sfsl test --controller FILE.",
     ];
 
-    pub fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let tests = &ctx.ws.tests;
         let (left, right) = split_side(area, 52);
         let ai = self.arena_index.min(tests.len().saturating_sub(1));
