@@ -5,7 +5,7 @@
 
 use proptest::prelude::*;
 use std::path::Path;
-use std::process::Command;
+mod common;
 use std::time::{Duration, Instant};
 
 use sfsl::demo::file as demo;
@@ -179,8 +179,7 @@ proptest! {
 
 /// Runs the binary on a file and checks: exit 0, or exit 2 with a message naming it.
 fn through_binary(args: &[&str], file: &Path) {
-    let o =
-        Command::new(env!("CARGO_BIN_EXE_sfsl")).current_dir(env!("CARGO_MANIFEST_DIR")).args(args).output().unwrap();
+    let o = common::run(args);
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(!err.contains("panicked"), "{err}");
     match o.status.code() {

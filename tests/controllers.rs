@@ -11,9 +11,7 @@ use sfsl::experiment::SavedController;
 
 mod common;
 
-fn sfsl(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sfsl")).current_dir(env!("CARGO_MANIFEST_DIR")).args(args).output().unwrap()
-}
+use common::run as sfsl;
 
 fn ok(o: &Output) -> String {
     assert!(o.status.success(), "status {:?}: {}", o.status.code(), String::from_utf8_lossy(&o.stderr));

@@ -1,8 +1,7 @@
 //! The experiment honest to its world: the arena check, a supervisor per run, and what
 //! the table and `results.json` say of the demonstrations.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
 use std::sync::Arc;
 
 use sfsl::agent::Method;
@@ -10,13 +9,8 @@ use sfsl::config::Config;
 use sfsl::experiment::{Demos, Experiment, PER_RUN_PAIRS, run_one, run_seed};
 use sfsl::sim::Arena;
 
-fn root(p: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_sfsl")).current_dir(env!("CARGO_MANIFEST_DIR")).args(args).output().unwrap()
-}
+mod common;
+use common::{root, run};
 
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()

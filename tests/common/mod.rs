@@ -1,8 +1,10 @@
-//! What the workbench tests and benchmarks share: the shipped arenas and demonstrations
-//! opened the way `sfsl` opens them, with labels that do not depend on the machine.
+//! What the tests and benchmarks share: the binary run from the repository's root, and
+//! the shipped arenas and demonstrations opened the way `sfsl` opens them, with labels
+//! that do not depend on the machine.
 #![allow(dead_code)]
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 use std::sync::Arc;
 
 use sfsl::agent::Method;
@@ -11,6 +13,18 @@ use sfsl::demo::DemoWriter;
 use sfsl::sim::Arena;
 use sfsl::tui::Recording;
 use sfsl::tui::{App, Setup, Workspace};
+
+/// The `sfsl` binary, run from the repository's root (where `arenas/` and `demos/` are).
+pub fn bin() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_sfsl"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+/// Runs the binary with `args` and returns what it did.
+pub fn run(args: &[&str]) -> Output {
+    bin().args(args).output().expect("the binary runs")
+}
 
 pub fn root(p: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(p)
