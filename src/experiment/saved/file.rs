@@ -1,0 +1,156 @@
+//! The controller file itself: its text (a rule's 13 worths to a line), the atomic
+//! write, and the reading that checks everything (the schema version, the method, the
+//! shapes, finite values, a consistent resume state) against the file's own settings.
+
+use std::path::Path;
+
+use super::{SCHEMA, SavedController, Settings};
+use crate::config::Config;
+use crate::control::fuzzy::N_RULES;
+use crate::error::{Error, InputError, ValueError};
+use crate::files::{read_text_limited, write_atomic};
+use crate::learn::fsl::N_CAND;
+
+impl SavedController {
+    /// The file's text, a rule's 13 worths to a line.
+    pub fn to_toml(&self) -> String {
+        let text = toml::to_string(self).unwrap_or_default();
+        let mut out = String::with_capacity(text.len() + 256);
+        for line in text.lines() {
+            if (line.starts_with("worths = [[") || line.starts_with("start_worths = [[")) && line.ends_with("]]") {
+                // The serializer writes the grid on one line of numbers: one row a line.
+                let (key, grid) = line.split_once(" = ").unwrap_or((line, ""));
+                let inner = &grid[1..grid.len() - 1];
+                out.push_str(key);
+                out.push_str(" = [\n    ");
+                out.push_str(&inner.replace("], [", "],\n    ["));
+                out.push_str(",\n]\n");
+            } else {
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+        out
+    }
+
+    /// Writes the file atomically.
+    pub fn save(&self, path: &Path) -> Result<(), Error> {
+        write_atomic(path, self.to_toml().as_bytes())
+    }
+
+    /// Reads and checks a controller file.
+    pub fn load(path: &Path) -> Result<SavedController, InputError> {
+        let text = read_text_limited(path)?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses and checks controller text; `path` names it in messages.
+    pub fn parse(path: &Path, text: &str) -> Result<SavedController, InputError> {
+        let s: SavedController = toml::from_str(text).map_err(|e| InputError::toml(path, text, &e))?;
+        s.check().map_err(|m| m.at(path))?;
+        Ok(s)
+    }
+
+    /// The checks of [`SavedController::parse`].
+    pub fn check(&self) -> Result<(), ValueError> {
+        if self.schema != SCHEMA {
+            return Err(format!("schema {} is not the version this sfsl reads ({SCHEMA})", self.schema).into());
+        }
+        self.method_of()?;
+        match (&self.worths, &self.consequents) {
+            (Some(w), None) => grid(w, "worths")?,
+            (None, Some(q)) => {
+                if q.len() != N_RULES || q.iter().any(|v| !v.is_finite() || v.abs() > 1e12) {
+                    return Err(format!("consequents: {N_RULES} finite numbers are needed, found {}", q.len()).into());
+                }
+            }
+            _ => return Err("a controller holds either worths (24 x 13) or consequents (24), not both".into()),
+        }
+        if let Some(w) = &self.start_worths {
+            grid(w, "start_worths")?;
+        }
+        let c = &self.controller;
+        let probe = Settings::apply(c, &Config::default());
+        probe.validate().map_err(|e| format!("controller: {e}"))?;
+        if let Some(r) = &self.resume {
+            let n = r.episode_steps.len();
+            if r.episode_failures.len() != n || r.episode_reached.len() != n || n != self.episodes as usize {
+                return Err(
+                    format!("resume: the episode series must all have the {} episodes learned", self.episodes).into()
+                );
+            }
+            if r.rng_word_pos.parse::<u128>().is_err() {
+                return Err(format!("resume.rng_word_pos: `{}` is not a whole number", r.rng_word_pos).into());
+            }
+            if u64::from(r.total_failures) != r.episode_failures.iter().map(|&f| u64::from(f)).sum::<u64>() {
+                return Err("resume.total_failures: not the sum of the episodes' failures".into());
+            }
+            if r.early_failures > r.total_failures {
+                return Err("resume.early_failures: more than resume.total_failures".into());
+            }
+            if r.streak as usize > n {
+                return Err(format!("resume.streak: {} is more than the {n} episodes", r.streak).into());
+            }
+        }
+        Ok(())
+    }
+}
+
+fn grid(w: &[Vec<f64>], what: &str) -> Result<(), ValueError> {
+    if w.len() != N_RULES || w.iter().any(|r| r.len() != N_CAND) {
+        return Err(format!("{what}: {N_RULES} rows of {N_CAND} worths are needed").into());
+    }
+    if w.iter().flatten().any(|v| !v.is_finite() || v.abs() > 1e12) {
+        return Err(format!("{what}: every worth must be a finite number within 1e12").into());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::training;
+    use super::*;
+    use crate::agent::{Consequents, Method};
+    use crate::experiment::{Learning, initial_agent};
+    use crate::learn::Supervision;
+    use crate::learn::fsl::Worths;
+
+    #[test]
+    fn a_controller_file_round_trips() {
+        let cfg = Config::default();
+        let arena = training();
+        let agent = initial_agent(Method::FSL, &Supervision::none(&cfg), &cfg, 3);
+        let mut l = Learning::new(arena.clone(), &cfg, agent, 3);
+        for _ in 0..3000 {
+            l.step();
+        }
+        let s =
+            SavedController::new(Method::FSL, l.agent(), Some(&Worths::default()), Some(&l), &cfg, &arena, 3).unwrap();
+        let text = s.to_toml();
+        let back = SavedController::parse(Path::new("c.toml"), &text).unwrap();
+        assert_eq!(back, s);
+        assert_eq!(back.consequents(), Consequents::Worths(l.agent().worths().unwrap().clone()));
+    }
+
+    #[test]
+    fn bad_files_are_refused_by_name() {
+        let cfg = Config::default();
+        let arena = training();
+        let agent = initial_agent(Method::FSL, &Supervision::none(&cfg), &cfg, 1);
+        let good = SavedController::new(Method::FSL, agent.as_ref(), None, None, &cfg, &arena, 1).unwrap().to_toml();
+        let p = Path::new("bad.toml");
+        for (text, what) in [
+            (good.replace("schema = 1", "schema = 2"), "schema 2"),
+            (good.replace("method = \"fsl\"", "method = \"dqn\""), "unknown method"),
+            (good.replacen("0.0, ", "nan, ", 1), "finite"),
+            (good.replacen("[0.0, ", "[", 1), "24 rows of 13"),
+            (good[..good.len() / 2].to_string(), "bad.toml:"),
+            (good.replace("near_full = 0.25", "near_full = 7.0"), "fuzzy.near_full"),
+            (format!("{good}\nextra = 1\n"), "unknown field"),
+        ] {
+            let e = SavedController::parse(p, &text).unwrap_err();
+            let m = e.to_string();
+            assert!(m.starts_with("bad.toml") && (m.contains(what) || e.message.contains(what)), "{what}: {m}");
+        }
+    }
+}

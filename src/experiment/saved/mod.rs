@@ -1,0 +1,291 @@
+//! The learned controller as a file (`controllers/*.toml`): what a run learned, to test
+//! it later on other arenas, go on learning from it, compare two of them, or take it to
+//! a robot. The schema (version 1) is documented in `docs/controllers.md`:
+//!
+//! ```toml
+//! schema = 1                      # this format's version
+//! sfsl = "0.1.0"                  # the version that wrote it
+//! method = "sfsl"                 # a method of the registry
+//! created_utc = "2026-12-13T18:20:23Z"
+//! seed = 1                        # the run seed it learned with
+//! ldi = 473                       # when learning had ended
+//! episodes = 473                  # episodes learned
+//! learning_steps = 12856
+//! config_hash = "…"               # FNV-1a of the configuration's TOML
+//! worths = [[…13…], …24…]         # or consequents = […24…] (least squares)
+//! start_worths = [[…]]            # the worths it started from (`sfsl diff`)
+//! [train_arena]
+//! name = "training"
+//! hash = "…"
+//! [controller]                    # the settings the controller needs on a robot
+//! near_full = 0.25
+//! failure_n = 2500.0
+//! seek_max_turn_deg = 20.0
+//! detect_threshold = 100.0
+//! [resume]                        # what learning needs to go on, exactly
+//! rng_word_pos = "…"
+//! streak = 10
+//! …
+//! ```
+//!
+//! Writing is atomic. Reading checks everything (the schema version, the method, the
+//! shapes, finite values, a consistent resume state) and names the file, and the line
+//! and column where the parser knows them; status 2 like every bad input.
+
+use serde::{Deserialize, Serialize};
+#[cfg(test)]
+use std::{path::Path, sync::Arc};
+
+use super::protocol::{Checkpoint, Learning};
+use crate::agent::{Agent, Consequents, Controller, Method};
+use crate::config::{Config, FuzzyConfig};
+use crate::control::fuzzy::{Antecedents, N_RULES};
+use crate::error::ValueError;
+use crate::learn::fsl::{N_CAND, Worths};
+use crate::sim::Arena;
+use crate::sim::arena::fnv1a;
+
+mod file;
+mod resume;
+mod robot;
+mod test_runs;
+
+pub use robot::{best_candidates, robot_pick};
+
+/// The version of the format this code writes and reads.
+pub const SCHEMA: u32 = 1;
+
+/// A controller file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SavedController {
+    /// The format's version ([`SCHEMA`]).
+    pub schema: u32,
+    /// The sfsl version that wrote the file.
+    pub sfsl: String,
+    /// The method's registry name.
+    pub method: String,
+    /// When the file was written (RFC 3339, UTC).
+    pub created_utc: String,
+    /// The run seed it learned with.
+    pub seed: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The LDI, when learning had ended.
+    pub ldi: Option<u32>,
+    /// Episodes learned.
+    pub episodes: u32,
+    /// Learning updates made.
+    pub learning_steps: u64,
+    /// FNV-1a of the configuration it learned with ([`config_hash`]).
+    pub config_hash: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The worths (24 rows of 13), for the fuzzy learners.
+    pub worths: Option<Vec<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The worths it started from (`sfsl diff`, the never-visited rules).
+    pub start_worths: Option<Vec<Vec<f64>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// One consequent per rule, for least squares.
+    pub consequents: Option<Vec<f64>>,
+    /// The training arena.
+    pub train_arena: ArenaRef,
+    /// The settings the controller needs on a robot.
+    pub controller: Settings,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// What learning needs to go on, when the file came from a learning run.
+    pub resume: Option<ResumeState>,
+}
+
+/// The training arena a controller learned in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArenaRef {
+    /// The arena's name.
+    pub name: String,
+    /// FNV-1a of the arena file, hexadecimal.
+    pub hash: String,
+}
+
+/// The settings the controller itself needs (on a robot too): the fuzzy antecedents,
+/// goal seeking and the subsumption switch.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Settings {
+    /// Near(x) = min(1, x / near_full).
+    pub near_full: f64,
+    /// Eq. 11's failure threshold, which the inputs are normalised to.
+    pub failure_n: f64,
+    /// Goal seeking's largest turn, degrees.
+    pub seek_max_turn_deg: f64,
+    /// The subsumption's detection threshold.
+    pub detect_threshold: f64,
+}
+
+/// What learning needs to go on from where it was saved.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResumeState {
+    /// The policy stream's position at the start of the episode to resume (a decimal
+    /// u128: TOML integers stop at 64 bits).
+    pub rng_word_pos: String,
+    /// Successive successful episodes at the save.
+    pub streak: u32,
+    /// Failure Rate 1 at the save.
+    pub total_failures: u32,
+    /// Failures of the early episodes at the save.
+    pub early_failures: u32,
+    /// Saved at an episode boundary: resuming is then exact.
+    pub at_boundary: bool,
+    /// Each episode's steps.
+    pub episode_steps: Vec<u32>,
+    /// Each episode's failures.
+    pub episode_failures: Vec<u32>,
+    /// Whether each episode reached its goal.
+    pub episode_reached: Vec<bool>,
+}
+
+fn rows(w: &Worths) -> Vec<Vec<f64>> {
+    w.0.iter().map(|r| r.to_vec()).collect()
+}
+
+/// FNV-1a of a configuration's TOML, hexadecimal.
+pub fn config_hash(cfg: &Config) -> String {
+    format!("{:016x}", fnv1a(toml::to_string(cfg).unwrap_or_default().as_bytes()))
+}
+
+impl Settings {
+    /// The settings of `cfg`.
+    pub fn of(cfg: &Config) -> Settings {
+        Settings {
+            near_full: cfg.fuzzy.near_full,
+            failure_n: cfg.reward.failure_n,
+            seek_max_turn_deg: cfg.control.seek_max_turn_deg,
+            detect_threshold: cfg.sensors.detect_threshold,
+        }
+    }
+
+    /// `cfg` with the controller's own settings in place of its own.
+    pub fn apply(&self, cfg: &Config) -> Config {
+        let mut c = cfg.clone();
+        c.fuzzy.near_full = self.near_full;
+        c.reward.failure_n = self.failure_n;
+        c.control.seek_max_turn_deg = self.seek_max_turn_deg;
+        c.sensors.detect_threshold = self.detect_threshold;
+        c
+    }
+
+    /// The controller these settings make.
+    pub fn controller(&self) -> Controller {
+        Controller {
+            antecedents: Antecedents { fuzzy: FuzzyConfig { near_full: self.near_full }, failure_n: self.failure_n },
+            seek_max_turn_deg: self.seek_max_turn_deg,
+        }
+    }
+}
+
+impl SavedController {
+    /// The controller of a learning run (or of an agent that does not learn), with the
+    /// resume state of `learning` when there is one.
+    pub fn new(
+        method: Method,
+        agent: &dyn Agent,
+        start: Option<&Worths>,
+        learning: Option<&Learning>,
+        cfg: &Config,
+        train: &Arena,
+        seed: u64,
+    ) -> Option<SavedController> {
+        let consequents = agent.consequents()?;
+        let (worths, consequents) = match &consequents {
+            Consequents::Worths(w) => (Some(rows(w)), None),
+            Consequents::Fixed(q) => (None, Some(q.to_vec())),
+        };
+        let checkpoint: Option<Checkpoint> = learning.map(Learning::checkpoint);
+        let resume = checkpoint.as_ref().map(|c| ResumeState {
+            rng_word_pos: c.rng_word_pos.to_string(),
+            streak: c.streak,
+            total_failures: c.total_failures,
+            early_failures: c.early_failures,
+            at_boundary: c.at_boundary,
+            episode_steps: c.records.iter().map(|e| e.steps).collect(),
+            episode_failures: c.records.iter().map(|e| e.failures).collect(),
+            episode_reached: c.records.iter().map(|e| e.reached).collect(),
+        });
+        Some(SavedController {
+            schema: SCHEMA,
+            sfsl: env!("CARGO_PKG_VERSION").to_string(),
+            method: method.name().to_string(),
+            created_utc: humantime::format_rfc3339_seconds(now()).to_string(),
+            seed,
+            ldi: learning.filter(|l| l.done()).map(Learning::ldi),
+            episodes: learning.map_or(0, |l| l.records().len() as u32),
+            learning_steps: agent.learning_steps(),
+            config_hash: config_hash(cfg),
+            worths,
+            start_worths: start.map(rows),
+            consequents,
+            train_arena: ArenaRef { name: train.name.clone(), hash: format!("{:016x}", train.content_hash) },
+            controller: Settings::of(cfg),
+            resume,
+        })
+    }
+
+    /// The file's method, from the registry.
+    pub fn method_of(&self) -> Result<Method, ValueError> {
+        self.method.parse::<Method>().map_err(|e| ValueError(format!("method: {e}")))
+    }
+
+    /// The learned part.
+    pub fn consequents(&self) -> Consequents {
+        match (&self.worths, &self.consequents) {
+            (Some(w), _) => Consequents::Worths(to_worths(w)),
+            (None, Some(q)) => {
+                let mut a = [0.0; N_RULES];
+                for (x, v) in a.iter_mut().zip(q) {
+                    *x = *v;
+                }
+                Consequents::Fixed(a)
+            }
+            (None, None) => Consequents::Worths(Worths::default()),
+        }
+    }
+
+    /// The worths it started from, if the file has them.
+    pub fn start(&self) -> Option<Worths> {
+        self.start_worths.as_deref().map(to_worths)
+    }
+
+    /// Whether every worth of rule `i` is still its start (never updated), when the
+    /// file has the start worths.
+    pub fn never_visited(&self, i: usize) -> Option<bool> {
+        let (w, s) = (self.worths.as_ref()?, self.start_worths.as_ref()?);
+        Some(w.get(i)? == s.get(i)?)
+    }
+}
+
+/// The time a file is stamped with: `SOURCE_DATE_EPOCH` (seconds since 1970, the
+/// reproducible-builds convention) when set, so that the same command writes the same
+/// bytes; the clock otherwise.
+fn now() -> std::time::SystemTime {
+    match std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok()) {
+        Some(s) => std::time::UNIX_EPOCH + std::time::Duration::from_secs(s),
+        None => std::time::SystemTime::now(),
+    }
+}
+
+fn to_worths(w: &[Vec<f64>]) -> Worths {
+    let mut out = Worths::default();
+    for (i, row) in w.iter().enumerate().take(N_RULES) {
+        for (j, v) in row.iter().enumerate().take(N_CAND) {
+            out.0[i][j] = *v;
+        }
+    }
+    out
+}
+
+/// The shipped training arena, for the tests of the submodules.
+#[cfg(test)]
+fn training() -> Arc<Arena> {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("arenas/training.toml");
+    Arc::new(Arena::load(&p, 3.5).unwrap())
+}
