@@ -18,14 +18,12 @@ use std::time::Instant;
 use sfsl::agent::{Method, parse_list};
 use sfsl::error::Error;
 use sfsl::error::ValueError;
-use sfsl::experiment::config_hash;
 use sfsl::experiment::{self as setup, Inputs, Sources};
 use sfsl::experiment::{Keep, SaveControllers, SavedController, run_batch};
 use sfsl::experiment::{Param, SweepSpec, parse_param, run_sweep};
 use sfsl::report::ReportError;
-use sfsl::report::{self, Report, controller_files, listed_controllers, write_json, write_report_dir};
-use sfsl::report::{TestReport, TestRun};
-use sfsl::sim::{Arena, passages};
+use sfsl::report::{self, Report, TestReport, controller_files, write_json, write_report_dir};
+use sfsl::sim::Arena;
 use sfsl::tui::TuiError;
 use sfsl::{demo, tui};
 
@@ -567,7 +565,7 @@ fn batch(a: BatchArgs) -> Result<(), CliError> {
     if let Some(dir) = &a.out {
         let tests: Vec<&Arena> = inputs.tests.iter().map(|a| a.as_ref()).collect();
         let files = write_report_dir(dir, &report, &tests, controller_files(&result))?;
-        note(&format!("wrote {} in {}", listing(&files), dir.display()));
+        note(&format!("wrote {} in {}", report::listing(&files), dir.display()));
     }
     out(&report::table(&report))?;
     note(&format!(
@@ -578,23 +576,6 @@ fn batch(a: BatchArgs) -> Result<(), CliError> {
         rayon::current_num_threads()
     ));
     Ok(())
-}
-
-/// The files of an output directory for a message: the report's by name, the
-/// controllers counted.
-fn listing(files: &[String]) -> String {
-    let prefix = format!("{}/", report::CONTROLLERS);
-    let n = files.iter().filter(|f| f.starts_with(&prefix)).count();
-    let mut names: Vec<&str> = files.iter().filter(|f| !f.starts_with(&prefix)).map(String::as_str).collect();
-    let c = match n {
-        0 => String::new(),
-        1 => format!("{prefix}(1 controller)"),
-        n => format!("{prefix}({n} controllers)"),
-    };
-    if !c.is_empty() {
-        names.push(&c);
-    }
-    names.join(", ")
 }
 
 /// `sfsl test`: the batch's greedy test of a saved controller.
@@ -615,16 +596,7 @@ fn test(
     let tests = setup::load_tests(&paths, &cfg, true)?;
     let first = seed.unwrap_or(saved.seed);
     let seeds: Vec<u64> = (0..runs).map(|i| sfsl::experiment::run_seed(first, i)).collect();
-    let results = saved.test_runs(&tests, &cfg, &seeds);
-    let rep = TestReport {
-        controller: path.display().to_string(),
-        method: saved.method.clone(),
-        trained_seed: saved.seed,
-        ldi: saved.ldi,
-        same_config: config_hash(&cfg) == saved.config_hash,
-        test_arenas: tests.iter().map(|a| a.name.clone()).collect(),
-        runs: seeds.iter().zip(&results).map(|(&s, r)| TestRun::new(s, r)).collect(),
-    };
+    let rep = TestReport::of(&path.display().to_string(), &saved, &tests, &cfg, &seeds);
     if let Some(p) = json {
         write_json(p, &rep)?;
     }
@@ -636,15 +608,8 @@ fn test(
 fn arena_check(paths: &[PathBuf], common: &Common) -> Result<(), CliError> {
     let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
     let arenas = paths.iter().map(|p| setup::load_arena(p, &cfg)).collect::<Result<Vec<_>, _>>()?;
-    let mut text = String::new();
-    let mut failed = Vec::new();
-    for (p, a) in paths.iter().zip(&arenas) {
-        let c = passages::check(a, cfg.robot.radius_cm);
-        text += &c.text(&p.display().to_string(), a);
-        if !c.passes() {
-            failed.push(p.display().to_string());
-        }
-    }
+    let labels: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    let (text, failed) = report::arena_check(&labels, &arenas, cfg.robot.radius_cm);
     out(&text)?;
     if failed.is_empty() { Ok(()) } else { Err(CliError::Finding(format!("narrow passages in {}", failed.join(", ")))) }
 }
@@ -689,16 +654,12 @@ fn export(
 }
 
 fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), CliError> {
-    sfsl::files::check_dir_target(dest)?;
-    let report = Report::merge_dirs(dirs)?;
-    let tests = report.load_test_arenas()?;
-    let refs: Vec<&Arena> = tests.iter().map(|a| a.as_ref()).collect();
-    let files = write_report_dir(dest, &report, &refs, listed_controllers(dirs)?)?;
+    let (report, files) = report::merge_into(dirs, dest)?;
     note(&format!(
         "merged {} slices ({} runs): wrote {} in {}",
         dirs.len(),
         report.runs,
-        listing(&files),
+        report::listing(&files),
         dest.display()
     ));
     out(&report::table(&report))

@@ -8,8 +8,12 @@ use std::fmt::Write as _;
 use super::stats::summarize;
 use crate::control::fuzzy::{N_RULES, describe_rule};
 use crate::experiment::saved::{SavedController, best_candidates};
-use crate::experiment::{RouteResult, TestSummary};
+use std::sync::Arc;
+
+use crate::config::Config;
+use crate::experiment::{RouteResult, TestSummary, config_hash};
 use crate::learn::fsl::CANDIDATES;
+use crate::sim::Arena;
 
 /// One route of one test run.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -90,6 +94,21 @@ pub struct TestReport {
 }
 
 impl TestReport {
+    /// The report of `saved`'s greedy tests on `tests` under `cfg`, one run per seed of
+    /// `seeds` (in that order); `label` names the file.
+    pub fn of(label: &str, saved: &SavedController, tests: &[Arc<Arena>], cfg: &Config, seeds: &[u64]) -> TestReport {
+        let results = saved.test_runs(tests, cfg, seeds);
+        TestReport {
+            controller: label.to_string(),
+            method: saved.method.clone(),
+            trained_seed: saved.seed,
+            ldi: saved.ldi,
+            same_config: config_hash(cfg) == saved.config_hash,
+            test_arenas: tests.iter().map(|a| a.name.clone()).collect(),
+            runs: seeds.iter().zip(&results).map(|(&s, r)| TestRun::new(s, r)).collect(),
+        }
+    }
+
     /// The route table: every route of one run, or with several runs each route's
     /// reached count and failure spread, then the totals per run.
     pub fn text(&self) -> String {

@@ -18,7 +18,9 @@ pub(crate) mod table;
 pub use controller::{RouteRow, TestReport, TestRun, diff};
 pub use figures::{DrawError, Figure, FigureError};
 pub use manifest::{MANIFEST, verify_dir};
-pub use output::{CONTROLLERS, controller_files, listed_controllers, write_dir, write_json, write_report_dir};
+pub use output::{
+    CONTROLLERS, controller_files, listed_controllers, listing, merge_into, write_dir, write_json, write_report_dir,
+};
 pub use results::{
     ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace,
 };
@@ -43,4 +45,23 @@ impl From<crate::error::InputError> for ReportError {
     fn from(e: crate::error::InputError) -> Self {
         ReportError::Engine(e.into())
     }
+}
+
+/// `sfsl arena check`: each arena's passage report under its label, and the labels of
+/// those with a narrow passage they do not declare.
+pub fn arena_check(
+    labels: &[String],
+    arenas: &[std::sync::Arc<crate::sim::Arena>],
+    robot_radius: f64,
+) -> (String, Vec<String>) {
+    let mut text = String::new();
+    let mut failed = Vec::new();
+    for (label, a) in labels.iter().zip(arenas) {
+        let c = crate::sim::passages::check(a, robot_radius);
+        text += &c.text(label, a);
+        if !c.passes() {
+            failed.push(label.clone());
+        }
+    }
+    (text, failed)
 }

@@ -155,6 +155,35 @@ pub fn write_report_dir(
     Ok(names)
 }
 
+/// The files of an output directory for a message: the report's by name, the
+/// controllers counted.
+pub fn listing(files: &[String]) -> String {
+    let prefix = format!("{}/", CONTROLLERS);
+    let n = files.iter().filter(|f| f.starts_with(&prefix)).count();
+    let mut names: Vec<&str> = files.iter().filter(|f| !f.starts_with(&prefix)).map(String::as_str).collect();
+    let c = match n {
+        0 => String::new(),
+        1 => format!("{prefix}(1 controller)"),
+        n => format!("{prefix}({n} controllers)"),
+    };
+    if !c.is_empty() {
+        names.push(&c);
+    }
+    names.join(", ")
+}
+
+/// `sfsl merge`: the slices' reports joined into one (every slice checked first) and
+/// written to `dest` with the controllers the slices list; returns the merged report and
+/// the files written.
+pub fn merge_into(dirs: &[std::path::PathBuf], dest: &Path) -> Result<(Report, Vec<String>), super::ReportError> {
+    check_dir_target(dest)?;
+    let report = Report::merge_dirs(dirs)?;
+    let tests = report.load_test_arenas()?;
+    let refs: Vec<&Arena> = tests.iter().map(|a| a.as_ref()).collect();
+    let files = write_report_dir(dest, &report, &refs, listed_controllers(dirs)?)?;
+    Ok((report, files))
+}
+
 #[cfg(test)]
 mod tests {
     use super::super::manifest::verify_dir;
