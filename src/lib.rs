@@ -53,6 +53,7 @@ pub mod bench;
 pub mod config;
 pub mod control;
 pub mod demo;
+pub mod draw;
 pub mod error;
 pub mod experiment;
 pub mod export;
@@ -62,4 +63,5 @@ pub mod report;
 pub mod seeds;
 pub mod sim;
 pub mod task;
+#[cfg(feature = "tui")]
 pub mod tui;

@@ -15,6 +15,7 @@ use std::sync::Arc;
 use sfsl::agent::{Agent, Method};
 use sfsl::config::Config;
 use sfsl::control::behaviour::Behaviour;
+use sfsl::draw::{RasterCache, Scene};
 use sfsl::error::{Error, InputError};
 use sfsl::experiment::{self as setup, Inputs, Sources};
 use sfsl::experiment::{Keep, SavedController, run_batch};
@@ -185,19 +186,14 @@ impl NativeEnv {
 }
 
 fn render_text(env: &sfsl::task::Env, cols: u16, rows: u16) -> String {
-    use ratatui::buffer::Buffer;
-    use ratatui::layout::Rect;
-    use ratatui::widgets::Widget;
-    let area = Rect::new(0, 0, cols.max(10), rows.max(6));
-    let mut buf = Buffer::empty(area);
-    let cache = sfsl::tui::RasterCache::default();
+    let cache = RasterCache::default();
+    let w = env.world();
     let mut trail = std::iter::empty();
-    sfsl::tui::ArenaView {
-        arena: env.world().arena(),
+    Scene {
+        arena: w.arena(),
         cache: &cache,
-        robot: Some(env.world().pose()),
-        flash: false,
-        percept: Some(env.world().percept()),
+        robot: Some(w.pose()),
+        percept: Some(w.percept()),
         goal: Some(env.goal()),
         start: Some(env.start().pos()),
         trail: &mut trail,
@@ -206,14 +202,7 @@ fn render_text(env: &sfsl::task::Env, cols: u16, rows: u16) -> String {
         goals: &[],
         numbered: false,
     }
-    .render(area, &mut buf);
-    let mut out = String::new();
-    for y in 0..area.height {
-        let line: String = (0..area.width).map(|x| buf[(x, y)].symbol().to_string()).collect();
-        out.push_str(line.trim_end());
-        out.push('\n');
-    }
-    out
+    .text(cols.max(10), rows.max(6))
 }
 
 /// N robots in one arena, stepped in one call (`sfsl.EPuckNavigationVectorEnv`). Robot i

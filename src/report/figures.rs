@@ -6,8 +6,10 @@ use plotters::prelude::*;
 
 use super::results::Report;
 use super::stats;
+use super::sweep::Cell;
 use super::table::Metric;
 use crate::agent::Method;
+use crate::experiment::sweep::Param;
 use crate::learn::fsl::CANDIDATES;
 use crate::sim::{Arena, Solid};
 
@@ -35,7 +37,7 @@ pub struct FigureError {
     pub source: DrawError,
 }
 
-pub(crate) fn err<E: std::fmt::Debug>(e: E) -> DrawError {
+fn err<E: std::fmt::Debug>(e: E) -> DrawError {
     DrawError(format!("drawing a figure: {e:?}"))
 }
 
@@ -505,6 +507,85 @@ pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<Figure>, FigureError
         )?);
     }
     Ok(out)
+}
+
+/// A heat map of one metric: one panel per method, cells over the first two parameters.
+pub fn heat_map(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, FigureError> {
+    heat_map_svg(params, cells, metric)
+        .map_err(|source| FigureError { name: format!("heat-{}.svg", metric.key()), source })
+}
+
+fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, DrawError> {
+    let k = Metric::ALL.iter().position(|m| *m == metric).unwrap_or(0);
+    let methods: Vec<String> =
+        cells.first().map(|c| c.means.iter().map(|(m, _)| m.clone()).collect()).unwrap_or_default();
+    let xs = params.first().map_or(vec![String::new()], |p| p.values.clone());
+    let ys = params.get(1).map_or(vec![String::new()], |p| p.values.clone());
+    let (lo, hi) = cells
+        .iter()
+        .flat_map(|c| c.means.iter().filter_map(|(_, m)| m[k]))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let mut s = String::new();
+    {
+        let pw = 120 + 90 * xs.len() as u32;
+        let ph = 110 + 50 * ys.len() as u32;
+        let root = SVGBackend::with_string(&mut s, (pw * methods.len().max(1) as u32, ph)).into_drawing_area();
+        root.fill(&WHITE).map_err(err)?;
+        let panels = root.split_evenly((1, methods.len().max(1)));
+        for (mi, (m, area)) in methods.iter().zip(panels.iter()).enumerate() {
+            let title = format!("{}: mean {} (darker is higher)", m, metric.title());
+            let mut chart = ChartBuilder::on(area)
+                .caption(title, ("sans-serif", 14))
+                .margin(10)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..xs.len() as f64, 0.0..ys.len() as f64)
+                .map_err(err)?;
+            let xname = params.first().map_or(String::new(), |p| p.name.clone());
+            let yname = params.get(1).map_or(String::new(), |p| p.name.clone());
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_labels(xs.len() * 2 + 1)
+                .y_labels(ys.len() * 2 + 1)
+                .x_label_formatter(&|x| label_at(&xs, *x))
+                .y_label_formatter(&|y| label_at(&ys, *y))
+                .x_desc(xname)
+                .y_desc(yname)
+                .draw()
+                .map_err(err)?;
+            for (ci, c) in cells.iter().enumerate() {
+                let (xi, yi) = (ci / ys.len(), ci % ys.len());
+                let Some(v) = c.means.get(mi).and_then(|(_, m)| m[k]) else { continue };
+                let t = (v - lo) / span;
+                let shade = (235.0 - 200.0 * t) as u8;
+                let color = RGBColor(shade, shade, 255);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(xi as f64, yi as f64), (xi as f64 + 1.0, yi as f64 + 1.0)],
+                        color.filled(),
+                    )))
+                    .map_err(err)?;
+                let text_color = if t > 0.6 { WHITE } else { BLACK };
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!("{v:.1}"),
+                        (xi as f64 + 0.35, yi as f64 + 0.6),
+                        ("sans-serif", 13).into_font().color(&text_color),
+                    )))
+                    .map_err(err)?;
+            }
+        }
+        root.present().map_err(err)?;
+    }
+    Ok(s)
+}
+
+fn label_at(values: &[String], x: f64) -> String {
+    let k = x - 0.5;
+    let r = k.round();
+    if (k - r).abs() < 0.01 && r >= 0.0 { values.get(r as usize).cloned().unwrap_or_default() } else { String::new() }
 }
 
 #[cfg(test)]

@@ -7,6 +7,9 @@
 //! imports reporting.
 
 pub(crate) mod controller;
+#[cfg(feature = "figures")]
+mod dir;
+#[cfg(feature = "figures")]
 pub(crate) mod figures;
 pub(crate) mod manifest;
 pub(crate) mod output;
@@ -16,16 +19,18 @@ pub(crate) mod sweep;
 pub(crate) mod table;
 
 pub use controller::{RouteRow, TestReport, TestRun, diff};
-pub use figures::{DrawError, Figure, FigureError};
+#[cfg(feature = "figures")]
+pub use dir::{merge_into, report_files, write_report_dir, write_sweep_dir};
+#[cfg(feature = "figures")]
+pub use figures::{DrawError, Figure, FigureError, heat_map};
 pub use manifest::{MANIFEST, verify_dir};
-pub use output::{
-    CONTROLLERS, controller_files, listed_controllers, listing, merge_into, write_dir, write_json, write_report_dir,
-};
+pub use output::{CONTROLLERS, controller_files, listed_controllers, listing, write_dir, write_json};
 pub use results::{
     ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace,
 };
 pub use stats::{Significance, Summary, mann_whitney, mean, summarize, welch};
-pub use sweep::{Cell as SweepCell, heat_map, table as sweep_table, write_dir as write_sweep_dir};
+pub use sweep::{Cell as SweepCell, table as sweep_table};
+
 pub use table::{Metric, PAPER, markdown, table};
 
 /// What writing a report directory can fail with: an output that could not be written
@@ -37,6 +42,7 @@ pub enum ReportError {
     #[error(transparent)]
     Engine(#[from] crate::error::Error),
     /// A figure.
+    #[cfg(feature = "figures")]
     #[error(transparent)]
     Figure(#[from] FigureError),
 }

@@ -13,15 +13,11 @@
 use serde::Serialize;
 use std::path::Path;
 
-use super::figures;
 use super::manifest::{MANIFEST, Manifest, ManifestFile, read_manifest};
-use super::results::Report;
-use super::table;
 use crate::error::Error;
 use crate::experiment::BatchResult;
 use crate::files::{TMP_PREFIX, TMP_SUFFIX};
 use crate::files::{check_dir_target, write_atomic};
-use crate::sim::Arena;
 
 /// `value` as pretty JSON with a final newline, for the file `path`.
 pub fn json_bytes(path: &Path, value: &impl Serialize) -> Result<Vec<u8>, Error> {
@@ -90,18 +86,6 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
     write_json(&dir.join(MANIFEST), &manifest)
 }
 
-/// The files of a report directory `dir`: `results.json`, every figure and `report.md`.
-pub fn report_files(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<(String, Vec<u8>)>, super::ReportError> {
-    let figs = figures::all(r, tests)?;
-    let mut files = vec![("results.json".to_string(), json_bytes(&dir.join("results.json"), r)?)];
-    let captions: Vec<(String, String)> = figs.iter().map(|f| (f.file.clone(), f.caption.clone())).collect();
-    for f in figs {
-        files.push((f.file, f.svg.into_bytes()));
-    }
-    files.push(("report.md".to_string(), table::markdown(r, &captions).into_bytes()));
-    Ok(files)
-}
-
 /// The controller files a batch kept, as `controllers/{method}-seed{seed}.toml`.
 pub fn controller_files(b: &BatchResult) -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();
@@ -138,23 +122,6 @@ pub fn listed_controllers(dirs: &[std::path::PathBuf]) -> Result<Vec<(String, Ve
     Ok(out)
 }
 
-/// Writes `results.json`, every figure, `report.md` and the `extra` files (controllers)
-/// into `dir`, then its manifest; returns the file names.
-pub fn write_report_dir(
-    dir: &Path,
-    r: &Report,
-    tests: &[&Arena],
-    extra: Vec<(String, Vec<u8>)>,
-) -> Result<Vec<String>, super::ReportError> {
-    check_dir_target(dir)?;
-    let mut files = report_files(dir, r, tests)?;
-    files.extend(extra);
-    write_dir(dir, &files)?;
-    let mut names: Vec<String> = files.into_iter().map(|(n, _)| n).collect();
-    names.push(MANIFEST.to_string());
-    Ok(names)
-}
-
 /// The files of an output directory for a message: the report's by name, the
 /// controllers counted.
 pub fn listing(files: &[String]) -> String {
@@ -170,18 +137,6 @@ pub fn listing(files: &[String]) -> String {
         names.push(&c);
     }
     names.join(", ")
-}
-
-/// `sfsl merge`: the slices' reports joined into one (every slice checked first) and
-/// written to `dest` with the controllers the slices list; returns the merged report and
-/// the files written.
-pub fn merge_into(dirs: &[std::path::PathBuf], dest: &Path) -> Result<(Report, Vec<String>), super::ReportError> {
-    check_dir_target(dest)?;
-    let report = Report::merge_dirs(dirs)?;
-    let tests = report.load_test_arenas()?;
-    let refs: Vec<&Arena> = tests.iter().map(|a| a.as_ref()).collect();
-    let files = write_report_dir(dest, &report, &refs, listed_controllers(dirs)?)?;
-    Ok((report, files))
 }
 
 #[cfg(test)]

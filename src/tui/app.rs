@@ -11,7 +11,6 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 use std::time::Instant;
 
-use super::arena_view::RasterCache;
 use super::picker::{Pick, Picker};
 use super::screens::compare::Compare;
 use super::screens::init::{Init, Source};
@@ -23,6 +22,7 @@ use super::widgets::{DIM, KEY, keys_line};
 use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
 use crate::demo::{self, DemoRow};
+use crate::draw::RasterCache;
 use crate::error::ValueError;
 use crate::experiment::{Learning, RouteResult, SavedController, initial_agent, run_tests};
 use crate::task::Env;

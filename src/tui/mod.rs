@@ -15,7 +15,7 @@ pub(crate) mod screens;
 pub(crate) mod widgets;
 
 pub use app::{App, MIN_SIZE, Screen, Setup};
-pub use arena_view::{ArenaView, RasterCache};
+pub use arena_view::ArenaView;
 pub use history::{Bounded, WorthHistory};
 pub use picker::CONTROLLERS_DIR;
 pub use screens::Workspace;

@@ -7,8 +7,9 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Widget};
 
-use super::arena_view::{ArenaView, RasterCache};
+use super::arena_view::ArenaView;
 use super::history::Bounded;
+use crate::draw::RasterCache;
 use crate::task::Env;
 
 pub const KEY: Style = Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD);

@@ -13,9 +13,9 @@ pub(crate) mod test;
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use super::arena_view::RasterCache;
 use crate::agent::Method;
 use crate::config::Config;
+use crate::draw::RasterCache;
 use crate::sim::Arena;
 use init::Source;
 
