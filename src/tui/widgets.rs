@@ -9,7 +9,7 @@ use ratatui::widgets::{Block, Widget};
 
 use super::arena_view::ArenaView;
 use super::history::Bounded;
-use crate::draw::RasterCache;
+use crate::draw::{RasterCache, Scene};
 use crate::task::Env;
 
 pub const KEY: Style = Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD);
@@ -137,11 +137,10 @@ impl Widget for LiveArena<'_> {
         let inner = block.inner(area);
         block.render(area, buf);
         let mut points = self.trail.items.iter().copied();
-        ArenaView {
+        let scene = Scene {
             arena: self.env.world().arena(),
             cache: self.cache,
             robot: Some(self.env.world().pose()),
-            flash: self.flash,
             percept: Some(self.env.world().percept()),
             goal: Some(self.env.goal()),
             start: Some(self.start),
@@ -150,8 +149,8 @@ impl Widget for LiveArena<'_> {
             starts: &[],
             goals: &[],
             numbered: false,
-        }
-        .render(inner, buf);
+        };
+        ArenaView { scene, flash: self.flash, path_styles: &[] }.render(inner, buf);
     }
 }
 

@@ -11,8 +11,9 @@ use ratatui::widgets::{Block, Paragraph, Widget};
 
 use super::{Action, Ctx};
 use crate::agent::Method;
+use crate::draw::{PathLayer, Scene};
 use crate::experiment::{RouteResult, TestSummary};
-use crate::tui::arena_view::{ArenaView, GOAL, PathLayer, START, TRAIL};
+use crate::tui::arena_view::{ArenaView, GOAL, START, TRAIL};
 use crate::tui::widgets::{LABEL, fit_title, kv, split_side};
 
 /// The test screen's state.
@@ -92,20 +93,17 @@ impl Test {
         let layers: Vec<PathLayer> = mine
             .iter()
             .enumerate()
-            .map(|(k, r)| PathLayer {
-                points: &r.path,
-                glyph: glyphs[k % glyphs.len()],
-                style: if k % 2 == 0 { TRAIL } else { Style::new().fg(Color::Magenta) },
-            })
+            .map(|(k, r)| PathLayer { points: &r.path, glyph: glyphs[k % glyphs.len()] })
             .collect();
+        let styles: Vec<Style> =
+            (0..layers.len()).map(|k| if k % 2 == 0 { TRAIL } else { Style::new().fg(Color::Magenta) }).collect();
         let goals: Vec<[f64; 2]> = arena.routes.iter().map(|r| r.goal).collect();
         let starts: Vec<[f64; 2]> = arena.routes.iter().map(|r| r.start).collect();
         let mut none = std::iter::empty();
-        ArenaView {
+        let scene = Scene {
             arena,
             cache: ctx.raster,
             robot: None,
-            flash: false,
             percept: None,
             goal: None,
             start: None,
@@ -114,8 +112,8 @@ impl Test {
             starts: &starts,
             goals: &goals,
             numbered: true,
-        }
-        .render(inner, buf);
+        };
+        ArenaView { scene, flash: false, path_styles: &styles }.render(inner, buf);
         // Under 50 columns the table leaves out the steps and uses short headings.
         let narrow = right.width < 51;
         let head = if narrow {
