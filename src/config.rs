@@ -74,11 +74,18 @@ pub struct SensorConfig {
     pub noise: bool,
     /// A group value at or above this means "obstacle sensed" (subsumption).
     pub detect_threshold: f64,
+    /// The distance each reading means, as a factor on the table's distances: a reading
+    /// of the table's row at d cm is read at `range_scale` × d cm (the paper states the
+    /// thresholds on the reading, not their distances; 1 is Webots' table).
+    pub range_scale: f64,
+    /// A factor on the table's relative noise sd (1 is Webots'; 0 keeps the draws but
+    /// adds nothing).
+    pub noise_scale: f64,
 }
 
 impl Default for SensorConfig {
     fn default() -> Self {
-        Self { noise: true, detect_threshold: 100.0 }
+        Self { noise: true, detect_threshold: 100.0, range_scale: 1.0, noise_scale: 1.0 }
     }
 }
 
@@ -342,6 +349,8 @@ impl Config {
             r("robot.cm_per_pulse", 0.0, true, 1.0, |c| c.robot.cm_per_pulse),
             r("robot.step_cm", 0.0, true, 10.0, |c| c.robot.step_cm),
             r("sensors.detect_threshold", 0.0, true, 3500.0, |c| c.sensors.detect_threshold),
+            r("sensors.range_scale", 0.0, true, 10.0, |c| c.sensors.range_scale),
+            r("sensors.noise_scale", 0.0, false, 100.0, |c| c.sensors.noise_scale),
             r("control.seek_max_turn_deg", 0.0, false, 45.0, |c| c.control.seek_max_turn_deg),
             r("fuzzy.near_full", 0.0, true, 1.0, |c| c.fuzzy.near_full),
             r("fsl.gamma", 0.0, false, 1.0, |c| c.fsl.gamma),

@@ -68,15 +68,16 @@ fn response_searched(d: f64) -> (f64, f64) {
     (0.0, 0.0)
 }
 
-/// A reading at distance `d` (None: nothing within range), with optional noise.
-pub fn reading<R: Rng + ?Sized>(d: Option<f64>, noise: bool, rng: &mut R) -> f64 {
+/// A reading at the table's distance `d` (None: nothing within range), with optional
+/// noise, its relative sd the table's times `noise_scale`.
+pub fn reading<R: Rng + ?Sized>(d: Option<f64>, noise: bool, noise_scale: f64, rng: &mut R) -> f64 {
     let Some(d) = d else { return 0.0 };
     let (v, rel) = response(d);
     if !noise || v <= 0.0 || rel <= 0.0 {
         return v;
     }
     let z: f64 = rng.sample(StandardNormal);
-    (v + z * rel * v).clamp(0.0, IR_MAX)
+    (v + z * (rel * noise_scale) * v).clamp(0.0, IR_MAX)
 }
 
 /// The three groups of Eq. 7 from the eight readings.
@@ -187,17 +188,17 @@ mod tests {
     #[test]
     fn noise_off_is_exact_and_noise_on_is_clamped() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-        assert_eq!(reading(Some(1.0), false, &mut rng), 1253.0);
-        assert_eq!(reading(None, true, &mut rng), 0.0);
+        assert_eq!(reading(Some(1.0), false, 1.0, &mut rng), 1253.0);
+        assert_eq!(reading(None, true, 1.0, &mut rng), 0.0);
         let mut sum = 0.0;
         for _ in 0..2000 {
-            let v = reading(Some(0.0), true, &mut rng);
+            let v = reading(Some(0.0), true, 1.0, &mut rng);
             assert!((0.0..=IR_MAX).contains(&v));
             sum += v;
         }
         // The mean of a clamped symmetric noise at 3500 lies below 3500.
         assert!(sum / 2000.0 < 3500.0 && sum / 2000.0 > 3490.0);
-        let vs: Vec<f64> = (0..4000).map(|_| reading(Some(1.5), true, &mut rng)).collect();
+        let vs: Vec<f64> = (0..4000).map(|_| reading(Some(1.5), true, 1.0, &mut rng)).collect();
         let mean = vs.iter().sum::<f64>() / vs.len() as f64;
         let sd = (vs.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / vs.len() as f64).sqrt();
         assert!((mean - 514.0).abs() < 3.0, "{mean}");

@@ -38,6 +38,11 @@ pub struct World {
     arena: Arc<Arena>,
     robot: RobotConfig,
     noise: bool,
+    /// The sensors' range scale, its inverse, and the noise factor (`sensors.range_scale`,
+    /// `noise_scale`).
+    range_scale: f64,
+    inv_range_scale: f64,
+    noise_scale: f64,
     pose: Pose,
     /// sin and cos of the heading, computed once per rotation (the move and the
     /// sensors of a step both need them).
@@ -64,6 +69,9 @@ impl World {
             arena,
             robot: cfg.robot,
             noise: cfg.sensors.noise,
+            range_scale: cfg.sensors.range_scale,
+            inv_range_scale: 1.0 / cfg.sensors.range_scale,
+            noise_scale: cfg.sensors.noise_scale,
             pose,
             heading_sc: pose.heading.sin_cos(),
             pulses_per_cm: Encoders::pulses_per_cm(&cfg.robot),
@@ -124,10 +132,10 @@ impl World {
             let d = [ch * ca - sh * sa, sh * ca + ch * sa];
             rays[k] = ([c[0] + r * d[0], c[1] + r * d[1]], d);
         }
-        let dist = self.arena.geometry.rays(c, &rays, ir::IR_RANGE_CM);
+        let dist = self.arena.geometry.rays(c, &rays, ir::IR_RANGE_CM * self.range_scale);
         let mut raw = [0.0; 8];
         for k in 0..8 {
-            raw[k] = ir::reading(dist[k], self.noise, rng);
+            raw[k] = ir::reading(dist[k].map(|d| d * self.inv_range_scale), self.noise, self.noise_scale, rng);
         }
         let groups = Groups::from_readings(&raw);
         self.percept = Percept { raw, ray_cm: dist, groups };
@@ -255,5 +263,26 @@ mod tests {
         assert!(m.contact);
         assert!(w.gap() >= 0.0 && w.gap() < 0.01, "{}", w.gap());
         assert!(w.encoders().left > 0);
+    }
+
+    #[test]
+    fn the_range_scale_stretches_what_a_reading_means() {
+        // A face 2 cm ahead of the body edge reads, with range_scale 2, what it reads at
+        // 1 cm with Webots' table; and a face 7 cm away is seen (the range is 10 cm).
+        let text = "size_cm = [120.0, 80.0]\n[[box]]\ncenter_cm = [60.0, 40.0]\nsize_cm = [10.0, 10.0]\n";
+        let mut cfg = Config::default();
+        cfg.sensors.noise = false;
+        let arena = Arc::new(Arena::parse(Path::new("t.toml"), text, 3.5).unwrap());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        let read = |cfg: &Config, x: f64, rng: &mut rand_chacha::ChaCha8Rng| {
+            let mut w = World::new(arena.clone(), cfg, Pose { x, y: 40.0, heading: 0.0 });
+            w.sense(rng);
+            w.percept().raw[0]
+        };
+        let near = read(&cfg, 55.0 - (3.5 + 1.0) * 17f64.to_radians().cos(), &mut rng);
+        cfg.sensors.range_scale = 2.0;
+        let far = read(&cfg, 55.0 - (3.5 + 2.0) * 17f64.to_radians().cos(), &mut rng);
+        assert!((near - far).abs() < 1e-6 && near > 1000.0, "{near} {far}");
+        assert!(read(&cfg, 55.0 - (3.5 + 7.0) * 17f64.to_radians().cos(), &mut rng) > 0.0);
     }
 }
