@@ -111,6 +111,9 @@ struct BatchArgs {
     /// Compute only runs A..B (0-based, end excluded) of the batch; `sfsl merge` joins slices.
     #[arg(long, value_name = "A..B", requires = "batch", value_parser = parse_range)]
     run_range: Option<(u32, u32)>,
+    /// Print each test route's straight line, path, encoder distance and turns after Table 1.
+    #[arg(long, requires = "batch")]
+    routes: bool,
     /// Which runs' controllers --out writes to DIR/controllers/METHOD-seedS.toml.
     #[arg(long, value_enum, value_name = "WHICH", default_value = "first", requires = "out")]
     save_controllers: SaveArg,
@@ -568,6 +571,9 @@ fn batch(a: BatchArgs) -> Result<(), CliError> {
         note(&format!("wrote {} in {}", report::listing(&files), dir.display()));
     }
     out(&report::table(&report))?;
+    if a.routes {
+        out(&report::route_table(&result))?;
+    }
     note(&format!(
         "{} runs of {} methods in {:.2} s on {} threads",
         runs,

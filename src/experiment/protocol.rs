@@ -346,6 +346,13 @@ pub struct RouteResult {
     pub steps: u32,
     /// Traversed distance from the encoders (Section 5), cm.
     pub distance_cm: f64,
+    /// The straight line from the start to the goal, cm.
+    pub straight_cm: f64,
+    /// The length of the centre's path (every move, backing up included), cm.
+    pub path_cm: f64,
+    /// What the rotations on the spot add to the encoder distance (each wheel turns by
+    /// the angle times half the axle; the recovery's turns included), cm.
+    pub turn_cm: f64,
     /// The centre's path, one point per step (thinned evenly beyond [`PATH_POINTS`]).
     pub path: Vec<[f64; 2]>,
     /// Why the goal was missed; None when it was reached.
@@ -428,6 +435,9 @@ pub fn run_route(
         failures: e.failures,
         steps: e.steps,
         distance_cm: env.world().distance_cm(),
+        straight_cm: to_goal(r.start),
+        path_cm: env.world().odometry().path_cm,
+        turn_cm: env.world().odometry().turn_cm(&cfg.robot),
         path: path.values(),
         missed: (!e.reached).then(|| tail.classify()),
     }
@@ -508,6 +518,8 @@ mod tests {
         assert!(r.reached && r.failures == 0, "{r:?}");
         assert_eq!(r.steps, 96);
         assert!((r.distance_cm - 7453.0 * 0.013).abs() < 1e-9, "{}", r.distance_cm);
+        // Straight on: the path is the steps, no turn adds to the distance.
+        assert_eq!((r.straight_cm, r.path_cm, r.turn_cm), (100.0, 96.0, 0.0));
         // The test phase runs every route of every arena, in order.
         let all = run_tests(&[arena(), arena()], &cfg, &g, 1);
         let order: Vec<(usize, usize)> = all.iter().map(|r| (r.arena_index, r.route)).collect();

@@ -31,7 +31,7 @@ pub use results::{
 pub use stats::{Significance, Summary, mann_whitney, mean, summarize, welch};
 pub use sweep::{Cell as SweepCell, table as sweep_table};
 
-pub use table::{Metric, PAPER, markdown, table};
+pub use table::{Metric, PAPER, markdown, route_table, table};
 
 /// What writing a report directory can fail with: an output that could not be written
 /// (or bad input found on the way), or a figure that could not be drawn. The binary maps

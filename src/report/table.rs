@@ -426,3 +426,41 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
     );
     o
 }
+
+/// `--routes`: every test route's straight line and, over the runs that reached it, the
+/// centre's path, the encoder distance (Section 5's Avg. Distance) and what the turns on
+/// the spot add to it, per method: where the test distance comes from.
+pub fn route_table(b: &crate::experiment::BatchResult) -> String {
+    let mut o = String::from(
+        "Test routes (means over the runs that reached each route):\n\
+         method           arena      route  straight cm  reached   path cm  encoder cm  of which turns cm\n",
+    );
+    for m in &b.methods {
+        let Some(first) = m.runs.first() else { continue };
+        for (k, r0) in first.tests.iter().enumerate() {
+            let reached: Vec<&crate::experiment::RouteResult> =
+                m.runs.iter().filter_map(|r| r.tests.get(k)).filter(|t| t.reached).collect();
+            let avg = |f: fn(&crate::experiment::RouteResult) -> f64| {
+                if reached.is_empty() {
+                    "-".to_string()
+                } else {
+                    format!("{:.1}", reached.iter().map(|t| f(t)).sum::<f64>() / reached.len() as f64)
+                }
+            };
+            let _ = writeln!(
+                o,
+                "{:<16} {:<10} {:>5} {:>12.1} {:>5}/{:<3} {:>9} {:>11} {:>18}",
+                m.method.label(),
+                r0.arena,
+                r0.route + 1,
+                r0.straight_cm,
+                reached.len(),
+                m.runs.len(),
+                avg(|t| t.path_cm),
+                avg(|t| t.distance_cm),
+                avg(|t| t.turn_cm),
+            );
+        }
+    }
+    o
+}

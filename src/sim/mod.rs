@@ -50,7 +50,27 @@ pub struct World {
     /// The encoders' pulses per cm of wheel travel (from the robot's settings).
     pulses_per_cm: f64,
     encoders: Encoders,
+    odometry: Odometry,
     percept: Percept,
+}
+
+/// What the robot did since the encoders were last cleared, as the encoders do not tell
+/// it apart: how far the centre moved and how far it turned on the spot.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Odometry {
+    /// The centre's path length (every translation, backwards too), cm.
+    pub path_cm: f64,
+    /// The rotations on the spot, in absolute value, radians.
+    pub turn_rad: f64,
+}
+
+impl Odometry {
+    /// What the rotations add to the paper's encoder distance: each wheel turns by the
+    /// angle times half the axle, counted at `cm_per_pulse` a pulse (before the rounding
+    /// to whole pulses), cm.
+    pub fn turn_cm(&self, robot: &RobotConfig) -> f64 {
+        self.turn_rad * robot.axle_cm / 2.0 * Encoders::pulses_per_cm(robot) * robot.cm_per_pulse
+    }
 }
 
 /// The outcome of a motion.
@@ -76,6 +96,7 @@ impl World {
             heading_sc: pose.heading.sin_cos(),
             pulses_per_cm: Encoders::pulses_per_cm(&cfg.robot),
             encoders: Encoders::default(),
+            odometry: Odometry::default(),
             percept: Percept::default(),
         }
     }
@@ -110,9 +131,15 @@ impl World {
         self.encoders
     }
 
-    /// Clears the encoders (an episode starts).
+    /// Clears the encoders and the odometry (an episode starts).
     pub fn clear_encoders(&mut self) {
         self.encoders = Encoders::default();
+        self.odometry = Odometry::default();
+    }
+
+    /// The path and the turns since the encoders were last cleared.
+    pub fn odometry(&self) -> Odometry {
+        self.odometry
     }
 
     /// Places the robot (resets nothing else).
@@ -154,6 +181,7 @@ impl World {
         self.pose.heading = wrap_pi(self.pose.heading + angle);
         self.heading_sc = self.pose.heading.sin_cos();
         self.encoders.add_rotation_at(self.pulses_per_cm, self.robot.axle_cm, angle);
+        self.odometry.turn_rad += angle.abs();
     }
 
     /// Moves along the heading by `len` cm (negative: backwards), stopping at contact.
@@ -165,6 +193,7 @@ impl World {
         self.pose.y += sweep.travelled * dir[1];
         let signed = sweep.travelled * len.signum();
         self.encoders.add_at(self.pulses_per_cm, signed, signed);
+        self.odometry.path_cm += sweep.travelled;
         Motion { contact: sweep.contact, travelled: sweep.travelled }
     }
 
@@ -194,6 +223,7 @@ impl World {
         self.pose.x += sweep.travelled * t[0];
         self.pose.y += sweep.travelled * t[1];
         self.encoders.add_at(self.pulses_per_cm, sweep.travelled, sweep.travelled);
+        self.odometry.path_cm += sweep.travelled;
         Motion { contact: true, travelled: first.travelled + sweep.travelled }
     }
 
@@ -257,6 +287,12 @@ mod tests {
         let mut w = world("size_cm = [120.0, 80.0]\n", Pose { x: 10.0, y: 40.0, heading: 0.0 });
         let m = w.turn_and_move(90.0, 1.0);
         assert!(!m.contact);
+        // A quarter turn on the spot: each wheel runs pi/2 * 2.65 cm, at 0.013 cm a pulse.
+        let o = w.odometry();
+        assert_eq!((o.path_cm, o.turn_rad), (1.0, std::f64::consts::FRAC_PI_2));
+        let r = Config::default().robot;
+        let want = std::f64::consts::FRAC_PI_2 * 2.65 * 1000.0 / (std::f64::consts::PI * 4.1) * 0.013;
+        assert!((o.turn_cm(&r) - want).abs() < 1e-12);
         assert!((w.pose().y - 39.0).abs() < 1e-9, "{:?}", w.pose());
         // Towards the bottom wall: 39 - 3.5 = 35.5 cm to go.
         let m = w.turn_and_move(0.0, 40.0);
