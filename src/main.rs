@@ -217,6 +217,15 @@ impl From<SaveArg> for SaveControllers {
     }
 }
 
+/// `--optimiser`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum OptimiserArg {
+    /// CMA-ES (the `cmaes` crate).
+    Cmaes,
+    /// Nelder-Mead (the `argmin` crate).
+    NelderMead,
+}
+
 /// What `sfsl export` writes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum ExportFormat {
@@ -310,6 +319,46 @@ enum Cmd {
         /// Write sweep.md, sweep.json and a heat map per metric here.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+    },
+    /// Search the model's open choices to bring FSL's row to the paper's (FSL only).
+    Calibrate {
+        /// The search space (TOML: the keys, their ranges and scales, the target, the weights).
+        #[arg(long, value_name = "FILE")]
+        space: PathBuf,
+        /// Evaluations of the search (each of --runs runs).
+        #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+        budget: u32,
+        /// FSL runs per evaluation.
+        #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+        runs: u32,
+        /// The first calibration seed (every seed stays below 1001, where reports start).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, value_enum, default_value = "cmaes")]
+        optimiser: OptimiserArg,
+        /// Seed blocks the start point is evaluated on, for the objective's noise.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+        noise_blocks: u32,
+        /// Best points of the search re-evaluated at the end.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+        finalists: u32,
+        /// Their runs, as a multiple of --runs (on seeds the search did not use).
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100))]
+        final_factor: u32,
+        /// Training arena.
+        #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
+        arena: PathBuf,
+        /// Test arena (repeat for several); default arenas/test-1.toml and arenas/test-2.toml.
+        #[arg(long = "test-arena", value_name = "PATH")]
+        test_arena: Vec<PathBuf>,
+        /// Where paper-fsl.toml, trace.csv, calibration.json, convergence.svg and report.md go.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Go on from DIR/calibration.json (what an interrupted calibration saved).
+        #[arg(long)]
+        resume: bool,
+        #[command(flatten)]
+        common: Common,
     },
     /// Test a saved controller greedily on every route of the test arenas.
     Test {
@@ -479,6 +528,31 @@ fn run(cli: Cli) -> Result<(), CliError> {
             l.compare = compare;
             l.resume = controller;
             Ok(tui::launch(l)?)
+        }
+        Some(Cmd::Calibrate {
+            space,
+            budget,
+            runs,
+            seed,
+            optimiser,
+            noise_blocks,
+            finalists,
+            final_factor,
+            arena,
+            test_arena,
+            out: dir,
+            resume,
+            common,
+        }) => {
+            let src = Sources {
+                train: arena,
+                tests: test_arena,
+                demos: None,
+                config: common.config.clone(),
+                no_noise: common.no_noise,
+            };
+            let c = CalibrateArgs { space, budget, runs, seed, optimiser, noise_blocks, finalists, final_factor };
+            calibrate(&c, &src, &dir, resume)
         }
         Some(Cmd::Test { controller, test_arena, runs, seed, json, common }) => {
             test(&controller, &test_arena, runs, seed, json.as_deref(), &common)
@@ -696,4 +770,127 @@ fn sweep(
     out(&table)?;
     note(&format!("{cells} cells x {} methods x {runs} runs in {:.2} s", methods.len(), t.elapsed().as_secs_f64()));
     Ok(())
+}
+
+/// The numbers of `sfsl calibrate`.
+struct CalibrateArgs {
+    space: PathBuf,
+    budget: u32,
+    runs: u32,
+    seed: u64,
+    optimiser: OptimiserArg,
+    noise_blocks: u32,
+    finalists: u32,
+    final_factor: u32,
+}
+
+/// `sfsl calibrate`: the search, saved after every evaluation to DIR/calibration.json,
+/// then the directory's files. The command recorded in them leaves out `--resume`, so a
+/// resumed calibration writes what one that never stopped writes.
+fn calibrate(a: &CalibrateArgs, src: &Sources, dir: &std::path::Path, resume: bool) -> Result<(), CliError> {
+    use sfsl::experiment::{CalibrationSpec, CalibrationState, Optimiser, Space};
+    sfsl::files::check_dir_target(dir)?;
+    let space = Space::load(&a.space)?;
+    let inputs = Inputs::load(src, false)?;
+    for w in inputs.arena_warnings() {
+        note(&w);
+    }
+    let optimiser = match a.optimiser {
+        OptimiserArg::Cmaes => Optimiser::Cmaes,
+        OptimiserArg::NelderMead => Optimiser::NelderMead,
+    };
+    let spec = CalibrationSpec {
+        inputs: &inputs,
+        space: &space,
+        runs: a.runs,
+        seed: a.seed,
+        budget: a.budget as usize,
+        optimiser,
+        noise_blocks: a.noise_blocks as usize,
+        finalists: a.finalists as usize,
+        final_factor: a.final_factor,
+    };
+    spec.check()?;
+    let state_path = dir.join(report::CALIBRATION_STATE);
+    let saved: Option<CalibrationState> = if resume {
+        let text = sfsl::files::read_text_with_limit(&state_path, 1 << 30)?;
+        Some(serde_json::from_str(&text).map_err(|e| {
+            sfsl::error::InputError::at_line(&state_path, e.line(), format!("not a calibration state: {e}"))
+        })?)
+    } else {
+        None
+    };
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create", e))?;
+    let mut command = format!(
+        "sfsl calibrate --space {} --budget {} --runs {} --seed {} --optimiser {}",
+        a.space.display(),
+        a.budget,
+        a.runs,
+        a.seed,
+        optimiser.name()
+    );
+    if (a.noise_blocks, a.finalists, a.final_factor) != (5, 5, 5) {
+        command += &format!(
+            " --noise-blocks {} --finalists {} --final-factor {}",
+            a.noise_blocks, a.finalists, a.final_factor
+        );
+    }
+    if src.train != std::path::Path::new("arenas/training.toml") {
+        command += &format!(" --arena {}", src.train.display());
+    }
+    for t in &src.tests {
+        command += &format!(" --test-arena {}", t.display());
+    }
+    if let Some(c) = &src.config {
+        command += &format!(" --config {}", c.display());
+    }
+    if src.no_noise {
+        command += " --no-noise";
+    }
+    command += &format!(" --out {}", dir.display());
+    let pb = progress_bar(spec.total() as u64, "calibrate");
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg} [{bar:40}] {pos}/{len} evaluations, {elapsed} elapsed, eta {eta}",
+    ) {
+        pb.set_style(style.progress_chars("=> "));
+    }
+    let best = std::sync::Mutex::new(f64::INFINITY);
+    let progress = |e: &sfsl::experiment::Evaluation| {
+        if let Ok(mut b) = best.lock()
+            && e.phase == sfsl::experiment::Phase::Search
+            && e.terms.total < *b
+        {
+            *b = e.terms.total;
+            pb.set_message(format!("calibrate (best J {:.3})", e.terms.total));
+        }
+        pb.inc(1);
+    };
+    let mut save = |s: &CalibrationState| -> Result<(), Error> {
+        let bytes = serde_json::to_vec(s).map_err(|e| Error::io(&state_path, "write", e.into()))?;
+        sfsl::files::write_atomic(&state_path, &bytes)
+    };
+    let t = Instant::now();
+    let outcome = sfsl::experiment::calibrate(&spec, saved, &progress, &mut save)?;
+    pb.finish_and_clear();
+    let files = report::calibration_files(&space, &inputs.cfg, &outcome, &command)?;
+    report::write_dir(dir, &files)?;
+    let chosen = &outcome.state.evaluations[outcome.chosen];
+    note(&format!(
+        "wrote paper-fsl.toml, trace.csv, {}, convergence.svg and report.md in {} ({} evaluations in {:.1} s)",
+        report::CALIBRATION_STATE,
+        dir.display(),
+        outcome.state.evaluations.len(),
+        t.elapsed().as_secs_f64()
+    ));
+    let m = chosen.measured.as_ref();
+    out(&format!(
+        "chosen: evaluation {} (J {:.3} on {} runs): FSL LDI {}, Failure Rate 1 {}, Failure Rate 2 {}, distance {} cm (the paper: 37.6, 87.3, 2, 124.0)\n",
+        chosen.index,
+        chosen.terms.total,
+        chosen.runs,
+        m.map_or("-".into(), |m| format!("{:.1}", m.ldi)),
+        m.map_or("-".into(), |m| format!("{:.1}", m.failure_rate_1)),
+        m.map_or("-".into(), |m| format!("{:.1}", m.failure_rate_2)),
+        m.and_then(|m| m.distance_cm).map_or("-".into(), |d| format!("{d:.1}")),
+    ))
 }

@@ -29,6 +29,8 @@ pub mod stream {
     pub const TELEOP: u64 = 0x7e1e_0b0b;
     /// `sfsl bench`'s simulation-alone loop: random commands and sensor noise.
     pub const BENCH: u64 = 77;
+    /// `sfsl calibrate`'s optimiser (the seed of each CMA-ES start).
+    pub const CALIBRATE: u64 = 0xca11;
 }
 
 /// SplitMix64's finaliser: a bijective mix of 64 bits.

@@ -7,6 +7,8 @@
 //! module's surface.
 
 pub(crate) mod batch;
+#[cfg(feature = "calibrate")]
+pub(crate) mod calibrate;
 pub(crate) mod missed;
 pub(crate) mod protocol;
 pub(crate) mod sampled;
@@ -17,6 +19,14 @@ pub(crate) mod sweep;
 pub use batch::{
     BatchResult, Demos, Detail, Experiment, Keep, MethodResult, PER_RUN_PAIRS, RunResult, RunSummary, SaveControllers,
     TRACE_ROWS, initial_agent, run_batch, run_one, run_seed,
+};
+#[cfg(feature = "calibrate")]
+pub use calibrate::objective::{Measured, Terms, objective};
+#[cfg(feature = "calibrate")]
+pub use calibrate::space::{Row, Scale, Space, SpaceParam};
+#[cfg(feature = "calibrate")]
+pub use calibrate::{
+    CalibrationSpec, CalibrationState, Evaluation, FAILED, Optimiser, Outcome, Phase, REPORT_SEED, StateKey, calibrate,
 };
 pub use missed::{Miss, MissCounts};
 pub use protocol::{

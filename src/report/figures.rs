@@ -588,6 +588,97 @@ fn label_at(values: &[String], x: f64) -> String {
     if (k - r).abs() < 0.01 && r >= 0.0 { values.get(r as usize).cloned().unwrap_or_default() } else { String::new() }
 }
 
+/// `convergence.svg` of a calibration: the objective of every search evaluation (dots)
+/// and the best so far (line) against the evaluation's number, with the start point's
+/// spread over the noise phase's seed blocks (mean ± sd, dashed) and the finalists on
+/// fresh seeds (squares, at the end).
+#[cfg(feature = "calibrate")]
+pub fn convergence(evals: &[crate::experiment::Evaluation]) -> Result<String, FigureError> {
+    use crate::experiment::{FAILED, Phase};
+    let name = || "convergence.svg".to_string();
+    let draw = || -> Result<String, DrawError> {
+        let search: Vec<(f64, f64)> = evals
+            .iter()
+            .filter(|e| e.phase == Phase::Search && e.terms.total < FAILED)
+            .enumerate()
+            .map(|(k, e)| (k as f64 + 1.0, e.terms.total))
+            .collect();
+        let noise: Vec<f64> = evals.iter().filter(|e| e.phase == Phase::Noise).map(|e| e.terms.total).collect();
+        let finals: Vec<f64> = evals.iter().filter(|e| e.phase == Phase::Reevaluate).map(|e| e.terms.total).collect();
+        let n = search.len().max(1) as f64;
+        let ymax = search.iter().map(|p| p.1).chain(noise.iter().copied()).fold(0.1, f64::max) * 1.05;
+        let mut s = String::new();
+        {
+            let root = SVGBackend::with_string(&mut s, (900, 440)).into_drawing_area();
+            root.fill(&WHITE).map_err(err)?;
+            let mut chart = ChartBuilder::on(&root)
+                .caption("Calibration: objective of each evaluation and the best so far", ("sans-serif", 15))
+                .margin(12)
+                .x_label_area_size(36)
+                .y_label_area_size(50)
+                .build_cartesian_2d(0.0..n + 2.0, 0.0..ymax)
+                .map_err(err)?;
+            chart
+                .configure_mesh()
+                .x_desc("search evaluation")
+                .y_desc("objective J")
+                .x_label_formatter(&count_label)
+                .light_line_style(WHITE)
+                .draw()
+                .map_err(err)?;
+            let blue = RGBColor(31, 119, 180);
+            chart
+                .draw_series(search.iter().map(|&(x, y)| Circle::new((x, y), 2, blue.mix(0.5).filled())))
+                .map_err(err)?;
+            let mut best = f64::INFINITY;
+            let line: Vec<(f64, f64)> = search
+                .iter()
+                .map(|&(x, y)| {
+                    best = best.min(y);
+                    (x, best)
+                })
+                .collect();
+            chart
+                .draw_series(LineSeries::new(line, blue.stroke_width(2)))
+                .map_err(err)?
+                .label("best so far")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+            if !noise.is_empty() {
+                let m = noise.iter().sum::<f64>() / noise.len() as f64;
+                let sd = if noise.len() > 1 {
+                    (noise.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (noise.len() as f64 - 1.0)).sqrt()
+                } else {
+                    0.0
+                };
+                let grey = RGBColor(120, 120, 120);
+                for (y, label) in [(m, true), (m - sd, false), (m + sd, false)] {
+                    let s = chart
+                        .draw_series(DashedLineSeries::new(vec![(0.0, y), (n + 2.0, y)], 6, 4, grey.stroke_width(1)))
+                        .map_err(err)?;
+                    if label {
+                        s.label("the start point (mean ± sd over seed blocks)")
+                            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(1)));
+                    }
+                }
+            }
+            let red = RGBColor(214, 39, 40);
+            chart
+                .draw_series(
+                    finals.iter().map(|&y| {
+                        Rectangle::new([(n + 0.6, y - ymax * 0.006), (n + 1.4, y + ymax * 0.006)], red.filled())
+                    }),
+                )
+                .map_err(err)?
+                .label("finalists on fresh seeds")
+                .legend(move |(x, y)| Rectangle::new([(x, y - 3), (x + 8, y + 3)], red.filled()));
+            chart.configure_series_labels().background_style(WHITE.mix(0.9)).border_style(BLACK).draw().map_err(err)?;
+            root.present().map_err(err)?;
+        }
+        Ok(s)
+    };
+    draw().map_err(|source| FigureError { name: name(), source })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

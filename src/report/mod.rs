@@ -6,6 +6,8 @@
 //! Reporting reads the running side's results ([`crate::experiment`]); running never
 //! imports reporting.
 
+#[cfg(feature = "calibrate")]
+pub(crate) mod calibration;
 pub(crate) mod controller;
 #[cfg(feature = "figures")]
 mod dir;
@@ -18,6 +20,8 @@ pub(crate) mod stats;
 pub(crate) mod sweep;
 pub(crate) mod table;
 
+#[cfg(feature = "calibrate")]
+pub use calibration::{STATE_FILE as CALIBRATION_STATE, config_toml as calibration_config, files as calibration_files};
 pub use controller::{RouteRow, TestReport, TestRun, diff};
 #[cfg(feature = "figures")]
 pub use dir::{merge_into, report_files, write_report_dir, write_sweep_dir};

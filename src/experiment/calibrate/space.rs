@@ -1,0 +1,323 @@
+//! The search space of `sfsl calibrate` (`configs/calibration-space.toml`): the open
+//! choices of the model, each a configuration key with its range and scale, the paper's
+//! row to match and the objective's weights.
+//!
+//! ```toml
+//! [target]                 # the paper's FSL row (Table 1)
+//! ldi = 37.6
+//! failure_rate_1 = 87.3
+//! failure_rate_2 = 2.0
+//! distance_cm = 124.0
+//! [weights]                # of |ln((sim + c) / (paper + c))|, c = 1 for the counts
+//! ldi = 1.0
+//! failure_rate_1 = 1.0
+//! failure_rate_2 = 0.25
+//! distance_cm = 0.25
+//! [[param]]
+//! key = "fsl.temperature"  # a numeric key of the configuration
+//! min = 1e-5
+//! max = 1e-1
+//! scale = "log"            # or "linear"
+//! ```
+//!
+//! Every check names the file, line and column: an unknown field, a key that is not a
+//! numeric key of the configuration or is listed twice, a range that is empty, outside
+//! the key's valid range, or not positive on a log scale, a weight or target that is not
+//! a finite non-negative number.
+
+use serde::Deserialize;
+use std::path::Path;
+use toml::Spanned;
+
+use super::super::sweep::set_param;
+use crate::config::Config;
+use crate::error::InputError;
+use crate::files::read_text_limited;
+
+/// How a key's range is searched.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Scale {
+    /// Evenly in the value.
+    Linear,
+    /// Evenly in the logarithm of the value (for rates and temperatures).
+    Log,
+}
+
+/// One searched key.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct SpaceParam {
+    /// The configuration key (`fsl.temperature`).
+    pub key: String,
+    /// The least value searched.
+    pub min: f64,
+    /// The largest value searched.
+    pub max: f64,
+    /// How the range is searched.
+    pub scale: Scale,
+}
+
+impl SpaceParam {
+    /// The value at `u` in [0, 1] of the range (clamped into it).
+    pub fn value(&self, u: f64) -> f64 {
+        let u = u.clamp(0.0, 1.0);
+        match self.scale {
+            Scale::Linear => self.min + u * (self.max - self.min),
+            Scale::Log => (self.min.ln() + u * (self.max.ln() - self.min.ln())).exp(),
+        }
+    }
+
+    /// Where `v` lies in the range, in [0, 1] (clamped).
+    pub fn unit(&self, v: f64) -> f64 {
+        let u = match self.scale {
+            Scale::Linear => (v - self.min) / (self.max - self.min),
+            Scale::Log => (v.ln() - self.min.ln()) / (self.max.ln() - self.min.ln()),
+        };
+        if u.is_finite() { u.clamp(0.0, 1.0) } else { 0.5 }
+    }
+}
+
+/// The four figures of a Table 1 row that the objective compares.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Row {
+    /// Learning Duration Index.
+    pub ldi: f64,
+    /// Failure Rate 1.
+    pub failure_rate_1: f64,
+    /// Failure Rate 2.
+    pub failure_rate_2: f64,
+    /// Avg. Distance of the test routes, cm.
+    pub distance_cm: f64,
+}
+
+impl Row {
+    /// The paper's FSL row (Table 1).
+    pub const PAPER_FSL: Row = Row { ldi: 37.6, failure_rate_1: 87.3, failure_rate_2: 2.0, distance_cm: 124.0 };
+    /// The default weights: LDI and Failure Rate 1 first, the test's two figures a quarter.
+    pub const DEFAULT_WEIGHTS: Row = Row { ldi: 1.0, failure_rate_1: 1.0, failure_rate_2: 0.25, distance_cm: 0.25 };
+
+    fn values(&self) -> [(&'static str, f64); 4] {
+        [
+            ("ldi", self.ldi),
+            ("failure_rate_1", self.failure_rate_1),
+            ("failure_rate_2", self.failure_rate_2),
+            ("distance_cm", self.distance_cm),
+        ]
+    }
+}
+
+/// A parsed and checked space file.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Space {
+    /// The row the search brings FSL to.
+    pub target: Row,
+    /// The objective's weight of each figure.
+    pub weights: Row,
+    /// The keys searched, in the file's order.
+    pub params: Vec<SpaceParam>,
+    /// FNV-1a of the file's text (a resumed search checks it).
+    pub hash: u64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpaceFile {
+    target: Option<Spanned<Row>>,
+    weights: Option<Spanned<Row>>,
+    #[serde(default)]
+    param: Vec<ParamFile>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ParamFile {
+    key: Spanned<String>,
+    min: Spanned<f64>,
+    max: Spanned<f64>,
+    scale: Scale,
+}
+
+/// Most keys a space may search.
+pub const MAX_PARAMS: usize = 64;
+
+impl Space {
+    /// Reads and checks a space file.
+    pub fn load(path: &Path) -> Result<Space, InputError> {
+        let text = read_text_limited(path)?;
+        Space::parse(path, &text)
+    }
+
+    /// Parses and checks space text; `path` names it in messages.
+    pub fn parse(path: &Path, text: &str) -> Result<Space, InputError> {
+        let f: SpaceFile = toml::from_str(text).map_err(|e| InputError::toml(path, text, &e))?;
+        let at = |offset: usize, m: String| InputError::at_offset(path, text, offset, m);
+        let mut rows = [Row::PAPER_FSL, Row::DEFAULT_WEIGHTS];
+        for (k, (given, what)) in [(&f.target, "target"), (&f.weights, "weights")].into_iter().enumerate() {
+            if let Some(r) = given {
+                for (name, v) in r.get_ref().values() {
+                    let ok = v.is_finite() && v >= 0.0 && (what == "weights" || v > 0.0 || name == "failure_rate_2");
+                    if !ok {
+                        return Err(at(
+                            r.span().start,
+                            format!("{what}.{name} must be a finite number above 0, got {v}"),
+                        ));
+                    }
+                }
+                rows[k] = *r.get_ref();
+            }
+        }
+        if rows[1].values().iter().all(|(_, w)| *w == 0.0) {
+            return Err(InputError::invalid(path, "weights: at least one weight must be above 0"));
+        }
+        if f.param.is_empty() {
+            return Err(InputError::invalid(path, "the space has no [[param]] to search"));
+        }
+        if f.param.len() > MAX_PARAMS {
+            return Err(InputError::invalid(path, format!("at most {MAX_PARAMS} [[param]], found {}", f.param.len())));
+        }
+        let numeric = numeric_keys();
+        let mut params: Vec<SpaceParam> = Vec::new();
+        for p in &f.param {
+            let key = p.key.get_ref().trim().to_string();
+            let key_at = p.key.span().start;
+            if !numeric.contains(&key) {
+                return Err(at(
+                    key_at,
+                    format!("`{key}` is not a numeric key of the configuration (see docs/configuration.md)"),
+                ));
+            }
+            if params.iter().any(|q| q.key == key) {
+                return Err(at(key_at, format!("`{key}` is listed twice")));
+            }
+            let (min, max) = (*p.min.get_ref(), *p.max.get_ref());
+            if !(min.is_finite() && max.is_finite() && min < max) {
+                return Err(at(p.min.span().start, format!("{key}: the range [{min}, {max}] is empty or not finite")));
+            }
+            if p.scale == Scale::Log && min <= 0.0 {
+                return Err(at(p.min.span().start, format!("{key}: a log scale needs min above 0, got {min}")));
+            }
+            for (v, span) in [(min, p.min.span()), (max, p.max.span())] {
+                set_param(&Config::default(), &key, &format!("{v:?}"))
+                    .map_err(|e| at(span.start, format!("{key} = {v}: {e}")))?;
+            }
+            params.push(SpaceParam { key, min, max, scale: p.scale });
+        }
+        let hash = crate::sim::arena::fnv1a(text.as_bytes());
+        Ok(Space { target: rows[0], weights: rows[1], params, hash })
+    }
+
+    /// `base` with every key at the value of `u` (one coordinate per key, in [0, 1]).
+    pub fn config(&self, base: &Config, u: &[f64]) -> Result<Config, InputError> {
+        let mut cfg = base.clone();
+        for (p, &x) in self.params.iter().zip(u) {
+            cfg = set_param(&cfg, &p.key, &format!("{:?}", p.value(x))).map_err(|e| e.at(Path::new("--space")))?;
+        }
+        Ok(cfg)
+    }
+
+    /// Where `cfg`'s values lie in the space (clamped into it).
+    pub fn unit_of(&self, cfg: &Config) -> Vec<f64> {
+        let table = toml::Value::try_from(cfg).ok();
+        self.params
+            .iter()
+            .map(|p| {
+                let v = table.as_ref().and_then(|t| value_at(t, &p.key)).unwrap_or((p.min + p.max) / 2.0);
+                p.unit(v)
+            })
+            .collect()
+    }
+}
+
+fn value_at(t: &toml::Value, key: &str) -> Option<f64> {
+    let (section, field) = key.split_once('.')?;
+    let v = t.get(section)?.get(field)?;
+    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
+}
+
+/// The configuration's float keys, `section.name` (a space searches no integer or
+/// boolean key).
+fn numeric_keys() -> Vec<String> {
+    let mut keys = Vec::new();
+    if let Ok(toml::Value::Table(t)) = toml::Value::try_from(Config::default()) {
+        for (section, v) in t {
+            if let toml::Value::Table(inner) = v {
+                for (k, x) in inner {
+                    if x.is_float() {
+                        keys.push(format!("{section}.{k}"));
+                    }
+                }
+            }
+        }
+    }
+    keys
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Space, InputError> {
+        Space::parse(Path::new("s.toml"), text)
+    }
+
+    const GOOD: &str = "[[param]]\nkey = \"fsl.temperature\"\nmin = 1e-5\nmax = 0.1\nscale = \"log\"\n\n[[param]]\nkey = \"robot.step_cm\"\nmin = 0.5\nmax = 2.5\nscale = \"linear\"\n";
+
+    #[test]
+    fn a_space_maps_the_unit_cube_onto_its_ranges() {
+        let s = parse(GOOD).unwrap();
+        assert_eq!((s.target, s.weights), (Row::PAPER_FSL, Row::DEFAULT_WEIGHTS));
+        let t = &s.params[0];
+        assert!((t.value(0.0) - 1e-5).abs() < 1e-18 && (t.value(1.0) - 0.1).abs() < 1e-15);
+        assert!((t.value(0.5) - 1e-3).abs() < 1e-15, "the middle of a log range is the geometric mean");
+        assert_eq!(s.params[1].value(0.25), 1.0);
+        let cfg = s.config(&Config::default(), &[0.5, 0.25]).unwrap();
+        assert!((cfg.fsl.temperature - 1e-3).abs() < 1e-15);
+        assert_eq!(cfg.robot.step_cm, 1.0);
+        let back = s.unit_of(&cfg);
+        assert!((back[0] - 0.5).abs() < 1e-12 && (back[1] - 0.25).abs() < 1e-12, "{back:?}");
+        // Outside the cube is clamped into it.
+        assert_eq!(s.params[1].value(1.7), 2.5);
+    }
+
+    #[test]
+    fn bad_spaces_name_the_line_and_column() {
+        for (text, line, col, what) in [
+            ("[[param]]\nkey = \"fsl.warmth\"\nmin = 1\nmax = 2\nscale = \"log\"\n", 2, 7, "not a numeric key"),
+            ("[[param]]\nkey = \"fsl.gamma\"\nmin = 0.9\nmax = 0.5\nscale = \"linear\"\n", 3, 7, "empty"),
+            ("[[param]]\nkey = \"fsl.gamma\"\nmin = 0.0\nmax = 0.5\nscale = \"log\"\n", 3, 7, "log scale"),
+            (
+                "[[param]]\nkey = \"fsl.gamma\"\nmin = 0.5\nmax = 1.5\nscale = \"linear\"\n",
+                4,
+                7,
+                "fsl.gamma must be within",
+            ),
+            (
+                "[[param]]\nkey = \"fsl.gamma\"\nmin = 0.5\nmax = 0.9\nscale = \"linear\"\ncolour = 3\n",
+                6,
+                1,
+                "unknown field",
+            ),
+            ("[[param]]\nkey = \"fsl.gamma\"\nmin = 0.5\nmax = 0.9\nscale = \"cubic\"\n", 5, 9, "unknown variant"),
+            (
+                &format!("{GOOD}[[param]]\nkey = \"robot.step_cm\"\nmin = 1\nmax = 2\nscale = \"linear\"\n"),
+                13,
+                7,
+                "twice",
+            ),
+            (
+                &format!("[target]\nldi = -3\nfailure_rate_1 = 1\nfailure_rate_2 = 1\ndistance_cm = 1\n{GOOD}"),
+                1,
+                1,
+                "target.ldi",
+            ),
+        ] {
+            let e = parse(text).unwrap_err();
+            assert_eq!((e.line, e.column), (Some(line), Some(col)), "{what}: {e}");
+            assert!(e.message.contains(what), "{what}: {e}");
+        }
+        assert!(parse("").unwrap_err().message.contains("no [[param]]"));
+        let zero = format!("[weights]\nldi = 0\nfailure_rate_1 = 0\nfailure_rate_2 = 0\ndistance_cm = 0\n{GOOD}");
+        assert!(parse(&zero).unwrap_err().message.contains("at least one weight"));
+    }
+}

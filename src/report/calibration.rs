@@ -1,0 +1,244 @@
+//! What a calibration becomes: the calibrated configuration (`paper-fsl.toml`, with a
+//! header that says how it was found), the trace of every evaluation (`trace.csv`; the
+//! state `calibration.json` holds the same in JSON and is what `--resume` reads), the
+//! convergence figure and `report.md`. Nothing here depends on the time or the machine,
+//! so a resumed calibration writes the same bytes as one that never stopped.
+
+use std::fmt::Write as _;
+
+use crate::config::Config;
+use crate::experiment::{Evaluation, Outcome, Phase, Space};
+
+/// The state file of a calibration directory (what `--resume` reads).
+pub const STATE_FILE: &str = "calibration.json";
+
+fn mean_sd(v: &[f64]) -> (f64, f64) {
+    let n = v.len() as f64;
+    let m = v.iter().sum::<f64>() / n;
+    let sd = if v.len() > 1 { (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0)).sqrt() } else { f64::NAN };
+    (m, sd)
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or("-".to_string(), |x| format!("{x:.1}"))
+}
+
+/// `trace.csv`: one row per evaluation, its phase, seeds, point, values, FSL's means and
+/// the objective.
+pub fn trace_csv(space: &Space, evals: &[Evaluation]) -> String {
+    let mut w = csv::WriterBuilder::new().from_writer(Vec::new());
+    let mut head: Vec<String> = ["index", "phase", "first_seed", "runs"].map(String::from).to_vec();
+    head.extend(space.params.iter().map(|p| p.key.clone()));
+    head.extend(
+        [
+            "ldi",
+            "failure_rate_1",
+            "failure_rate_2",
+            "distance_cm",
+            "early_failures",
+            "reached",
+            "objective",
+            "penalty",
+            "error",
+        ]
+        .map(String::from),
+    );
+    let _ = w.write_record(&head);
+    for e in evals {
+        let mut row = vec![
+            e.index.to_string(),
+            format!("{:?}", e.phase).to_lowercase(),
+            e.first_seed.to_string(),
+            e.runs.to_string(),
+        ];
+        row.extend(e.values.iter().map(|v| format!("{v:?}")));
+        match &e.measured {
+            Some(m) => row.extend([
+                format!("{:?}", m.ldi),
+                format!("{:?}", m.failure_rate_1),
+                format!("{:?}", m.failure_rate_2),
+                m.distance_cm.map_or(String::new(), |d| format!("{d:?}")),
+                format!("{:?}", m.early_failures),
+                format!("{:?}", m.reached),
+            ]),
+            None => row.extend(std::iter::repeat_n(String::new(), 6)),
+        }
+        row.extend([format!("{:?}", e.terms.total), format!("{:?}", e.penalty), e.error.clone().unwrap_or_default()]);
+        let _ = w.write_record(&row);
+    }
+    String::from_utf8(w.into_inner().unwrap_or_default()).unwrap_or_default()
+}
+
+/// `paper-fsl.toml`: the chosen configuration, every key, under a header that says how
+/// it was found.
+pub fn config_toml(space: &Space, o: &Outcome, command: &str) -> String {
+    let e = &o.state.evaluations[o.chosen];
+    let mut h = String::new();
+    let _ = writeln!(h, "# The configuration that brings FSL's row nearest the paper's (Table 1: LDI 37.6,");
+    let _ = writeln!(h, "# Failure Rate 1 87.3, Failure Rate 2 2, distance 124.0 cm), found by");
+    let _ = writeln!(h, "#     {command}");
+    let _ = writeln!(
+        h,
+        "# {} evaluations of {} runs ({}), calibration seeds {}..{}; the chosen point is the best",
+        o.state.key.budget,
+        o.state.key.runs,
+        o.state.key.optimiser.name(),
+        o.state.key.seed,
+        e.first_seed + u64::from(e.runs) - 1
+    );
+    let _ = writeln!(
+        h,
+        "# of {} finalists re-evaluated on {} runs (seeds {}..{}).",
+        o.state.key.finalists,
+        e.runs,
+        e.first_seed,
+        e.first_seed + u64::from(e.runs) - 1
+    );
+    if let Some(m) = &e.measured {
+        let _ = writeln!(
+            h,
+            "# There FSL's means: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}, distance {} cm; objective {:.3}.",
+            m.ldi,
+            m.failure_rate_1,
+            m.failure_rate_2,
+            opt(m.distance_cm),
+            e.terms.total
+        );
+    }
+    let _ = writeln!(h, "# The keys searched (the rest are the defaults):");
+    for (p, v) in space.params.iter().zip(&e.values) {
+        let _ = writeln!(h, "#   {} = {v:.6} (searched {}..{}, {:?})", p.key, p.min, p.max, p.scale);
+    }
+    h.push_str("# Reports use seeds from 1001, which the calibration never used.\n\n");
+    h + &toml::to_string(&o.config).unwrap_or_default()
+}
+
+/// `report.md`: the space, the objective, its noise, the search, the finalists and the
+/// chosen point against the paper.
+pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure: Option<&str>) -> String {
+    let ev = &o.state.evaluations;
+    let k = &o.state.key;
+    let mut s = String::from("# sfsl calibrate\n\n");
+    let _ = writeln!(s, "    {command}\n");
+    let _ = writeln!(
+        s,
+        "FSL only, {} runs an evaluation; objective J = Σ w |ln((sim + c) / (paper + c))| over LDI, Failure Rate 1 (c = 1), Failure Rate 2 (c = 1) and distance, weights {}, {}, {}, {}; target {}, {}, {}, {} cm.\n",
+        k.runs,
+        space.weights.ldi,
+        space.weights.failure_rate_1,
+        space.weights.failure_rate_2,
+        space.weights.distance_cm,
+        space.target.ldi,
+        space.target.failure_rate_1,
+        space.target.failure_rate_2,
+        space.target.distance_cm
+    );
+    s.push_str("## The space\n\n| key | min | max | scale | start | chosen |\n|---|---:|---:|---|---:|---:|\n");
+    let start = space.unit_of(base);
+    let chosen = &ev[o.chosen];
+    for (i, p) in space.params.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "| `{}` | {} | {} | {:?} | {:.4} | {:.4} |",
+            p.key,
+            p.min,
+            p.max,
+            p.scale,
+            p.value(start[i]),
+            chosen.values[i]
+        );
+    }
+    let noise: Vec<&Evaluation> = ev.iter().filter(|e| e.phase == Phase::Noise).collect();
+    let totals: Vec<f64> = noise.iter().map(|e| e.terms.total).collect();
+    let (m, sd) = mean_sd(&totals);
+    let _ = writeln!(
+        s,
+        "\n## The objective's noise\n\nThe start point on {} blocks of {} seeds: J = {m:.3} ± {sd:.3} (sd between blocks).\n",
+        noise.len(),
+        k.runs
+    );
+    s.push_str("| seeds | LDI | FR1 | FR2 | distance | J |\n|---|---:|---:|---:|---:|---:|\n");
+    for e in &noise {
+        row(&mut s, e);
+    }
+    let search: Vec<&Evaluation> = ev.iter().filter(|e| e.phase == Phase::Search).collect();
+    let best = search.iter().min_by(|a, b| a.score().total_cmp(&b.score()));
+    let _ = writeln!(
+        s,
+        "\n## The search\n\n{} evaluations by {} on seeds {}..{}; the best J {}.\n",
+        search.len(),
+        k.optimiser.name(),
+        k.seed,
+        k.seed + u64::from(k.runs) - 1,
+        best.map_or("-".into(), |b| format!("{:.3} (evaluation {})", b.terms.total, b.index))
+    );
+    if let Some(f) = figure {
+        let _ = writeln!(s, "![convergence]({f})\n");
+    }
+    s.push_str("## The finalists on fresh seeds\n\n| evaluation | seeds | LDI | FR1 | FR2 | distance | J |\n|---|---|---:|---:|---:|---:|---:|\n");
+    for e in ev.iter().filter(|e| e.phase == Phase::Reevaluate) {
+        let _ = write!(s, "| {}{} ", e.index, if e.index == o.chosen { " (chosen)" } else { "" });
+        row(&mut s, e);
+    }
+    if let Some(mm) = &chosen.measured {
+        let _ = writeln!(
+            s,
+            "\n## The chosen point\n\nFSL there: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}, distance {} cm, first ten episodes {:.1} failures, {:.2} routes reached; the paper's FSL: {}, {}, {}, {} cm. Its configuration is `paper-fsl.toml`; reports of it use seeds from 1001.",
+            mm.ldi,
+            mm.failure_rate_1,
+            mm.failure_rate_2,
+            opt(mm.distance_cm),
+            mm.early_failures,
+            mm.reached,
+            space.target.ldi,
+            space.target.failure_rate_1,
+            space.target.failure_rate_2,
+            space.target.distance_cm
+        );
+    }
+    s
+}
+
+fn row(s: &mut String, e: &Evaluation) {
+    let seeds = format!("{}..{}", e.first_seed, e.first_seed + u64::from(e.runs) - 1);
+    match &e.measured {
+        Some(m) => {
+            let _ = writeln!(
+                s,
+                "| {seeds} | {:.1} | {:.1} | {:.1} | {} | {:.3} |",
+                m.ldi,
+                m.failure_rate_1,
+                m.failure_rate_2,
+                opt(m.distance_cm),
+                e.terms.total
+            );
+        }
+        None => {
+            let _ = writeln!(s, "| {seeds} | - | - | - | - | failed: {} |", e.error.clone().unwrap_or_default());
+        }
+    }
+}
+
+/// The files of a calibration directory (with the figure when built with it).
+pub fn files(
+    space: &Space,
+    base: &Config,
+    o: &Outcome,
+    command: &str,
+) -> Result<Vec<(String, Vec<u8>)>, super::ReportError> {
+    let path = std::path::Path::new(STATE_FILE);
+    let mut files = vec![
+        ("paper-fsl.toml".to_string(), config_toml(space, o, command).into_bytes()),
+        ("trace.csv".to_string(), trace_csv(space, &o.state.evaluations).into_bytes()),
+        (STATE_FILE.to_string(), super::output::json_bytes(path, &o.state)?),
+    ];
+    #[cfg(feature = "figures")]
+    {
+        let svg = super::figures::convergence(&o.state.evaluations)?;
+        files.push(("convergence.svg".to_string(), svg.into_bytes()));
+        files.push(("report.md".to_string(), markdown(space, base, o, command, Some("convergence.svg")).into_bytes()));
+    }
+    #[cfg(not(feature = "figures"))]
+    files.push(("report.md".to_string(), markdown(space, base, o, command, None).into_bytes()));
+    Ok(files)
+}

@@ -1,0 +1,138 @@
+//! `sfsl calibrate` through the binary: killed with SIGKILL and resumed it writes what an
+//! uninterrupted calibration writes, byte for byte, on 1 and 2 threads; a bad space file
+//! is status 2 with the file, line and column.
+
+use std::path::Path;
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+mod common;
+use common::{bin, run};
+
+const ARGS: [&str; 12] = [
+    "calibrate",
+    "--space",
+    "configs/calibration-space.toml",
+    "--budget",
+    "24",
+    "--runs",
+    "3",
+    "--noise-blocks",
+    "2",
+    "--finalists",
+    "2",
+    "--final-factor",
+];
+
+fn args(out: &Path) -> Vec<String> {
+    let mut a: Vec<String> = ARGS.iter().map(|s| s.to_string()).collect();
+    a.extend(["2".to_string(), "--out".to_string(), out.display().to_string()]);
+    a
+}
+
+fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap())
+        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
+        .collect();
+    v.sort();
+    v
+}
+
+fn evaluations(dir: &Path) -> usize {
+    std::fs::read_to_string(dir.join("calibration.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+        .and_then(|v| v["evaluations"].as_array().map(|a| a.len()))
+        .unwrap_or(0)
+}
+
+#[test]
+fn killed_and_resumed_it_ends_where_an_uninterrupted_calibration_ends() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("cal");
+    let a = args(&out);
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    let o = run(&a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let whole = files(&out);
+    let names: Vec<&str> = whole.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(
+        names,
+        ["calibration.json", "convergence.svg", "manifest.json", "paper-fsl.toml", "report.md", "trace.csv"]
+    );
+    // The calibrated configuration is a configuration.
+    sfsl::config::Config::load(&out.join("paper-fsl.toml")).unwrap();
+    for threads in ["1", "2"] {
+        std::fs::remove_dir_all(&out).unwrap();
+        let mut child = bin()
+            .args(&a)
+            .env("RAYON_NUM_THREADS", threads)
+            .stderr(Stdio::null())
+            .stdout(Stdio::null())
+            .spawn()
+            .unwrap();
+        // SIGKILL once a few evaluations are saved, well before the end (33 in all).
+        let t = Instant::now();
+        while evaluations(&out) < 8 && t.elapsed() < Duration::from_secs(60) {
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        let saved = evaluations(&out);
+        assert!((8..33).contains(&saved), "killed after {saved} evaluations");
+        let mut resumed: Vec<&str> = a.clone();
+        resumed.push("--resume");
+        let o = bin().args(&resumed).env("RAYON_NUM_THREADS", threads).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(files(&out) == whole, "{threads} threads: resumed after {saved} evaluations, the files differ");
+    }
+}
+
+#[test]
+fn bad_spaces_and_seeds_are_status_2_with_the_place_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let space = tmp.path().join("space.toml");
+    std::fs::write(&space, "[[param]]\nkey = \"fsl.gamma\"\nmin = 0.9\nmax = 0.5\nscale = \"linear\"\n").unwrap();
+    let out = tmp.path().join("o");
+    let s = space.to_str().unwrap();
+    let o = run(&["calibrate", "--space", s, "--budget", "3", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("{s}:3:7:")) && err.contains("empty"), "{err}");
+    std::fs::write(&space, "[[param]]\nkey = \"fsl.gamma\"\nmin = 0.5\nmax = 0.9\nscale = \"linear\"\nstep = 2\n")
+        .unwrap();
+    let o = run(&["calibrate", "--space", s, "--budget", "3", "--out", out.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("{s}:6:1:")) && err.contains("unknown field"), "{err}");
+    // Seeds that would reach the reports' 1001.
+    let o = run(&[
+        "calibrate",
+        "--space",
+        "configs/calibration-space.toml",
+        "--budget",
+        "3",
+        "--seed",
+        "950",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("1001"), "{err}");
+    // --resume without a saved calibration.
+    let o = run(&[
+        "calibrate",
+        "--space",
+        "configs/calibration-space.toml",
+        "--budget",
+        "3",
+        "--resume",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!err.contains("panicked"));
+}
