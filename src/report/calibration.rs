@@ -19,6 +19,20 @@ fn mean_sd(v: &[f64]) -> (f64, f64) {
     (m, sd)
 }
 
+/// A key's value to four significant digits (trailing zeros dropped), in exponent form
+/// when tiny or huge.
+fn num(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if v.abs() < 0.01 || v.abs() >= 1e5 {
+        return format!("{v:.3e}");
+    }
+    let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+}
+
 fn opt(v: Option<f64>) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.1}"))
 }
@@ -107,7 +121,7 @@ pub fn config_toml(space: &Space, o: &Outcome, command: &str) -> String {
     }
     let _ = writeln!(h, "# The keys searched (the rest are the defaults):");
     for (p, v) in space.params.iter().zip(&e.values) {
-        let _ = writeln!(h, "#   {} = {v:.6} (searched {}..{}, {:?})", p.key, p.min, p.max, p.scale);
+        let _ = writeln!(h, "#   {} = {} (searched {}..{}, {:?})", p.key, num(*v), num(p.min), num(p.max), p.scale);
     }
     h.push_str("# Reports use seeds from 1001, which the calibration never used.\n\n");
     h + &toml::to_string(&o.config).unwrap_or_default()
@@ -139,13 +153,13 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
     for (i, p) in space.params.iter().enumerate() {
         let _ = writeln!(
             s,
-            "| `{}` | {} | {} | {:?} | {:.4} | {:.4} |",
+            "| `{}` | {} | {} | {:?} | {} | {} |",
             p.key,
-            p.min,
-            p.max,
+            num(p.min),
+            num(p.max),
             p.scale,
-            p.value(start[i]),
-            chosen.values[i]
+            num(p.value(start[i])),
+            num(chosen.values[i])
         );
     }
     let noise: Vec<&Evaluation> = ev.iter().filter(|e| e.phase == Phase::Noise).collect();
@@ -162,7 +176,7 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
         row(&mut s, e);
     }
     let search: Vec<&Evaluation> = ev.iter().filter(|e| e.phase == Phase::Search).collect();
-    let best = search.iter().min_by(|a, b| a.score().total_cmp(&b.score()));
+    let best = search.iter().min_by(|a, b| a.terms.total.total_cmp(&b.terms.total));
     let _ = writeln!(
         s,
         "\n## The search\n\n{} evaluations by {} on seeds {}..{}; the best J {}.\n",

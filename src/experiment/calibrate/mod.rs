@@ -12,7 +12,8 @@
 //!    early), every one on the same block of seeds (common random numbers), in the unit
 //!    cube of the space (a point outside it is evaluated at its nearest point inside,
 //!    plus a penalty of 10 times the squared distance);
-//! 3. **re-evaluation**: the `finalists` best distinct points of the search on
+//! 3. **re-evaluation**: the `finalists` best distinct points of the search (by the
+//!    objective where they were evaluated, the penalty aside) on
 //!    `final_factor` times as many runs, on seeds the search did not use; the chosen
 //!    point is the best of them there.
 //!
@@ -336,12 +337,14 @@ impl Evaluator<'_, '_> {
         self.evaluate(Phase::Search, asked, self.spec.seed, self.spec.runs)
     }
 
+    /// The search's best point by its objective (the point evaluated, inside the cube:
+    /// the penalty only steers the optimiser back into it).
     fn best_search(&self) -> Option<&Evaluation> {
         self.state
             .evaluations
             .iter()
             .filter(|e| e.phase == Phase::Search)
-            .min_by(|a, b| a.score().total_cmp(&b.score()).then(a.index.cmp(&b.index)))
+            .min_by(|a, b| a.terms.total.total_cmp(&b.terms.total).then(a.index.cmp(&b.index)))
     }
 }
 
@@ -390,7 +393,7 @@ pub fn calibrate(
     // The finalists: the best distinct points of the search, on fresh seeds.
     let mut finalists: Vec<Vec<f64>> = Vec::new();
     let mut ranked: Vec<&Evaluation> = ev.state.evaluations.iter().filter(|e| e.phase == Phase::Search).collect();
-    ranked.sort_by(|a, b| a.score().total_cmp(&b.score()).then(a.index.cmp(&b.index)));
+    ranked.sort_by(|a, b| a.terms.total.total_cmp(&b.terms.total).then(a.index.cmp(&b.index)));
     for e in ranked {
         if finalists.len() == spec.finalists {
             break;
