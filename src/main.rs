@@ -360,6 +360,33 @@ enum Cmd {
         #[command(flatten)]
         common: Common,
     },
+    /// Each open choice of a space moved on its own around a base point: its effect on
+    /// FSL's LDI and Failure Rate 1 and on SFSL's gain over FSL, with intervals.
+    Sensitivity {
+        /// The space whose keys are moved (their ranges set the step).
+        #[arg(long, value_name = "FILE")]
+        space: PathBuf,
+        /// Runs of SFSL and FSL at every point.
+        #[arg(long, default_value_t = 30, value_parser = clap::value_parser!(u32).range(2..=10_000))]
+        runs: u32,
+        /// The first run seed.
+        #[arg(long, default_value_t = 1001)]
+        seed: u64,
+        /// The step, as a share of each key's range (in its scale).
+        #[arg(long, default_value_t = 0.1)]
+        step: f64,
+        /// Training arena.
+        #[arg(long, value_name = "PATH", default_value = "arenas/training.toml")]
+        arena: PathBuf,
+        /// Test arena (repeat for several); default arenas/test-1.toml and arenas/test-2.toml.
+        #[arg(long = "test-arena", value_name = "PATH")]
+        test_arena: Vec<PathBuf>,
+        /// Where sensitivity.md, sensitivity.json and tornado.svg go.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: Common,
+    },
     /// Test a saved controller greedily on every route of the test arenas.
     Test {
         /// The controller file (from `--batch --out`, or `s` in the workbench).
@@ -553,6 +580,54 @@ fn run(cli: Cli) -> Result<(), CliError> {
             };
             let c = CalibrateArgs { space, budget, runs, seed, optimiser, noise_blocks, finalists, final_factor };
             calibrate(&c, &src, &dir, resume)
+        }
+        Some(Cmd::Sensitivity { space, runs, seed, step, arena, test_arena, out: dest, common }) => {
+            if !(step > 0.0 && step <= 0.5) {
+                return Err(sfsl::error::InputError::invalid(
+                    "--step".as_ref(),
+                    format!("must be within (0, 0.5], got {step}"),
+                )
+                .into());
+            }
+            if let Some(d) = &dest {
+                sfsl::files::check_dir_target(d)?;
+            }
+            let space = sfsl::experiment::Space::load(&space)?;
+            let src = Sources {
+                train: arena,
+                tests: test_arena,
+                demos: None,
+                config: common.config.clone(),
+                no_noise: common.no_noise,
+            };
+            let inputs = Inputs::load(&src, true)?;
+            let pb = progress_bar(1 + 2 * space.params.len() as u64, "sensitivity");
+            let t = Instant::now();
+            let s = sfsl::experiment::sensitivity(&inputs, &space, runs, seed, step, &|| pb.inc(1))?;
+            pb.finish_and_clear();
+            let title = match &common.config {
+                Some(c) => format!("Around `{}`", c.display()),
+                None => "Around the defaults".to_string(),
+            };
+            let table = report::sensitivity_table(&s, &title);
+            if let Some(d) = &dest {
+                let files = vec![
+                    (
+                        "sensitivity.md".to_string(),
+                        format!("# sfsl sensitivity\n\n{table}\n![tornado](tornado.svg)\n").into_bytes(),
+                    ),
+                    ("sensitivity.json".to_string(), report::json_bytes(&d.join("sensitivity.json"), &s)?),
+                    ("tornado.svg".to_string(), report::tornado(&s).map_err(ReportError::from)?.into_bytes()),
+                ];
+                report::write_dir(d, &files)?;
+                note(&format!("wrote sensitivity.md, sensitivity.json and tornado.svg in {}", d.display()));
+            }
+            note(&format!(
+                "{} points x 2 methods x {runs} runs in {:.1} s",
+                1 + 2 * space.params.len(),
+                t.elapsed().as_secs_f64()
+            ));
+            out(&table)
         }
         Some(Cmd::Test { controller, test_arena, runs, seed, json, common }) => {
             test(&controller, &test_arena, runs, seed, json.as_deref(), &common)
@@ -785,8 +860,8 @@ struct CalibrateArgs {
 }
 
 /// `sfsl calibrate`: the search, saved after every evaluation to DIR/calibration.json,
-/// then the directory's files. The command recorded in them leaves out `--resume`, so a
-/// resumed calibration writes what one that never stopped writes.
+/// then the directory's files. The command recorded in them leaves out `--resume` and
+/// `--out`, so a resumed calibration writes what one that never stopped writes, wherever.
 fn calibrate(a: &CalibrateArgs, src: &Sources, dir: &std::path::Path, resume: bool) -> Result<(), CliError> {
     use sfsl::experiment::{CalibrationSpec, CalibrationState, Optimiser, Space};
     sfsl::files::check_dir_target(dir)?;
@@ -847,7 +922,6 @@ fn calibrate(a: &CalibrateArgs, src: &Sources, dir: &std::path::Path, resume: bo
     if src.no_noise {
         command += " --no-noise";
     }
-    command += &format!(" --out {}", dir.display());
     let pb = progress_bar(spec.total() as u64, "calibrate");
     if let Ok(style) = indicatif::ProgressStyle::with_template(
         "{msg} [{bar:40}] {pos}/{len} evaluations, {elapsed} elapsed, eta {eta}",

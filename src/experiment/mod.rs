@@ -23,6 +23,8 @@ pub use batch::{
 #[cfg(feature = "calibrate")]
 pub use calibrate::objective::{Measured, Terms, objective};
 #[cfg(feature = "calibrate")]
+pub use calibrate::sensitivity::{Estimate, KeyEffect, PointResult, Sensitivity, sensitivity};
+#[cfg(feature = "calibrate")]
 pub use calibrate::space::{Row, Scale, Space, SpaceParam};
 #[cfg(feature = "calibrate")]
 pub use calibrate::{

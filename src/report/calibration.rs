@@ -256,3 +256,35 @@ pub fn files(
     files.push(("report.md".to_string(), markdown(space, base, o, command, None).into_bytes()));
     Ok(files)
 }
+
+/// `sensitivity.md`'s table: each key a step below and above the base, FSL's LDI and
+/// Failure Rate 1 and SFSL's ratios to them, each with its 95% interval.
+pub fn sensitivity_table(s: &crate::experiment::Sensitivity, title: &str) -> String {
+    use crate::experiment::{Estimate, PointResult};
+    let e = |x: &Estimate, d: usize| format!("{:.d$} [{:.d$}, {:.d$}]", x.value, x.lo, x.hi);
+    let cells = |p: &PointResult| {
+        format!("{} | {} | {} | {}", e(&p.fsl_ldi, 1), e(&p.fsl_fr1, 1), e(&p.ldi_ratio, 2), e(&p.fr1_ratio, 2))
+    };
+    let mut o = format!(
+        "{title}: each key a step of {:.0}% of its range below and above the base, {} runs of SFSL and FSL on seeds {}..{} at every point (means with 95% intervals; the ratios are SFSL's mean over FSL's, bootstrap intervals).\n\n",
+        s.step * 100.0,
+        s.runs,
+        s.seed,
+        s.seed + u64::from(s.runs) - 1
+    );
+    o.push_str("| key | value | FSL LDI | FSL FR1 | SFSL/FSL LDI | SFSL/FSL FR1 |\n|---|---:|---|---|---|---|\n");
+    let _ = writeln!(o, "| (base) | | {} |", cells(&s.base));
+    for k in &s.keys {
+        for (side, v) in [("−", &k.low), ("+", &k.high)] {
+            match v {
+                Some((x, p)) => {
+                    let _ = writeln!(o, "| `{}` {side} | {} | {} |", k.key, num(*x), cells(p));
+                }
+                None => {
+                    let _ = writeln!(o, "| `{}` {side} | {} (the range's edge) | | | | |", k.key, num(k.base));
+                }
+            }
+        }
+    }
+    o
+}

@@ -679,6 +679,102 @@ pub fn convergence(evals: &[crate::experiment::Evaluation]) -> Result<String, Fi
     draw().map_err(|source| FigureError { name: name(), source })
 }
 
+/// `tornado.svg` of a sensitivity analysis: for each key (sorted by how far it moves
+/// FSL's LDI) its value of each figure a step below (blue) and above (red) the base,
+/// with their 95% intervals, and the base (the vertical line), in four panels: FSL's
+/// LDI and Failure Rate 1, and SFSL's ratios to them.
+#[cfg(feature = "calibrate")]
+pub fn tornado(s: &crate::experiment::Sensitivity) -> Result<String, FigureError> {
+    use crate::experiment::{Estimate, PointResult};
+    let draw = || -> Result<String, DrawError> {
+        let figures: [(&str, fn(&PointResult) -> Estimate); 4] = [
+            ("FSL's LDI", |p| p.fsl_ldi),
+            ("FSL's Failure Rate 1", |p| p.fsl_fr1),
+            ("SFSL's LDI / FSL's", |p| p.ldi_ratio),
+            ("SFSL's Failure Rate 1 / FSL's", |p| p.fr1_ratio),
+        ];
+        let span = |k: &crate::experiment::KeyEffect| {
+            let v = |x: &Option<(f64, PointResult)>| x.as_ref().map_or(s.base.fsl_ldi.value, |(_, p)| p.fsl_ldi.value);
+            (v(&k.high) - v(&k.low)).abs()
+        };
+        let mut keys: Vec<&crate::experiment::KeyEffect> = s.keys.iter().collect();
+        keys.sort_by(|a, b| span(b).total_cmp(&span(a)).then(a.key.cmp(&b.key)));
+        let n = keys.len();
+        let mut out = String::new();
+        {
+            let h = 80 + 26 * n as u32;
+            let root = SVGBackend::with_string(&mut out, (1200, 2 * h)).into_drawing_area();
+            root.fill(&WHITE).map_err(err)?;
+            let panels = root.split_evenly((2, 2));
+            for (area, (title, f)) in panels.iter().zip(figures) {
+                let mut lo = f(&s.base).value;
+                let mut hi = lo;
+                for k in &keys {
+                    for (_, p) in k.low.iter().chain(k.high.iter()) {
+                        let e = f(p);
+                        for v in [e.lo, e.hi, e.value] {
+                            if v.is_finite() {
+                                lo = lo.min(v);
+                                hi = hi.max(v);
+                            }
+                        }
+                    }
+                }
+                let pad = ((hi - lo) * 0.08).max(1e-6);
+                let labels: Vec<String> = keys.iter().map(|k| k.key.clone()).collect();
+                let mut chart = ChartBuilder::on(area)
+                    .caption(title, ("sans-serif", 15))
+                    .margin(10)
+                    .x_label_area_size(30)
+                    .y_label_area_size(190)
+                    .build_cartesian_2d(lo - pad..hi + pad, -0.5..n as f64 - 0.5)
+                    .map_err(err)?;
+                chart
+                    .configure_mesh()
+                    .disable_y_mesh()
+                    .y_labels(n)
+                    .y_label_formatter(&|y| {
+                        let r = y.round();
+                        if (y - r).abs() < 0.01 && r >= 0.0 {
+                            labels.get(r as usize).cloned().unwrap_or_default()
+                        } else {
+                            String::new()
+                        }
+                    })
+                    .light_line_style(WHITE)
+                    .draw()
+                    .map_err(err)?;
+                let base = f(&s.base).value;
+                chart
+                    .draw_series(LineSeries::new(vec![(base, -0.5), (base, n as f64 - 0.5)], BLACK.stroke_width(1)))
+                    .map_err(err)?;
+                let (blue, red) = (RGBColor(31, 119, 180), RGBColor(214, 39, 40));
+                for (row, k) in keys.iter().enumerate() {
+                    let y = row as f64;
+                    for (side, color, dy) in [(&k.low, blue, -0.15), (&k.high, red, 0.15)] {
+                        let Some((_, p)) = side else { continue };
+                        let e = f(p);
+                        if e.lo.is_finite() && e.hi.is_finite() {
+                            chart
+                                .draw_series(LineSeries::new(
+                                    vec![(e.lo, y + dy), (e.hi, y + dy)],
+                                    color.stroke_width(1),
+                                ))
+                                .map_err(err)?;
+                        }
+                        chart
+                            .draw_series(std::iter::once(Circle::new((e.value, y + dy), 4, color.filled())))
+                            .map_err(err)?;
+                    }
+                }
+            }
+            root.present().map_err(err)?;
+        }
+        Ok(out)
+    };
+    draw().map_err(|source| FigureError { name: "tornado.svg".into(), source })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

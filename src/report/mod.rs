@@ -21,14 +21,18 @@ pub(crate) mod sweep;
 pub(crate) mod table;
 
 #[cfg(feature = "calibrate")]
-pub use calibration::{STATE_FILE as CALIBRATION_STATE, config_toml as calibration_config, files as calibration_files};
+pub use calibration::{
+    STATE_FILE as CALIBRATION_STATE, config_toml as calibration_config, files as calibration_files, sensitivity_table,
+};
 pub use controller::{RouteRow, TestReport, TestRun, diff};
 #[cfg(feature = "figures")]
 pub use dir::{merge_into, report_files, write_report_dir, write_sweep_dir};
+#[cfg(all(feature = "figures", feature = "calibrate"))]
+pub use figures::tornado;
 #[cfg(feature = "figures")]
 pub use figures::{DrawError, Figure, FigureError, heat_map};
 pub use manifest::{MANIFEST, verify_dir};
-pub use output::{CONTROLLERS, controller_files, listed_controllers, listing, write_dir, write_json};
+pub use output::{CONTROLLERS, controller_files, json_bytes, listed_controllers, listing, write_dir, write_json};
 pub use results::{
     ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace,
 };

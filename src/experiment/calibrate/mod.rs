@@ -25,6 +25,7 @@
 //! resumed ends where one that never stopped ends, byte for byte.
 
 pub mod objective;
+pub mod sensitivity;
 pub mod space;
 
 use serde::{Deserialize, Serialize};
