@@ -687,7 +687,8 @@ pub fn convergence(evals: &[crate::experiment::Evaluation]) -> Result<String, Fi
 pub fn tornado(s: &crate::experiment::Sensitivity) -> Result<String, FigureError> {
     use crate::experiment::{Estimate, PointResult};
     let draw = || -> Result<String, DrawError> {
-        let figures: [(&str, fn(&PointResult) -> Estimate); 4] = [
+        type Figure = fn(&PointResult) -> Estimate;
+        let figures: [(&str, Figure); 4] = [
             ("FSL's LDI", |p| p.fsl_ldi),
             ("FSL's Failure Rate 1", |p| p.fsl_fr1),
             ("SFSL's LDI / FSL's", |p| p.ldi_ratio),
