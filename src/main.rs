@@ -171,6 +171,16 @@ fn parse_range(s: &str) -> Result<(u32, u32), ValueError> {
     Ok((a, b))
 }
 
+fn parse_cell_range(s: &str) -> Result<(u32, u32), ValueError> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B, e.g. 0..4"))?;
+    let a: u32 = a.trim().parse().map_err(|_| format!("`{a}` is not a cell index"))?;
+    let b: u32 = b.trim().parse().map_err(|_| format!("`{b}` is not a cell index"))?;
+    if b <= a {
+        return Err(format!("`{s}`: the range is empty").into());
+    }
+    Ok((a, b))
+}
+
 /// A comma-separated list of methods, as one flag value.
 #[derive(Debug, Clone)]
 struct MethodList(Vec<Method>);
@@ -298,7 +308,8 @@ enum Cmd {
     },
     /// Join the output directories of `--batch --run-range` slices into one report.
     Merge {
-        /// Slice directories (each with a results.json).
+        /// Slice directories: a batch's (each with a results.json) or a sweep's (each with
+        /// a sweep.json).
         #[arg(required = true, value_name = "DIR")]
         dirs: Vec<PathBuf>,
         /// Where to write the merged report.
@@ -319,6 +330,10 @@ enum Cmd {
         /// Write sweep.md, sweep.json and a heat map per metric here.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// Compute only cells A..B of the grid (0-based, end excluded, the first parameter
+        /// varying slowest); `sfsl merge` joins the slices' directories.
+        #[arg(long, value_name = "A..B", value_parser = parse_cell_range)]
+        cell_range: Option<(u32, u32)>,
     },
     /// Search the model's open choices to bring FSL's row to the paper's (FSL only).
     Calibrate {
@@ -641,7 +656,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
         Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
         Some(Cmd::Arena { cmd: ArenaCmd::Check { arenas, common } }) => arena_check(&arenas, &common),
-        Some(Cmd::Sweep { params, exp, runs, out: dest }) => {
+        Some(Cmd::Sweep { params, exp, runs, out: dest, cell_range }) => {
             if let Some(d) = &dest {
                 sfsl::files::check_dir_target(d)?;
             }
@@ -650,7 +665,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             for w in inputs.arena_warnings() {
                 note(&w);
             }
-            sweep(&inputs, &params, &methods, exp.seed, runs, dest)
+            let range = cell_range.map(|(a, b)| (a as usize, b as usize));
+            sweep(&inputs, &params, &methods, exp.seed, runs, dest, range)
         }
         None if cli.batch.batch => batch(cli.batch),
         None => {
@@ -809,6 +825,11 @@ fn export(
 }
 
 fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), CliError> {
+    if dirs.first().is_some_and(|d| d.join("sweep.json").exists() && !d.join("results.json").exists()) {
+        let s = report::merge_sweeps(dirs, dest)?;
+        note(&format!("merged {} sweep slices ({} cells) in {}", dirs.len(), s.cells.len(), dest.display()));
+        return out(&report::sweep_table(&s.params(), &s.cells, s.runs));
+    }
     let (report, files) = report::merge_into(dirs, dest)?;
     note(&format!(
         "merged {} slices ({} runs): wrote {} in {}",
@@ -827,10 +848,11 @@ fn sweep(
     seed: u64,
     runs: u32,
     dest: Option<PathBuf>,
+    cell_range: Option<(usize, usize)>,
 ) -> Result<(), CliError> {
-    let spec = SweepSpec { inputs, params, methods, seed, runs };
+    let spec = SweepSpec { inputs, params, methods, seed, runs, cell_range };
     let t = Instant::now();
-    let cells = spec.cells().len();
+    let cells = cell_range.map_or(spec.cells().len(), |(a, b)| b.saturating_sub(a));
     let pb = progress_bar((cells * methods.len()) as u64 * u64::from(runs), "sweep");
     let mut grid = Vec::new();
     run_sweep(&spec, &|| pb.inc(1), &mut |values, exp, b| {
@@ -839,7 +861,8 @@ fn sweep(
     pb.finish_and_clear();
     let table = report::sweep_table(params, &grid, runs);
     if let Some(dir) = dest {
-        report::write_sweep_dir(&dir, params, &grid, &table)?;
+        let file = report::SweepFile::new(params, methods, runs, seed, cell_range.map_or(0, |r| r.0), grid);
+        report::write_sweep_dir(&dir, &file)?;
         note(&format!("wrote sweep.md, sweep.json and heat maps in {}", dir.display()));
     }
     out(&table)?;

@@ -105,6 +105,9 @@ pub struct SweepSpec<'a> {
     pub seed: u64,
     /// Runs per method and cell.
     pub runs: u32,
+    /// Only cells A..B of the grid (0-based, end excluded, in [`SweepSpec::cells`]'
+    /// order): a slice for a cluster; `sfsl merge` joins the slices.
+    pub cell_range: Option<(usize, usize)>,
 }
 
 impl SweepSpec<'_> {
@@ -154,7 +157,14 @@ pub fn run_sweep(
         })?;
         cells.push(CellInputs { values, cfg, pairs });
     }
-    for c in cells {
+    let (a, b) = spec.cell_range.unwrap_or((0, cells.len()));
+    if b > cells.len() || a >= b {
+        return Err(InputError::invalid(
+            Path::new("--cell-range"),
+            format!("{a}..{b} is not within the grid's {} cells", cells.len()),
+        ));
+    }
+    for c in cells.into_iter().skip(a).take(b - a) {
         let exp = spec.inputs.experiment(c.cfg, c.pairs);
         let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, super::Keep::SUMMARY, progress)?;
         cell(&c.values, &exp, &b);

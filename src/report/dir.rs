@@ -9,9 +9,8 @@ use super::figures;
 use super::manifest::MANIFEST;
 use super::output::{json_bytes, listed_controllers, write_dir};
 use super::results::Report;
-use super::sweep::Cell;
+use super::sweep::SweepFile;
 use super::table::{self, Metric};
-use crate::experiment::sweep::Param;
 use crate::files::check_dir_target;
 use crate::sim::Arena;
 
@@ -56,20 +55,40 @@ pub fn merge_into(dirs: &[PathBuf], dest: &Path) -> Result<(Report, Vec<String>)
     Ok((report, files))
 }
 
-/// Writes `sweep.md` (the table and, for one or two parameters, a heat map per metric),
-/// `sweep.json` and the heat maps into `dir`, then its manifest.
-pub fn write_sweep_dir(dir: &Path, params: &[Param], cells: &[Cell], table: &str) -> Result<(), ReportError> {
+/// Writes `sweep.md` (the table and, for one or two parameters of a whole grid, a heat
+/// map per metric), `sweep.json` and the heat maps into `dir`, then its manifest.
+pub fn write_sweep_dir(dir: &Path, sweep: &SweepFile) -> Result<(), ReportError> {
     check_dir_target(dir)?;
+    let params = sweep.params();
     let mut files = Vec::new();
+    let table = super::sweep::table(&params, &sweep.cells, sweep.runs);
     let mut md = format!("# sfsl sweep\n\n{table}\n");
-    if params.len() <= 2 {
+    if params.len() <= 2 && sweep.cells.len() == sweep.grid_cells {
         for m in Metric::ALL {
             let name = format!("heat-{}.svg", m.key());
             md.push_str(&format!("![{}]({name})\n\n", m.title()));
-            files.push((name, figures::heat_map(params, cells, m)?.into_bytes()));
+            files.push((name, figures::heat_map(&params, &sweep.cells, m)?.into_bytes()));
         }
     }
     files.push(("sweep.md".to_string(), md.into_bytes()));
-    files.push(("sweep.json".to_string(), json_bytes(&dir.join("sweep.json"), &cells)?));
+    files.push(("sweep.json".to_string(), json_bytes(&dir.join("sweep.json"), sweep)?));
     Ok(write_dir(dir, &files)?)
+}
+
+/// `sfsl merge` of sweep slices: their `sweep.json` joined (every slice checked by its
+/// manifest first) and written to `dest` as the unsliced sweep writes it.
+pub fn merge_sweeps(dirs: &[PathBuf], dest: &Path) -> Result<SweepFile, ReportError> {
+    check_dir_target(dest)?;
+    let mut parts = Vec::new();
+    for d in dirs {
+        super::manifest::verify_dir(d, "sweep.json")?;
+        let p = d.join("sweep.json");
+        let text = crate::files::read_text_with_limit(&p, 1 << 30)?;
+        let s: SweepFile = serde_json::from_str(&text)
+            .map_err(|e| crate::error::InputError::at_line(&p, e.line(), format!("not a sweep's sweep.json: {e}")))?;
+        parts.push((p, s));
+    }
+    let merged = SweepFile::merge(parts)?;
+    write_sweep_dir(dest, &merged)?;
+    Ok(merged)
 }

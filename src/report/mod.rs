@@ -26,7 +26,7 @@ pub use calibration::{
 };
 pub use controller::{RouteRow, TestReport, TestRun, diff};
 #[cfg(feature = "figures")]
-pub use dir::{merge_into, report_files, write_report_dir, write_sweep_dir};
+pub use dir::{merge_into, merge_sweeps, report_files, write_report_dir, write_sweep_dir};
 #[cfg(all(feature = "figures", feature = "calibrate"))]
 pub use figures::tornado;
 #[cfg(feature = "figures")]
@@ -37,7 +37,7 @@ pub use results::{
     ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace,
 };
 pub use stats::{Significance, Summary, mann_whitney, mean, summarize, welch};
-pub use sweep::{Cell as SweepCell, table as sweep_table};
+pub use sweep::{Cell as SweepCell, ParamRecord, SweepFile, table as sweep_table};
 
 pub use table::{Metric, PAPER, markdown, route_table, table};
 

@@ -12,7 +12,8 @@ use crate::experiment::sweep::Param;
 use crate::experiment::{BatchResult, Experiment};
 
 /// One cell of the grid.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Cell {
     /// The cell's values, one per parameter.
     pub values: Vec<String>,
@@ -37,6 +38,113 @@ impl Cell {
             welch(&metric.values(a), &metric.values(f)).map(|t| t.p)
         };
         Cell { values: values.to_vec(), means, p_ldi: p(Metric::Ldi), p_fr1: p(Metric::TrainFailures) }
+    }
+}
+
+/// `sweep.json`: what a sweep (or a slice of one, `--cell-range`) ran and its cells.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    /// The parameters of the whole grid, as given.
+    pub params: Vec<ParamRecord>,
+    /// The methods, by registry name.
+    pub methods: Vec<String>,
+    /// Runs per method and cell.
+    pub runs: u32,
+    /// The batch's seed in every cell.
+    pub seed: u64,
+    /// The cells of the whole grid.
+    pub grid_cells: usize,
+    /// The index of the first cell here.
+    pub first_cell: usize,
+    /// The cells here, in the grid's order.
+    pub cells: Vec<Cell>,
+}
+
+/// A swept parameter as `sweep.json` keeps it.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParamRecord {
+    /// The name as given.
+    pub name: String,
+    /// The configuration key, or `demos`.
+    pub key: String,
+    /// The values.
+    pub values: Vec<String>,
+}
+
+impl SweepFile {
+    /// The parameters as the sweep's functions take them.
+    pub fn params(&self) -> Vec<Param> {
+        self.params
+            .iter()
+            .map(|p| Param { name: p.name.clone(), key: p.key.clone(), values: p.values.clone() })
+            .collect()
+    }
+
+    /// The record of a sweep of `params` whose cells `first_cell..` are `cells`.
+    pub fn new(
+        params: &[Param],
+        methods: &[Method],
+        runs: u32,
+        seed: u64,
+        first_cell: usize,
+        cells: Vec<Cell>,
+    ) -> SweepFile {
+        SweepFile {
+            params: params
+                .iter()
+                .map(|p| ParamRecord { name: p.name.clone(), key: p.key.clone(), values: p.values.clone() })
+                .collect(),
+            methods: methods.iter().map(|m| m.name().to_string()).collect(),
+            runs,
+            seed,
+            grid_cells: params.iter().map(|p| p.values.len()).product(),
+            first_cell,
+            cells,
+        }
+    }
+
+    /// The sweep of slices (their `sweep.json`, each checked): the same grid, methods,
+    /// runs and seed, their cells adjoining from 0 to the grid's end.
+    pub fn merge(mut parts: Vec<(std::path::PathBuf, SweepFile)>) -> Result<SweepFile, crate::error::InputError> {
+        use crate::error::InputError;
+        parts.sort_by_key(|(_, s)| s.first_cell);
+        let Some((first_path, first)) = parts.first() else {
+            return Err(InputError::invalid(std::path::Path::new("merge"), "no slice given"));
+        };
+        let mut cells = Vec::new();
+        for (path, s) in &parts {
+            let same =
+                s.params == first.params && s.methods == first.methods && s.runs == first.runs && s.seed == first.seed;
+            if !same || s.grid_cells != first.grid_cells {
+                return Err(InputError::invalid(
+                    path,
+                    format!(
+                        "is a slice of another sweep than {} (parameters, methods, runs or seed differ)",
+                        first_path.display()
+                    ),
+                ));
+            }
+            if s.first_cell != cells.len() {
+                return Err(InputError::invalid(
+                    path,
+                    format!(
+                        "starts at cell {} where the slices before end at {}: a slice is missing or overlaps",
+                        s.first_cell,
+                        cells.len()
+                    ),
+                ));
+            }
+            cells.extend(s.cells.iter().cloned());
+        }
+        if cells.len() != first.grid_cells {
+            return Err(InputError::invalid(
+                &parts[parts.len() - 1].0,
+                format!("the slices end at cell {} of the grid's {}", cells.len(), first.grid_cells),
+            ));
+        }
+        Ok(SweepFile { first_cell: 0, cells, ..first.clone() })
     }
 }
 
