@@ -527,3 +527,33 @@ fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
     key(&mut b, KeyCode::Enter);
     assert!(b.status().starts_with("cannot open:") && b.status().contains("broken.toml"), "{}", b.status());
 }
+
+#[test]
+fn the_calibrated_configuration_runs_and_the_headers_name_it() {
+    let cfg = Config::load(&root("configs/paper-fsl.toml")).unwrap();
+    let mut ws = common::workspace(cfg);
+    ws.config_label = Some("paper-fsl.toml".into());
+    let mut a = App::new(sfsl::tui::Setup {
+        ws,
+        method: Method::SFSL,
+        recording: sfsl::tui::Recording::Off,
+        record_label: String::new(),
+        existing_rows: Vec::new(),
+    });
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.screen(), Screen::Learn);
+    a.advance_learning(3000);
+    let text = format!("{:?}", draw(&a, 120, 40).backend());
+    assert!(text.contains("config paper-fsl.toml"), "{text}");
+    // The learning run is the calibrated one: its step is the file's.
+    let step = a.learning().unwrap().learning().env().world().robot().step_cm;
+    assert!((step - 0.4923).abs() < 1e-3, "{step}");
+    key(&mut a, KeyCode::Char('b'));
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Char('c'));
+    assert_eq!(a.screen(), Screen::Compare);
+    a.advance_compare(2000);
+    let text = format!("{:?}", draw(&a, 120, 40).backend());
+    assert!(text.contains("seed 1 · paper-fsl.toml"), "{text}");
+}

@@ -136,6 +136,10 @@ pub fn launch(l: Launch) -> Result<(), TuiError> {
         demos_label: demos_given.display().to_string(),
         demos_path,
         seed,
+        config_label: src
+            .config
+            .as_ref()
+            .map(|p| p.file_name().map_or(p.display().to_string(), |n| n.to_string_lossy().into_owned())),
         controllers: PathBuf::from(picker::CONTROLLERS_DIR),
     };
     let mut app = App::new(Setup { ws, method: l.method, recording, record_label: label, existing_rows: existing });

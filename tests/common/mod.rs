@@ -40,6 +40,7 @@ pub fn workspace(cfg: Config) -> Workspace {
         demos_path: root("demos/training.csv"),
         demos_label: "demos/training.csv".into(),
         seed: 1,
+        config_label: None,
         controllers: "controllers".into(),
         cfg,
     }

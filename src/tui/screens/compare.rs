@@ -196,7 +196,8 @@ impl Compare {
             ]),
             kv(&[("failures", l.total_failures().to_string()), ("LDI", ldi)]),
         ];
-        let title = format!(" {} · seed {} ", run.method().label(), ctx.ws.seed);
+        let config = ctx.ws.config_label.as_ref().map_or(String::new(), |c| format!(" · {c}"));
+        let title = format!(" {} · seed {}{config} ", run.method().label(), ctx.ws.seed);
         if big {
             let [arena, text] = Layout::vertical([Constraint::Min(6), Constraint::Length(4)]).areas(area);
             run.render_arena(ctx, arena, buf, title);

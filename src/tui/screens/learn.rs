@@ -277,13 +277,16 @@ impl Learn {
     pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
         let (left, right) = split_side(area, side);
-        let parts = [
+        let mut parts = vec![
             (3, "sfsl".to_string()),
             (1, "learning".to_string()),
             (0, self.method.label().to_string()),
             (2, ctx.ws.arena_label.clone()),
             (1, format!("seed {}", ctx.ws.seed)),
         ];
+        if let Some(c) = &ctx.ws.config_label {
+            parts.push((0, format!("config {c}")));
+        }
         self.render_arena(ctx, left, buf, fit_title(&parts, 3, left.width));
         let prog_rows = if right.width < 52 { 8 } else { 9 };
         let [prog, coll, chart] =

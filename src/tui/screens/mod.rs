@@ -36,6 +36,8 @@ pub struct Workspace {
     pub demos_label: String,
     /// The learning run's seed.
     pub seed: u64,
+    /// The configuration file given (`--config`), as the screens' headers name it.
+    pub config_label: Option<String>,
     /// Where `s` saves controllers and `o` looks for them (`controllers/`).
     pub controllers: PathBuf,
 }
