@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the engine, part by part: the softmax of Eq. 2 (one rule's
 //! draw), one IR ray set (the eight sensors, near an obstacle and in open space), one
 //! swept-disk move (into a box and in open space), one control step (the environment
-//! alone, and with FSL learning) and one whole learning episode, in the training arena.
+//! alone, and with FSL learning) and one whole learning episode, in the training arena;
+//! and the passage check of `sfsl arena check` on 800 and 10,000 scattered cylinders.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use std::hint::black_box;
@@ -79,5 +80,38 @@ fn benches(c: &mut Criterion) {
     });
 }
 
-criterion_group!(engine, parts, benches);
+/// An arena of `n` cylinders of radius 0.01 cm scattered over 120 x 80 cm (a fixed
+/// pseudo-random pattern): the passage check's worst case of issue 21.
+fn scattered(n: usize) -> Arena {
+    let mut text = String::from("size_cm = [120.0, 80.0]\n");
+    let mut x: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..n {
+        text += &format!(
+            "[[cylinder]]\ncenter_cm = [{:.3}, {:.3}]\nradius_cm = 0.01\n",
+            1.0 + 118.0 * next(),
+            1.0 + 78.0 * next()
+        );
+    }
+    Arena::parse(Path::new("scattered.toml"), &text, 3.5).unwrap()
+}
+
+fn passages(c: &mut Criterion) {
+    let mut g = c.benchmark_group("arena check (sfsl arena check's passages)");
+    g.sample_size(10);
+    for n in [800, 10_000] {
+        let a = scattered(n);
+        g.bench_function(format!("{n} cylinders of radius 0.01 cm"), |b| {
+            b.iter(|| black_box(sfsl::sim::passages::check(&a, 3.5).passages.len()))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(engine, parts, benches, passages);
 criterion_main!(engine);

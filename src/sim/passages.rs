@@ -85,7 +85,9 @@ pub struct Check {
     pub free_area_cm2: f64,
     /// That area as a fraction of the arena.
     pub free_fraction: f64,
-    /// Every passage, narrowest first.
+    /// The passages, narrowest first: every closed and narrow one, and the open ones
+    /// between bodies near enough to hold the narrowest open passage (pairs of solids
+    /// farther apart are not measured: none can be narrower).
     pub passages: Vec<Passage>,
     /// The arena says its narrow passages are deliberate.
     pub deliberate: bool,
@@ -181,8 +183,78 @@ enum Shape {
     Wall(usize, f64),
 }
 
-/// Checks the passages of `arena` for a robot of `robot_radius` cm.
-pub fn check(arena: &Arena, robot_radius: f64) -> Check {
+/// The solids of an arena in a uniform grid of their bounding boxes.
+struct Index {
+    bounds: Vec<([f64; 2], [f64; 2])>,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    cells: Vec<Vec<usize>>,
+}
+
+impl Index {
+    fn new(arena: &Arena) -> Index {
+        let bounds: Vec<([f64; 2], [f64; 2])> = arena.solids.iter().map(|s| s.bounds()).collect();
+        // About one solid a cell, at most 512 x 512 cells, at least 1 cm.
+        let n = bounds.len().max(1) as f64;
+        let cell = (arena.width * arena.height / n).sqrt().max(arena.width.max(arena.height) / 512.0).max(1.0);
+        let nx = (arena.width / cell).ceil().max(1.0) as usize;
+        let ny = (arena.height / cell).ceil().max(1.0) as usize;
+        let mut index = Index { bounds, cell, nx, ny, cells: vec![Vec::new(); nx * ny] };
+        for (s, &(lo, hi)) in index.bounds.clone().iter().enumerate() {
+            let ((x0, y0), (x1, y1)) = (index.cell_of(lo), index.cell_of(hi));
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    index.cells[y * nx + x].push(s);
+                }
+            }
+        }
+        index
+    }
+
+    fn cell_of(&self, p: [f64; 2]) -> (usize, usize) {
+        let c = |v: f64, n: usize| ((v / self.cell).floor().max(0.0) as usize).min(n - 1);
+        (c(p[0], self.nx), c(p[1], self.ny))
+    }
+
+    /// The solids whose bounding box covers the cell of `p` (those that can contain it).
+    fn at(&self, p: [f64; 2]) -> &[usize] {
+        let (x, y) = self.cell_of(p);
+        &self.cells[y * self.nx + x]
+    }
+
+    /// The pairs (i < j) of solids whose bounding boxes are less than `reach` apart.
+    fn pairs_within(&self, reach: f64) -> Vec<(usize, usize)> {
+        let mut pairs = Vec::new();
+        for (i, &(lo, hi)) in self.bounds.iter().enumerate() {
+            let ((x0, y0), (x1, y1)) =
+                (self.cell_of([lo[0] - reach, lo[1] - reach]), self.cell_of([hi[0] + reach, hi[1] + reach]));
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    for &j in &self.cells[y * self.nx + x] {
+                        if j > i && box_gap(self.bounds[i], self.bounds[j]) < reach {
+                            pairs.push((i, j));
+                        }
+                    }
+                }
+            }
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
+        pairs
+    }
+}
+
+/// The distance between two bounding boxes (0 when they overlap).
+fn box_gap(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64 {
+    let dx = (b.0[0] - a.1[0]).max(a.0[0] - b.1[0]).max(0.0);
+    let dy = (b.0[1] - a.1[1]).max(a.0[1] - b.1[1]).max(0.0);
+    dx.hypot(dy)
+}
+
+/// The arena's solids as numbered bodies (boxes and cylinders in the file's order), then
+/// its four walls; and how many are solids.
+fn bodies(arena: &Arena) -> (Vec<(Body, Shape)>, usize) {
     let mut bodies: Vec<(Body, Shape)> = Vec::new();
     let (mut nb, mut nc) = (0, 0);
     for s in &arena.solids {
@@ -201,33 +273,59 @@ pub fn check(arena: &Arena, robot_radius: f64) -> Check {
     for (w, axis, at) in [(0, 0, 0.0), (1, 0, arena.width), (2, 1, 0.0), (3, 1, arena.height)] {
         bodies.push((Body::Wall(w), Shape::Wall(axis, at)));
     }
+    (bodies, n_solids)
+}
+
+/// Checks the passages of `arena` for a robot of `robot_radius` cm.
+pub fn check(arena: &Arena, robot_radius: f64) -> Check {
+    let (bodies, n_solids) = bodies(arena);
     let open = open_min_cm(robot_radius);
-    let mut passages = Vec::new();
-    for i in 0..bodies.len() {
-        for j in i + 1..bodies.len() {
-            let Some((p, q)) = closest(&bodies[i].1, &bodies[j].1, arena) else { continue };
-            let width = dist(p, q);
-            // A gap the segment of which crosses a third solid is no passage.
-            let blocked = width > 0.0
-                && (1..20).any(|k| {
-                    let t = f64::from(k) / 20.0;
-                    let m = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
-                    (0..n_solids).any(|s| s != i && s != j && inside(&bodies[s].1, m))
-                });
-            if blocked {
-                continue;
-            }
-            let class = if width < 2.0 * robot_radius {
-                Class::Closed
-            } else if width < open {
-                Class::Narrow
-            } else {
-                Class::Open
-            };
-            let at = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
-            passages.push(Passage { a: bodies[i].0, b: bodies[j].0, width_cm: width, at, class });
+    let index = Index::new(arena);
+    let passage = |i: usize, j: usize| -> Option<Passage> {
+        let (p, q) = closest(&bodies[i].1, &bodies[j].1, arena)?;
+        let width = dist(p, q);
+        // A gap the segment of which crosses a third solid is no passage (only the solids
+        // indexed where the segment's points fall can contain them).
+        let blocked = width > 0.0
+            && (1..20).any(|k| {
+                let t = f64::from(k) / 20.0;
+                let m = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+                index.at(m).iter().any(|&s| s != i && s != j && inside(&bodies[s].1, m))
+            });
+        if blocked {
+            return None;
         }
-    }
+        let class = if width < 2.0 * robot_radius {
+            Class::Closed
+        } else if width < open {
+            Class::Narrow
+        } else {
+            Class::Open
+        };
+        let at = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
+        Some(Passage { a: bodies[i].0, b: bodies[j].0, width_cm: width, at, class })
+    };
+    // Every pair with a wall, and the pairs of solids whose bounding boxes are less than
+    // `reach` apart: every closed and narrow passage is among them (a gap is at least the
+    // gap of the bounding boxes). The reach doubles until the narrowest open passage
+    // found is no wider than it, so that no pair farther apart can be narrower: exact,
+    // and near-linear in the shapes for an arena whose passages are local.
+    let diagonal = arena.width.hypot(arena.height);
+    let mut reach = open;
+    let mut passages = loop {
+        let mut pairs = index.pairs_within(reach);
+        for w in n_solids..bodies.len() {
+            pairs.extend((0..w).map(|i| (i, w)));
+        }
+        pairs.sort_unstable();
+        let found: Vec<Passage> = pairs.into_iter().filter_map(|(i, j)| passage(i, j)).collect();
+        let narrowest_open =
+            found.iter().filter(|p| p.class != Class::Closed).map(|p| p.width_cm).fold(f64::INFINITY, f64::min);
+        if narrowest_open <= reach || reach >= diagonal {
+            break found;
+        }
+        reach *= 2.0;
+    };
     passages.sort_by(|a, b| a.width_cm.total_cmp(&b.width_cm));
     let step = 0.5;
     let (nx, ny) = ((arena.width / step).floor() as usize, (arena.height / step).floor() as usize);
@@ -370,6 +468,69 @@ mod tests {
         Arena::parse(Path::new("t.toml"), &format!("size_cm = [120.0, 80.0]\n{body}"), 3.5).unwrap()
     }
 
+    /// Every pair of bodies, every solid tested for blocking: the check as it was before
+    /// the index, the reference the indexed one must equal.
+    fn brute_force(arena: &Arena, robot_radius: f64) -> (Vec<Passage>, Option<Passage>) {
+        let (bodies, n) = bodies(arena);
+        let open = open_min_cm(robot_radius);
+        let mut all = Vec::new();
+        for i in 0..bodies.len() {
+            for j in i + 1..bodies.len() {
+                let Some((p, q)) = closest(&bodies[i].1, &bodies[j].1, arena) else { continue };
+                let width = dist(p, q);
+                let blocked = width > 0.0
+                    && (1..20).any(|k| {
+                        let t = f64::from(k) / 20.0;
+                        let m = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+                        (0..n).any(|s| s != i && s != j && inside(&bodies[s].1, m))
+                    });
+                if blocked {
+                    continue;
+                }
+                let class = if width < 2.0 * robot_radius {
+                    Class::Closed
+                } else if width < open {
+                    Class::Narrow
+                } else {
+                    Class::Open
+                };
+                let at = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
+                all.push(Passage { a: bodies[i].0, b: bodies[j].0, width_cm: width, at, class });
+            }
+        }
+        all.sort_by(|a, b| a.width_cm.total_cmp(&b.width_cm));
+        let open_one = all.iter().find(|p| p.class != Class::Closed).copied();
+        (all.into_iter().filter(|p| p.class != Class::Open).collect(), open_one)
+    }
+
+    #[test]
+    fn the_indexed_check_equals_every_pair_checked() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for k in 0..150 {
+            let n = [2, 6, 15, 40, 90][k % 5];
+            let mut body = String::new();
+            for _ in 0..n {
+                if rng.random_bool(0.5) {
+                    let (w, h) = (rng.random_range(1.0..20.0), rng.random_range(1.0..20.0));
+                    let e = f64::hypot(w, h) / 2.0 + 0.1;
+                    let c = [rng.random_range(e..120.0 - e), rng.random_range(e..80.0 - e)];
+                    body += &bx(c, [w, h], rng.random_range(0.0..90.0));
+                } else {
+                    let r = rng.random_range(0.3..8.0);
+                    let c = [rng.random_range(r + 0.1..119.9 - r), rng.random_range(r + 0.1..79.9 - r)];
+                    body += &format!("[[cylinder]]\ncenter_cm = [{:?}, {:?}]\nradius_cm = {r:?}\n", c[0], c[1]);
+                }
+            }
+            let a = arena(&body);
+            let c = check(&a, 3.5);
+            let (closed_and_narrow, open) = brute_force(&a, 3.5);
+            let mine: Vec<Passage> = c.passages.iter().filter(|p| p.class != Class::Open).copied().collect();
+            assert_eq!(mine, closed_and_narrow, "arena {k}: closed and narrow passages");
+            assert_eq!(c.narrowest_open().copied(), open, "arena {k}: the narrowest open passage");
+        }
+    }
+
     fn bx(c: [f64; 2], s: [f64; 2], angle: f64) -> String {
         format!(
             "[[box]]\ncenter_cm = [{:?}, {:?}]\nsize_cm = [{:?}, {:?}]\nangle_deg = {angle:?}\n",
@@ -411,9 +572,13 @@ mod tests {
         let c = check(&arena(&text), 3.5);
         let wall = c.passages.iter().find(|p| p.a == Body::Cylinder(1) && p.b == Body::Wall(2)).unwrap();
         assert!((wall.width_cm - 9.0).abs() < 1e-9);
-        let boxed = c.passages.iter().find(|p| p.a == Body::Box(1) && p.b == Body::Cylinder(1)).unwrap();
+        // The box and the cylinder, 20.8 cm apart (wider than any passage the check needs
+        // to list here), measured by the same geometry.
+        let a = arena(&text);
+        let poly = Shape::Poly(a.solids[0].corners().unwrap());
+        let (p, q) = closest(&poly, &Shape::Disk([60.0, 14.0], 5.0), &a).unwrap();
         let expected = (15.0f64.powi(2) + 21.0f64.powi(2)).sqrt() - 5.0;
-        assert!((boxed.width_cm - expected).abs() < 1e-9, "{boxed}");
+        assert!((dist(p, q) - expected).abs() < 1e-9, "{p:?} {q:?}");
     }
 
     #[test]
