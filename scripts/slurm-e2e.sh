@@ -2,10 +2,13 @@
 # The Slurm recipe of docs/experiment.md, run for real: installs Debian's slurm-wlm and
 # munge, starts a one-node cluster on this machine, submits the recipe as an array of 4
 # tasks, merges the slices with `sfsl merge`, and checks that the merged output is byte
-# for byte what one machine's `--batch` writes. Needs root and apt-get (CI runs it when
-# it has both); it stops the daemons it started on exit.
+# for byte what one machine's `--batch` writes. Then the sweep recipe: a Sobol design
+# over the calibration space as an array of 4 slices (`sfsl sweep --cell-range`), merged
+# by a job that waits for the array, compared with the unsliced sweep, and a calibration
+# started from the merged sweep's best.toml. Needs root and apt-get (CI runs it when it
+# has both); it stops the daemons it started on exit.
 #
-#   bash scripts/slurm-e2e.sh            # 40 runs in 4 slices of 10
+#   bash scripts/slurm-e2e.sh            # 40 runs in 4 slices of 10; a 24-point design
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -28,7 +31,10 @@ if ! command -v slurmctld >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1
 fi
 
 cargo build --release --quiet
-BIN=$ROOT/target/release/sfsl
+# shellcheck source=scripts/target-dir.sh
+. "$ROOT/scripts/target-dir.sh"
+BIN=$(sfsl_target_dir)/release/sfsl
+[ -x "$BIN" ] || { echo "slurm-e2e: no binary at $BIN"; exit 1; }
 
 WORK=$(mktemp -d /tmp/sfsl-slurm.XXXXXX)
 chmod 755 "$WORK"
@@ -138,4 +144,48 @@ if ! diff -r "$WORK/merged" "$WORK/whole" >"$WORK/diff.txt" || ! cmp -s "$WORK/m
 fi
 files=$(find "$WORK/merged" -type f | wc -l)
 echo "slurm-e2e: ok: $TASKS Slurm tasks merged are byte-identical to one machine's $RUNS runs ($files files and the table), in $((SECONDS - T0)) s"
+
+# The sweep recipe of docs/experiment.md: a design over the calibration space, sliced.
+CELLS=24
+SPER=$(((CELLS + TASKS - 1) / TASKS))
+SWEEP="sweep --space configs/calibration-space.toml --design $CELLS --methods fsl --runs 3"
+# shellcheck disable=SC2086
+"$BIN" $SWEEP --out "$WORK/sweep-whole" >"$WORK/sweep-whole.txt" 2>"$WORK/sweep-whole.err"
+cat >"$WORK/sweep-array.sh" <<EOF
+#!/bin/bash
+#SBATCH --array=0-$((TASKS - 1)) --cpus-per-task=1 --time=00:10:00
+#SBATCH --output=$WORK/sweep-task-%a.log
+A=\$((SLURM_ARRAY_TASK_ID * $SPER)); B=\$((A + $SPER))
+cd $ROOT
+RAYON_NUM_THREADS=\$SLURM_CPUS_PER_TASK \\
+  $BIN $SWEEP --cell-range \$A..\$B --out $WORK/sweep-slices/\$SLURM_ARRAY_TASK_ID
+EOF
+cat >"$WORK/sweep-merge.sh" <<EOF
+#!/bin/bash
+#SBATCH --output=$WORK/sweep-merge.log
+cd $ROOT
+$BIN merge $WORK/sweep-slices/* --out $WORK/sweep-merged >$WORK/sweep-merged.txt
+$BIN calibrate --space configs/calibration-space.toml --config $WORK/sweep-merged/best.toml \\
+  --budget 4 --runs 2 --noise-blocks 2 --finalists 1 --final-factor 1 --out $WORK/calibration
+EOF
+mkdir -p "$WORK/sweep-slices"
+ARRAY=$(sbatch --parsable --export=ALL "$WORK/sweep-array.sh")
+if ! sbatch --wait --dependency=afterok:"$ARRAY" --export=ALL "$WORK/sweep-merge.sh" >"$WORK/sbatch-merge.out"; then
+  echo "slurm-e2e: the sweep's merge and calibration job failed"
+  cat "$WORK"/sweep-task-*.log "$WORK/sweep-merge.log" 2>/dev/null
+  exit 1
+fi
+if ! diff -r "$WORK/sweep-merged" "$WORK/sweep-whole" >"$WORK/sweep-diff.txt" \
+  || ! cmp -s "$WORK/sweep-merged.txt" "$WORK/sweep-whole.txt"; then
+  echo "slurm-e2e: FAILED: the merged sweep slices differ from the unsliced sweep"
+  head -40 "$WORK/sweep-diff.txt"
+  diff "$WORK/sweep-merged.txt" "$WORK/sweep-whole.txt" | head -20
+  exit 1
+fi
+if [ ! -s "$WORK/calibration/paper-fsl.toml" ]; then
+  echo "slurm-e2e: the calibration from the sweep's best.toml wrote nothing"
+  cat "$WORK/sweep-merge.log"
+  exit 1
+fi
+echo "slurm-e2e: ok: a design of $CELLS points in $TASKS Slurm tasks merged is byte-identical to the unsliced sweep (and its table); a calibration from its best.toml ran after the merge, in $((SECONDS - T0)) s"
 rm -rf "$WORK"

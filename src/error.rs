@@ -16,7 +16,7 @@ pub enum Error {
     #[error(transparent)]
     Input(#[from] InputError),
     /// An output that could not be written (or a directory that could not be made).
-    #[error("{}: cannot {what}: {source}", path.display())]
+    #[error("{}: cannot {what}: {source}", path_label(path))]
     Io {
         /// The output.
         path: PathBuf,
@@ -91,7 +91,7 @@ pub struct InputError {
 
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}", self.path.display())?;
+        write!(f, "{}", path_label(&self.path))?;
         if let Some(line) = self.line {
             write!(f, ":{line}")?;
             if let Some(col) = self.column {
@@ -181,5 +181,47 @@ mod tests {
     fn display_names_file_line_and_column() {
         let e = InputError::at_offset(Path::new("a.toml"), "x\ny = ", 4, "bad");
         assert_eq!(e.to_string(), "a.toml:2:3: bad");
+    }
+}
+
+/// Text with its control characters escaped (`\u{1b}`, `\n`), so that no raw ESC or
+/// newline from a name or path reaches a terminal, a table or an SVG.
+pub fn printable(s: &str) -> String {
+    s.chars().flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<char>>() } else { vec![c] }).collect()
+}
+
+/// A path as messages, tables and reports show it ([`printable`]).
+pub fn path_label(p: impl AsRef<Path>) -> String {
+    printable(&p.as_ref().display().to_string())
+}
+
+/// The most characters of a user's value an error message quotes.
+pub const SHOWN_CHARS: usize = 60;
+
+/// A user's value as a message quotes it: control characters escaped (so no raw ESC
+/// reaches a terminal) and cut after [`SHOWN_CHARS`] characters with the length said, so
+/// a 10 MB field makes a one-line message.
+pub fn shown(s: &str) -> String {
+    let n = s.chars().count();
+    let mut out: String = s
+        .chars()
+        .take(SHOWN_CHARS)
+        .flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<char>>() } else { vec![c] })
+        .collect();
+    if n > SHOWN_CHARS {
+        out.push_str(&format!("... ({n} characters)"));
+    }
+    out
+}
+
+#[cfg(test)]
+mod shown_tests {
+    #[test]
+    fn a_value_is_quoted_short_and_without_control_characters() {
+        assert_eq!(super::shown("12.5"), "12.5");
+        assert_eq!(super::shown("a\u{1b}[2Jb\n"), "a\\u{1b}[2Jb\\n");
+        let long = "9".repeat(10_000_000);
+        let s = super::shown(&long);
+        assert!(s.len() < 100 && s.ends_with("... (10000000 characters)"), "{s}");
     }
 }

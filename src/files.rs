@@ -76,16 +76,35 @@ pub fn check_file_target(path: &Path) -> Result<(), Error> {
 }
 
 /// Checks a directory that is to be written, before any work: an existing file there is
-/// an error (status 1).
+/// an error (status 1); inside it (and its `controllers/`), an entry that is not a
+/// regular file or a directory (a FIFO, a socket, a device, a symbolic link) is bad input
+/// (status 2): the files of an output directory are the program's own, and writing into
+/// a FIFO planted there would block.
 pub fn check_dir_target(dir: &Path) -> Result<(), Error> {
     match std::fs::metadata(dir) {
-        Ok(m) if !m.is_dir() => Err(Error::io(
-            dir,
-            "create",
-            std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a directory"),
-        )),
-        _ => Ok(()),
+        Ok(m) if !m.is_dir() => {
+            return Err(Error::io(
+                dir,
+                "create",
+                std::io::Error::new(std::io::ErrorKind::AlreadyExists, "exists and is not a directory"),
+            ));
+        }
+        Ok(_) => {}
+        Err(_) => return Ok(()),
     }
+    for d in [dir.to_path_buf(), dir.join("controllers")] {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let Ok(kind) = e.file_type() else { continue };
+            if !kind.is_file() && !kind.is_dir() {
+                return Err(InputError::invalid(
+                    &e.path(),
+                    "is not a regular file: an output directory holds only the files sfsl writes (remove it, or choose another --out)",
+                )
+                .into());
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Writes `bytes` to `path`: through an exclusive temporary file and a rename, or in place
@@ -135,4 +154,163 @@ pub fn temp_beside(path: &Path) -> Result<tempfile::NamedTempFile, Error> {
         .suffix(TMP_SUFFIX)
         .tempfile_in(&dir)
         .map_err(|e| Error::io(path, "create a temporary file beside", e))
+}
+
+/// What a path on the command line is to a command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// A file or directory read.
+    Input,
+    /// A file written.
+    OutFile,
+    /// A directory written (sfsl owns the files it writes there).
+    OutDir,
+}
+
+/// One path of a command: its flag (for the message), the path and its role.
+#[derive(Debug, Clone, Copy)]
+pub struct IoPath<'a> {
+    /// The flag that named it (`--out`, `--controller`).
+    pub flag: &'static str,
+    /// The path as given.
+    pub path: &'a Path,
+    /// Read or written.
+    pub role: Role,
+}
+
+/// Where a path leads: itself when it exists (links followed), else its existing parent's
+/// canonical form joined with its name.
+fn resolved(p: &Path) -> PathBuf {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return c;
+    }
+    let parent = p.parent().filter(|q| !q.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    match (std::fs::canonicalize(parent), p.file_name()) {
+        (Ok(c), Some(name)) => c.join(name),
+        _ => p.to_path_buf(),
+    }
+}
+
+/// Whether two existing paths are one file (the same device and inode, links followed),
+/// from their metadata alone: nothing is opened, so a FIFO never blocks the check.
+#[cfg(unix)]
+fn same_inode(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (std::fs::metadata(a), std::fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_inode(_: &Path, _: &Path) -> bool {
+    false
+}
+
+/// Refuses, before any work, a command whose outputs clash with its inputs or with each
+/// other: an output file that is an input (the same file, through links too: the same
+/// device and inode), two outputs that are one path, an output file inside an output
+/// directory (which sfsl owns and may rewrite), and an output directory that is an input.
+pub fn check_io(paths: &[IoPath]) -> Result<(), InputError> {
+    let clash = |o: &IoPath, i: &IoPath, why: &str| {
+        InputError::invalid(o.path, format!("{} {why} {} {}", o.flag, i.flag, i.path.display()))
+    };
+    for (k, o) in paths.iter().enumerate() {
+        if o.role == Role::Input {
+            continue;
+        }
+        for (j, i) in paths.iter().enumerate() {
+            if j == k {
+                continue;
+            }
+            let same = same_inode(o.path, i.path) || resolved(o.path) == resolved(i.path);
+            match (o.role, i.role) {
+                (_, Role::Input) if same => {
+                    return Err(clash(o, i, "would overwrite an input: it is the same file as"));
+                }
+                (_, Role::OutFile | Role::OutDir) if same && j < k => {
+                    return Err(clash(o, i, "is the same path as"));
+                }
+                (Role::OutFile, Role::OutDir) if resolved(o.path).parent() == Some(resolved(i.path).as_path()) => {
+                    return Err(clash(o, i, "is inside the output directory of"));
+                }
+                _ => {}
+            }
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod io_tests {
+    use super::*;
+
+    #[test]
+    fn outputs_that_clash_with_inputs_or_each_other_are_refused() {
+        let t = tempfile::tempdir().unwrap();
+        let c = t.path().join("c.toml");
+        std::fs::write(&c, "x").unwrap();
+        let hard = t.path().join("hard.toml");
+        std::fs::hard_link(&c, &hard).unwrap();
+        let soft = t.path().join("soft.toml");
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(&c, &soft).unwrap();
+        let io = |flag, path, role| IoPath { flag, path, role };
+        let input = io("--controller", &c, Role::Input);
+        for out in [&c, &hard, &soft] {
+            let e = check_io(&[input, io("--out", out, Role::OutFile)]).unwrap_err();
+            assert!(e.message.contains("would overwrite an input"), "{e}");
+        }
+        let dir = t.path().join("out");
+        let json = dir.join("results.json");
+        let e = check_io(&[io("--json", &json, Role::OutFile), io("--out", &dir, Role::OutDir)]).unwrap_err();
+        assert!(e.message.contains("inside the output directory"), "{e}");
+        let e = check_io(&[io("--json", &dir, Role::OutFile), io("--out", &dir, Role::OutDir)]).unwrap_err();
+        assert!(e.message.contains("is the same path as"), "{e}");
+        let e = check_io(&[io("DIR", &dir, Role::Input), io("--out", &dir, Role::OutDir)]).unwrap_err();
+        assert!(e.message.contains("would overwrite an input"), "{e}");
+        // Different files are fine, existing or not.
+        let other = t.path().join("other.c");
+        check_io(&[input, io("--out", &other, Role::OutFile)]).unwrap();
+        check_io(&[io("--json", &t.path().join("r.json"), Role::OutFile), io("--out", &dir, Role::OutDir)]).unwrap();
+    }
+}
+
+/// An output directory held by this process (an advisory lock on the directory itself,
+/// released when dropped).
+#[derive(Debug)]
+pub struct DirLock {
+    _dir: std::fs::File,
+    /// The directory, when this lock made it: left empty (the command failed before
+    /// writing), it is removed again, so a refused command leaves nothing behind.
+    made: Option<PathBuf>,
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        if let Some(d) = &self.made {
+            // remove_dir removes only an empty directory.
+            let _ = std::fs::remove_dir(d);
+        }
+    }
+}
+
+/// Takes `dir` (made if missing) for writing: a second sfsl writing the same directory
+/// fails at once with a message (status 2) instead of interleaving its files with the
+/// first's. The lock is the operating system's advisory lock (`flock`) on the directory
+/// itself (no file is added to it), released at exit whatever the exit.
+pub fn lock_dir(dir: &Path) -> Result<DirLock, Error> {
+    check_dir_target(dir)?;
+    let made = (!dir.exists()).then(|| dir.to_path_buf());
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create", e))?;
+    let file = std::fs::File::open(dir).map_err(|e| Error::io(dir, "open", e))?;
+    match file.try_lock() {
+        Ok(()) => Ok(DirLock { _dir: file, made }),
+        Err(std::fs::TryLockError::WouldBlock) => Err(InputError::invalid(
+            dir,
+            "another sfsl is writing this directory now; wait for it to finish or choose another output directory",
+        )
+        .into()),
+        Err(std::fs::TryLockError::Error(e)) => Err(Error::io(dir, "lock", e)),
+    }
 }

@@ -12,6 +12,8 @@
 use clap::{Args, Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::PathBuf;
+
+use sfsl::files::{IoPath, Role};
 use std::process::ExitCode;
 use std::time::Instant;
 
@@ -19,8 +21,8 @@ use sfsl::agent::{Method, parse_list};
 use sfsl::error::Error;
 use sfsl::error::ValueError;
 use sfsl::experiment::{self as setup, Inputs, Sources};
+use sfsl::experiment::{CellRun, Param, SweepSpec, parse_param, run_sweep};
 use sfsl::experiment::{Keep, SaveControllers, SavedController, run_batch};
-use sfsl::experiment::{Param, SweepSpec, parse_param, run_sweep};
 use sfsl::report::ReportError;
 use sfsl::report::{self, Report, TestReport, controller_files, write_json, write_report_dir};
 use sfsl::sim::Arena;
@@ -158,27 +160,26 @@ impl ExpArgs {
     }
 }
 
-fn parse_range(s: &str) -> Result<(u32, u32), ValueError> {
-    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B, e.g. 0..10"))?;
-    let a: u32 = a.trim().parse().map_err(|_| format!("`{a}` is not a run index"))?;
-    let b: u32 = b.trim().parse().map_err(|_| format!("`{b}` is not a run index"))?;
+/// `A..B` (end excluded, not empty) of `what`s, at most `most` of them.
+fn parse_span(s: &str, what: &str, example: &str, most: u32) -> Result<(u32, u32), ValueError> {
+    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B, e.g. {example}"))?;
+    let a: u32 = a.trim().parse().map_err(|_| format!("`{a}` is not a {what} index"))?;
+    let b: u32 = b.trim().parse().map_err(|_| format!("`{b}` is not a {what} index"))?;
     if b <= a {
         return Err(format!("`{s}`: the range is empty").into());
     }
-    if b - a > 100_000 {
-        return Err(format!("`{s}`: at most 100000 runs").into());
+    if b - a > most {
+        return Err(format!("`{s}`: at most {most} {what}s").into());
     }
     Ok((a, b))
 }
 
+fn parse_range(s: &str) -> Result<(u32, u32), ValueError> {
+    parse_span(s, "run", "0..10", 100_000)
+}
+
 fn parse_cell_range(s: &str) -> Result<(u32, u32), ValueError> {
-    let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B, e.g. 0..4"))?;
-    let a: u32 = a.trim().parse().map_err(|_| format!("`{a}` is not a cell index"))?;
-    let b: u32 = b.trim().parse().map_err(|_| format!("`{b}` is not a cell index"))?;
-    if b <= a {
-        return Err(format!("`{s}`: the range is empty").into());
-    }
-    Ok((a, b))
+    parse_span(s, "cell", "0..4", u32::MAX)
 }
 
 /// A comma-separated list of methods, as one flag value.
@@ -320,7 +321,7 @@ enum Cmd {
     Sweep {
         /// NAME=V1,V2,... (repeat for a grid): a configuration key, a short name
         /// (temperature, alpha0, gamma, tau, b, k, near_full, seek_max_turn, scaled_k) or demos.
-        #[arg(long = "param", value_name = "NAME=VALUES", required = true, value_parser = parse_param)]
+        #[arg(long = "param", value_name = "NAME=VALUES", required_unless_present = "design", value_parser = parse_param)]
         params: Vec<Param>,
         #[command(flatten)]
         exp: ExpArgs,
@@ -334,6 +335,15 @@ enum Cmd {
         /// varying slowest); `sfsl merge` joins the slices' directories.
         #[arg(long, value_name = "A..B", value_parser = parse_cell_range)]
         cell_range: Option<(u32, u32)>,
+        /// A calibration space: with --design, its keys are swept; either way the cell
+        /// nearest its target (by the calibration's objective on FSL's means) is named
+        /// and written to DIR/best.toml.
+        #[arg(long, value_name = "FILE")]
+        space: Option<PathBuf>,
+        /// N points of a scrambled Sobol design over --space's keys instead of a grid
+        /// (seeded by --seed), e.g. a calibration's first look, sliced over a cluster.
+        #[arg(long, value_name = "N", requires = "space", conflicts_with = "params", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+        design: Option<u32>,
     },
     /// Search the model's open choices to bring FSL's row to the paper's (FSL only).
     Calibrate {
@@ -526,7 +536,87 @@ fn note(text: &str) {
     let _ = writeln!(std::io::stderr(), "{text}");
 }
 
+fn io<'a>(flag: &'static str, path: &'a std::path::Path, role: Role) -> IoPath<'a> {
+    IoPath { flag, path, role }
+}
+
+fn inputs<'a>(flag: &'static str, paths: impl IntoIterator<Item = &'a PathBuf>) -> Vec<IoPath<'a>> {
+    paths.into_iter().map(|p| io(flag, p, Role::Input)).collect()
+}
+
+/// The inputs of an experiment.
+fn exp_io(e: &ExpArgs) -> Vec<IoPath<'_>> {
+    let mut v = vec![io("--arena", &e.arena, Role::Input)];
+    v.extend(inputs("--test-arena", &e.test_arena));
+    v.extend(inputs("--demos", &e.demos));
+    v.extend(inputs("--config", &e.common.config));
+    v
+}
+
+/// Every path of the command line with its role, for [`sfsl::files::check_io`].
+fn io_paths(cli: &Cli) -> Vec<IoPath<'_>> {
+    let mut v = Vec::new();
+    match &cli.cmd {
+        None => {
+            v.extend(exp_io(&cli.batch.exp));
+            v.extend(cli.batch.json.iter().map(|p| io("--json", p, Role::OutFile)));
+            v.extend(cli.batch.out.iter().map(|p| io("--out", p, Role::OutDir)));
+        }
+        Some(Cmd::Demo { arena, out, common, .. }) => {
+            v.push(io("--arena", arena, Role::Input));
+            v.extend(inputs("--config", &common.config));
+            v.push(io("--out", out, Role::OutFile));
+        }
+        Some(Cmd::Merge { dirs, out }) => {
+            v.extend(inputs("DIR", dirs));
+            v.push(io("--out", out, Role::OutDir));
+        }
+        Some(Cmd::Sweep { exp, out, space, .. }) => {
+            v.extend(exp_io(exp));
+            v.extend(inputs("--space", space));
+            v.extend(out.iter().map(|p| io("--out", p, Role::OutDir)));
+        }
+        Some(Cmd::Calibrate { space, arena, test_arena, out, common, .. }) => {
+            v.extend([io("--space", space, Role::Input), io("--arena", arena, Role::Input)]);
+            v.extend(inputs("--test-arena", test_arena));
+            v.extend(inputs("--config", &common.config));
+            v.push(io("--out", out, Role::OutDir));
+        }
+        Some(Cmd::Sensitivity { space, arena, test_arena, out, common, .. }) => {
+            v.extend([io("--space", space, Role::Input), io("--arena", arena, Role::Input)]);
+            v.extend(inputs("--test-arena", test_arena));
+            v.extend(inputs("--config", &common.config));
+            v.extend(out.iter().map(|p| io("--out", p, Role::OutDir)));
+        }
+        Some(Cmd::Test { controller, test_arena, json, common, .. }) => {
+            v.push(io("--controller", controller, Role::Input));
+            v.extend(inputs("--test-arena", test_arena));
+            v.extend(inputs("--config", &common.config));
+            v.extend(json.iter().map(|p| io("--json", p, Role::OutFile)));
+        }
+        Some(Cmd::Export { controller, arena, out, .. }) => {
+            v.extend(inputs("--controller", controller));
+            v.extend(inputs("--arena", arena));
+            v.push(io("--out", out, Role::OutFile));
+        }
+        // Teleop appends to its --out on purpose; the rest write nothing named by a path.
+        Some(Cmd::Teleop { .. } | Cmd::Train { .. } | Cmd::Diff { .. } | Cmd::Arena { .. } | Cmd::Bench { .. }) => {}
+    }
+    v
+}
+
 fn run(cli: Cli) -> Result<(), CliError> {
+    if let Err(why) = sfsl::experiment::source_date_epoch() {
+        note(&format!("warning: {why}"));
+    }
+    let paths = io_paths(&cli);
+    sfsl::files::check_io(&paths).map_err(Error::from)?;
+    // Every output directory is held until the command ends.
+    let _locks = paths
+        .iter()
+        .filter(|p| p.role == Role::OutDir)
+        .map(|p| sfsl::files::lock_dir(p.path))
+        .collect::<Result<Vec<_>, Error>>()?;
     match cli.cmd {
         Some(Cmd::Demo { arena, samples, seed, out: path, force, common }) => {
             sfsl::files::check_file_target(&path)?;
@@ -649,14 +739,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
         Some(Cmd::Diff { a, b }) => {
             let (ca, cb) = (SavedController::load(&a)?, SavedController::load(&b)?);
-            out(&report::diff((&a.display().to_string(), &ca), (&b.display().to_string(), &cb)))
+            out(&report::diff((&sfsl::error::path_label(&a), &ca), (&sfsl::error::path_label(&b), &cb)))
         }
         Some(Cmd::Export { controller, arena, format, out: path, webots_controller }) => {
             export(controller.as_deref(), arena.as_deref(), format, &path, &webots_controller)
         }
         Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
         Some(Cmd::Arena { cmd: ArenaCmd::Check { arenas, common } }) => arena_check(&arenas, &common),
-        Some(Cmd::Sweep { params, exp, runs, out: dest, cell_range }) => {
+        Some(Cmd::Sweep { params, exp, runs, out: dest, cell_range, space, design }) => {
             if let Some(d) = &dest {
                 sfsl::files::check_dir_target(d)?;
             }
@@ -666,7 +756,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 note(&w);
             }
             let range = cell_range.map(|(a, b)| (a as usize, b as usize));
-            sweep(&inputs, &params, &methods, exp.seed, runs, dest, range)
+            let space = space.map(|p| sfsl::experiment::Space::load(&p)).transpose()?;
+            let s = SweepArgs { params, methods, seed: exp.seed, runs, dest, cell_range: range, space, design };
+            sweep(&inputs, s)
         }
         None if cli.batch.batch => batch(cli.batch),
         None => {
@@ -767,7 +859,7 @@ fn test(
     let tests = setup::load_tests(&paths, &cfg, true)?;
     let first = seed.unwrap_or(saved.seed);
     let seeds: Vec<u64> = (0..runs).map(|i| sfsl::experiment::run_seed(first, i)).collect();
-    let rep = TestReport::of(&path.display().to_string(), &saved, &tests, &cfg, &seeds);
+    let rep = TestReport::of(&sfsl::error::path_label(path), &saved, &tests, &cfg, &seeds);
     if let Some(p) = json {
         write_json(p, &rep)?;
     }
@@ -779,7 +871,7 @@ fn test(
 fn arena_check(paths: &[PathBuf], common: &Common) -> Result<(), CliError> {
     let cfg = setup::load_config(common.config.as_deref(), common.no_noise)?;
     let arenas = paths.iter().map(|p| setup::load_arena(p, &cfg)).collect::<Result<Vec<_>, _>>()?;
-    let labels: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
+    let labels: Vec<String> = paths.iter().map(sfsl::error::path_label).collect();
     let (text, failed) = report::arena_check(&labels, &arenas, cfg.robot.radius_cm);
     out(&text)?;
     if failed.is_empty() { Ok(()) } else { Err(CliError::Finding(format!("narrow passages in {}", failed.join(", ")))) }
@@ -797,7 +889,7 @@ fn export(
     let text = match (format, controller, arena) {
         (ExportFormat::C, Some(c), _) => {
             let saved = SavedController::load(c)?;
-            sfsl::export::c::source(&saved, &c.display().to_string())
+            sfsl::export::c::source(&saved, &sfsl::error::path_label(c))
         }
         (ExportFormat::Wbt, _, Some(a)) => {
             let cfg = sfsl::config::Config::default();
@@ -828,7 +920,8 @@ fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), CliError> {
     if dirs.first().is_some_and(|d| d.join("sweep.json").exists() && !d.join("results.json").exists()) {
         let s = report::merge_sweeps(dirs, dest)?;
         note(&format!("merged {} sweep slices ({} cells) in {}", dirs.len(), s.cells.len(), dest.display()));
-        return out(&report::sweep_table(&s.params(), &s.cells, s.runs));
+        out(&report::sweep_table(&s.params(), &s.cells, s.runs))?;
+        return out(&report::best_cell(&s)?.map_or(String::new(), |(line, _)| line));
     }
     let (report, files) = report::merge_into(dirs, dest)?;
     note(&format!(
@@ -841,32 +934,81 @@ fn merge(dirs: &[PathBuf], dest: &std::path::Path) -> Result<(), CliError> {
     out(&report::table(&report))
 }
 
-fn sweep(
-    inputs: &Inputs,
-    params: &[Param],
-    methods: &[Method],
+/// What `sfsl sweep` runs.
+struct SweepArgs {
+    params: Vec<Param>,
+    methods: Vec<Method>,
     seed: u64,
     runs: u32,
     dest: Option<PathBuf>,
     cell_range: Option<(usize, usize)>,
-) -> Result<(), CliError> {
-    let spec = SweepSpec { inputs, params, methods, seed, runs, cell_range };
+    space: Option<sfsl::experiment::Space>,
+    design: Option<u32>,
+}
+
+fn sweep(inputs: &Inputs, a: SweepArgs) -> Result<(), CliError> {
+    let (params, design) = match (&a.space, a.design) {
+        (Some(space), Some(n)) => {
+            let params: Vec<Param> = space
+                .params
+                .iter()
+                .map(|p| Param { name: p.key.clone(), key: p.key.clone(), values: Vec::new() })
+                .collect();
+            let cells = space.design(n, a.seed);
+            (params, Some(cells))
+        }
+        _ => (a.params.clone(), None),
+    };
+    let methods = &a.methods;
+    let spec = SweepSpec {
+        inputs,
+        params: &params,
+        methods,
+        seed: a.seed,
+        runs: a.runs,
+        cell_range: a.cell_range,
+        design: design.clone(),
+    };
     let t = Instant::now();
-    let cells = cell_range.map_or(spec.cells().len(), |(a, b)| b.saturating_sub(a));
-    let pb = progress_bar((cells * methods.len()) as u64 * u64::from(runs), "sweep");
+    let (cells, cannot) = spec.to_run()?;
+    if cannot > 0 {
+        note(&format!(
+            "{cannot} of the {} design points here not run (rows of -): no start and goal fit the arena with their clearance and distance",
+            cells + cannot
+        ));
+    }
+    let pb = progress_bar((cells * methods.len()) as u64 * u64::from(a.runs), "sweep");
     let mut grid = Vec::new();
-    run_sweep(&spec, &|| pb.inc(1), &mut |values, exp, b| {
-        grid.push(report::SweepCell::new(values, exp, b, &inputs.labels));
+    run_sweep(&spec, &|| pb.inc(1), &mut |values, run| {
+        grid.push(match run {
+            CellRun::Ran(exp, b) => report::SweepCell::new(values, exp, b, &inputs.labels),
+            CellRun::CannotStart => report::SweepCell::cannot_start(values, methods),
+        });
     })?;
     pb.finish_and_clear();
-    let table = report::sweep_table(params, &grid, runs);
-    if let Some(dir) = dest {
-        let file = report::SweepFile::new(params, methods, runs, seed, cell_range.map_or(0, |r| r.0), grid);
-        report::write_sweep_dir(&dir, &file)?;
-        note(&format!("wrote sweep.md, sweep.json and heat maps in {}", dir.display()));
+    let table = report::sweep_table(&params, &grid, a.runs);
+    let mut file = report::SweepFile::new(
+        &params,
+        methods,
+        a.runs,
+        a.seed,
+        a.cell_range.map_or(0, |r| r.0),
+        grid,
+        inputs.cfg.clone(),
+    );
+    if let Some(d) = &design {
+        file.grid_cells = d.len();
+        file.design = Some(format!("sobol {} seed {}", d.len(), a.seed));
+    }
+    file.space = a.space.clone();
+    let best = report::best_cell(&file)?.map_or(String::new(), |(line, _)| line);
+    if let Some(dir) = &a.dest {
+        let files = report::write_sweep_dir(dir, &file)?;
+        note(&format!("wrote {} in {}", report::listing(&files), dir.display()));
     }
     out(&table)?;
-    note(&format!("{cells} cells x {} methods x {runs} runs in {:.2} s", methods.len(), t.elapsed().as_secs_f64()));
+    out(&best)?;
+    note(&format!("{cells} cells x {} methods x {} runs in {:.2} s", methods.len(), a.runs, t.elapsed().as_secs_f64()));
     Ok(())
 }
 
@@ -911,7 +1053,7 @@ fn calibrate(a: &CalibrateArgs, src: &Sources, dir: &std::path::Path, resume: bo
     spec.check()?;
     let state_path = dir.join(report::CALIBRATION_STATE);
     let saved: Option<CalibrationState> = if resume {
-        let text = sfsl::files::read_text_with_limit(&state_path, 1 << 30)?;
+        let text = sfsl::files::read_text_with_limit(&state_path, report::MAX_RESULTS_BYTES)?;
         Some(serde_json::from_str(&text).map_err(|e| {
             sfsl::error::InputError::at_line(&state_path, e.line(), format!("not a calibration state: {e}"))
         })?)

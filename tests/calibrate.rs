@@ -7,7 +7,7 @@ use std::process::Stdio;
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{bin, run};
+use common::{bin, files, run};
 
 const ARGS: [&str; 12] = [
     "calibrate",
@@ -28,16 +28,6 @@ fn args(out: &Path) -> Vec<String> {
     let mut a: Vec<String> = ARGS.iter().map(|s| s.to_string()).collect();
     a.extend(["2".to_string(), "--out".to_string(), out.display().to_string()]);
     a
-}
-
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap())
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
-        .collect();
-    v.sort();
-    v
 }
 
 fn evaluations(dir: &Path) -> usize {

@@ -7,29 +7,7 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{bin, run};
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
-
-/// Asserts status `code`, no panic, and a message naming `what`.
-fn refused(o: &Output, code: i32, what: &str) {
-    let e = stderr(o);
-    assert_eq!(o.status.code(), Some(code), "{e}");
-    assert!(!e.contains("panicked"), "{e}");
-    assert!(e.contains(what), "expected {what:?} in: {e}");
-}
+use common::{bin, refused, run, s, stderr, write};
 
 /// A test arena with one route, named `name`.
 fn test_arena(dir: &Path, file: &str, name: &str, box_angle: f64) -> PathBuf {

@@ -138,3 +138,37 @@ fn same_command_same_bytes_on_one_and_two_threads() {
     assert_eq!(outs[0], outs[1]);
     assert_eq!(outs[1], outs[2]);
 }
+
+/// `--routes`: per test route, its straight line, how many runs reached it, the path of
+/// the robot's centre and the encoder distance with the turns' share, in aligned columns
+/// whatever the arenas' names.
+#[test]
+fn routes_table_measures_each_route() {
+    let o = sfsl(
+        &["--batch", "--runs", "3", "--methods", "fsl", "--routes", "--test-arena", "arenas/paper-length/test-1.toml"],
+        "2",
+    );
+    let text = String::from_utf8_lossy(&o.stdout);
+    let lines: Vec<&str> = text.lines().skip_while(|l| !l.starts_with("Test routes")).skip(1).collect();
+    let head = lines[0];
+    assert!(head.starts_with("method") && head.contains("straight cm"), "{text}");
+    let rows: Vec<Vec<&str>> =
+        lines[1..].iter().filter(|l| l.starts_with("FSL")).map(|l| l.split_whitespace().collect()).collect();
+    assert_eq!(rows.len(), 2, "{text}");
+    for (k, r) in rows.iter().enumerate() {
+        // method arena route straight reached path encoder turns
+        assert_eq!(r[1], "paper-test-1");
+        assert_eq!(r[2], (k + 1).to_string());
+        let num = |i: usize| r[i].parse::<f64>().unwrap();
+        assert!((65.0..75.0).contains(&num(3)), "a paper-length route: {r:?}");
+        assert!(r[4].ends_with("/3"), "{r:?}");
+        if r[4] != "0/3" {
+            // The path ends within the goal's 5 cm; the encoders count the path and the turns.
+            assert!(num(5) >= num(3) - 5.0, "{r:?}");
+            assert!(num(6) >= num(5) - 0.5 && num(7) > 0.0 && num(7) < num(6), "{r:?}");
+        }
+        // Columns line up with the header's.
+        let line = lines[1 + k];
+        assert_eq!(line.find("paper-test-1"), head.find("arena"), "{text}");
+    }
+}

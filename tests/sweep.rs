@@ -4,7 +4,7 @@
 use std::path::Path;
 
 mod common;
-use common::run;
+use common::{files, run};
 
 fn sweep(out: &Path, range: Option<&str>) {
     let mut a = vec![
@@ -24,16 +24,6 @@ fn sweep(out: &Path, range: Option<&str>) {
     a.extend(["--out", out.to_str().unwrap()]);
     let o = run(&a);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-fn files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut v: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap())
-        .map(|e| (e.file_name().to_string_lossy().into_owned(), std::fs::read(e.path()).unwrap()))
-        .collect();
-    v.sort();
-    v
 }
 
 #[test]
@@ -70,4 +60,120 @@ fn sliced_and_merged_is_the_whole_sweep() {
     let o = run(&["sweep", "--param", "alpha0=0.2,0.8", "--cell-range", "1..5", "--runs", "1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--cell-range: 1..5 is not within the grid's 2 cells"));
+}
+
+/// A Sobol design over a calibration space, run whole and in two slices: the merge is
+/// the whole design's directory, the points that cannot start an episode are rows of `-`
+/// (counted, and indexed like the others, so slices are the design's), and the cell
+/// nearest the space's target is `best.toml`, a configuration `sfsl calibrate --config`
+/// starts from.
+#[test]
+fn a_design_over_a_space_slices_merges_and_names_its_best_cell() {
+    let t = tempfile::tempdir().unwrap();
+    let d = |n: &str| t.path().join(n).display().to_string();
+    let design = |out: &str, range: Option<&str>| {
+        let mut a = vec![
+            "sweep",
+            "--space",
+            "configs/calibration-space.toml",
+            "--design",
+            "8",
+            "--methods",
+            "fsl",
+            "--runs",
+            "2",
+        ];
+        if let Some(r) = range {
+            a.extend(["--cell-range", r]);
+        }
+        a.extend(["--out", out]);
+        let o = run(&a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (stdout, stderr) = design(&d("whole"), None);
+    // Two points of this design ask for more start-to-goal room than the arena has.
+    assert!(stderr.contains("2 of the 8 design points here not run"), "{stderr}");
+    let rows: Vec<&str> =
+        stdout.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| fsl.temperature")).collect();
+    assert_eq!(rows.len(), 8, "{stdout}");
+    assert_eq!(rows.iter().filter(|r| r.ends_with("| - | - | - | - |")).count(), 2, "{stdout}");
+    assert!(stdout.contains("nearest the space's target: cell "), "{stdout}");
+    design(&d("a"), Some("0..3"));
+    design(&d("b"), Some("3..8"));
+    let o = run(&["merge", &d("b"), &d("a"), "--out", &d("m")]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(files(&t.path().join("m")) == files(&t.path().join("whole")), "the merged design differs");
+    // best.toml holds the nearest cell's values and is a configuration calibrate starts from.
+    let best = std::fs::read_to_string(t.path().join("whole/best.toml")).unwrap();
+    let line = stdout.lines().find(|l| l.starts_with("nearest")).unwrap();
+    let first_value = line.split("fsl.temperature=").nth(1).unwrap().split(' ').next().unwrap();
+    let table: toml::Table = best.parse().unwrap();
+    let temperature = table["fsl"]["temperature"].as_float().unwrap();
+    assert_eq!(temperature, first_value.parse::<f64>().unwrap(), "{best}");
+    let o = run(&[
+        "calibrate",
+        "--space",
+        "configs/calibration-space.toml",
+        "--config",
+        &format!("{}/best.toml", d("whole")),
+        "--budget",
+        "3",
+        "--runs",
+        "1",
+        "--noise-blocks",
+        "2",
+        "--finalists",
+        "1",
+        "--final-factor",
+        "1",
+        "--out",
+        &d("cal"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let report = std::fs::read_to_string(t.path().join("cal/report.md")).unwrap();
+    let row = report.lines().find(|l| l.starts_with("| `fsl.temperature` |")).unwrap();
+    let start: f64 = row.split('|').nth(5).unwrap().trim().parse().unwrap();
+    assert_eq!(start, temperature, "calibrate did not start from best.toml: {row}");
+    let o = run(&["sweep", "--space", "configs/calibration-space.toml", "--design", "8", "--cell-range", "3..9"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--cell-range: 3..9 is not within the design's 8 cells"));
+}
+
+/// What a sweep refuses before it runs anything (status 2, the flag named): a key swept
+/// twice (by its short name and its key, or by one name twice), `demos=N` beyond the
+/// file's pairs, and a grid past the documented limit, counted without being built.
+#[test]
+fn a_sweep_refuses_what_would_mislabel_or_exhaust() {
+    let many = |f: &dyn Fn(usize) -> String| (0..81).map(f).collect::<Vec<_>>().join(",");
+    let t = format!("temperature={}", many(&|i| format!("{}", 1e-5 * (i + 1) as f64)));
+    let a = format!("alpha0={}", many(&|i| format!("{}", 0.01 * (i + 1) as f64)));
+    let g = format!("gamma={}", many(&|i| format!("{}", 0.5 + 0.005 * i as f64)));
+    let tau = format!("tau={}", many(&|i| format!("{}", i + 1)));
+    let b = format!("b={}", many(&|i| format!("{}", 0.01 * (i + 1) as f64)));
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--param", "temperature=0.0001,1000", "--param", "fsl.temperature=0.0001,1000"],
+            "temperature and fsl.temperature both set fsl.temperature",
+        ),
+        (vec!["--param", "temperature=0.1", "--param", "temperature=0.2"], "temperature is given twice"),
+        (
+            vec!["--param", "demos=5000", "--demos", "demos/training.csv"],
+            "demos=5000: demos/training.csv has 1200 pairs",
+        ),
+        (vec!["--param", "demos=99999999"], "demos=99999999: more pairs than the 500000 rows"),
+        (
+            vec!["--param", &t, "--param", &a, "--param", &g, "--param", &tau, "--param", &b],
+            "the grid has 3486784401 cells, more than the 1000000 a sweep may have",
+        ),
+    ];
+    for (args, what) in cases {
+        let mut all = vec!["sweep", "--runs", "1", "--methods", "sfsl,fsl"];
+        all.extend(args);
+        let o = run(&all);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{all:?}: {err}");
+        assert!(err.contains("--param: ") && err.contains(what), "{all:?}: {err}");
+        assert!(o.stdout.is_empty(), "nothing runs: {}", String::from_utf8_lossy(&o.stdout));
+    }
 }

@@ -308,7 +308,7 @@ pub fn parse<R: Read>(path: &Path, reader: R) -> Result<Vec<DemoRow>, InputError
                 return Err(InputError::at_line(
                     path,
                     n,
-                    format!("header must be `{}`, found `{}`", HEADER.join(","), truncate(&found, 120)),
+                    format!("header must be `{}`, found `{}`", HEADER.join(","), crate::error::shown(&found)),
                 ));
             }
             continue;
@@ -327,10 +327,6 @@ pub fn parse<R: Read>(path: &Path, reader: R) -> Result<Vec<DemoRow>, InputError
     Ok(rows)
 }
 
-fn truncate(s: &str, n: usize) -> String {
-    if s.chars().count() <= n { s.to_string() } else { format!("{}...", s.chars().take(n).collect::<String>()) }
-}
-
 fn parse_row(record: &csv::StringRecord) -> Result<DemoRow, ValueError> {
     let cols: Vec<&str> = record.iter().collect();
     if cols.len() != HEADER.len() {
@@ -339,11 +335,17 @@ fn parse_row(record: &csv::StringRecord) -> Result<DemoRow, ValueError> {
     // Every column but the mode is a finite number.
     let mut v = vec![0.0f64; HEADER.len() - 1];
     for (k, x) in v.iter_mut().enumerate() {
-        *x = cols[k]
-            .parse()
-            .map_err(|_| format!("column {} (`{}`) is not a number: `{}`", k + 1, HEADER[k], truncate(cols[k], 40)))?;
+        *x = cols[k].parse().map_err(|_| {
+            format!("column {} (`{}`) is not a number: `{}`", k + 1, HEADER[k], crate::error::shown(cols[k]))
+        })?;
         if !x.is_finite() {
-            return Err(format!("column {} (`{}`) is not finite: `{}`", k + 1, HEADER[k], cols[k]).into());
+            return Err(format!(
+                "column {} (`{}`) is not finite: `{}`",
+                k + 1,
+                HEADER[k],
+                crate::error::shown(cols[k])
+            )
+            .into());
         }
     }
     let mut groups = Groups::default();
@@ -365,7 +367,7 @@ fn parse_row(record: &csv::StringRecord) -> Result<DemoRow, ValueError> {
         "avoid" => Behaviour::Avoid,
         "seek" => Behaviour::Seek,
         other => {
-            return Err(format!("mode must be `avoid` or `seek`, found `{}`", truncate(other, 40)).into());
+            return Err(format!("mode must be `avoid` or `seek`, found `{}`", crate::error::shown(other)).into());
         }
     };
     Ok(DemoRow { t: v[0], x_cm: v[1], y_cm: v[2], heading_deg: v[3], groups, theta_deg, action_deg, mode })

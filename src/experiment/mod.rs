@@ -35,9 +35,12 @@ pub use protocol::{
     Checkpoint, EpisodeRecord, Learning, PATH_POINTS, RouteResult, StepOutcome, TestSummary, control_step, run_route,
     run_tests,
 };
-pub use saved::{ArenaRef, ResumeState, SCHEMA, SavedController, Settings, best_candidates, config_hash, robot_pick};
+pub use saved::{
+    ArenaRef, MAX_SOURCE_DATE_EPOCH, ResumeState, SCHEMA, SavedController, Settings, best_candidates, config_hash,
+    robot_pick, source_date_epoch,
+};
 pub use setup::{
     DEFAULT_DEMOS, DEFAULT_TESTS, Inputs, Labels, Sources, load_arena, load_config, load_demos, load_tests, resolve,
     test_paths,
 };
-pub use sweep::{ALIASES, Param, SweepSpec, parse_param, run_sweep, set_param};
+pub use sweep::{ALIASES, CellRun, MAX_CELLS, Param, SweepSpec, parse_param, run_sweep, set_param};

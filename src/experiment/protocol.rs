@@ -238,10 +238,11 @@ impl Learning {
             success_streak: p.success_streak,
             early_episodes: p.early_episodes,
         };
+        // The next episode's start and goal (their own stream: the policy's is untouched),
+        // so the robot stands at a valid pose even when the file's run is finished.
+        l.begin_episode();
         if l.streak >= l.success_streak || l.records.len() as u32 >= l.max_episodes {
             l.done = true;
-        } else {
-            l.begin_episode();
         }
         l
     }
@@ -468,6 +469,27 @@ mod tests {
 
     fn fsl(cfg: &Config) -> Box<dyn Agent> {
         Box::new(FuzzySarsa::new(Worths::default(), Bootstrap::Sarsa, cfg))
+    }
+
+    /// A finished run resumed (a controller file of a run that reached its streak) stands
+    /// at the next episode's drawn start, clear of every solid, not at the arena's middle
+    /// inside the central box.
+    #[test]
+    fn a_finished_run_resumed_stands_at_a_valid_start() {
+        let cfg = Config::default();
+        let mut l = Learning::new(arena(), &cfg, fsl(&cfg), 5);
+        l.run();
+        assert!(l.done());
+        let r = Learning::resume(arena(), &cfg, fsl(&cfg), 5, &l.checkpoint());
+        assert!(r.done());
+        let pose = r.env().world().pose();
+        let clear = r.env().world().arena().geometry.clearance([pose.x, pose.y]);
+        assert!(clear >= cfg.robot.radius_cm, "the robot at ({}, {}) is {clear} cm from a solid", pose.x, pose.y);
+        // The pose is the draw of the episode after the last one.
+        let mut env = Env::new(arena(), &cfg);
+        let mut rng = rng_for(5, &[stream::POLICY]);
+        env.reset(Episode::Drawn { run_seed: 5, k: l.records.len() as u64 }, &mut rng).unwrap();
+        assert_eq!(env.world().pose(), pose);
     }
 
     #[test]

@@ -135,9 +135,9 @@ impl Inputs {
             None => None,
         };
         let labels = Labels {
-            train: src.train.display().to_string(),
-            tests: test_paths.iter().map(|p| p.display().to_string()).collect(),
-            demos: src.demos.as_ref().map(|p| p.display().to_string()),
+            train: crate::error::path_label(&src.train),
+            tests: test_paths.iter().map(crate::error::path_label).collect(),
+            demos: src.demos.as_ref().map(crate::error::path_label),
             demos_hash: match &demos {
                 Some((path, _)) if supervised => file_hash(path),
                 _ => None,
@@ -174,10 +174,24 @@ impl Inputs {
         let r = self.cfg.robot.radius_cm;
         std::iter::once((&self.train, &self.labels.train))
             .chain(self.tests.iter().zip(&self.labels.tests))
-            .filter_map(|(a, label)| crate::sim::passages::check(a, r).warning(label))
+            .filter_map(|(a, label)| {
+                // The warning must not cost more than the runs: past this many shapes the
+                // check is left to `sfsl arena check`, and the note says so.
+                if a.solids.len() > MAX_WARNING_SHAPES {
+                    return Some(format!(
+                        "note: {label} has {} shapes; its passages are not checked here (more than {MAX_WARNING_SHAPES}): run `sfsl arena check {label}`",
+                        a.solids.len()
+                    ));
+                }
+                crate::sim::passages::check(a, r).warning(label)
+            })
             .collect()
     }
 }
+
+/// The most shapes an arena may have for the batch and the sweep to check its passages
+/// before running (the check of 800 tiny cylinders takes about 0.2 s).
+pub const MAX_WARNING_SHAPES: usize = 1000;
 
 /// FNV-1a of a file, for the report (None when it cannot be read).
 pub fn file_hash(path: &Path) -> Option<u64> {

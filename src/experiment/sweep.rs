@@ -105,69 +105,175 @@ pub struct SweepSpec<'a> {
     pub seed: u64,
     /// Runs per method and cell.
     pub runs: u32,
-    /// Only cells A..B of the grid (0-based, end excluded, in [`SweepSpec::cells`]'
+    /// Only cells A..B of the grid (0-based, end excluded, in [`SweepSpec::cell`]'s
     /// order): a slice for a cluster; `sfsl merge` joins the slices.
     pub cell_range: Option<(usize, usize)>,
+    /// The cells given one by one (a design over a space: each cell one value of every
+    /// parameter) instead of the grid of the parameters' values.
+    pub design: Option<Vec<Vec<String>>>,
 }
 
+/// The most cells a sweep may have (a grid's product of its parameters' value counts, or
+/// a design's points): a larger grid is refused before anything runs, naming its count.
+pub const MAX_CELLS: usize = 1_000_000;
+
 impl SweepSpec<'_> {
-    /// The cells of the grid, the first parameter varying slowest.
-    pub fn cells(&self) -> Vec<Vec<String>> {
-        let mut grid: Vec<Vec<String>> = vec![Vec::new()];
-        for p in self.params {
-            grid = grid
-                .into_iter()
-                .flat_map(|prefix| p.values.iter().map(move |v| [prefix.clone(), vec![v.clone()]].concat()))
-                .collect();
+    /// How many cells the grid (or design) has, saturating at `usize::MAX`.
+    pub fn cell_count(&self) -> usize {
+        match &self.design {
+            Some(d) => d.len(),
+            None => self.params.iter().fold(1usize, |n, p| n.saturating_mul(p.values.len())),
         }
-        grid
+    }
+
+    /// Cell `i` of the grid, the first parameter varying slowest (made on demand: a grid
+    /// is never materialised whole).
+    pub fn cell(&self, i: usize) -> Vec<String> {
+        if let Some(d) = &self.design {
+            return d[i].clone();
+        }
+        let mut rest = i;
+        let mut values = vec![String::new(); self.params.len()];
+        for (k, p) in self.params.iter().enumerate().rev() {
+            values[k] = p.values[rest % p.values.len()].clone();
+            rest /= p.values.len();
+        }
+        values
+    }
+
+    /// The checks made before any cell runs: no key swept twice (through a short name
+    /// or not), at most [`MAX_CELLS`] cells, and `demos=N` within what a demonstration
+    /// file given with `--demos` holds (without a file, each run's supervisor drives until
+    /// it has N pairs, within the most rows a demonstration may have).
+    pub fn check(&self) -> Result<(), InputError> {
+        let param = |m: String| InputError::invalid(Path::new("--param"), m);
+        for (i, p) in self.params.iter().enumerate() {
+            if let Some(q) = self.params[..i].iter().find(|q| q.key == p.key) {
+                let who = if q.name == p.name {
+                    format!("{} is given twice", p.name)
+                } else {
+                    format!("{} and {} both set {}", q.name, p.name, p.key)
+                };
+                return Err(param(format!("{who}: sweep each key once, with all its values")));
+            }
+        }
+        let n = self.cell_count();
+        if n > MAX_CELLS {
+            let count = if n == usize::MAX { "more than 2^64".to_string() } else { n.to_string() };
+            return Err(param(format!("the grid has {count} cells, more than the {MAX_CELLS} a sweep may have")));
+        }
+        let pairs_in_file = self.inputs.demos.as_ref().map(|(path, rows)| {
+            (path, rows.iter().filter(|r| r.mode == crate::control::behaviour::Behaviour::Avoid).count())
+        });
+        for p in self.params.iter().filter(|p| p.key == "demos") {
+            for v in &p.values {
+                let n: usize = v.parse().map_err(|_| param(format!("demos={v}: not a whole number of pairs")))?;
+                match pairs_in_file {
+                    Some((path, have)) if n > have => {
+                        return Err(param(format!(
+                            "demos={v}: {} has {have} pairs (avoid rows); a cell cannot take more",
+                            path.display()
+                        )));
+                    }
+                    None if n > crate::demo::file::MAX_DEMO_ROWS => {
+                        return Err(param(format!(
+                            "demos={v}: more pairs than the {} rows a demonstration may hold",
+                            crate::demo::file::MAX_DEMO_ROWS
+                        )));
+                    }
+                    _ => {}
+                }
+            }
+        }
+        Ok(())
     }
 }
 
-/// One cell of the grid: its values, configuration and demonstration pairs.
+/// One cell of the grid: its values, configuration and demonstration pairs, and whether
+/// its episodes can start.
 struct CellInputs {
     values: Vec<String>,
     cfg: Config,
     pairs: Option<usize>,
+    runnable: bool,
 }
 
-/// Runs the grid, handing each cell's values, experiment and batch to `cell` as it is
-/// done (the report summarises them; nothing is kept here). Every cell is checked (its
-/// values, and that episodes can start in the arena) before the first one runs.
+/// What [`run_sweep`] hands over for each cell.
+pub enum CellRun<'a> {
+    /// The cell's experiment and batch.
+    Ran(&'a Experiment, &'a BatchResult),
+    /// A design's point whose episodes cannot start (no start and goal fit the arena with
+    /// its clearance and distance): not run, reported as such.
+    CannotStart,
+}
+
+impl SweepSpec<'_> {
+    /// The cells of the slice, each checked (the sweep's checks first).
+    fn prepare(&self) -> Result<Vec<CellInputs>, InputError> {
+        self.check()?;
+        let param_error = |e: ValueError| e.at(Path::new("--param"));
+        let n = self.cell_count();
+        let (a, b) = self.cell_range.unwrap_or((0, n));
+        if b > n || a >= b {
+            let what = if self.design.is_some() { "design's" } else { "grid's" };
+            return Err(InputError::invalid(
+                Path::new("--cell-range"),
+                format!("{a}..{b} is not within the {what} {n} cells"),
+            ));
+        }
+        let mut cells = Vec::new();
+        for values in (a..b).map(|i| self.cell(i)) {
+            let mut cfg = self.inputs.cfg.clone();
+            let mut pairs = None;
+            for (p, v) in self.params.iter().zip(&values) {
+                if p.key == "demos" {
+                    pairs = Some(v.parse().unwrap_or(usize::MAX));
+                } else {
+                    cfg = set_param(&cfg, &p.key, v).map_err(param_error)?;
+                }
+            }
+            let runnable = match Env::new(self.inputs.train.clone(), &cfg).check_room() {
+                Ok(()) => true,
+                Err(_) if self.design.is_some() => false,
+                Err(e) => {
+                    let named: Vec<String> =
+                        self.params.iter().zip(&values).map(|(p, v)| format!("{}={v}", p.name)).collect();
+                    return Err(InputError { message: format!("with {}: {}", named.join(" "), e.message), ..e });
+                }
+            };
+            cells.push(CellInputs { values, cfg, pairs, runnable });
+        }
+        Ok(cells)
+    }
+
+    /// The cells of the slice a sweep runs and those it cannot (a design's points whose
+    /// episodes cannot start), checked as [`run_sweep`] checks them.
+    pub fn to_run(&self) -> Result<(usize, usize), InputError> {
+        let cells = self.prepare()?;
+        let runnable = cells.iter().filter(|c| c.runnable).count();
+        Ok((runnable, cells.len() - runnable))
+    }
+}
+
+/// Runs the grid, handing each cell's values and run to `cell` as it is done (the report
+/// summarises them; nothing is kept here). Every cell is checked (its values, and that
+/// episodes can start in the arena) before the first one runs: in a grid a cell that
+/// cannot start an episode is an error naming it; a design's point that cannot (a space's
+/// ranges allow a start-to-goal distance and clearance the arena cannot hold) is handed
+/// over as [`CellRun::CannotStart`], so a slice's cells are the design's, whatever runs.
 pub fn run_sweep(
     spec: &SweepSpec,
     progress: &(dyn Fn() + Sync),
-    cell: &mut dyn FnMut(&[String], &Experiment, &BatchResult),
+    cell: &mut dyn FnMut(&[String], CellRun),
 ) -> Result<(), InputError> {
-    let param_error = |e: ValueError| e.at(Path::new("--param"));
-    let mut cells = Vec::new();
-    for values in spec.cells() {
-        let mut cfg = spec.inputs.cfg.clone();
-        let mut pairs = None;
-        for (p, v) in spec.params.iter().zip(&values) {
-            if p.key == "demos" {
-                pairs = Some(v.parse().unwrap_or(usize::MAX));
-            } else {
-                cfg = set_param(&cfg, &p.key, v).map_err(param_error)?;
-            }
+    for c in spec.prepare()? {
+        if !c.runnable {
+            cell(&c.values, CellRun::CannotStart);
+            continue;
         }
-        Env::new(spec.inputs.train.clone(), &cfg).check_room().map_err(|e| {
-            let named: Vec<String> = spec.params.iter().zip(&values).map(|(p, v)| format!("{}={v}", p.name)).collect();
-            InputError { message: format!("with {}: {}", named.join(" "), e.message), ..e }
-        })?;
-        cells.push(CellInputs { values, cfg, pairs });
-    }
-    let (a, b) = spec.cell_range.unwrap_or((0, cells.len()));
-    if b > cells.len() || a >= b {
-        return Err(InputError::invalid(
-            Path::new("--cell-range"),
-            format!("{a}..{b} is not within the grid's {} cells", cells.len()),
-        ));
-    }
-    for c in cells.into_iter().skip(a).take(b - a) {
         let exp = spec.inputs.experiment(c.cfg, c.pairs);
         let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, super::Keep::SUMMARY, progress)?;
-        cell(&c.values, &exp, &b);
+        cell(&c.values, CellRun::Ran(&exp, &b));
     }
     Ok(())
 }
@@ -190,5 +296,46 @@ mod tests {
         assert!(parse_param("temperature").is_err());
         assert!(parse_param("demos=0").is_err());
         assert_eq!(parse_param("demos=10,20").unwrap().key, "demos");
+    }
+
+    #[test]
+    fn a_grid_cell_is_made_on_demand_in_the_grid_order() {
+        let inputs = crate::experiment::Inputs::load(
+            &crate::experiment::Sources {
+                train: "arenas/training.toml".into(),
+                tests: vec![],
+                demos: None,
+                config: None,
+                no_noise: false,
+            },
+            false,
+        )
+        .unwrap();
+        let params = [parse_param("temperature=1,2").unwrap(), parse_param("alpha0=0.1,0.2,0.3").unwrap()];
+        let spec = SweepSpec {
+            inputs: &inputs,
+            params: &params,
+            methods: &[],
+            seed: 1,
+            runs: 1,
+            cell_range: None,
+            design: None,
+        };
+        assert_eq!(spec.cell_count(), 6);
+        let cells: Vec<Vec<String>> = (0..6).map(|i| spec.cell(i)).collect();
+        let want: Vec<Vec<String>> = ["1", "2"]
+            .iter()
+            .flat_map(|t| ["0.1", "0.2", "0.3"].iter().map(move |a| vec![t.to_string(), a.to_string()]))
+            .collect();
+        assert_eq!(cells, want, "the first parameter varies slowest");
+        // A huge grid is counted, never built.
+        let big: Vec<Param> = (0..5)
+            .map(|_| {
+                parse_param(&format!("tau={}", (1..=81).map(|i| i.to_string()).collect::<Vec<_>>().join(","))).unwrap()
+            })
+            .collect();
+        let spec = SweepSpec { params: &big, ..spec };
+        assert_eq!(spec.cell_count(), 81usize.pow(5));
+        assert_eq!(spec.cell(81usize.pow(5) - 1), vec!["81"; 5]);
     }
 }

@@ -14,7 +14,7 @@
 //! controller and for the e-puck's firmware alike. A tie between a rule's best
 //! candidates goes to the one nearest 0° ([`crate::experiment::saved::robot_pick`]).
 
-use super::literal;
+use super::{c_comment, literal};
 use crate::control::MAX_ROTATION_DEG;
 use crate::control::fuzzy::{INPUTS, Input, MAX_FIRING, N_INPUTS, N_RULES, STRIDES, Source, Terms, describe_rule};
 use crate::experiment::SavedController;
@@ -225,10 +225,10 @@ double sfsl_rotation(const double ir[8], double theta_deg)
         method = saved.method,
         seed = saved.seed,
         steps = saved.learning_steps,
-        arena = comment_text(&saved.train_arena.name),
-        arena_hash = saved.train_arena.hash,
-        config_hash = saved.config_hash,
-        from = comment_text(from),
+        arena = c_comment(&saved.train_arena.name),
+        arena_hash = c_comment(&saved.train_arena.hash),
+        config_hash = c_comment(&saved.config_hash),
+        from = c_comment(from),
         detect = literal(s.detect_threshold),
         seek = literal(s.seek_max_turn_deg),
         failure_n = literal(s.failure_n),
@@ -249,10 +249,4 @@ double sfsl_rotation(const double ir[8], double theta_deg)
         inputs = inputs_code(),
         loops = rules_code(),
     )
-}
-
-/// Text that is safe inside a C comment: printable ASCII, no comment end, no trigraph.
-fn comment_text(s: &str) -> String {
-    let ascii: String = s.chars().map(|c| if (' '..='~').contains(&c) { c } else { '?' }).collect();
-    ascii.replace("*/", "* /").replace("??", "?-?")
 }

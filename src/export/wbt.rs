@@ -6,7 +6,7 @@
 //! as its `controllerArgs`. Webots is z-up (ENU) in metres with the arena's
 //! centre at the origin; the arena's x and y (cm, y up) map to x and y.
 
-use super::literal;
+use super::{literal, vrml_string};
 use crate::sim::Arena;
 use crate::sim::geometry::Solid;
 
@@ -38,9 +38,9 @@ pub fn world(arena: &Arena, controller: &str, robot_radius: f64) -> String {
          TexturedBackground {{\n}}\n\
          TexturedBackgroundLight {{\n}}\n\
          RectangleArena {{\n  floorSize {fw} {fh}\n  floorTileSize 0.2 0.2\n  wallThickness 0.01\n  wallHeight {h}\n}}\n",
-        name = vrml_text(&arena.name),
+        name = vrml_string(&arena.name),
         version = env!("CARGO_PKG_VERSION"),
-        source = vrml_text(&arena.source.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned())),
+        source = vrml_string(&arena.source.file_name().map_or_else(String::new, |f| f.to_string_lossy().into_owned())),
         view = literal(round_m(arena.width.max(arena.height) / 100.0 * 1.6)),
         fw = m(arena.width),
         fh = m(arena.height),
@@ -58,8 +58,8 @@ pub fn world(arena: &Arena, controller: &str, robot_radius: f64) -> String {
                     "Solid {{\n  translation {} {z}\n  rotation 0 0 1 {}\n  children [\n    Shape {{\n      appearance {appearance}\n      geometry DEF BOX{boxes} Box {{\n        size {} {} {}\n      }}\n    }}\n  ]\n  name \"box {boxes}\"\n  boundingObject USE BOX{boxes}\n}}\n",
                     pos(center),
                     literal(round_rad(angle)),
-                    m(2.0 * half[0]),
-                    m(2.0 * half[1]),
+                    literal(size_m(2.0 * half[0])),
+                    literal(size_m(2.0 * half[1])),
                     literal(OBSTACLE_HEIGHT_M),
                 ));
             }
@@ -69,7 +69,7 @@ pub fn world(arena: &Arena, controller: &str, robot_radius: f64) -> String {
                     "Solid {{\n  translation {} {z}\n  children [\n    Shape {{\n      appearance {appearance}\n      geometry DEF CYLINDER{cylinders} Cylinder {{\n        height {}\n        radius {}\n      }}\n    }}\n  ]\n  name \"cylinder {cylinders}\"\n  boundingObject USE CYLINDER{cylinders}\n}}\n",
                     pos(center),
                     literal(OBSTACLE_HEIGHT_M),
-                    m(radius),
+                    literal(size_m(radius)),
                 ));
             }
         }
@@ -85,14 +85,14 @@ pub fn world(arena: &Arena, controller: &str, robot_radius: f64) -> String {
             "E-puck {{\n  translation {} 0\n  rotation 0 0 1 {}\n  controller \"{}\"\n  controllerArgs [\n    \"{gx}\"\n    \"{gy}\"\n  ]\n{TURRET}}}\n",
             pos(r.start),
             literal(round_rad(r.start_heading())),
-            vrml_text(controller)
+            vrml_string(controller)
         ));
     } else {
         let p = arena.free_point(robot_radius).unwrap_or([cx, cy]);
         w.push_str(&format!(
             "E-puck {{\n  translation {} 0\n  controller \"{}\"\n{TURRET}}}\n",
             pos(p),
-            vrml_text(controller)
+            vrml_string(controller)
         ));
     }
     w
@@ -103,12 +103,13 @@ fn round_m(v: f64) -> f64 {
     (v * 1e4).round() / 1e4
 }
 
+/// A size (cm) in metres, rounded as [`round_m`] but never to 0: a box or cylinder of
+/// 0.05 mm stays a solid Webots can build.
+fn size_m(v: f64) -> f64 {
+    round_m(v / 100.0).max(1e-4)
+}
+
 /// Radians to 1e-6.
 fn round_rad(v: f64) -> f64 {
     (v * 1e6).round() / 1e6
-}
-
-/// Text safe inside a VRML string.
-fn vrml_text(s: &str) -> String {
-    s.chars().filter(|c| !c.is_control()).collect::<String>().replace('\\', "/").replace('"', "'")
 }

@@ -19,19 +19,7 @@ fn mean_sd(v: &[f64]) -> (f64, f64) {
     (m, sd)
 }
 
-/// A key's value to four significant digits (trailing zeros dropped), in exponent form
-/// when tiny or huge.
-fn num(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if v.abs() < 0.01 || v.abs() >= 1e5 {
-        return format!("{v:.3e}");
-    }
-    let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
-}
+use crate::experiment::calibrate::space::four_digits as num;
 
 fn opt(v: Option<f64>) -> String {
     v.map_or("-".to_string(), |x| format!("{x:.1}"))

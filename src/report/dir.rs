@@ -56,23 +56,30 @@ pub fn merge_into(dirs: &[PathBuf], dest: &Path) -> Result<(Report, Vec<String>)
 }
 
 /// Writes `sweep.md` (the table and, for one or two parameters of a whole grid, a heat
-/// map per metric), `sweep.json` and the heat maps into `dir`, then its manifest.
-pub fn write_sweep_dir(dir: &Path, sweep: &SweepFile) -> Result<(), ReportError> {
+/// map per metric), `sweep.json`, the heat maps and, given a space, `best.toml` into
+/// `dir`, then its manifest; the names written, in order.
+pub fn write_sweep_dir(dir: &Path, sweep: &SweepFile) -> Result<Vec<String>, ReportError> {
     check_dir_target(dir)?;
     let params = sweep.params();
     let mut files = Vec::new();
     let table = super::sweep::table(&params, &sweep.cells, sweep.runs);
     let mut md = format!("# sfsl sweep\n\n{table}\n");
-    if params.len() <= 2 && sweep.cells.len() == sweep.grid_cells {
+    if params.len() <= 2 && sweep.design.is_none() && sweep.cells.len() == sweep.grid_cells {
         for m in Metric::ALL {
             let name = format!("heat-{}.svg", m.key());
             md.push_str(&format!("![{}]({name})\n\n", m.title()));
             files.push((name, figures::heat_map(&params, &sweep.cells, m)?.into_bytes()));
         }
     }
+    #[cfg(feature = "calibrate")]
+    if let Some((line, best)) = super::sweep::best_cell(sweep)? {
+        md.push_str(&line);
+        files.push(("best.toml".to_string(), best.into_bytes()));
+    }
     files.push(("sweep.md".to_string(), md.into_bytes()));
     files.push(("sweep.json".to_string(), json_bytes(&dir.join("sweep.json"), sweep)?));
-    Ok(write_dir(dir, &files)?)
+    write_dir(dir, &files)?;
+    Ok(files.into_iter().map(|(name, _)| name).collect())
 }
 
 /// `sfsl merge` of sweep slices: their `sweep.json` joined (every slice checked by its
@@ -83,7 +90,7 @@ pub fn merge_sweeps(dirs: &[PathBuf], dest: &Path) -> Result<SweepFile, ReportEr
     for d in dirs {
         super::manifest::verify_dir(d, "sweep.json")?;
         let p = d.join("sweep.json");
-        let text = crate::files::read_text_with_limit(&p, 1 << 30)?;
+        let text = crate::files::read_text_with_limit(&p, super::manifest::MAX_RESULTS_BYTES)?;
         let s: SweepFile = serde_json::from_str(&text)
             .map_err(|e| crate::error::InputError::at_line(&p, e.line(), format!("not a sweep's sweep.json: {e}")))?;
         parts.push((p, s));

@@ -597,15 +597,20 @@ pub fn convergence(evals: &[crate::experiment::Evaluation]) -> Result<String, Fi
     use crate::experiment::{FAILED, Phase};
     let name = || "convergence.svg".to_string();
     let draw = || -> Result<String, DrawError> {
-        let search: Vec<(f64, f64)> = evals
+        // Each search evaluation at its number in the search (failed ones, which have
+        // no objective, leave gaps).
+        let searched: Vec<&crate::experiment::Evaluation> = evals.iter().filter(|e| e.phase == Phase::Search).collect();
+        let search: Vec<(f64, f64)> = searched
             .iter()
-            .filter(|e| e.phase == Phase::Search && e.terms.total < FAILED)
             .enumerate()
+            .filter(|(_, e)| e.terms.total < FAILED)
             .map(|(k, e)| (k as f64 + 1.0, e.terms.total))
             .collect();
         let noise: Vec<f64> = evals.iter().filter(|e| e.phase == Phase::Noise).map(|e| e.terms.total).collect();
         let finals: Vec<f64> = evals.iter().filter(|e| e.phase == Phase::Reevaluate).map(|e| e.terms.total).collect();
-        let n = search.len().max(1) as f64;
+        let n = searched.len().max(1) as f64;
+        // Room at the right for the finalists' marks.
+        let pad = (n * 0.05).max(2.0);
         let ymax = search.iter().map(|p| p.1).chain(noise.iter().copied()).fold(0.1, f64::max) * 1.05;
         let mut s = String::new();
         {
@@ -616,7 +621,7 @@ pub fn convergence(evals: &[crate::experiment::Evaluation]) -> Result<String, Fi
                 .margin(12)
                 .x_label_area_size(36)
                 .y_label_area_size(50)
-                .build_cartesian_2d(0.0..n + 2.0, 0.0..ymax)
+                .build_cartesian_2d(0.0..n + pad, 0.0..ymax)
                 .map_err(err)?;
             chart
                 .configure_mesh()
@@ -653,7 +658,7 @@ pub fn convergence(evals: &[crate::experiment::Evaluation]) -> Result<String, Fi
                 let grey = RGBColor(120, 120, 120);
                 for (y, label) in [(m, true), (m - sd, false), (m + sd, false)] {
                     let s = chart
-                        .draw_series(DashedLineSeries::new(vec![(0.0, y), (n + 2.0, y)], 6, 4, grey.stroke_width(1)))
+                        .draw_series(DashedLineSeries::new(vec![(0.0, y), (n + pad, y)], 6, 4, grey.stroke_width(1)))
                         .map_err(err)?;
                     if label {
                         s.label("the start point (mean ± sd over seed blocks)")
@@ -663,11 +668,9 @@ pub fn convergence(evals: &[crate::experiment::Evaluation]) -> Result<String, Fi
             }
             let red = RGBColor(214, 39, 40);
             chart
-                .draw_series(
-                    finals.iter().map(|&y| {
-                        Rectangle::new([(n + 0.6, y - ymax * 0.006), (n + 1.4, y + ymax * 0.006)], red.filled())
-                    }),
-                )
+                .draw_series(finals.iter().map(|&y| {
+                    Rectangle::new([(n + pad * 0.3, y - ymax * 0.006), (n + pad * 0.7, y + ymax * 0.006)], red.filled())
+                }))
                 .map_err(err)?
                 .label("finalists on fresh seeds")
                 .legend(move |(x, y)| Rectangle::new([(x, y - 3), (x + 8, y + 3)], red.filled()));
@@ -722,7 +725,8 @@ pub fn tornado(s: &crate::experiment::Sensitivity) -> Result<String, FigureError
                     }
                 }
                 let pad = ((hi - lo) * 0.08).max(1e-6);
-                let labels: Vec<String> = keys.iter().map(|k| k.key.clone()).collect();
+                // The widest at the top.
+                let labels: Vec<String> = keys.iter().rev().map(|k| k.key.clone()).collect();
                 let mut chart = ChartBuilder::on(area)
                     .caption(title, ("sans-serif", 15))
                     .margin(10)
@@ -751,7 +755,7 @@ pub fn tornado(s: &crate::experiment::Sensitivity) -> Result<String, FigureError
                     .map_err(err)?;
                 let (blue, red) = (RGBColor(31, 119, 180), RGBColor(214, 39, 40));
                 for (row, k) in keys.iter().enumerate() {
-                    let y = row as f64;
+                    let y = (n - 1 - row) as f64;
                     for (side, color, dy) in [(&k.low, blue, -0.15), (&k.high, red, 0.15)] {
                         let Some((_, p)) = side else { continue };
                         let e = f(p);

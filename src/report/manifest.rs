@@ -6,7 +6,6 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use crate::error::InputError;
-use crate::files::read_text_limited;
 use crate::sim::arena::fnv1a;
 
 /// The name of an output directory's manifest.
@@ -36,10 +35,18 @@ pub struct ManifestFile {
     pub fnv1a: String,
 }
 
+/// The largest manifest read (and written: a directory whose manifest would be larger is
+/// refused before any of its files is written). An entry is about 120 bytes, so this is
+/// about half a million files.
+pub const MAX_MANIFEST_BYTES: u64 = 64 << 20;
+
+/// The largest `results.json`, `sweep.json` or calibration state read, and written.
+pub const MAX_RESULTS_BYTES: u64 = 1 << 30;
+
 /// Reads an output directory's manifest.
 pub fn read_manifest(dir: &Path) -> Result<Manifest, InputError> {
     let path = dir.join(MANIFEST);
-    let text = read_text_limited(&path).map_err(|e| InputError {
+    let text = crate::files::read_text_with_limit(&path, MAX_MANIFEST_BYTES).map_err(|e| InputError {
         message: format!("{}; without it the directory is incomplete (an interrupted write?)", e.message),
         ..e
     })?;
@@ -55,10 +62,17 @@ pub fn read_manifest(dir: &Path) -> Result<Manifest, InputError> {
 /// says (size and hash); returns the manifest.
 pub fn verify_dir(dir: &Path, name: &str) -> Result<Manifest, InputError> {
     let m = read_manifest(dir)?;
-    let path = dir.join(name);
     let Some(f) = m.files.iter().find(|f| f.name == name) else {
-        return Err(InputError::invalid(&path, format!("is not listed in {}", dir.join(MANIFEST).display())));
+        return Err(InputError::invalid(&dir.join(name), format!("is not listed in {}", dir.join(MANIFEST).display())));
     };
+    verified_bytes(dir, f)?;
+    Ok(m)
+}
+
+/// The bytes of one entry of `dir`'s manifest (already read), checked against its size
+/// and hash: many files of one directory are verified with one reading of the manifest.
+pub fn verified_bytes(dir: &Path, f: &ManifestFile) -> Result<Vec<u8>, InputError> {
+    let path = dir.join(&f.name);
     let bytes = std::fs::read(&path).map_err(|e| crate::error::io_error(&path, &e))?;
     if bytes.len() as u64 != f.bytes || format!("{:016x}", fnv1a(&bytes)) != f.fnv1a {
         return Err(InputError::invalid(
@@ -66,5 +80,5 @@ pub fn verify_dir(dir: &Path, name: &str) -> Result<Manifest, InputError> {
             "differs from what its manifest.json recorded: the directory is torn or the file was changed",
         ));
     }
-    Ok(m)
+    Ok(bytes)
 }

@@ -31,13 +31,15 @@ pub use dir::{merge_into, merge_sweeps, report_files, write_report_dir, write_sw
 pub use figures::tornado;
 #[cfg(feature = "figures")]
 pub use figures::{DrawError, Figure, FigureError, heat_map};
-pub use manifest::{MANIFEST, verify_dir};
+pub use manifest::{MANIFEST, MAX_MANIFEST_BYTES, MAX_RESULTS_BYTES, verify_dir};
 pub use output::{CONTROLLERS, controller_files, json_bytes, listed_controllers, listing, write_dir, write_json};
 pub use results::{
     ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace,
 };
 pub use stats::{Significance, Summary, mann_whitney, mean, summarize, welch};
 pub use sweep::{Cell as SweepCell, ParamRecord, SweepFile, table as sweep_table};
+#[cfg(feature = "calibrate")]
+pub use sweep::{best_by_objective, best_cell};
 
 pub use table::{Metric, PAPER, markdown, route_table, table};
 

@@ -52,11 +52,9 @@ fn own_name(name: &str) -> bool {
 pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
     check_dir_target(dir)?;
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create", e))?;
+    // The old manifest stays until the new files are written: a directory interrupted
+    // between the two reads as torn (its files differ from the manifest), never as whole.
     let old = read_manifest(dir).ok();
-    match std::fs::remove_file(dir.join(MANIFEST)) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(Error::io(&dir.join(MANIFEST), "remove", e)),
-        _ => {}
-    }
     for d in [dir.to_path_buf(), dir.join(CONTROLLERS)] {
         for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
             let name = e.file_name().to_string_lossy().into_owned();
@@ -64,6 +62,26 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
                 let _ = std::fs::remove_file(e.path());
             }
         }
+    }
+    // What merge and resume will read back: refused before any file is written.
+    let too_big = |what: &Path, size: u64, limit: u64| {
+        Error::from(crate::error::InputError::invalid(
+            what,
+            format!(
+                "would be {:.1} MB, more than the {:.0} MB sfsl reads back (merge, resume): use fewer runs, or --run-range slices",
+                size as f64 / 1e6,
+                limit as f64 / 1e6
+            ),
+        ))
+    };
+    for (name, bytes) in files {
+        if name.ends_with(".json") && bytes.len() as u64 > super::manifest::MAX_RESULTS_BYTES {
+            return Err(too_big(&dir.join(name), bytes.len() as u64, super::manifest::MAX_RESULTS_BYTES));
+        }
+    }
+    let manifest_estimate: u64 = files.iter().map(|(n, _)| n.len() as u64 + 80).sum::<u64>() + 64;
+    if manifest_estimate > super::manifest::MAX_MANIFEST_BYTES {
+        return Err(too_big(&dir.join(MANIFEST), manifest_estimate, super::manifest::MAX_MANIFEST_BYTES));
     }
     let mut manifest = Manifest { sfsl: env!("CARGO_PKG_VERSION").to_string(), files: Vec::new() };
     for (name, bytes) in files {
@@ -78,8 +96,9 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
         manifest.files.push(ManifestFile::new(name, bytes));
     }
     // The files of the run before that this one did not write would look current.
+    let written: std::collections::HashSet<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
     for f in old.iter().flat_map(|m| &m.files) {
-        if own_name(&f.name) && !files.iter().any(|(n, _)| *n == f.name) {
+        if own_name(&f.name) && !written.contains(f.name.as_str()) {
             let _ = std::fs::remove_file(dir.join(&f.name));
         }
     }
@@ -107,14 +126,15 @@ pub fn controller_name(method: &str, seed: u64) -> String {
 /// The controller files listed in the manifests of `dirs` (output directories), each
 /// checked against its manifest: what `sfsl merge` carries over.
 pub fn listed_controllers(dirs: &[std::path::PathBuf]) -> Result<Vec<(String, Vec<u8>)>, Error> {
+    let prefix = format!("{CONTROLLERS}/");
     let mut out: Vec<(String, Vec<u8>)> = Vec::new();
+    let mut seen = std::collections::HashSet::new();
     for d in dirs {
+        // One reading of each manifest, one set of names: linear in the controllers.
         let m = super::manifest::read_manifest(d)?;
-        for f in m.files.iter().filter(|f| f.name.starts_with(&format!("{CONTROLLERS}/"))) {
-            super::manifest::verify_dir(d, &f.name)?;
-            let path = d.join(&f.name);
-            let bytes = std::fs::read(&path).map_err(|e| Error::io(&path, "read", e))?;
-            if !out.iter().any(|(n, _)| *n == f.name) {
+        for f in m.files.iter().filter(|f| f.name.starts_with(&prefix)) {
+            let bytes = super::manifest::verified_bytes(d, f)?;
+            if seen.insert(f.name.clone()) {
                 out.push((f.name.clone(), bytes));
             }
         }
@@ -144,6 +164,22 @@ mod tests {
     use super::super::manifest::verify_dir;
     use super::*;
     use crate::files::check_file_target;
+
+    /// A directory of 12,000 controllers has a manifest over 1 MB (the old reading limit):
+    /// what sfsl writes it reads back, and a rewrite removes the files it no longer writes.
+    #[test]
+    fn a_large_manifest_is_read_back() {
+        let t = tempfile::tempdir().unwrap();
+        let d = t.path().join("o");
+        let files: Vec<(String, Vec<u8>)> =
+            (0..12_000).map(|k| (format!("{CONTROLLERS}/fsl-seed{k}.toml"), b"x".to_vec())).collect();
+        write_dir(&d, &files).unwrap();
+        assert!(std::fs::metadata(d.join(MANIFEST)).unwrap().len() > 1 << 20);
+        assert_eq!(read_manifest(&d).unwrap().files.len(), 12_000);
+        assert_eq!(listed_controllers(std::slice::from_ref(&d)).unwrap().len(), 12_000);
+        write_dir(&d, &files[..10]).unwrap();
+        assert_eq!(std::fs::read_dir(d.join(CONTROLLERS)).unwrap().count(), 10, "stale controllers removed");
+    }
 
     #[test]
     fn special_files_are_written_in_place_and_links_followed() {

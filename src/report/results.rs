@@ -323,7 +323,7 @@ impl Report {
 
     /// Reads a `results.json`.
     pub fn load(path: &Path) -> Result<Report, InputError> {
-        let text = read_text_with_limit(path, 1 << 30)?;
+        let text = read_text_with_limit(path, super::manifest::MAX_RESULTS_BYTES)?;
         serde_json::from_str(&text).map_err(|e| InputError {
             path: path.to_path_buf(),
             line: Some(e.line()),
@@ -386,7 +386,17 @@ impl Report {
         let mut parts = Vec::new();
         for d in dirs {
             let p = d.join("results.json");
-            super::manifest::verify_dir(d, "results.json")?;
+            let manifest = super::manifest::verify_dir(d, "results.json")?;
+            if manifest.sfsl != env!("CARGO_PKG_VERSION") {
+                return Err(InputError::invalid(
+                    &d.join(super::manifest::MANIFEST),
+                    format!(
+                        "written by sfsl {}, this is sfsl {}: slices merge only within one version",
+                        crate::error::shown(&manifest.sfsl),
+                        env!("CARGO_PKG_VERSION")
+                    ),
+                ));
+            }
             let r = Report::load(&p)?;
             r.check().map_err(|m| InputError::invalid(&p, m))?;
             parts.push((p, r));
@@ -440,6 +450,35 @@ impl Report {
                     || s.early_failures.is_some() != method.learns()
                 {
                     return Err(format!("{at}: learning metrics do not match the method {name}").into());
+                }
+                if let (Some(early), Some(all)) = (s.early_failures, s.train_failures)
+                    && early > all
+                {
+                    return Err(format!("{at}.early_failures: {early} is more than train_failures ({all})").into());
+                }
+                // A step counts at most one failure.
+                if let (Some(all), Some(ldi)) = (s.train_failures, s.ldi)
+                    && u64::from(all) > u64::from(ldi) * u64::from(p.max_steps)
+                {
+                    return Err(format!(
+                        "{at}.train_failures: {all} in {ldi} episodes of at most {} steps",
+                        p.max_steps
+                    )
+                    .into());
+                }
+                if u64::from(s.test_failures) > u64::from(routes) * u64::from(p.max_steps) {
+                    return Err(format!(
+                        "{at}.test_failures: {} in {routes} routes of at most {} steps",
+                        s.test_failures, p.max_steps
+                    )
+                    .into());
+                }
+                if s.test_distance_cm.is_some() != (s.test_reached > 0) {
+                    return Err(format!(
+                        "{at}.test_distance_cm: the mean distance of the reached routes, and {} were reached",
+                        s.test_reached
+                    )
+                    .into());
                 }
                 // Learning ends at the success streak or at the episode cap, not before.
                 let least = p.success_streak.min(p.max_episodes);

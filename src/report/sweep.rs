@@ -39,6 +39,12 @@ impl Cell {
         };
         Cell { values: values.to_vec(), means, p_ldi: p(Metric::Ldi), p_fr1: p(Metric::TrainFailures) }
     }
+
+    /// A design's point that was not run (its episodes cannot start): every mean absent.
+    pub fn cannot_start(values: &[String], methods: &[Method]) -> Cell {
+        let means = methods.iter().map(|m| (m.name().to_string(), vec![None; Metric::ALL.len()])).collect();
+        Cell { values: values.to_vec(), means, p_ldi: None, p_fr1: None }
+    }
 }
 
 /// `sweep.json`: what a sweep (or a slice of one, `--cell-range`) ran and its cells.
@@ -53,12 +59,21 @@ pub struct SweepFile {
     pub runs: u32,
     /// The batch's seed in every cell.
     pub seed: u64,
-    /// The cells of the whole grid.
+    /// The cells of the whole grid (or design).
     pub grid_cells: usize,
+    /// The design the cells are, when they are not the parameters' grid (`sobol N seed S`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design: Option<String>,
     /// The index of the first cell here.
     pub first_cell: usize,
     /// The cells here, in the grid's order.
     pub cells: Vec<Cell>,
+    /// The configuration the cells' values change.
+    pub config: crate::config::Config,
+    /// The calibration space given (`--space`): its target names the nearest cell.
+    #[cfg(feature = "calibrate")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub space: Option<crate::experiment::Space>,
 }
 
 /// A swept parameter as `sweep.json` keeps it.
@@ -90,6 +105,7 @@ impl SweepFile {
         seed: u64,
         first_cell: usize,
         cells: Vec<Cell>,
+        config: crate::config::Config,
     ) -> SweepFile {
         SweepFile {
             params: params
@@ -100,8 +116,12 @@ impl SweepFile {
             runs,
             seed,
             grid_cells: params.iter().map(|p| p.values.len()).product(),
+            design: None,
             first_cell,
             cells,
+            config,
+            #[cfg(feature = "calibrate")]
+            space: None,
         }
     }
 
@@ -115,8 +135,12 @@ impl SweepFile {
         };
         let mut cells = Vec::new();
         for (path, s) in &parts {
-            let same =
-                s.params == first.params && s.methods == first.methods && s.runs == first.runs && s.seed == first.seed;
+            let same = s.params == first.params
+                && s.methods == first.methods
+                && s.runs == first.runs
+                && s.seed == first.seed
+                && s.design == first.design
+                && s.config == first.config;
             if !same || s.grid_cells != first.grid_cells {
                 return Err(InputError::invalid(
                     path,
@@ -191,4 +215,52 @@ pub fn table(params: &[Param], cells: &[Cell], runs: u32) -> String {
         o.push('\n');
     }
     o
+}
+
+/// The cell of `sweep` whose FSL means come nearest the space's target by the
+/// calibration's objective, with its objective (None without FSL among the methods).
+#[cfg(feature = "calibrate")]
+pub fn best_by_objective(sweep: &SweepFile, space: &crate::experiment::Space) -> Option<(usize, f64)> {
+    let k = sweep.methods.iter().position(|m| m == "fsl")?;
+    sweep
+        .cells
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| {
+            let m = &c.means.get(k)?.1;
+            let get = |x: Metric| Metric::ALL.iter().position(|y| *y == x).and_then(|j| m[j]);
+            let measured = crate::experiment::Measured {
+                ldi: get(Metric::Ldi)?,
+                failure_rate_1: get(Metric::TrainFailures)?,
+                failure_rate_2: get(Metric::TestFailures)?,
+                distance_cm: get(Metric::TestDistance),
+                early_failures: get(Metric::EarlyFailures).unwrap_or(0.0),
+                reached: get(Metric::TestReached).unwrap_or(0.0),
+            };
+            Some((i, crate::experiment::objective(&measured, &space.target, &space.weights).total))
+        })
+        .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+}
+
+/// The nearest cell's configuration (`best.toml`) and a line naming it, when the sweep
+/// was given a space.
+#[cfg(feature = "calibrate")]
+pub fn best_cell(sweep: &SweepFile) -> Result<Option<(String, String)>, crate::error::InputError> {
+    let Some(space) = &sweep.space else { return Ok(None) };
+    let Some((i, j)) = best_by_objective(sweep, space) else { return Ok(None) };
+    let cell = &sweep.cells[i];
+    let mut cfg = sweep.config.clone();
+    for (p, v) in sweep.params.iter().zip(&cell.values) {
+        if p.key != "demos" {
+            cfg = crate::experiment::set_param(&cfg, &p.key, v).map_err(|e| e.at(std::path::Path::new("--space")))?;
+        }
+    }
+    let named: Vec<String> = sweep.params.iter().zip(&cell.values).map(|(p, v)| format!("{}={v}", p.name)).collect();
+    let line = format!("nearest the space's target: cell {} ({}), J {j:.3}\n", sweep.first_cell + i, named.join(" "));
+    let text = format!(
+        "# The cell of the sweep nearest the space's target (J {j:.3}): {}\n\n{}",
+        named.join(" "),
+        toml::to_string(&cfg).unwrap_or_default()
+    );
+    Ok(Some((line, text)))
 }

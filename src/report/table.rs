@@ -154,7 +154,10 @@ pub fn table(r: &Report) -> String {
         for m in Metric::ALL {
             let s = summarize(&m.values(mr));
             let text = if m == Metric::TestReached && s.n > 0 { format!("{:.2} / {routes}", s.mean) } else { cell(&s) };
-            let _ = write!(out, "{text:>w$}");
+            // At least two spaces before every cell, however wide its value: columns
+            // never run together (right-aligned in w - 2 after them, the same text as
+            // right-aligned in w for any value that fits).
+            let _ = write!(out, "  {text:>width$}", width = w - 2);
         }
         out.push('\n');
     }
@@ -431,9 +434,14 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
 /// centre's path, the encoder distance (Section 5's Avg. Distance) and what the turns on
 /// the spot add to it, per method: where the test distance comes from.
 pub fn route_table(b: &crate::experiment::BatchResult) -> String {
-    let mut o = String::from(
+    // The arena column as wide as its longest name.
+    let w =
+        b.methods.iter().flat_map(|m| m.runs.first()).flat_map(|r| &r.tests).map(|t| t.arena.len()).max().unwrap_or(0);
+    let w = w.max("arena".len());
+    let mut o = format!(
         "Test routes (means over the runs that reached each route):\n\
-         method           arena      route  straight cm  reached   path cm  encoder cm  of which turns cm\n",
+         method           {:<w$} route  straight cm  reached   path cm  encoder cm  of which turns cm\n",
+        "arena"
     );
     for m in &b.methods {
         let Some(first) = m.runs.first() else { continue };
@@ -449,7 +457,7 @@ pub fn route_table(b: &crate::experiment::BatchResult) -> String {
             };
             let _ = writeln!(
                 o,
-                "{:<16} {:<10} {:>5} {:>12.1} {:>5}/{:<3} {:>9} {:>11} {:>18}",
+                "{:<16} {:<w$} {:>5} {:>12.1} {:>5}/{:<3} {:>9} {:>11} {:>18}",
                 m.method.label(),
                 r0.arena,
                 r0.route + 1,

@@ -39,10 +39,13 @@ pub const MIN_ROUTE_CM: f64 = 5.0;
 /// Largest angle a file may give, in degrees.
 pub const MAX_ANGLE_DEG: f64 = 1e6;
 
+/// The longest arena name (it is shown in tables, figures and exported files).
+pub const MAX_NAME_CHARS: usize = 64;
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ArenaFile {
-    name: Option<String>,
+    name: Option<Spanned<String>>,
     size_cm: Spanned<[f64; 2]>,
     #[serde(default)]
     deliberate_narrow_passages: bool,
@@ -141,6 +144,17 @@ impl Arena {
         check_finite(&size, "size_cm").map_err(|e| at_value(size_span.clone(), e))?;
         if size[0] <= 0.0 || size[1] <= 0.0 {
             return Err(at(size_span, format!("size_cm must be positive, got [{}, {}]", size[0], size[1])));
+        }
+        if size[0] < 2.0 * robot_radius || size[1] < 2.0 * robot_radius {
+            return Err(at(
+                size_span,
+                format!(
+                    "size_cm must be at least the robot's diameter ({} cm) a side, got [{:e}, {:e}]",
+                    2.0 * robot_radius,
+                    size[0],
+                    size[1]
+                ),
+            ));
         }
         if size[0] > MAX_SIDE_CM || size[1] > MAX_SIDE_CM {
             return Err(at(
@@ -250,9 +264,32 @@ impl Arena {
             routes.push(Route { start: s, heading_deg, goal: g });
         }
 
-        let name = file.name.unwrap_or_else(|| {
-            path.file_stem().map_or_else(|| "arena".to_string(), |s| s.to_string_lossy().into_owned())
-        });
+        let name = match &file.name {
+            Some(n) => {
+                let s = n.get_ref();
+                if s.chars().count() > MAX_NAME_CHARS || s.chars().any(char::is_control) {
+                    return Err(at(
+                        n.span(),
+                        format!(
+                            "name must be at most {MAX_NAME_CHARS} characters, without control characters, got `{}`",
+                            crate::error::shown(s)
+                        ),
+                    ));
+                }
+                s.clone()
+            }
+            // The file's stem, its control characters (a file name may hold them) shown as `?`.
+            None => path.file_stem().map_or_else(
+                || "arena".to_string(),
+                |s| {
+                    s.to_string_lossy()
+                        .chars()
+                        .map(|c| if c.is_control() { '?' } else { c })
+                        .take(MAX_NAME_CHARS)
+                        .collect()
+                },
+            ),
+        };
         Ok(Arena {
             name,
             source: path.to_path_buf(),

@@ -418,7 +418,7 @@ impl App {
         let Ok(method) = saved.method_of() else { return };
         let cfg = saved.controller.apply(&self.ws.cfg);
         let results = run_tests(&self.ws.tests, &cfg, saved.test_agent().as_ref(), saved.seed);
-        let label = path.display().to_string();
+        let label = crate::error::path_label(path);
         self.test = Some(Test::of_file(method, results, saved.ldi.is_some(), label.clone()));
         self.screen = Screen::Test;
         self.status = format!("greedy test of {label} (seed {}, as sfsl test --controller gives)", saved.seed);

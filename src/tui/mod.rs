@@ -95,7 +95,7 @@ pub fn launch(l: Launch) -> Result<(), TuiError> {
         Some(p) => {
             let saved = SavedController::load(p)?;
             saved.resume_learning(arena.clone(), &cfg).map_err(|m| InputError::invalid(p, m))?;
-            Some((saved, p.display().to_string()))
+            Some((saved, crate::error::path_label(p)))
         }
         None => None,
     };
@@ -120,26 +120,26 @@ pub fn launch(l: Launch) -> Result<(), TuiError> {
     let (recording, existing, label) = match &l.record {
         Some(p) if p.exists() => {
             let (w, rows) = DemoWriter::append(p)?;
-            (Recording::Open(Box::new(w)), rows, p.display().to_string())
+            (Recording::Open(Box::new(w)), rows, crate::error::path_label(p))
         }
         Some(p) => {
             crate::files::check_file_target(p)?;
-            (Recording::New(p.clone()), Vec::new(), p.display().to_string())
+            (Recording::New(p.clone()), Vec::new(), crate::error::path_label(p))
         }
         None => (Recording::Off, Vec::new(), String::new()),
     };
     let ws = Workspace {
         cfg,
-        arena_label: src.train.display().to_string(),
+        arena_label: crate::error::path_label(&src.train),
         arena,
         tests,
-        demos_label: demos_given.display().to_string(),
+        demos_label: crate::error::path_label(&demos_given),
         demos_path,
         seed,
         config_label: src
             .config
             .as_ref()
-            .map(|p| p.file_name().map_or(p.display().to_string(), |n| n.to_string_lossy().into_owned())),
+            .map(|p| p.file_name().map_or(crate::error::path_label(p), |n| n.to_string_lossy().into_owned())),
         controllers: PathBuf::from(picker::CONTROLLERS_DIR),
     };
     let mut app = App::new(Setup { ws, method: l.method, recording, record_label: label, existing_rows: existing });

@@ -43,7 +43,7 @@ impl Picker {
             .map(|p| (std::fs::metadata(&p).and_then(|m| m.modified()).unwrap_or(std::time::UNIX_EPOCH), p))
             .collect();
         files.sort_by(|a, b| b.0.cmp(&a.0).then_with(|| a.1.cmp(&b.1)));
-        let dir = dir.file_name().map_or_else(|| dir.display().to_string(), |f| f.to_string_lossy().into_owned());
+        let dir = dir.file_name().map_or_else(|| crate::error::path_label(dir), |f| f.to_string_lossy().into_owned());
         Picker { dir, files: files.into_iter().map(|(_, p)| p).collect(), selected: 0 }
     }
 

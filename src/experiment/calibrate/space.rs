@@ -45,7 +45,7 @@ pub enum Scale {
 }
 
 /// One searched key.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
 pub struct SpaceParam {
     /// The configuration key (`fsl.temperature`).
     pub key: String,
@@ -108,7 +108,7 @@ impl Row {
 }
 
 /// A parsed and checked space file.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, Deserialize)]
 pub struct Space {
     /// The row the search brings FSL to.
     pub target: Row,
@@ -116,7 +116,8 @@ pub struct Space {
     pub weights: Row,
     /// The keys searched, in the file's order.
     pub params: Vec<SpaceParam>,
-    /// FNV-1a of the file's text (a resumed search checks it).
+    /// FNV-1a of what the file says (the target, weights and keys, not its comments or
+    /// layout): a resumed search checks it.
     pub hash: u64,
 }
 
@@ -203,7 +204,8 @@ impl Space {
             }
             params.push(SpaceParam { key, min, max, scale: p.scale });
         }
-        let hash = crate::sim::arena::fnv1a(text.as_bytes());
+        let canonical = serde_json::to_string(&(rows[0], rows[1], &params)).unwrap_or_default();
+        let hash = crate::sim::arena::fnv1a(canonical.as_bytes());
         Ok(Space { target: rows[0], weights: rows[1], params, hash })
     }
 
@@ -214,6 +216,28 @@ impl Space {
             cfg = set_param(&cfg, &p.key, &format!("{:?}", p.value(x))).map_err(|e| e.at(Path::new("--space")))?;
         }
         Ok(cfg)
+    }
+
+    /// `n` points of an Owen-scrambled Sobol sequence over the space (the `sobol_burley`
+    /// crate, scrambled by `seed`): each key's values, in the space's order, as the
+    /// configuration writes them. A low-discrepancy design covers the cube more evenly
+    /// than as many random points (`sfsl sweep --space FILE --design N`).
+    pub fn sobol(&self, n: u32, seed: u64) -> Vec<Vec<f64>> {
+        let scramble = (crate::seeds::mix(seed) >> 32) as u32;
+        (0..n)
+            .map(|i| {
+                self.params
+                    .iter()
+                    .enumerate()
+                    .map(|(d, p)| p.value(f64::from(sobol_burley::sample(i, d as u32, scramble))))
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// [`Space::sobol`]'s points written as a sweep's cells (four significant digits).
+    pub fn design(&self, n: u32, seed: u64) -> Vec<Vec<String>> {
+        self.sobol(n, seed).into_iter().map(|v| v.into_iter().map(four_digits).collect()).collect()
     }
 
     /// Where `cfg`'s values lie in the space (clamped into it).
@@ -227,6 +251,20 @@ impl Space {
             })
             .collect()
     }
+}
+
+/// A key's value to four significant digits (trailing zeros dropped), in exponent form
+/// when tiny or huge.
+pub(crate) fn four_digits(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if v.abs() < 0.01 || v.abs() >= 1e5 {
+        return format!("{v:.3e}");
+    }
+    let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
 
 fn value_at(t: &toml::Value, key: &str) -> Option<f64> {
@@ -278,6 +316,30 @@ mod tests {
         assert!((back[0] - 0.5).abs() < 1e-12 && (back[1] - 0.25).abs() < 1e-12, "{back:?}");
         // Outside the cube is clamped into it.
         assert_eq!(s.params[1].value(1.7), 2.5);
+        // The hash a resumed search checks is of the content, not the comments.
+        assert_eq!(parse(&format!("# a note\n{GOOD}")).unwrap().hash, s.hash);
+        assert_ne!(parse(&GOOD.replace("max = 2.5", "max = 2.4")).unwrap().hash, s.hash);
+    }
+
+    #[test]
+    fn a_sobol_design_fills_the_space_evenly_and_is_seeded() {
+        let s = parse(GOOD).unwrap();
+        let d = s.sobol(64, 7);
+        assert_eq!(d, s.sobol(64, 7));
+        assert_ne!(d, s.sobol(64, 8), "the seed scrambles the design");
+        // Each key's values in its range, and each quarter of the step's (linear) range
+        // holds exactly a quarter of the 64 points: a Sobol net's stratification.
+        for p in &d {
+            assert!((1e-5..=0.1).contains(&p[0]) && (0.5..=2.5).contains(&p[1]), "{p:?}");
+        }
+        for q in 0..4 {
+            let lo = 0.5 + 0.5 * f64::from(q);
+            assert_eq!(d.iter().filter(|p| p[1] >= lo && p[1] < lo + 0.5).count(), 16, "quarter {q}");
+        }
+        assert_eq!(four_digits(3.0604e-5), "3.060e-5");
+        assert_eq!(four_digits(0.963_04), "0.963");
+        assert_eq!(four_digits(27632.4), "27632");
+        assert_eq!(s.design(2, 7)[0][1], four_digits(d[0][1]));
     }
 
     #[test]

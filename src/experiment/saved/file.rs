@@ -57,6 +57,11 @@ impl SavedController {
             return Err(format!("schema {} is not the version this sfsl reads ({SCHEMA})", self.schema).into());
         }
         self.method_of()?;
+        for (what, h) in [("config_hash", &self.config_hash), ("train_arena.hash", &self.train_arena.hash)] {
+            if h.len() != 16 || !h.bytes().all(|b| b.is_ascii_hexdigit()) {
+                return Err(format!("{what}: `{}` is not 16 hexadecimal digits", crate::error::shown(h)).into());
+            }
+        }
         match (&self.worths, &self.consequents) {
             (Some(w), None) => grid(w, "worths")?,
             (None, Some(q)) => {
@@ -70,9 +75,42 @@ impl SavedController {
             grid(w, "start_worths")?;
         }
         let c = &self.controller;
-        let probe = Settings::apply(c, &Config::default());
+        // The controller's own settings, checked on their own: a base whose other keys
+        // agree with them (a file saved under `[reward] failure_n = 1500, near_n = 1000`
+        // is valid though the default near_n is 2000).
+        let mut base = Config::default();
+        base.reward.near_n = base.reward.near_n.min(c.failure_n);
+        let probe = Settings::apply(c, &base);
         probe.validate().map_err(|e| format!("controller: {e}"))?;
+        // What a run can have done: at most the largest protocol.max_episodes (1e5), each
+        // of at most the largest protocol.max_steps (1e6) learning steps.
+        if self.episodes > 100_000 {
+            return Err(format!("episodes: {} is more than the 100000 a run may have", self.episodes).into());
+        }
+        // The episodes learned and the one in progress (a file saved mid-episode).
+        if self.learning_steps > (u64::from(self.episodes) + 1) * 1_000_000 {
+            return Err(format!(
+                "learning_steps: {} is more than {} episodes of at most 1000000 steps can hold",
+                self.learning_steps,
+                self.episodes + 1
+            )
+            .into());
+        }
+        if self.ldi.is_some_and(|l| l > self.episodes) {
+            return Err(format!("ldi: more than the {} episodes learned", self.episodes).into());
+        }
         if let Some(r) = &self.resume {
+            // Saved between episodes, the steps are the episodes'; saved mid-episode, the
+            // one in progress adds at most a million more.
+            let steps: u64 =
+                r.episode_steps.iter().map(|&s| u64::from(s)).sum::<u64>() + if r.at_boundary { 0 } else { 1_000_000 };
+            if self.learning_steps > steps {
+                return Err(format!(
+                    "learning_steps: {} is more than the {steps} steps of the episodes in [resume]",
+                    self.learning_steps
+                )
+                .into());
+            }
             let n = r.episode_steps.len();
             if r.episode_failures.len() != n || r.episode_reached.len() != n || n != self.episodes as usize {
                 return Err(

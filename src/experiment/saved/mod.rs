@@ -263,13 +263,32 @@ impl SavedController {
     }
 }
 
-/// The time a file is stamped with: `SOURCE_DATE_EPOCH` (seconds since 1970, the
-/// reproducible-builds convention) when set, so that the same command writes the same
-/// bytes; the clock otherwise.
+/// The latest time a controller file's `created_utc` can say (9999-12-31T23:59:59Z: RFC
+/// 3339 has four-digit years).
+pub const MAX_SOURCE_DATE_EPOCH: u64 = 253_402_300_799;
+
+/// `SOURCE_DATE_EPOCH` (seconds since 1970, the reproducible-builds convention): None
+/// when unset, the reason when set to something that is not a time a file can carry
+/// (not a whole number, or past [`MAX_SOURCE_DATE_EPOCH`]); the files then take the
+/// clock's time, and the binary says so on stderr.
+pub fn source_date_epoch() -> Result<Option<u64>, String> {
+    let Ok(s) = std::env::var("SOURCE_DATE_EPOCH") else { return Ok(None) };
+    match s.trim().parse::<u64>() {
+        Ok(v) if v <= MAX_SOURCE_DATE_EPOCH => Ok(Some(v)),
+        Ok(v) => Err(format!("SOURCE_DATE_EPOCH={v} is past the year 9999; files are stamped with the clock's time")),
+        Err(_) => Err(format!(
+            "SOURCE_DATE_EPOCH={:?} is not a whole number of seconds; files are stamped with the clock's time",
+            crate::error::shown(&s)
+        )),
+    }
+}
+
+/// The time a file is stamped with: `SOURCE_DATE_EPOCH` when it is valid, so that the
+/// same command writes the same bytes; the clock otherwise.
 fn now() -> std::time::SystemTime {
-    match std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|s| s.trim().parse::<u64>().ok()) {
-        Some(s) => std::time::UNIX_EPOCH + std::time::Duration::from_secs(s),
-        None => std::time::SystemTime::now(),
+    match source_date_epoch() {
+        Ok(Some(s)) => std::time::UNIX_EPOCH + std::time::Duration::from_secs(s),
+        _ => std::time::SystemTime::now(),
     }
 }
 

@@ -22,6 +22,13 @@ impl SavedController {
             .resume(&self.consequents(), self.learning_steps, &cfg)
             .ok_or_else(|| format!("{} cannot go on from these consequents", method.label()))?;
         let r = self.resume.as_ref().ok_or("the file has no [resume] state")?;
+        if self.episodes > cfg.protocol.max_episodes {
+            return Err(format!(
+                "the file has learned {} episodes, more than the {} the configuration allows (protocol.max_episodes)",
+                self.episodes, cfg.protocol.max_episodes
+            )
+            .into());
+        }
         let records = (0..r.episode_steps.len())
             .map(|k| EpisodeRecord {
                 steps: r.episode_steps[k],

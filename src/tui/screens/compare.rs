@@ -196,8 +196,10 @@ impl Compare {
             ]),
             kv(&[("failures", l.total_failures().to_string()), ("LDI", ldi)]),
         ];
-        let config = ctx.ws.config_label.as_ref().map_or(String::new(), |c| format!(" · {c}"));
-        let title = format!(" {} · seed {}{config} ", run.method().label(), ctx.ws.seed);
+        // The method always; the configuration's name and the seed where they fit whole.
+        let mut parts = vec![(0, run.method().label().to_string()), (2, format!("seed {}", ctx.ws.seed))];
+        parts.extend(ctx.ws.config_label.iter().map(|c| (1, c.clone())));
+        let title = crate::tui::widgets::fit_title(&parts, usize::MAX, area.width);
         if big {
             let [arena, text] = Layout::vertical([Constraint::Min(6), Constraint::Length(4)]).areas(area);
             run.render_arena(ctx, arena, buf, title);

@@ -285,7 +285,19 @@ impl Learn {
             (1, format!("seed {}", ctx.ws.seed)),
         ];
         if let Some(c) = &ctx.ws.config_label {
-            parts.push((0, format!("config {c}")));
+            // "config X" where it fits beside the method, the bare file name where only
+            // that does, dropped before the method where not even that does.
+            let room = usize::from(left.width).saturating_sub(4);
+            let method = self.method.label().chars().count() + 3;
+            let long = format!("config {c}");
+            let part = if method + long.chars().count() <= room {
+                (0, long)
+            } else if method + c.chars().count() <= room {
+                (0, c.clone())
+            } else {
+                (1, c.clone())
+            };
+            parts.push(part);
         }
         self.render_arena(ctx, left, buf, fit_title(&parts, 3, left.width));
         let prog_rows = if right.width < 52 { 8 } else { 9 };
