@@ -493,6 +493,13 @@ fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
     );
     let t = format!("{}", draw(&b, 160, 50).backend());
     assert!(t.contains("resumed from controllers/sfsl-seed1-episode3.toml") && t.contains("episode 4 / 500"), "{t}");
+    // The file keeps what the screen showed: the tries, the demonstration counts, so ★.
+    let (va, vb) = (a.learning().unwrap(), b.learning().unwrap());
+    assert!(va.tries().rows().iter().flatten().any(|&c| c > 0));
+    assert_eq!(vb.tries().rows(), va.tries().rows());
+    assert_eq!(vb.demonstrations(), va.demonstrations());
+    assert!(va.demonstrations().0 > 0);
+    assert!(t.contains('★') && !t.contains("since the resume"), "{t}");
     a.advance_learning(3000);
     b.advance_learning(3000);
     let (la, lb) = (a.learning().unwrap().learning(), b.learning().unwrap().learning());
@@ -556,4 +563,35 @@ fn the_calibrated_configuration_runs_and_the_headers_name_it() {
     a.advance_compare(2000);
     let text = format!("{:?}", draw(&a, 120, 40).backend());
     assert!(text.contains("seed 1 · paper-fsl.toml"), "{text}");
+}
+
+/// A finished batch run's controller (issue 21, item 6): resumed in the workbench, the
+/// robot stands at the next episode's drawn start (never inside an obstacle), ★ comes from
+/// the file's demonstration counts, and the screen says the tries count from the resume
+/// on (the batch does not count them).
+#[test]
+fn a_finished_batch_controller_resumes_at_a_valid_pose_with_its_favourite() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let o = common::run(&["--batch", "--runs", "1", "--methods", "sfsl", "--out", common::s(&out)]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let saved = sfsl::experiment::SavedController::load(&out.join("controllers/sfsl-seed1.toml")).unwrap();
+    assert!(saved.ldi.is_some(), "a finished run");
+    let d = saved.demonstrations.as_ref().expect("the batch keeps the demonstration counts");
+    assert!(d.pairs > 0 && saved.counts().unwrap().total() > 0);
+    assert!(saved.tries.is_none(), "the batch does not count tries");
+    let ws = common::workspace(Config::default());
+    let mut a = App::new(sfsl::tui::Setup {
+        ws,
+        method: Method::SFSL,
+        recording: sfsl::tui::Recording::Off,
+        record_label: String::new(),
+        existing_rows: Vec::new(),
+    });
+    a.resume(&saved, "out/controllers/sfsl-seed1.toml").unwrap();
+    let gap = a.learning().unwrap().learning().env().world().gap();
+    assert!(gap >= 0.0, "the robot overlaps a solid by {} cm", -gap);
+    let t = format!("{}", draw(&a, 200, 60).backend());
+    assert!(t.contains('★'), "{t}");
+    assert!(t.contains("not tried since the resume"), "{t}");
 }

@@ -224,7 +224,8 @@ fn run_with(
         if !detail.controller {
             return None;
         }
-        SavedController::new(method, agent, start.as_ref(), l, &exp.cfg, &exp.train, seed).map(Box::new)
+        SavedController::new(method, agent, start.as_ref(), l, &exp.cfg, &exp.train, seed)
+            .map(|s| Box::new(s.with_demonstrations(supervision.pairs.len(), &supervision.counts)))
     };
     let (agent, learned) = if method.learns() {
         let mut l = Learning::new(exp.train.clone(), &exp.cfg, agent, seed);

@@ -36,8 +36,8 @@ pub use protocol::{
     run_tests,
 };
 pub use saved::{
-    ArenaRef, MAX_SOURCE_DATE_EPOCH, ResumeState, SCHEMA, SavedController, Settings, best_candidates, config_hash,
-    robot_pick, source_date_epoch,
+    ArenaRef, Demonstrations, MAX_SOURCE_DATE_EPOCH, ResumeState, SCHEMA, SavedController, Settings, best_candidates,
+    config_hash, robot_pick, source_date_epoch,
 };
 pub use setup::{
     DEFAULT_DEMOS, DEFAULT_TESTS, Inputs, Labels, Sources, load_arena, load_config, load_demos, load_tests, resolve,

@@ -14,7 +14,7 @@ use super::fsl::{CANDIDATES, N_CAND, Worths};
 use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
 
 /// The counters c_ij of Fig. 5.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Counts(pub [[u32; N_CAND]; N_RULES]);
 
 impl Counts {

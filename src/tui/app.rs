@@ -346,7 +346,7 @@ impl App {
         let episodes = learning.records().len();
         let steps = learning.agent().learning_steps();
         let done = learning.done();
-        self.learn = Some(Learn::resumed(method, learning, label.to_string(), saved.start(), pace, &self.ws.cfg));
+        self.learn = Some(Learn::resumed(method, learning, label.to_string(), saved, pace, &self.ws.cfg));
         self.screen = Screen::Learn;
         let exact = match &saved.resume {
             Some(r) if r.at_boundary => "",
@@ -380,7 +380,11 @@ impl App {
             &self.ws.cfg,
             &self.ws.arena,
             lr.run_seed(),
-        ) else {
+        )
+        .map(|s| {
+            let (pairs, counts) = l.demonstrations();
+            s.with_demonstrations(pairs, counts).with_tries(l.tries().rows())
+        }) else {
             self.status = format!("{} has no controller to save", l.method().label());
             return;
         };

@@ -42,11 +42,23 @@ pub const CANDIDATE_COLORS: [Color; N_CAND] = [
 pub struct Tries {
     counts: Box<[[u32; N_CAND]; N_RULES]>,
     last: Worths,
+    /// Counted from a resume on (the file kept no tries): "never tried" cannot be said.
+    from_resume: bool,
 }
 
 impl Tries {
     pub fn new(start: &Worths) -> Tries {
-        Tries { counts: Box::new([[0; N_CAND]; N_RULES]), last: start.clone() }
+        Tries { counts: Box::new([[0; N_CAND]; N_RULES]), last: start.clone(), from_resume: false }
+    }
+
+    /// Tries counted from a resume on, from the worths `now`, of a file that kept none.
+    pub fn since_resume(now: &Worths) -> Tries {
+        Tries { from_resume: true, ..Tries::new(now) }
+    }
+
+    /// Whether the counts start at a resume (the file kept no tries).
+    pub fn counted_since_resume(&self) -> bool {
+        self.from_resume
     }
 
     /// Counts the candidates whose worth changed since the last call.
@@ -61,8 +73,24 @@ impl Tries {
         }
     }
 
+    /// Tries counted before (a controller file's), going on from the worths `now`.
+    pub fn resumed(now: &Worths, rows: &[Vec<u32>]) -> Tries {
+        let mut t = Tries::new(now);
+        for (c, r) in t.counts.iter_mut().zip(rows) {
+            for (x, v) in c.iter_mut().zip(r) {
+                *x = *v;
+            }
+        }
+        t
+    }
+
     pub fn of(&self, rule: usize) -> &[u32; N_CAND] {
         &self.counts[rule]
+    }
+
+    /// Every rule's counts, as a controller file keeps them.
+    pub fn rows(&self) -> Vec<Vec<u32>> {
+        self.counts.iter().map(|r| r.to_vec()).collect()
     }
 }
 
@@ -157,10 +185,11 @@ impl RuleView<'_> {
         let hidden = telling.len() - shown + rest;
         if hidden > 0 {
             lines.push(Line::from(Span::styled(
-                if list.width >= 56 {
-                    format!(" …  {hidden} more; {untried} of 13 never tried (still at their start)")
-                } else {
-                    format!(" … {hidden} more · {untried} never tried")
+                match (list.width >= 56, self.tries.counted_since_resume()) {
+                    (true, false) => format!(" …  {hidden} more; {untried} of 13 never tried (still at their start)"),
+                    (false, false) => format!(" … {hidden} more · {untried} never tried"),
+                    (true, true) => format!(" …  {hidden} more; {untried} of 13 not tried since the resume"),
+                    (false, true) => format!(" … {hidden} more · {untried} untried since resume"),
                 },
                 DIM,
             )));

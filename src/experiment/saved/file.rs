@@ -74,6 +74,18 @@ impl SavedController {
         if let Some(w) = &self.start_worths {
             grid(w, "start_worths")?;
         }
+        if let Some(d) = &self.demonstrations {
+            // A demonstration file holds at most 500,000 rows; each counts once per rule.
+            let most = crate::demo::file::MAX_DEMO_ROWS as u64;
+            if d.pairs > most {
+                return Err(format!("demonstrations.pairs: {} is more than the {most} a file may hold", d.pairs).into());
+            }
+            counts_grid(&d.counts, "demonstrations.counts", d.pairs)?;
+        }
+        if let Some(t) = &self.tries {
+            // A candidate changes at most once a learning step.
+            counts_grid(t, "tries", self.learning_steps)?;
+        }
         let c = &self.controller;
         // The controller's own settings, checked on their own: a base whose other keys
         // agree with them (a file saved under `[reward] failure_n = 1500, near_n = 1000`
@@ -134,6 +146,17 @@ impl SavedController {
     }
 }
 
+/// 24 rows of 13 counts, each at most `most`.
+fn counts_grid(c: &[Vec<u32>], what: &str, most: u64) -> Result<(), ValueError> {
+    if c.len() != N_RULES || c.iter().any(|r| r.len() != N_CAND) {
+        return Err(format!("{what}: {N_RULES} rows of {N_CAND} counts are needed").into());
+    }
+    if let Some(v) = c.iter().flatten().find(|&&v| u64::from(v) > most) {
+        return Err(format!("{what}: a count of {v} is more than the {most} possible").into());
+    }
+    Ok(())
+}
+
 fn grid(w: &[Vec<f64>], what: &str) -> Result<(), ValueError> {
     if w.len() != N_RULES || w.iter().any(|r| r.len() != N_CAND) {
         return Err(format!("{what}: {N_RULES} rows of {N_CAND} worths are needed").into());
@@ -168,6 +191,45 @@ mod tests {
         let back = SavedController::parse(Path::new("c.toml"), &text).unwrap();
         assert_eq!(back, s);
         assert_eq!(back.consequents(), Consequents::Worths(l.agent().worths().unwrap().clone()));
+    }
+
+    /// The demonstration counts and tries a file keeps round-trip, and counts no run can
+    /// have (a count past the pairs or the learning steps, a wrong shape) are refused.
+    #[test]
+    fn demonstrations_and_tries_round_trip_and_are_bounded() {
+        let cfg = Config::default();
+        let arena = training();
+        let rows = crate::demo::read(&Path::new(env!("CARGO_MANIFEST_DIR")).join("demos/training.csv")).unwrap();
+        let sup = crate::demo::supervision(&rows, &cfg);
+        let mut l = Learning::new(arena.clone(), &cfg, initial_agent(Method::SFSL, &sup, &cfg, 2), 2);
+        for _ in 0..500 {
+            l.step();
+        }
+        let mut tries = vec![vec![0u32; N_CAND]; N_RULES];
+        tries[22][4] = 7;
+        let s = SavedController::new(Method::SFSL, l.agent(), None, Some(&l), &cfg, &arena, 2)
+            .unwrap()
+            .with_demonstrations(sup.pairs.len(), &sup.counts)
+            .with_tries(tries.clone());
+        let back = SavedController::parse(Path::new("c.toml"), &s.to_toml()).unwrap();
+        assert_eq!(back.counts(), Some(sup.counts.clone()));
+        assert_eq!(back.demonstrations.as_ref().unwrap().pairs, sup.pairs.len() as u64);
+        assert_eq!(back.tries, Some(tries));
+        // A method that ignores demonstrations keeps none.
+        let f = SavedController::new(Method::FSL, l.agent(), None, Some(&l), &cfg, &arena, 2)
+            .unwrap()
+            .with_demonstrations(sup.pairs.len(), &sup.counts);
+        assert!(f.demonstrations.is_none());
+        let refused = |edit: &dyn Fn(&mut SavedController), want: &str| {
+            let mut bad = s.clone();
+            edit(&mut bad);
+            let e = SavedController::parse(Path::new("c.toml"), &bad.to_toml()).expect_err(want).to_string();
+            assert!(e.contains(want), "{e}");
+        };
+        refused(&|b| b.demonstrations.as_mut().unwrap().counts[3][0] = 5_000, "demonstrations.counts: a count of 5000");
+        refused(&|b| b.demonstrations.as_mut().unwrap().pairs = 600_000, "demonstrations.pairs: 600000");
+        refused(&|b| b.demonstrations.as_mut().unwrap().counts.pop().map_or((), drop), "24 rows of 13 counts");
+        refused(&|b| b.tries.as_mut().unwrap()[0][0] = u32::MAX, "tries: a count of 4294967295");
     }
 
     #[test]

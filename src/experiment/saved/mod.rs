@@ -26,7 +26,13 @@
 //! rng_word_pos = "…"
 //! streak = 10
 //! …
+//! [demonstrations]                # supervised methods: Fig. 5's counts (★ on resume)
+//! pairs = 1200
+//! counts = [[…13…], …24…]
 //! ```
+//!
+//! A file the workbench saves also has `tries` (24 rows of 13: how often each
+//! candidate's worth changed); the batch does not count them.
 //!
 //! Writing is atomic. Reading checks everything (the schema version, the method, the
 //! shapes, finite values, a consistent resume state) and names the file, and the line
@@ -42,6 +48,7 @@ use crate::config::{Config, FuzzyConfig};
 use crate::control::fuzzy::{Antecedents, N_RULES};
 use crate::error::ValueError;
 use crate::learn::fsl::{N_CAND, Worths};
+use crate::learn::init::Counts;
 use crate::sim::Arena;
 use crate::sim::arena::fnv1a;
 
@@ -94,6 +101,27 @@ pub struct SavedController {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     /// What learning needs to go on, when the file came from a learning run.
     pub resume: Option<ResumeState>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The demonstrations the run started from (Fig. 5's counts), for the supervised
+    /// methods: a resumed run shows the supervisor's favourite (★) from them.
+    pub demonstrations: Option<Demonstrations>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// How often each candidate's worth changed while learning (24 rows of 13), as the
+    /// workbench counts it ("tried"). The batch does not count tries (it would cost the
+    /// run a comparison of every worth at every step), so its files leave this out and a
+    /// resumed run counts from the resume on, saying so.
+    pub tries: Option<Vec<Vec<u32>>>,
+}
+
+/// The demonstrations a supervised run started from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Demonstrations {
+    /// The pairs used.
+    pub pairs: u64,
+    /// Fig. 5's counts: for each rule (24 rows), how often each of its 13 candidates was
+    /// demonstrated.
+    pub counts: Vec<Vec<u32>>,
 }
 
 /// The training arena a controller learned in.
@@ -227,7 +255,37 @@ impl SavedController {
             train_arena: ArenaRef { name: train.name.clone(), hash: format!("{:016x}", train.content_hash) },
             controller: Settings::of(cfg),
             resume,
+            demonstrations: None,
+            tries: None,
         })
+    }
+
+    /// The file with the demonstrations the run started from (for the supervised methods;
+    /// the others ignore demonstrations and keep none).
+    pub fn with_demonstrations(mut self, pairs: usize, counts: &Counts) -> SavedController {
+        if self.method_of().is_ok_and(|m| m.supervised()) {
+            self.demonstrations =
+                Some(Demonstrations { pairs: pairs as u64, counts: counts.0.iter().map(|r| r.to_vec()).collect() });
+        }
+        self
+    }
+
+    /// The file with the tries the workbench counted (24 rows of 13).
+    pub fn with_tries(mut self, tries: Vec<Vec<u32>>) -> SavedController {
+        self.tries = Some(tries);
+        self
+    }
+
+    /// Fig. 5's counts the run started from, when the file has them.
+    pub fn counts(&self) -> Option<Counts> {
+        let d = self.demonstrations.as_ref()?;
+        let mut c = Counts::default();
+        for (row, r) in c.0.iter_mut().zip(&d.counts) {
+            for (x, v) in row.iter_mut().zip(r) {
+                *x = *v;
+            }
+        }
+        Some(c)
     }
 
     /// The file's method, from the registry.

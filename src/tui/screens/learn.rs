@@ -12,7 +12,7 @@ use std::time::{Duration, Instant};
 
 use super::{Action, Ctx, FLASH_FRAMES};
 use crate::agent::{Controller, Method};
-use crate::experiment::Learning;
+use crate::experiment::{Learning, SavedController};
 use crate::learn::fsl::Worths;
 use crate::learn::init::Counts;
 use crate::learn::{Supervision, fsl};
@@ -111,25 +111,44 @@ impl Learn {
         }
     }
 
-    /// The view of a run resumed from the controller file `label`, which started from
-    /// `start`.
+    /// The view of a run resumed from the controller file `saved` (shown as `label`): its
+    /// start worths, demonstration counts (★) and tries where the file keeps them.
     pub fn resumed(
         method: Method,
         learning: Learning,
         label: String,
-        start: Option<Worths>,
+        saved: &SavedController,
         pace: Pace,
         cfg: &crate::config::Config,
     ) -> Learn {
         let mut l = Learn::new(method, learning, label.clone(), &Supervision::none(cfg), pace);
         let (steps, w) = (l.learning.agent().learning_steps(), l.learning.agent().worths().cloned());
-        if let Some(w) = w {
+        if let Some(w) = &w {
             l.history = WorthHistory::new(HISTORY_POINTS);
-            l.history.record(steps, &w);
+            l.history.record(steps, w);
         }
-        l.start = start;
+        if let (Some(c), Some(d)) = (saved.counts(), &saved.demonstrations) {
+            l.counts = c;
+            l.pairs = usize::try_from(d.pairs).unwrap_or(usize::MAX);
+        }
+        match (&saved.tries, &w) {
+            (Some(t), Some(w)) => l.tries = Tries::resumed(w, t),
+            (None, Some(w)) => l.tries = Tries::since_resume(w),
+            _ => {}
+        }
+        l.start = saved.start();
         l.resumed = Some(label);
         l
+    }
+
+    /// The demonstration pairs and Fig. 5's counts the run started from.
+    pub fn demonstrations(&self) -> (usize, &Counts) {
+        (self.pairs, &self.counts)
+    }
+
+    /// How often each candidate's worth changed.
+    pub fn tries(&self) -> &Tries {
+        &self.tries
     }
 
     /// The worths the run started from.
@@ -388,7 +407,24 @@ impl Learn {
         }
         lines.push(Line::from(Span::styled(
             if let Some(r) = &self.resumed {
-                format!(" resumed from {r}")
+                // The file's name always (shortened from its left), then what it kept.
+                let room = usize::from(area.width).saturating_sub(4 + "resumed from ".len()).max(2);
+                let n = r.chars().count();
+                let r: String = if n > room {
+                    format!("…{}", r.chars().skip(n + 1 - room).collect::<String>())
+                } else {
+                    r.clone()
+                };
+                let mut parts = vec![(0, format!("resumed from {r}"))];
+                if self.method.supervised() && self.pairs > 0 {
+                    parts.push((1, format!("{} demonstration pairs", self.pairs)));
+                } else if self.method.supervised() {
+                    parts.push((1, "no ★: the file has no demonstration counts".to_string()));
+                }
+                if self.tries.counted_since_resume() {
+                    parts.push((2, "tried counts from the resume on".to_string()));
+                }
+                fit_title(&parts, 0, area.width).trim_end().to_string()
             } else if self.method.supervised() {
                 format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label)
             } else {
