@@ -406,3 +406,20 @@ fn bad_controller_files_are_refused_with_status_2_and_the_file_named() {
     refused(dir.path(), "method.toml", &good.replace("method = \"fsl\"", "method = \"ppo\""), "ppo");
     refused(dir.path(), "steps.toml", &good.replace("total_failures = ", "total_failures = 9"), "total_failures");
 }
+
+/// docs/examples/rear-sensor.patch, the fifth fuzzy input docs/architecture.md describes
+/// (S_rear = max(ps3, ps4)), still applies to the tree and touches only the two files the
+/// doc names: the sensor's group in sim/ir.rs and its input in control/fuzzy.rs.
+#[test]
+fn the_rear_sensor_patch_applies_and_touches_two_files() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let patch = std::fs::read_to_string(root.join("docs/examples/rear-sensor.patch")).unwrap();
+    let files: Vec<&str> = patch.lines().filter_map(|l| l.strip_prefix("+++ b/")).collect();
+    assert_eq!(files, ["src/control/fuzzy.rs", "src/sim/ir.rs"]);
+    let o = std::process::Command::new("git")
+        .args(["apply", "--check", "docs/examples/rear-sensor.patch"])
+        .current_dir(root)
+        .output()
+        .expect("git runs");
+    assert!(o.status.success(), "the patch no longer applies: {}", String::from_utf8_lossy(&o.stderr));
+}

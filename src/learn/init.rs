@@ -14,8 +14,16 @@ use super::fsl::{CANDIDATES, N_CAND, Worths};
 use crate::control::fuzzy::{Antecedents, Firing, N_RULES};
 
 /// The counters c_ij of Fig. 5.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Counts(pub [[u32; N_CAND]; N_RULES]);
+
+impl Default for Counts {
+    /// No demonstration (a manual impl: arrays past 32 rows, as a fifth input's 48 rules
+    /// make, have no derived Default).
+    fn default() -> Counts {
+        Counts([[0; N_CAND]; N_RULES])
+    }
+}
 
 impl Counts {
     /// Every count added up.
