@@ -595,3 +595,75 @@ fn a_finished_batch_controller_resumes_at_a_valid_pose_with_its_favourite() {
     assert!(t.contains('★'), "{t}");
     assert!(t.contains("not tried since the resume"), "{t}");
 }
+
+/// Learning opens paused at episode 1 with what to watch (issue 22); space starts it; ★'s
+/// lead changes are found, written in the panel and kept; ← → scrub the plotted rule's
+/// history and end returns to now.
+#[test]
+fn learning_opens_paused_marks_the_lead_and_scrubs() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.screen(), Screen::Learn);
+    assert!(a.status().starts_with("★ is the candidate the demonstrations favour"), "{}", a.status());
+    assert!(a.learning().unwrap().paused());
+    a.tick(Instant::now());
+    assert_eq!(a.learning().unwrap().learning().agent().learning_steps(), 0, "paused: nothing learned");
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains("PAUSED · space starts"), "{t}");
+    // `f` while paused says what it did.
+    key(&mut a, KeyCode::Char('f'));
+    assert!(a.status().contains("once space resumes") && a.status().contains("paused now"), "{}", a.status());
+    key(&mut a, KeyCode::Char('f'));
+    key(&mut a, KeyCode::Char(' '));
+    a.tick(Instant::now());
+    assert_eq!(a.learning().unwrap().learning().env().episode().steps, 1, "one step a frame");
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains("LEARNING ×1"), "the first speed is one step a frame:\n{t}");
+    // ★ of rule 23 loses its lead in the first episodes (Eq. 8's small positive worths).
+    let mut n = 0;
+    while a.learning().unwrap().lead_changes().is_empty() {
+        a.advance_learning(50);
+        n += 1;
+        assert!(n < 400, "★ of rule 23 never lost its lead");
+    }
+    let c = a.learning().unwrap().lead_changes()[0];
+    assert!(c.lost && c.episode >= 1 && c.learning_step > 0, "{c:?}");
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains(&format!("★ lost the lead at episode {}, step {}", c.episode, c.step)), "{t}");
+    // Scrubbing back shows a past step's worths; end is now again.
+    a.advance_learning(500);
+    let last = a.learning().unwrap().history().last_step;
+    for _ in 0..5 {
+        key(&mut a, KeyCode::Left);
+    }
+    let at = a.learning().unwrap().scrubbed().expect("scrubbed back");
+    assert!(at < last);
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains(&format!("at learning step {at} of {last}")), "{t}");
+    key(&mut a, KeyCode::Right);
+    assert!(a.learning().unwrap().scrubbed().unwrap() > at);
+    key(&mut a, KeyCode::End);
+    assert_eq!(a.learning().unwrap().scrubbed(), None);
+}
+
+/// A message stands about ten seconds of frames, then leaves the status line for the
+/// help page's log (issue 22: "touching a solid" stayed after 15 steps in open space).
+#[test]
+fn messages_expire_to_the_log_the_help_lists() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    assert!(a.status().contains("watch whether it keeps the lead"));
+    for _ in 0..601 {
+        a.tick(Instant::now());
+    }
+    assert_eq!(a.status(), "", "the message expired");
+    key(&mut a, KeyCode::Char('?'));
+    for _ in 0..40 {
+        key(&mut a, KeyCode::Down);
+    }
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains("last messages, newest last") && t.contains("watch whether it keeps the lead"), "{t}");
+    assert!(t.contains("Failure Rate 1: the failures while learning"), "the glossary:\n{t}");
+}

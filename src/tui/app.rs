@@ -11,6 +11,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 use std::time::Instant;
 
+use super::history::Bounded;
 use super::picker::{Pick, Picker};
 use super::screens::compare::Compare;
 use super::screens::init::{Init, Source};
@@ -18,7 +19,7 @@ use super::screens::learn::{Learn, Pace};
 use super::screens::teleop::{Recording, Teleop, is_arrow};
 use super::screens::test::Test;
 use super::screens::{Action, Ctx, Workspace};
-use super::widgets::{DIM, KEY, keys_line};
+use super::widgets::{DIM, KEY, fit_line, keys_line, wrap};
 use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
 use crate::demo::{self, DemoRow};
@@ -65,6 +66,8 @@ pub struct App {
     method: Method,
     screen: Screen,
     help: bool,
+    /// The help page's first line shown (↑ ↓ scroll it).
+    help_scroll: std::cell::Cell<u16>,
     quit: bool,
     teleop: Teleop,
     init: Option<Init>,
@@ -75,6 +78,10 @@ pub struct App {
     picker: Option<Picker>,
     /// The latest message for the status line.
     status: String,
+    /// The last messages, newest last (`?` lists them), and how many frames the one shown
+    /// has stood.
+    log: Bounded<String>,
+    status_age: u32,
     /// The arenas' solid cells, per size.
     raster: RasterCache,
 }
@@ -89,6 +96,7 @@ impl App {
             method: s.method,
             screen: Screen::Teleop,
             help: false,
+            help_scroll: std::cell::Cell::new(0),
             quit: false,
             teleop,
             init: None,
@@ -97,6 +105,8 @@ impl App {
             compare: None,
             picker: None,
             status: String::new(),
+            log: Bounded::new(LOG_KEPT),
+            status_age: 0,
             raster: RasterCache::default(),
         }
     }
@@ -191,6 +201,20 @@ impl App {
         }
         if k.code == KeyCode::Char('?') {
             self.help = !self.help;
+            self.help_scroll.set(0);
+            return;
+        }
+        if self.help {
+            // The help page is full-screen: its keys scroll it, the rest wait for it to close.
+            let s = self.help_scroll.get();
+            self.help_scroll.set(match k.code {
+                KeyCode::Up => s.saturating_sub(1),
+                KeyCode::Down => s.saturating_add(1),
+                KeyCode::PageUp => s.saturating_sub(10),
+                KeyCode::PageDown | KeyCode::Char(' ') => s.saturating_add(10),
+                KeyCode::Home => 0,
+                _ => s,
+            });
             return;
         }
         // Key repeats (kitty protocol) count only for the joystick's arrows and for `n`
@@ -215,6 +239,7 @@ impl App {
         // A message belongs to the screen that made it.
         self.status.clear();
         match a {
+            Action::Say(s) => self.status = s,
             Action::Teleop => self.screen = Screen::Teleop,
             Action::Learn => self.screen = if self.learn.is_some() { Screen::Learn } else { Screen::Teleop },
             Action::SaveController => self.save_controller(),
@@ -295,7 +320,7 @@ impl App {
         let pace = self.learn.as_ref().map_or(Pace::default(), Learn::pace);
         self.learn = Some(Learn::new(self.method, learning, i.label().to_string(), i.supervision(), pace));
         self.screen = Screen::Learn;
-        self.status = format!("{} learning from seed {}", self.method.label(), self.ws.seed);
+        self.status = self.learn.as_ref().map_or(String::new(), |l| l.what_to_watch().to_string());
     }
 
     /// Two learners of `a` and `b`, from the worth initialisation's demonstrations (or the
@@ -450,6 +475,17 @@ impl App {
     /// Advances what runs by itself: learning and real-time teleop. Returns whether
     /// anything changed.
     pub fn tick(&mut self, now: Instant) -> bool {
+        // A message stands STATUS_FRAMES frames (about ten seconds), then goes to the log.
+        if !self.status.is_empty() {
+            if self.log.items.back() != Some(&self.status) {
+                self.log.push(self.status.clone());
+                self.status_age = 0;
+            }
+            self.status_age += 1;
+            if self.status_age > STATUS_FRAMES {
+                self.status.clear();
+            }
+        }
         let mut changed =
             if self.screen == Screen::Teleop { self.teleop.tick(now, &mut self.status) } else { self.teleop.fade() };
         if self.screen == Screen::Learn
@@ -486,22 +522,45 @@ impl App {
         }
     }
 
+    /// The help page: the whole screen, this screen's keys, what it shows, and the
+    /// glossary; wrapped at words to the width, scrolled with ↑ ↓.
     fn render_help(&self, area: Rect, buf: &mut Buffer) {
-        let mut lines = vec![
-            Line::from(Span::styled("keys on this screen", Style::new().add_modifier(Modifier::BOLD))),
-            Line::raw(""),
-        ];
+        let bold = Style::new().add_modifier(Modifier::BOLD);
+        let width = usize::from(area.width).saturating_sub(3);
+        let mut lines = vec![Line::from(Span::styled(" keys on this screen", bold))];
         for (k, what) in self.keys() {
-            lines.push(Line::from(vec![Span::styled(format!("{k:>8}  "), KEY), Span::raw(*what)]));
+            lines.extend(
+                wrap(what, "            ", Style::new(), width)
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, l)| if i == 0 { with_key(k, l) } else { l }),
+            );
         }
-        lines.extend(self.help_text().iter().map(|s| Line::raw(*s)));
         lines.push(Line::raw(""));
-        lines.push(Line::from(Span::styled("? or esc closes this", DIM)));
-        let w = 64.min(area.width);
-        let h = (lines.len() as u16 + 2).min(area.height);
-        let r = Rect::new(area.x + (area.width - w) / 2, area.y + (area.height - h) / 2, w, h);
-        Clear.render(r, buf);
-        Paragraph::new(lines).block(Block::bordered().title(" help ")).render(r, buf);
+        lines.push(Line::from(Span::styled(" what it shows", bold)));
+        lines.extend(wrap(&self.help_text().join(" "), " ", Style::new(), width));
+        if !self.log.is_empty() {
+            lines.push(Line::raw(""));
+            lines.push(Line::from(Span::styled(" last messages, newest last", bold)));
+            for m in &self.log.items {
+                lines.extend(wrap(m, " ", DIM, width));
+            }
+        }
+        lines.push(Line::raw(""));
+        lines.push(Line::from(Span::styled(" glossary", bold)));
+        for (term, meaning) in GLOSSARY {
+            let text = format!("{term}: {meaning}");
+            lines.extend(wrap(&text, " ", Style::new(), width));
+        }
+        let room = area.height.saturating_sub(3);
+        let most = (lines.len() as u16).saturating_sub(room);
+        let top = self.help_scroll.get().min(most);
+        self.help_scroll.set(top);
+        let mut shown: Vec<Line<'static>> = lines.into_iter().skip(usize::from(top)).take(usize::from(room)).collect();
+        let more = if top < most { "↑ ↓ scroll · " } else { "" };
+        shown.push(Line::from(Span::styled(format!(" {more}? or esc closes this"), DIM)));
+        Clear.render(area, buf);
+        Paragraph::new(shown).block(Block::bordered().title(" help ")).render(area, buf);
     }
 }
 
@@ -541,7 +600,8 @@ impl Widget for &App {
                 }
             }
         }
-        Line::from(Span::styled(self.status.clone(), DIM)).render(status, buf);
+        fit_line(Line::from(Span::styled(self.status.clone(), DIM)), usize::from(status.width).saturating_sub(1))
+            .render(status, buf);
         keys_line(self.keys(), footer.width).render(footer, buf);
         if let Some(p) = &self.picker {
             p.render(body, buf);
@@ -551,3 +611,37 @@ impl Widget for &App {
         }
     }
 }
+
+/// The help page's key line: the key, right-aligned in ten columns, before the first
+/// line of what it does.
+fn with_key(k: &str, l: Line<'static>) -> Line<'static> {
+    let text: String = l.spans.iter().map(|s| s.content.as_ref()).collect::<String>();
+    let rest = text.get(12..).unwrap_or("").to_string();
+    Line::from(vec![Span::styled(format!(" {k:>9}  "), KEY), Span::raw(rest)])
+}
+
+/// Messages kept for the help page's log.
+const LOG_KEPT: usize = 10;
+/// Frames a message stands on the status line (about ten seconds at 60 frames a second).
+const STATUS_FRAMES: u32 = 600;
+
+/// The terms the screens use, for a newcomer (the help page; the README defines the
+/// same where it first uses them).
+pub const GLOSSARY: [(&str, &str); 10] = [
+    ("LDI", "Learning Duration Index: the learning episodes until ten in a row reach the goal without a failure."),
+    (
+        "failure (collision)",
+        "a contact with a solid, or a side or front reading past the paper's threshold (2500): the robot backs up and turns away.",
+    ),
+    ("Failure Rate 1", "the failures while learning, all episodes together."),
+    ("Failure Rate 2", "the failures of the greedy test runs on the test arenas (no learning, no exploration)."),
+    ("μ", "a rule's firing strength now: how much of the current state the rule covers (0 to 1)."),
+    (
+        "Eq. 8",
+        "the paper's initialisation: each candidate's starting worth from how often the demonstrations chose it in that rule.",
+    ),
+    ("worth", "a candidate action's learned value in a rule (q in the paper); the greedy pick is the largest."),
+    ("▶", "the greedy pick: the candidate with the largest worth now."),
+    ("★", "the supervisor's favourite: the candidate the demonstrations chose most in this rule."),
+    ("tried", "how often a candidate's worth has been updated; a candidate never tried still has its starting worth."),
+];

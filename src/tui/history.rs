@@ -25,6 +25,29 @@ impl WorthHistory {
         WorthHistory { lines, cap, stride: 1, last_step: 0 }
     }
 
+    /// Rule `rule`'s worths at the last point recorded at or before learning step `t`,
+    /// and that point's step.
+    pub fn at(&self, rule: usize, t: u64) -> Option<(u64, [f64; N_CAND])> {
+        let line = &self.lines[rule];
+        let k = line[0].partition_point(|&(x, _)| x <= t as f64).checked_sub(1)?;
+        let mut row = [0.0; N_CAND];
+        for (v, l) in row.iter_mut().zip(line) {
+            *v = l[k].1;
+        }
+        Some((line[0][k].0 as u64, row))
+    }
+
+    /// The learning step of the recorded point before (`back`) or after `t`, if any.
+    pub fn neighbour(&self, t: u64, back: bool) -> Option<u64> {
+        let xs = &self.lines[0][0];
+        if back {
+            let k = xs.partition_point(|&(x, _)| x < t as f64).checked_sub(1)?;
+            Some(xs[k].0 as u64)
+        } else {
+            xs.iter().find(|&&(x, _)| x > t as f64).map(|&(x, _)| x as u64)
+        }
+    }
+
     /// Records the worths at learning step `t` (kept when `t` falls on the stride).
     pub fn record(&mut self, t: u64, w: &Worths) {
         self.last_step = t;

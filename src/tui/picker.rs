@@ -86,7 +86,12 @@ impl Picker {
             }
         }
         lines.push(Line::raw(""));
-        lines.push(Line::from(Span::styled(" ↑↓ pick, enter: greedy test on the test arenas, esc: close", DIM)));
+        lines.extend(crate::tui::widgets::wrap(
+            "↑↓ pick, enter: greedy test on the test arenas, esc: close",
+            " ",
+            DIM,
+            usize::from(r.width).saturating_sub(3),
+        ));
         Paragraph::new(lines)
             .block(Block::bordered().title(format!(" open a controller ({}/) ", self.dir)))
             .render(r, buf);

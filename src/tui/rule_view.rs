@@ -13,7 +13,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Widget};
 
 use super::history::WorthHistory;
-use super::widgets::{DIM, LABEL, worth};
+use super::widgets::{DIM, LABEL, fit_line, worth, worth_short};
 use crate::control::fuzzy::N_RULES;
 use crate::control::fuzzy::{describe_rule, short_rule};
 use crate::learn::fsl;
@@ -103,6 +103,32 @@ pub enum View {
     Chart,
 }
 
+/// A moment the supervisor's favourite (★) lost or took back a rule's greedy lead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LeadChange {
+    /// The learning step it happened at.
+    pub learning_step: u64,
+    /// The episode (from 1) and its step.
+    pub episode: u32,
+    pub step: u32,
+    /// Lost (true) or taken back.
+    pub lost: bool,
+}
+
+impl LeadChange {
+    /// "★ lost the lead at episode 3, step 41".
+    pub fn text(&self) -> String {
+        let what = if self.lost { "lost the lead" } else { "took the lead back" };
+        format!("★ {what} at episode {}, step {}", self.episode, self.step)
+    }
+}
+
+/// The candidate demonstrated most in a rule's counts (the smaller on a tie), if any was.
+pub fn favourite_of(counts: &[u32; N_CAND]) -> Option<usize> {
+    let (j, &n) = counts.iter().enumerate().max_by_key(|&(j, &n)| (n, std::cmp::Reverse(j)))?;
+    (n > 0).then_some(j)
+}
+
 /// The plotted rule of one learning run.
 pub struct RuleView<'a> {
     pub rule: usize,
@@ -116,22 +142,39 @@ pub struct RuleView<'a> {
     pub view: View,
     /// Words before the rule in the title ("SFSL · ").
     pub prefix: String,
+    /// The rule's lead changes so far, oldest first.
+    pub changes: &'a [LeadChange],
+    /// The learning step scrubbed back to (← →), or None for now.
+    pub at: Option<u64>,
 }
 
 impl RuleView<'_> {
+    /// The rule's worths shown: now, or at the scrubbed step (with that step).
+    fn row(&self) -> ([f64; N_CAND], Option<u64>) {
+        match self.at.and_then(|t| self.history.at(self.rule, t)) {
+            Some((t, row)) => (row, Some(t)),
+            None => (*self.worths.rule(self.rule), None),
+        }
+    }
+
     fn greedy(&self) -> usize {
-        fsl::first_best(self.worths.rule(self.rule)).0
+        fsl::first_best(&self.row().0).0
     }
 
     /// The supervisor's favourite: the candidate demonstrated most, if any was.
     fn favourite(&self) -> Option<usize> {
-        let c = &self.counts?.0[self.rule];
-        let (j, &n) = c.iter().enumerate().max_by_key(|&(j, &n)| (n, std::cmp::Reverse(j)))?;
-        (n > 0).then_some(j)
+        favourite_of(&self.counts?.0[self.rule])
+    }
+
+    /// The last lead change at or before the step shown.
+    fn last_change(&self) -> Option<&LeadChange> {
+        let t = self.row().1.unwrap_or(u64::MAX);
+        self.changes.iter().rev().find(|c| c.learning_step <= t)
     }
 
     fn ranked(&self, area: Rect, buf: &mut Buffer) {
-        let w = self.worths.rule(self.rule);
+        let (row, scrubbed) = self.row();
+        let w = &row;
         let tries = self.tries.of(self.rule);
         let demo = self.counts.map(|c| &c.0[self.rule]);
         let greedy = self.greedy();
@@ -144,6 +187,20 @@ impl RuleView<'_> {
             order.iter().copied().filter(|&j| tries[j] > 0 || demo.is_some_and(|d| d[j] > 0) || j == greedy).collect();
         let rest = N_CAND - telling.len();
         // The list takes what it needs; the history the rest, when there is room for one.
+        // What is said above the list: the scrubbed step, the last lead change.
+        let mut notes: Vec<Line<'static>> = Vec::new();
+        let note_width = usize::from(area.width).saturating_sub(1);
+        if let Some(t) = scrubbed {
+            let text = format!(" at learning step {t} of {} (← → scrub, end: now)", self.history.last_step);
+            notes.push(fit_line(Line::from(Span::styled(text, Style::new().fg(Color::White))), note_width));
+        }
+        if let Some(c) = self.last_change() {
+            let st = Style::new().fg(if c.lost { Color::Yellow } else { Color::Green }).add_modifier(Modifier::BOLD);
+            notes.push(fit_line(Line::from(Span::styled(format!(" {}", c.text()), st)), note_width));
+        }
+        let [note_area, area] =
+            Layout::vertical([Constraint::Length(notes.len() as u16), Constraint::Min(1)]).areas(area);
+        Paragraph::new(notes).render(note_area, buf);
         let needed = 1 + telling.len() as u16 + u16::from(rest > 0);
         let history_rows = if area.height >= needed + 6 {
             area.height - needed
@@ -153,46 +210,64 @@ impl RuleView<'_> {
             0
         };
         let [list, hist] = Layout::vertical([Constraint::Min(3), Constraint::Length(history_rows)]).areas(area);
-        let (lo, hi) = w.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| (a.min(v), b.max(v)));
-        let bar_width = usize::from(list.width).saturating_sub(37).max(3);
-        let mut lines = vec![Line::from(Span::styled(
-            format!(" {:<7}{:<w$} {:>9} {:>6} {:>6}", "now", "worth", "", "tried", "demo", w = bar_width),
-            LABEL,
-        ))];
+        let cols = Columns::for_width(usize::from(list.width), demo.is_some());
+        let mut lines = vec![Line::from(Span::styled(cols.header(), LABEL))];
         let room = usize::from(list.height).saturating_sub(1);
         let untried = (0..N_CAND).filter(|&j| tries[j] == 0).count();
-        let shown = if telling.len() + usize::from(rest > 0) <= room { telling.len() } else { room.saturating_sub(1) };
-        for &j in telling.iter().take(shown) {
-            let frac = if hi > lo { (w[j] - lo) / (hi - lo) } else { 1.0 };
-            let bar = bar(frac, bar_width);
-            let strong = j == greedy || Some(j) == fav;
+        // ▶ and ★ are always listed; the other rows in rank order fill what is left.
+        let cap = if telling.len() + usize::from(rest > 0) <= room { telling.len() } else { room.saturating_sub(1) };
+        let must = |j: usize| j == greedy || Some(j) == fav;
+        let mut chosen: Vec<usize> = telling.iter().copied().filter(|&j| must(j)).collect();
+        for &j in &telling {
+            if chosen.len() >= cap.max(chosen.len()) {
+                break;
+            }
+            if !must(j) {
+                chosen.push(j);
+            }
+        }
+        chosen.sort_by_key(|j| telling.iter().position(|t| t == j));
+        let scale = Scale::of(w);
+        for &j in &chosen {
+            let strong = must(j);
             let style = if strong {
                 Style::new().fg(CANDIDATE_COLORS[j]).add_modifier(Modifier::BOLD)
             } else {
                 Style::new().fg(CANDIDATE_COLORS[j])
             };
             let value = if tries[j] == 0 { Style::new().fg(Color::DarkGray) } else { Style::new() };
-            let mark = if j == greedy { "▶" } else { " " };
-            let star = if Some(j) == fav { " ★" } else { "" };
-            lines.push(Line::from(vec![
-                Span::styled(format!(" {:>4}° {mark} ", CANDIDATES[j]), style),
-                Span::styled(format!("{bar:<bar_width$}"), style),
-                Span::styled(format!(" {:>9}", worth(w[j])), value),
-                Span::raw(format!(" {:>6}", tries[j])),
-                Span::raw(format!(" {:>6}{star}", demo.map_or("-".to_string(), |d| d[j].to_string()))),
-            ]));
+            let mark = match (j == greedy, Some(j) == fav) {
+                (true, true) => "▶★",
+                (true, false) => "▶ ",
+                (false, true) => " ★",
+                (false, false) => "  ",
+            };
+            let mut spans = vec![Span::styled(format!(" {:>4}° {mark}", CANDIDATES[j]), style)];
+            if cols.bar > 0 {
+                spans.push(Span::styled(format!(" {}", scale.bar(w[j], cols.bar)), style));
+            }
+            spans.push(Span::styled(
+                if cols.short_worth { format!(" {:>7}", worth_short(w[j])) } else { format!(" {:>9}", worth(w[j])) },
+                value,
+            ));
+            if cols.tried {
+                spans.push(Span::raw(format!(" {:>5}", tries[j])));
+            }
+            if cols.demo {
+                spans.push(Span::raw(format!(" {:>5}", demo.map_or("-".to_string(), |d| d[j].to_string()))));
+            }
+            lines.push(Line::from(spans));
         }
-        let hidden = telling.len() - shown + rest;
+        let hidden = N_CAND - chosen.len();
         if hidden > 0 {
-            lines.push(Line::from(Span::styled(
-                match (list.width >= 56, self.tries.counted_since_resume()) {
-                    (true, false) => format!(" …  {hidden} more; {untried} of 13 never tried (still at their start)"),
-                    (false, false) => format!(" … {hidden} more · {untried} never tried"),
-                    (true, true) => format!(" …  {hidden} more; {untried} of 13 not tried since the resume"),
-                    (false, true) => format!(" … {hidden} more · {untried} untried since resume"),
-                },
-                DIM,
-            )));
+            let since = self.tries.counted_since_resume();
+            let text = match (list.width >= 56, since) {
+                (true, false) => format!(" …  {hidden} more; {untried} of 13 never tried (still at their start)"),
+                (false, false) => format!(" … {hidden} more · {untried} never tried"),
+                (true, true) => format!(" …  {hidden} more; {untried} of 13 not tried since the resume"),
+                (false, true) => format!(" … {hidden} more · {untried} untried since resume"),
+            };
+            lines.push(fit_line(Line::from(Span::styled(text, DIM)), usize::from(list.width).saturating_sub(1)));
         }
         Paragraph::new(lines).render(list, buf);
         if history_rows > 0 {
@@ -211,30 +286,54 @@ impl RuleView<'_> {
         // Faint lines first, so the strong ones are drawn over them.
         let mut order: Vec<usize> = (0..N_CAND).collect();
         order.sort_by_key(|&j| strong(j));
-        let datasets: Vec<Dataset> = order
+        // The lead changes as vertical lines (yellow lost, green taken back) and the
+        // scrubbed step in white, under the worth lines.
+        let marks: Vec<([(f64, f64); 2], Color)> = self
+            .changes
             .iter()
-            .map(|&j| {
-                let st = if strong(j) {
-                    Style::new().fg(CANDIDATE_COLORS[j]).add_modifier(Modifier::BOLD)
-                } else if every_colour {
-                    Style::new().fg(CANDIDATE_COLORS[j])
-                } else {
-                    Style::new().fg(Color::DarkGray)
-                };
+            .map(|c| (c.learning_step as f64, if c.lost { Color::Yellow } else { Color::Green }))
+            .chain(self.row().1.map(|t| (t as f64, Color::White)))
+            .map(|(x, c)| ([(x, lo), (x, hi)], c))
+            .collect();
+        let mut datasets: Vec<Dataset> = marks
+            .iter()
+            .map(|(pts, c)| {
                 Dataset::default()
                     .marker(Marker::Braille)
                     .graph_type(GraphType::Line)
-                    .style(st)
-                    .data(&self.history.lines[rule][j])
+                    .style(Style::new().fg(*c))
+                    .data(pts)
             })
             .collect();
-        let title = Line::from(Span::styled(" history: ▶ greedy and ★ demonstrated bold, the rest faint ", DIM));
+        datasets.extend(order.iter().map(|&j| {
+            let st = if strong(j) {
+                Style::new().fg(CANDIDATE_COLORS[j]).add_modifier(Modifier::BOLD)
+            } else if every_colour {
+                Style::new().fg(CANDIDATE_COLORS[j])
+            } else {
+                Style::new().fg(Color::DarkGray)
+            };
+            Dataset::default()
+                .marker(Marker::Braille)
+                .graph_type(GraphType::Line)
+                .style(st)
+                .data(&self.history.lines[rule][j])
+        }));
+        let title = if area.width >= 62 {
+            " history: ▶ greedy and ★ demonstrated bold, the rest faint "
+        } else if area.width >= 36 {
+            " history: ▶ and ★ bold, the rest faint "
+        } else {
+            " history: ▶ ★ bold "
+        };
+        let title = Line::from(Span::styled(title, DIM));
         Chart::new(datasets)
             .block(Block::new().title(title))
             .x_axis(Axis::default().bounds([0.0, xmax]).labels(vec![
                 Line::raw("0"),
                 Line::raw("step"),
-                Line::raw(format!("{xmax:.0}")),
+                // A column clear of the panel's border.
+                Line::raw(format!("{xmax:.0} ")),
             ]))
             .y_axis(Axis::default().bounds([lo, hi]).labels(vec![Line::raw(worth(lo)), Line::raw(worth(hi))]))
             .legend_position(None)
@@ -267,7 +366,7 @@ impl RuleView<'_> {
     }
 }
 
-/// A bar of `frac` (0..=1) of `width` cells, in eighths.
+/// A bar of `frac` (0..=1) of `width` cells, in eighths, from the left.
 fn bar(frac: f64, width: usize) -> String {
     const EIGHTHS: [char; 8] = ['▏', '▎', '▍', '▌', '▋', '▊', '▉', '█'];
     let eighths = (frac.clamp(0.0, 1.0) * (width * 8) as f64).round() as usize;
@@ -275,18 +374,105 @@ fn bar(frac: f64, width: usize) -> String {
     if !eighths.is_multiple_of(8) {
         s.push(EIGHTHS[eighths % 8 - 1]);
     }
-    if s.is_empty() {
-        s.push('▏');
-    }
     s
+}
+
+/// Signed bars of one rule's worths, scaled from zero: a negative worth's bar runs left
+/// from the zero line, a positive one right, each cell worth the same amount, so a
+/// value's sign and size read from its bar (-0.183 and -0.187 get bars of about one
+/// length).
+struct Scale {
+    neg: f64,
+    pos: f64,
+}
+
+impl Scale {
+    fn of(w: &[f64; N_CAND]) -> Scale {
+        let neg = w.iter().fold(0.0f64, |m, &v| m.max(-v));
+        let pos = w.iter().fold(0.0f64, |m, &v| m.max(v));
+        Scale { neg, pos }
+    }
+
+    /// The bar of `v` in `width` cells: the negative side's cells, then the positive's.
+    fn bar(&self, v: f64, width: usize) -> String {
+        let total = self.neg + self.pos;
+        if total <= 0.0 || width == 0 {
+            return format!("{:width$}", "│");
+        }
+        let left = ((self.neg / total) * width as f64).round() as usize;
+        let right = width - left;
+        if v < 0.0 {
+            // Halves, right-aligned against zero.
+            let halves = ((-v / total) * (width * 2) as f64).round().max(1.0) as usize;
+            let halves = halves.min(left * 2);
+            let mut s = String::new();
+            if halves % 2 == 1 {
+                s.push('▐');
+            }
+            s.push_str(&"█".repeat(halves / 2));
+            format!("{s:>left$}{:right$}", "")
+        } else {
+            let cells = bar(v / total * width as f64 / right.max(1) as f64, right);
+            format!("{:left$}{cells:<right$}", "")
+        }
+    }
+}
+
+/// Which columns of the ranked list fit a width: the bar first gives way, then the tries,
+/// then the long worths.
+struct Columns {
+    bar: usize,
+    short_worth: bool,
+    tried: bool,
+    demo: bool,
+}
+
+impl Columns {
+    fn for_width(width: usize, demo: bool) -> Columns {
+        // Mark 9, bar 1 + b, worth 10 (8 short), tried 6, demo 6, one column clear.
+        let room = width.saturating_sub(1);
+        let d = if demo { 6 } else { 0 };
+        let fixed = 9 + 10 + 6 + d;
+        if room >= fixed + 7 {
+            return Columns { bar: room - fixed - 1, short_worth: false, tried: true, demo };
+        }
+        let fixed = 9 + 10 + d;
+        if room >= fixed + 5 {
+            return Columns { bar: room - fixed - 1, short_worth: false, tried: false, demo };
+        }
+        let fixed = 9 + 8 + d;
+        Columns { bar: if room >= fixed + 4 { room - fixed - 1 } else { 0 }, short_worth: true, tried: false, demo }
+    }
+
+    fn header(&self) -> String {
+        let mut h = format!(" {:<8}", "now");
+        if self.bar > 0 {
+            h += &format!(" {:<w$}", "", w = self.bar);
+        }
+        h += &if self.short_worth { format!(" {:>7}", "worth") } else { format!(" {:>9}", "worth") };
+        if self.tried {
+            h += &format!(" {:>5}", "tried");
+        }
+        if self.demo {
+            h += &format!(" {:>5}", "demo");
+        }
+        h
+    }
 }
 
 impl Widget for RuleView<'_> {
     fn render(self, area: Rect, buf: &mut Buffer) {
         let title = |words: String| format!(" {}rule {} ({words}) · μ {:.2} ", self.prefix, self.rule + 1, self.mu);
         let mut title = title(describe_rule(self.rule));
-        if title.chars().count() + 2 > usize::from(area.width) {
+        let fits = |t: &String| t.chars().count() + 2 <= usize::from(area.width);
+        if !fits(&title) {
             title = format!(" {}rule {} ({}) · μ {:.2} ", self.prefix, self.rule + 1, short_rule(self.rule), self.mu);
+        }
+        if !fits(&title) {
+            title = format!(" {}rule {} · μ {:.2} ", self.prefix, self.rule + 1, self.mu);
+        }
+        if !fits(&title) {
+            title = format!(" {}rule {} ", self.prefix, self.rule + 1);
         }
         let block = Block::bordered().title(title);
         let inner = block.inner(area);
@@ -306,9 +492,35 @@ mod tests {
     fn bars_grow_in_eighths() {
         assert_eq!(bar(1.0, 4), "████");
         assert_eq!(bar(0.5, 4), "██");
-        assert_eq!(bar(0.0, 4), "▏");
+        assert_eq!(bar(0.0, 4), "");
         assert_eq!(bar(1.0 / 32.0, 4), "▏");
         assert_eq!(bar(0.5 + 1.0 / 32.0, 4), "██▏");
+    }
+
+    /// Bars are signed and scaled from zero: negative worths run left from the zero line,
+    /// positive right, and two close values get bars of about one length.
+    #[test]
+    fn bars_are_signed_and_scaled_from_zero() {
+        let mut w = [0.0; N_CAND];
+        w[0] = -0.183;
+        w[1] = -0.187;
+        w[2] = -0.05;
+        let s = Scale::of(&w);
+        let (a, b, c) = (s.bar(-0.183, 10), s.bar(-0.187, 10), s.bar(-0.05, 10));
+        assert_eq!(a.chars().count(), 10);
+        // All negative: every bar ends at the right (the zero line), its length |v|.
+        for bar in [&a, &b, &c] {
+            assert!(bar.ends_with('█'), "{bar:?}");
+        }
+        let len = |s: &str| s.trim_start().chars().count();
+        assert!(len(&b) >= len(&a) && len(&b) - len(&a) <= 1, "{a:?} {b:?}");
+        assert!(len(&c) * 3 < len(&a), "{c:?} {a:?}");
+        // Mixed signs: the zero line splits the bar, a positive value grows right of it.
+        w[3] = 0.1;
+        let s = Scale::of(&w);
+        let (neg, pos) = (s.bar(-0.187, 12), s.bar(0.1, 12));
+        let zero = neg.trim_end().chars().count();
+        assert!(pos.chars().take(zero).all(|c| c == ' ') && pos.chars().nth(zero) == Some('█'), "{neg:?} {pos:?}");
     }
 
     #[test]

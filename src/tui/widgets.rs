@@ -71,6 +71,81 @@ pub fn fit_title(parts: &[(u8, String)], shorten: usize, width: u16) -> String {
     format!(" {} ", out.join(" · "))
 }
 
+/// `line` in at most `width` columns, never a word cut in two: a line too long loses
+/// whole words from its end, and ends in "…" where it did. Every one-row text of the
+/// workbench goes through it (the status, the panels' lines), so what does not fit is
+/// left out visibly, not cut mid-word at a border.
+pub fn fit_line(line: Line<'static>, width: usize) -> Line<'static> {
+    if line.width() <= width {
+        return line;
+    }
+    let style = line.spans.last().map(|s| s.style).unwrap_or_default();
+    // The characters that fit with the ellipsis, and the last word boundary among them.
+    let room = width.saturating_sub(1);
+    let mut kept: Vec<(usize, char)> = Vec::new();
+    let mut used = 0;
+    'spans: for (k, span) in line.spans.iter().enumerate() {
+        for c in span.content.chars() {
+            let w = unicode_width::UnicodeWidthChar::width(c).unwrap_or(0);
+            if used + w > room {
+                break 'spans;
+            }
+            used += w;
+            kept.push((k, c));
+        }
+    }
+    let all: Vec<char> = line.spans.iter().flat_map(|s| s.content.chars()).collect();
+    let next_is_space = all.get(kept.len()).is_none_or(|c| c.is_whitespace());
+    if !next_is_space {
+        while kept.last().is_some_and(|(_, c)| !c.is_whitespace()) {
+            kept.pop();
+        }
+    }
+    while kept.last().is_some_and(|(_, c)| c.is_whitespace()) {
+        kept.pop();
+    }
+    let mut texts: Vec<String> = vec![String::new(); line.spans.len()];
+    for (k, c) in kept {
+        texts[k].push(c);
+    }
+    let mut spans: Vec<Span<'static>> = texts
+        .into_iter()
+        .zip(&line.spans)
+        .filter(|(t, _)| !t.is_empty())
+        .map(|(t, s)| Span::styled(t, s.style))
+        .collect();
+    spans.push(Span::styled("…", style));
+    Line::from(spans).style(line.style)
+}
+
+/// `text` wrapped at word boundaries into lines of at most `width` columns, each led by
+/// `indent` (a word longer than a line gets a line of its own, fitted by [`fit_line`]).
+pub fn wrap(text: &str, indent: &str, style: Style, width: usize) -> Vec<Line<'static>> {
+    let mut lines = Vec::new();
+    let mut cur = String::from(indent);
+    let room = |s: &str| unicode_width::UnicodeWidthStr::width(s);
+    for word in text.split_whitespace() {
+        let sep = if cur.trim().is_empty() { "" } else { " " };
+        if room(&cur) + sep.len() + room(word) > width && !cur.trim().is_empty() {
+            lines.push(std::mem::replace(&mut cur, format!("{indent}{word}")));
+        } else {
+            cur.push_str(sep);
+            cur.push_str(word);
+        }
+    }
+    if !cur.trim().is_empty() {
+        lines.push(cur);
+    }
+    lines.into_iter().map(|l| fit_line(Line::from(Span::styled(l, style)), width)).collect()
+}
+
+/// Every line fitted to a bordered panel of `area`'s width, a column clear of its right
+/// border ([`fit_line`]).
+pub fn fit_panel(lines: Vec<Line<'static>>, area: Rect) -> Vec<Line<'static>> {
+    let room = usize::from(area.width).saturating_sub(3);
+    lines.into_iter().map(|l| fit_line(l, room)).collect()
+}
+
 /// Labels and bold values on one line.
 pub fn kv(items: &[(&str, String)]) -> Line<'static> {
     let mut spans = vec![Span::raw(" ")];

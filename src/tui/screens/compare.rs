@@ -133,6 +133,19 @@ impl Compare {
                 self.speed_index = self.speed_index.saturating_sub(1);
             }
             KeyCode::Char('f') => self.fastest = !self.fastest,
+            // ← → scrub both runs' rule histories back and forth; end: now.
+            KeyCode::Left | KeyCode::Right => {
+                for r in &mut self.runs {
+                    r.scrub(k.code == KeyCode::Left);
+                }
+                return None;
+            }
+            KeyCode::End => {
+                for r in &mut self.runs {
+                    r.set_now();
+                }
+                return None;
+            }
             KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
             KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
             KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
@@ -146,10 +159,11 @@ impl Compare {
     }
 
     /// By priority: what does not fit the key bar is in `?`.
-    pub(crate) const KEYS: [(&'static str, &'static str); 8] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 9] = [
         ("space", "pause"),
         ("+/-", "speed"),
         ("f", "fastest"),
+        ("← →", "scrub"),
         ("< >", "rule"),
         ("v", "view"),
         ("b", "teleop"),
@@ -203,11 +217,11 @@ impl Compare {
         if big {
             let [arena, text] = Layout::vertical([Constraint::Min(6), Constraint::Length(4)]).areas(area);
             run.render_arena(ctx, arena, buf, title);
-            Paragraph::new(stats).block(Block::bordered()).render(text, buf);
+            Paragraph::new(crate::tui::widgets::fit_panel(stats, text)).block(Block::bordered()).render(text, buf);
         } else {
             let block =
                 Block::bordered().title(Span::styled(title, Style::new().fg(colour).add_modifier(Modifier::BOLD)));
-            Paragraph::new(stats).block(block).render(area, buf);
+            Paragraph::new(crate::tui::widgets::fit_panel(stats, area)).block(block).render(area, buf);
         }
     }
 
@@ -243,41 +257,67 @@ impl Compare {
                     .data(s)
             })
             .collect();
+        let block = Block::bordered().title(if area.width >= 36 {
+            " cumulative failures by episode "
+        } else if area.width >= 22 {
+            " failures by episode "
+        } else {
+            " failures "
+        });
+        // The plot a column clear of the border, so the legend's box does not touch it.
+        let inner = block.inner(area);
+        block.render(area, buf);
+        let plot = Rect { width: inner.width.saturating_sub(1), ..inner };
         Chart::new(datasets)
-            .block(Block::bordered().title(" cumulative failures by episode "))
-            .x_axis(Axis::default().bounds([0.0, xmax]).labels(vec![Line::raw("1"), Line::raw(format!("{xmax:.0}"))]))
+            .x_axis(Axis::default().bounds([0.0, xmax]).labels(vec![Line::raw("1"), Line::raw(format!("{xmax:.0} "))]))
             .y_axis(Axis::default().bounds([0.0, ymax]).labels(vec![Line::raw("0"), Line::raw(format!("{ymax:.0}"))]))
-            .legend_position(Some(ratatui::widgets::LegendPosition::TopLeft))
-            .render(area, buf);
+            .legend_position(Some(ratatui::widgets::LegendPosition::TopRight))
+            .render(plot, buf);
     }
 
     fn table(&self, rows: &[Row; 2], area: Rect, buf: &mut Buffer) {
-        let mut lines = vec![Line::from(Span::styled(
-            format!(
-                " {:<12}{:>6}{:>9}{:>12}{:>9}{:>12}{:>9}",
-                "Table 1", "LDI", "FR1", "first 10", "FR2", "distance", "reached"
-            ),
-            LABEL,
-        ))];
+        // The columns that fit, by priority: method, LDI, FR1, FR2, reached, then the
+        // first ten episodes' failures and the distance.
+        let cells = |r: &Row| {
+            [
+                r.ldi.to_string(),
+                r.train_failures.to_string(),
+                r.test_failures.to_string(),
+                format!("{} / {}", r.test_reached, r.test_routes),
+                r.early_failures.to_string(),
+                r.test_distance_cm.map_or("-".into(), |d| format!("{d:.1} cm")),
+            ]
+        };
+        let heads = ["LDI", "FR1", "FR2", "reached", "first 10", "distance"];
+        let widths = [6, 7, 6, 9, 10, 11];
+        let room = usize::from(area.width).saturating_sub(1 + 9);
+        let mut shown = 0;
+        let mut used = 0;
+        while shown < heads.len() && used + widths[shown] <= room {
+            used += widths[shown];
+            shown += 1;
+        }
+        let line = |first: &str, cols: &[String]| {
+            let mut s = format!(" {first:<8}");
+            for (k, c) in cols.iter().take(shown).enumerate() {
+                s += &format!("{c:>w$}", w = widths[k]);
+            }
+            s
+        };
+        let head: Vec<String> = heads.iter().map(|h| h.to_string()).collect();
+        let mut lines = vec![Line::from(Span::styled(line("Table 1", &head), LABEL))];
         for (k, r) in rows.iter().enumerate() {
             lines.push(Line::from(Span::styled(
-                format!(
-                    " {:<12}{:>6}{:>9}{:>12}{:>9}{:>12}{:>9}",
-                    r.method.label(),
-                    r.ldi,
-                    r.train_failures,
-                    r.early_failures,
-                    r.test_failures,
-                    r.test_distance_cm.map_or("-".into(), |d| format!("{d:.1} cm")),
-                    format!("{} / {}", r.test_reached, r.test_routes)
-                ),
+                line(r.method.label(), &cells(r)),
                 Style::new().fg(COLOURS[k]).add_modifier(Modifier::BOLD),
             )));
         }
-        lines.push(Line::from(Span::styled(
-            " this seed's rows, as `sfsl --batch --runs 1 --seed S --demos FILE` gives them",
+        lines.extend(crate::tui::widgets::wrap(
+            "this seed's rows, as `sfsl --batch --runs 1 --seed S --demos FILE` gives them",
+            " ",
             DIM,
-        )));
+            usize::from(area.width).saturating_sub(1),
+        ));
         Paragraph::new(lines).render(area, buf);
     }
 }

@@ -192,16 +192,19 @@ impl Init {
         }
         let mut foot = Vec::new();
         if self.supervision.pairs.is_empty() && self.method.supervised() {
-            foot.push(Line::from(Span::styled(
-                format!(
-                    " No demonstration pairs (avoid rows) here: {} has nothing to learn from. m: FSL.",
+            foot.extend(crate::tui::widgets::wrap(
+                &format!(
+                    "No demonstration pairs (avoid rows) here: {} has nothing to learn from. m: FSL.",
                     self.method.label()
                 ),
+                " ",
                 Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD),
-            )));
+                usize::from(inner.width).saturating_sub(1),
+            ));
         }
-        foot.push(Line::from(Span::styled(
-            if wide {
+        let foot_width = usize::from(inner.width).saturating_sub(1);
+        foot.extend(crate::tui::widgets::wrap(
+            &if wide {
                 format!(
                     "Counts per rule (rows) and candidate action (columns); rule {} (bold) is the plotted one. Enter starts learning.",
                     self.focus + 1
@@ -209,8 +212,10 @@ impl Init {
             } else {
                 format!("Fig. 5's counts; rule {} (bold) is the plotted one. Enter: learn.", self.focus + 1)
             },
+            "",
             DIM,
-        )));
+            foot_width,
+        ));
         // The rows that fit between the header and the footer, scrolled to the plotted
         // rule unless the user scrolled.
         let room = usize::from(inner.height).saturating_sub(2 + foot.len()).max(1);

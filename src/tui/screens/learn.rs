@@ -5,20 +5,21 @@
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::{Constraint, Layout, Rect};
-use ratatui::style::{Color, Style};
+use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Sparkline, Widget};
 use std::time::{Duration, Instant};
 
 use super::{Action, Ctx, FLASH_FRAMES};
 use crate::agent::{Controller, Method};
+use crate::control::fuzzy::N_RULES;
 use crate::experiment::{Learning, SavedController};
 use crate::learn::fsl::Worths;
 use crate::learn::init::Counts;
 use crate::learn::{Supervision, fsl};
 use crate::tui::history::{Bounded, WorthHistory};
-use crate::tui::rule_view::{RuleView, Tries, View};
-use crate::tui::widgets::{DIM, LABEL, LiveArena, fit_title, kv, signed_deg, split_side};
+use crate::tui::rule_view::{LeadChange, RuleView, Tries, View, favourite_of};
+use crate::tui::widgets::{DIM, LABEL, LiveArena, fit_line, fit_panel, fit_title, kv, signed_deg, split_side};
 
 use super::teleop::TRAIL_POINTS;
 
@@ -43,7 +44,7 @@ pub struct Pace {
 
 impl Default for Pace {
     fn default() -> Pace {
-        Pace { rule: crate::control::fuzzy::RULE_23, speed_index: 6, fastest: false, view: View::Ranked }
+        Pace { rule: crate::control::fuzzy::RULE_23, speed_index: 0, fastest: false, view: View::Ranked }
     }
 }
 
@@ -70,7 +71,18 @@ pub struct Learn {
     start: Option<Worths>,
     /// The controller file the run went on from.
     resumed: Option<String>,
+    /// Each rule's supervisor's favourite (★), from the counts.
+    favourites: [Option<usize>; N_RULES],
+    /// Whether ★ holds each rule's greedy lead now.
+    leads: [Option<bool>; N_RULES],
+    /// Each rule's lead changes (the last 64).
+    changes: Vec<Vec<LeadChange>>,
+    /// The learning step scrubbed back to (← →), None for now.
+    scrub: Option<u64>,
 }
+
+/// Lead changes kept per rule.
+const CHANGES_KEPT: usize = 64;
 
 impl Learn {
     /// A fresh view of `learning` (just started) of `method`, learning from `pairs`
@@ -99,7 +111,8 @@ impl Learn {
             trail,
             speed_index: pace.speed_index,
             fastest: pace.fastest,
-            paused: false,
+            // Learning opens paused at episode 1, the line of what to watch on the status.
+            paused: true,
             flash: 0,
             source_label,
             pairs: supervision.pairs.len(),
@@ -108,7 +121,73 @@ impl Learn {
             view: pace.view,
             start,
             resumed: None,
+            favourites: [None; N_RULES],
+            leads: [None; N_RULES],
+            changes: vec![Vec::new(); N_RULES],
+            scrub: None,
         }
+        .with_favourites()
+    }
+
+    /// ★ of each rule from the counts, and who leads at the start.
+    fn with_favourites(mut self) -> Learn {
+        let supervised = self.method.supervised();
+        for i in 0..N_RULES {
+            self.favourites[i] = if supervised { favourite_of(&self.counts.0[i]) } else { None };
+        }
+        if let Some(w) = self.learning.agent().worths().cloned() {
+            for i in 0..N_RULES {
+                self.leads[i] = self.favourites[i].map(|f| fsl::first_best(w.rule(i)).0 == f);
+            }
+        }
+        self
+    }
+
+    /// Notes where ★ lost or took back a rule's lead at this step.
+    fn track_leads(&mut self, w: &Worths) {
+        let (steps, episode, step) = (
+            self.learning.agent().learning_steps(),
+            self.learning.episode_number(),
+            self.learning.env().episode().steps,
+        );
+        for i in 0..N_RULES {
+            let Some(f) = self.favourites[i] else { continue };
+            let leads = fsl::first_best(w.rule(i)).0 == f;
+            if self.leads[i].is_some_and(|was| was != leads) {
+                let c = &mut self.changes[i];
+                if c.len() == CHANGES_KEPT {
+                    c.remove(0);
+                }
+                c.push(LeadChange { learning_step: steps, episode, step, lost: !leads });
+            }
+            self.leads[i] = Some(leads);
+        }
+    }
+
+    /// The plotted rule's lead changes so far.
+    pub fn lead_changes(&self) -> &[LeadChange] {
+        &self.changes[self.rule]
+    }
+
+    /// The learning step scrubbed back to, if any.
+    pub fn scrubbed(&self) -> Option<u64> {
+        self.scrub
+    }
+
+    /// Back to now from a scrubbed step.
+    pub fn set_now(&mut self) {
+        self.scrub = None;
+    }
+
+    /// ← (back) or → through the plotted rule's history; past the last point is now.
+    pub fn scrub(&mut self, back: bool) {
+        let now = self.history.last_step;
+        let from = self.scrub.unwrap_or(now);
+        self.scrub = match self.history.neighbour(from, back) {
+            Some(t) if back || t < now => Some(t),
+            Some(_) | None if !back => None,
+            _ => self.scrub.or(self.history.neighbour(now, true)),
+        };
     }
 
     /// The view of a run resumed from the controller file `saved` (shown as `label`): its
@@ -130,6 +209,7 @@ impl Learn {
         if let (Some(c), Some(d)) = (saved.counts(), &saved.demonstrations) {
             l.counts = c;
             l.pairs = usize::try_from(d.pairs).unwrap_or(usize::MAX);
+            l = l.with_favourites();
         }
         match (&saved.tries, &w) {
             (Some(t), Some(w)) => l.tries = Tries::resumed(w, t),
@@ -208,6 +288,8 @@ impl Learn {
             {
                 self.history.record(self.learning.agent().learning_steps(), w);
                 self.tries.update(w);
+                let w = w.clone();
+                self.track_leads(&w);
             }
             if o.transition.failure {
                 self.flash = FLASH_FRAMES;
@@ -235,7 +317,13 @@ impl Learn {
                 self.fastest = false;
                 self.speed_index = self.speed_index.saturating_sub(1);
             }
-            KeyCode::Char('f') => self.fastest = !self.fastest,
+            KeyCode::Char('f') => {
+                self.fastest = !self.fastest;
+                return Some(Action::Say(self.fastest_note()));
+            }
+            KeyCode::Left => self.scrub(true),
+            KeyCode::Right => self.scrub(false),
+            KeyCode::End => self.set_now(),
             KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
             KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
             KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
@@ -247,6 +335,45 @@ impl Learn {
             _ => {}
         }
         None
+    }
+
+    /// What `f` did, said on the status line (while paused it only sets the speed).
+    pub fn fastest_note(&self) -> String {
+        match (self.fastest, self.paused) {
+            (true, true) => "fastest: as fast as this machine goes once space resumes learning (paused now)".into(),
+            (true, false) => "fastest: as many steps as a frame's time allows".into(),
+            (false, true) => format!("speed ×{} steps a frame once space resumes learning (paused now)", self.speed()),
+            (false, false) => format!("speed ×{} steps a frame", self.speed()),
+        }
+    }
+
+    /// The status badge: what the run is doing.
+    pub fn badge(&self) -> (String, Style) {
+        if self.learning.done() {
+            (" DONE: e test · s save ".into(), Style::new().fg(Color::Green).add_modifier(Modifier::BOLD))
+        } else if self.paused {
+            let fresh = self.learning.agent().learning_steps() == 0 && self.learning.records().is_empty();
+            let what = if fresh { "space starts" } else { "space resumes" };
+            (format!(" PAUSED · {what} "), Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD))
+        } else if self.fastest {
+            (" LEARNING fastest ".into(), Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD))
+        } else {
+            (format!(" LEARNING ×{} ", self.speed()), Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD))
+        }
+    }
+
+    /// Whether learning waits for space.
+    pub fn paused(&self) -> bool {
+        self.paused
+    }
+
+    /// The line that says what to watch, when learning opens.
+    pub fn what_to_watch(&self) -> &'static str {
+        if self.method.supervised() {
+            "★ is the candidate the demonstrations favour: watch whether it keeps the lead"
+        } else {
+            "▶ is the greedy pick: watch the worths sort themselves out as the robot fails and learns"
+        }
     }
 
     /// Learns for this frame (a number of steps, or the time budget at "fastest").
@@ -265,11 +392,12 @@ impl Learn {
     }
 
     /// By priority: what does not fit the key bar is in `?`.
-    pub(crate) const KEYS: [(&'static str, &'static str); 13] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 14] = [
         ("space", "pause"),
         ("e", "test"),
         ("+/-", "speed"),
         ("f", "fastest"),
+        ("← →", "scrub"),
         ("< >", "rule"),
         ("v", "view"),
         ("s", "save"),
@@ -281,7 +409,7 @@ impl Learn {
         ("q", "quit"),
     ];
 
-    pub(crate) const HELP: [&'static str; 9] = [
+    pub(crate) const HELP: [&'static str; 11] = [
         "",
         "s saves the controller to controllers/ (exactly resumable when",
         "saved between episodes): sfsl train --controller FILE goes on,",
@@ -290,7 +418,9 @@ impl Learn {
         "their worth now; ▶ the greedy pick, ★ the supervisor's favourite,",
         "tried: updates so far, demo: Fig. 5's counts. Below, the history",
         "with the greedy and demonstrated lines bold. v: the 13-line chart.",
-        "< > picks the rule.",
+        "< > picks the rule. ← → scrub back and forth through the rule's history (the worths",
+        "at any past step, a white line on the chart), end returns to now. A yellow line marks",
+        "where ★ lost the lead, a green one where it took it back.",
     ];
 
     pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
@@ -362,7 +492,10 @@ impl Learn {
         let mut lines = if narrow {
             vec![
                 kv(&[
-                    ("episode", format!("{}/{}", lr.episode_number(), p.max_episodes)),
+                    (
+                        if area.width < 34 { "ep" } else { "episode" },
+                        format!("{}/{}", lr.episode_number(), p.max_episodes),
+                    ),
                     ("step", format!("{}/{}", env.episode().steps, p.max_steps)),
                 ]),
                 kv(&[
@@ -426,13 +559,39 @@ impl Learn {
                 }
                 fit_title(&parts, 0, area.width).trim_end().to_string()
             } else if self.method.supervised() {
-                format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label)
+                // The whole line where it fits; else the source's name shortened from its
+                // left ("…training.csv"); else the count alone.
+                let room = usize::from(area.width).saturating_sub(3);
+                let long = format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label);
+                let head = format!(" {} demonstration pairs from ", self.pairs);
+                let n = self.source_label.chars().count();
+                let left = room.saturating_sub(head.chars().count());
+                if long.chars().count() <= room {
+                    long
+                } else if let Some(name) = std::path::Path::new(&self.source_label)
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .filter(|f| f.chars().count() <= left)
+                {
+                    format!("{head}{name}")
+                } else if left >= 8 {
+                    let tail: String = self.source_label.chars().skip((n + 1).saturating_sub(left)).collect();
+                    if tail.chars().count() < n { format!("{head}…{tail}") } else { format!("{head}{tail}") }
+                } else {
+                    format!(" {} demonstration pairs", self.pairs)
+                }
             } else {
                 format!(" demonstrations: not used ({})", self.method.about())
             },
             DIM,
         )));
-        Paragraph::new(lines).block(Block::bordered().title(" progress ")).render(area, buf);
+        let (badge, style) = self.badge();
+        let title = if usize::from(area.width) >= badge.chars().count() + 14 {
+            Line::from(vec![Span::raw(" progress ·"), Span::styled(badge, style)])
+        } else {
+            Line::from(Span::styled(badge, style))
+        };
+        Paragraph::new(fit_panel(lines, area)).block(Block::bordered().title(title)).render(area, buf);
     }
 
     fn collisions(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
@@ -442,16 +601,21 @@ impl Learn {
         block.render(area, buf);
         let [a, b] = Layout::vertical([Constraint::Length(1), Constraint::Min(1)]).areas(inner);
         let early = ctx.ws.cfg.protocol.early_episodes;
-        let (this, first) = if inner.width < 50 {
+        let (this, first) = if inner.width < 32 {
+            ("now".to_string(), format!("1-{early}"))
+        } else if inner.width < 50 {
             ("now".to_string(), format!("first {early}"))
         } else {
             ("this episode".to_string(), format!("first {early} episodes"))
         };
-        kv(&[
-            (&this, lr.env().episode().failures.to_string()),
-            ("total", lr.total_failures().to_string()),
-            (&first, lr.early_failures().to_string()),
-        ])
+        fit_line(
+            kv(&[
+                (&this, lr.env().episode().failures.to_string()),
+                ("total", lr.total_failures().to_string()),
+                (&first, lr.early_failures().to_string()),
+            ]),
+            usize::from(a.width).saturating_sub(1),
+        )
         .render(a, buf);
         let [label, bars] = Layout::horizontal([Constraint::Length(16), Constraint::Min(1)]).areas(b);
         let n = bars.width as usize;
@@ -487,6 +651,8 @@ impl Learn {
             mu,
             view: self.view,
             prefix,
+            changes: &self.changes[self.rule],
+            at: self.scrub,
         }
         .render(area, buf);
     }

@@ -52,8 +52,10 @@ pub struct Ctx<'a> {
 }
 
 /// What a screen asks of the workbench.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Action {
+    /// A line for the status bar.
+    Say(String),
     /// Back to teleop.
     Teleop,
     /// Back to the learning screen.

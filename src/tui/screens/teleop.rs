@@ -5,7 +5,7 @@
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::Rect;
-use ratatui::text::{Line, Span};
+use ratatui::text::Line;
 use ratatui::widgets::{Block, Paragraph, Widget};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -17,7 +17,7 @@ use crate::seeds::{SimRng, rng_for, stream};
 use crate::sim::Pose;
 use crate::task::{Env, Episode};
 use crate::tui::history::Bounded;
-use crate::tui::widgets::{DIM, LiveArena, fit_title, kv, signed_deg, split_side};
+use crate::tui::widgets::{DIM, LiveArena, fit_line, fit_title, kv, signed_deg, split_side, wrap};
 
 /// Turn sizes of the keyboard joystick (degrees).
 pub const TURN_SIZES: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 30.0, 45.0];
@@ -267,6 +267,9 @@ impl Teleop {
                 self.stalled = true;
                 self.held = None;
             }
+        } else if status.starts_with("touching a solid") || status.starts_with("blocked by a solid") {
+            // Free again: the contact message goes with the contact.
+            status.clear();
         }
         self.trail.push(self.env.world().pose().pos());
         if reached {
@@ -366,24 +369,33 @@ impl Teleop {
         .render(left, buf);
         let obs = self.env.observation();
         let g = obs.groups;
+        let block = Block::bordered().title(" robot ");
+        let inner = block.inner(right);
+        block.render(right, buf);
+        let narrow = inner.width < 40;
+        let (l, f, r) = if narrow { ("L", "F", "R") } else { ("S_left", "S_front", "S_right") };
         let lines = vec![
-            kv(&[
-                ("S_left", format!("{:.0}", g.left)),
-                ("S_front", format!("{:.0}", g.front)),
-                ("S_right", format!("{:.0}", g.right)),
-            ]),
+            kv(&[(l, format!("{:.0}", g.left)), (f, format!("{:.0}", g.front)), (r, format!("{:.0}", g.right))]),
             kv(&[("theta", signed_deg(obs.theta_deg)), ("behaviour", obs.behaviour.as_str().to_string())]),
             kv(&[
                 ("turn size", format!("{:.0}°", self.turn())),
                 ("mode", if self.realtime { "real-time" } else { "step" }.to_string()),
             ]),
-            kv(&[("collisions", self.collisions.to_string()), ("goals reached", self.goals.to_string())]),
+            kv(&[
+                (if narrow { "failures" } else { "failures (collisions)" }, self.collisions.to_string()),
+                (if narrow { "goals" } else { "goals reached" }, self.goals.to_string()),
+            ]),
             kv(&[("rows", self.rows.len().to_string()), ("avoid rows", self.avoid_rows().to_string())]),
             Line::raw(""),
-            Line::from(Span::styled("Drive to the goal G; in front of an", DIM)),
-            Line::from(Span::styled("obstacle, turn away. `l` learns from", DIM)),
-            Line::from(Span::styled("the rows recorded (or the demos file).", DIM)),
         ];
-        Paragraph::new(lines).block(Block::bordered().title(" robot ")).render(right, buf);
+        let width = usize::from(inner.width).saturating_sub(1);
+        let mut lines: Vec<Line<'static>> = lines.into_iter().map(|l| fit_line(l, width)).collect();
+        lines.extend(wrap(
+            "Drive to the goal G; in front of an obstacle, turn away. `l` learns from the rows recorded (or the demos file).",
+            "",
+            DIM,
+            width,
+        ));
+        Paragraph::new(lines).render(inner, buf);
     }
 }

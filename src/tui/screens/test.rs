@@ -114,9 +114,13 @@ impl Test {
             numbered: true,
         };
         ArenaView { scene, flash: false, path_styles: &styles }.render(inner, buf);
-        // Under 50 columns the table leaves out the steps and uses short headings.
+        // Under 50 columns the table leaves out the steps and uses short headings; under
+        // 36, the units too.
         let narrow = right.width < 51;
-        let head = if narrow {
+        let tiny = right.width < 36;
+        let head = if tiny {
+            format!(" {:<7}{:>2}{:>4}{:>4}{:>7}", "arena", "#", "ok", "fail", "cm")
+        } else if narrow {
             format!(" {:<8}{:>2}{:>4}{:>5}{:>11}", "arena", "#", "ok", "fail", "distance")
         } else {
             format!(" {:<8}{:>6}{:>8}{:>9}{:>6}{:>11}", "arena", "route", "reached", "failures", "steps", "distance")
@@ -125,7 +129,10 @@ impl Test {
         for r in &self.results {
             let st = if r.arena_index == ai { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
             let ok = if r.reached { "yes" } else { "no" };
-            let row = if narrow {
+            let row = if tiny {
+                let name: String = r.arena.chars().take(6).collect();
+                format!(" {name:<7}{:>2}{:>4}{:>4}{:>7.1}", r.route + 1, ok, r.failures, r.distance_cm)
+            } else if narrow {
                 format!(" {:<8}{:>2}{:>4}{:>5}{:>8.1} cm", r.arena, r.route + 1, ok, r.failures, r.distance_cm)
             } else {
                 format!(
@@ -142,10 +149,8 @@ impl Test {
         }
         let t = TestSummary::of(&self.results);
         lines.push(Line::raw(""));
-        lines.push(kv(&[
-            ("Failure Rate 2", t.failures.to_string()),
-            ("reached", format!("{} / {}", t.reached, t.routes)),
-        ]));
+        lines.push(kv(&[(if tiny { "FR2" } else { "Failure Rate 2" }, t.failures.to_string())]));
+        lines.push(kv(&[("reached", format!("{} / {}", t.reached, t.routes))]));
         if let Some(d) = t.mean_distance_cm {
             lines.push(kv(&[("Avg. Distance", format!("{d:.1} cm"))]));
         }
@@ -154,9 +159,14 @@ impl Test {
             Span::styled(" S1", START),
             Span::raw(" "),
             Span::styled("G1", GOAL),
-            Span::raw(" route 1's start and goal"),
+            Span::raw(if tiny { " route 1" } else { " route 1's start and goal" }),
         ]));
-        lines.push(Line::from(vec![Span::styled(" . , : ;", TRAIL), Span::raw(" paths of routes 1, 2, 3, 4")]));
-        Paragraph::new(lines).block(Block::bordered().title(" routes ")).render(right, buf);
+        lines.push(Line::from(vec![
+            Span::styled(" . , : ;", TRAIL),
+            Span::raw(if tiny { " routes' paths" } else { " paths of routes 1, 2, 3, 4" }),
+        ]));
+        Paragraph::new(crate::tui::widgets::fit_panel(lines, right))
+            .block(Block::bordered().title(" routes "))
+            .render(right, buf);
     }
 }
