@@ -225,3 +225,19 @@ mod shown_tests {
         assert!(s.len() < 100 && s.ends_with("... (10000000 characters)"), "{s}");
     }
 }
+
+/// `n` and the noun, singular for one ("1 row", "2 rows", "0 rules").
+pub fn count(n: impl Into<u64>, singular: &str) -> String {
+    let n = n.into();
+    if n == 1 { format!("1 {singular}") } else { format!("{n} {singular}s") }
+}
+
+#[cfg(test)]
+mod count_tests {
+    #[test]
+    fn one_is_singular_the_rest_plural() {
+        assert_eq!(super::count(1u32, "row"), "1 row");
+        assert_eq!(super::count(0u32, "row"), "0 rows");
+        assert_eq!(super::count(44u64, "rule"), "44 rules");
+    }
+}

@@ -531,6 +531,17 @@ fn out(text: &str) -> Result<(), CliError> {
 }
 
 /// A line on stderr; a stderr that cannot be written is no reason to fail.
+/// Says on stderr that `--out DIR` holds an earlier output of sfsl, which this run
+/// replaces (files sfsl did not write stay).
+fn say_replaces(dir: &std::path::Path) {
+    if dir.join(sfsl::report::MANIFEST).is_file() {
+        note(&format!(
+            "{} holds an earlier sfsl output: its files are replaced (files sfsl did not write stay)",
+            sfsl::error::path_label(dir)
+        ));
+    }
+}
+
 fn note(text: &str) {
     use std::io::Write;
     let _ = writeln!(std::io::stderr(), "{text}");
@@ -625,13 +636,13 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let t = Instant::now();
             let s = demo::write_demo(arena, &cfg, samples as usize, seed, &path, force)?;
             note(&format!(
-                "wrote {}: {} rows ({} avoid, {} seek), {} goals reached, {} failures, in {:.2} s",
+                "wrote {}: {} ({} avoid, {} seek), {} reached, {}, in {:.2} s",
                 path.display(),
-                s.rows,
+                sfsl::error::count(s.rows as u64, "row"),
                 s.avoid_rows,
                 s.rows - s.avoid_rows,
-                s.goals,
-                s.failures,
+                sfsl::error::count(s.goals as u64, "goal"),
+                sfsl::error::count(s.failures as u64, "failure"),
                 t.elapsed().as_secs_f64()
             ));
             Ok(())
@@ -749,6 +760,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
         Some(Cmd::Sweep { params, exp, runs, out: dest, cell_range, space, design }) => {
             if let Some(d) = &dest {
                 sfsl::files::check_dir_target(d)?;
+                say_replaces(d);
             }
             let methods = exp.methods_or(&[Method::SFSL, Method::FSL]);
             let inputs = exp.load(&methods)?;
@@ -798,6 +810,7 @@ fn batch(a: BatchArgs) -> Result<(), CliError> {
     }
     if let Some(d) = &a.out {
         sfsl::files::check_dir_target(d)?;
+        say_replaces(d);
     }
     let methods = a.exp.methods_or(&Method::DEFAULT);
     let inputs = a.exp.load(&methods)?;

@@ -218,3 +218,18 @@ fn the_workbench_without_a_terminal_says_so_and_writes_nothing() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("no/such.csv"));
 }
+
+/// `--out` into a directory that holds an earlier output says it replaces it (issue 22);
+/// a fresh directory says nothing of the kind.
+#[test]
+fn out_into_an_earlier_output_says_it_replaces_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let args = ["--batch", "--runs", "1", "--methods", "fsl", "--out", out.to_str().unwrap()];
+    let first = common::run(&args);
+    assert!(first.status.success());
+    assert!(!common::stderr(&first).contains("earlier sfsl output"), "{}", common::stderr(&first));
+    let second = common::run(&args);
+    assert!(second.status.success());
+    assert!(common::stderr(&second).contains("holds an earlier sfsl output: its files are replaced"));
+}

@@ -127,6 +127,8 @@ fn diff_lists_the_rules_whose_greedy_candidates_differ() {
         let line = text.lines().find(|l| l.trim_start().starts_with(&format!("{} ", i + 1))).unwrap();
         let differs = best(&a, i) != best(&b, i);
         assert_eq!(line.ends_with("differs"), differs, "rule {}: {line}", i + 1);
+        // Columns never run together: a tie's list stands two spaces from its neighbours.
+        assert!(!line.as_bytes().windows(4).any(|w| w[0] != b' ' && &w[1..] == b"tie"), "{line}");
         n += usize::from(differs);
     }
     assert!(text.contains(&format!("{n} of 24 rules differ")), "{text}");

@@ -107,7 +107,7 @@ impl Drop for Session {
 }
 
 fn rows_shown(screen: &str) -> Option<usize> {
-    let i = screen.find(" rows ─")?;
+    let i = screen.find(" rows ─").or_else(|| screen.find(" row ─"))?;
     screen[..i].rsplit(' ').next()?.parse().ok()
 }
 

@@ -430,7 +430,7 @@ fn small_screens_keep_their_essentials() {
     let mut a = app_with(Config::default(), Some(writer));
     key(&mut a, KeyCode::Up);
     let t = format!("{}", draw(&a, 80, 24).backend());
-    assert!(t.contains("recording.csv") && t.contains("1 rows"), "{t}");
+    assert!(t.contains("recording.csv") && t.contains("· 1 row "), "{t}");
     // The worth initialisation at 80 x 24 opens on rule 23, and scrolls.
     let mut a = app();
     key(&mut a, KeyCode::Char('l'));
@@ -666,4 +666,30 @@ fn messages_expire_to_the_log_the_help_lists() {
     let t = format!("{}", draw(&a, 120, 40).backend());
     assert!(t.contains("last messages, newest last") && t.contains("watch whether it keeps the lead"), "{t}");
     assert!(t.contains("Failure Rate 1: the failures while learning"), "the glossary:\n{t}");
+}
+
+/// While a person drives toward an obstacle, teleop names the rule that fires and how many
+/// recorded pairs count for it, the same count Fig. 5 makes of the recording (issue 22).
+#[test]
+fn teleop_names_the_rule_that_fires_and_its_pairs() {
+    let dir = tempfile::tempdir().unwrap();
+    let writer = DemoWriter::create(&dir.path().join("rec.csv")).unwrap();
+    let mut a = app_with(Config::default(), Some(writer));
+    let cfg = Config::default();
+    let mut seen = None;
+    for k in 0..400 {
+        key(&mut a, if k % 7 == 6 { KeyCode::Right } else { KeyCode::Up });
+        if let Some(f) = a.teleop().firing_rule(&cfg)
+            && f.2 > 0
+        {
+            seen = Some(f);
+            break;
+        }
+    }
+    let (rule, _, pairs) = seen.expect("the drive reached an obstacle with pairs recorded there");
+    let rows = a.teleop().rows().to_vec();
+    let sup = sfsl::demo::supervision(&rows, &cfg);
+    assert_eq!(pairs, sup.counts.0[rule].iter().sum::<u32>(), "rule {}", rule + 1);
+    let t = format!("{}", draw(&a, 160, 50).backend());
+    assert!(t.contains(&format!("rule {} (", rule + 1)) && t.contains(&format!("its pairs {pairs}")), "{t}");
 }

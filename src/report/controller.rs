@@ -246,22 +246,29 @@ pub fn diff(a: (&str, &SavedController), b: (&str, &SavedController)) -> String 
         format!("{name}: {}, seed {}, {ldi}, {} learning steps", c.method, c.seed, c.learning_steps)
     };
     let _ = writeln!(out, "A = {}\nB = {}", head(a.0, a.1), head(b.0, b.1));
-    let _ = writeln!(out, "{:>4}  {:<40}{:>16}{:>16}", "rule", "antecedents", "A greedy", "B greedy");
+    // Each column as wide as its longest entry, two spaces apart: a tie's list of angles
+    // never runs into the next column.
+    let rows: Vec<(String, String, bool)> = (0..N_RULES)
+        .map(|i| {
+            let ((ta, ba), (tb, bb)) = (greedy_text(a.1, i), greedy_text(b.1, i));
+            let same = ta == tb && ba == bb;
+            (ta, tb, same)
+        })
+        .collect();
+    let wa = rows.iter().map(|r| r.0.chars().count()).max().unwrap_or(0).max(14);
+    let wb = rows.iter().map(|r| r.1.chars().count()).max().unwrap_or(0).max(14);
+    let _ = writeln!(out, "{:>4}  {:<40}  {:>wa$}  {:>wb$}", "rule", "antecedents", "A greedy", "B greedy");
     let mut differ = Vec::new();
-    for i in 0..N_RULES {
-        let ((ta, ba), (tb, bb)) = (greedy_text(a.1, i), greedy_text(b.1, i));
-        let same = ta == tb && ba == bb;
+    for (i, (ta, tb, same)) in rows.iter().enumerate() {
         if !same {
             differ.push(i + 1);
         }
         let _ = writeln!(
             out,
-            "{:>4}  {:<40}{:>16}{:>16}{}",
+            "{:>4}  {:<40}  {ta:>wa$}  {tb:>wb$}{}",
             i + 1,
             describe_rule(i),
-            ta,
-            tb,
-            if same { "" } else { "  differs" }
+            if *same { "" } else { "  differs" }
         );
     }
     let _ = writeln!(out, "{} of {N_RULES} rules differ{}", differ.len(), list(&differ));

@@ -229,9 +229,9 @@ fn lse_summary(r: &Report) -> Option<String> {
     let mut warn = String::new();
     if info.rank < 24 {
         warn.push_str(&format!(
-            "\nLSE warning: rank {} of 24: the demonstrations leave {} rules without support; their consequents are 0",
+            "\nLSE warning: rank {} of 24: the demonstrations leave {} without support; their consequents are 0",
             info.rank,
-            24 - info.rank
+            crate::error::count(24 - info.rank as u64, "rule")
         ));
     }
     if h.pairs == 0 {

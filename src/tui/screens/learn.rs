@@ -596,7 +596,8 @@ impl Learn {
 
     fn collisions(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let lr = &self.learning;
-        let block = Block::bordered().title(" collisions ");
+        // One name for one count: the failures of Table 1, which the robot meets as collisions.
+        let block = Block::bordered().title(if area.width >= 30 { " failures (collisions) " } else { " failures " });
         let inner = block.inner(area);
         block.render(area, buf);
         let [a, b] = Layout::vertical([Constraint::Length(1), Constraint::Min(1)]).areas(inner);

@@ -5,14 +5,16 @@
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::Rect;
-use ratatui::text::Line;
+use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use super::{Action, Ctx, FLASH_FRAMES};
+use crate::control::fuzzy::{Antecedents, short_rule};
 use crate::demo::file::MAX_DEMO_ROWS;
 use crate::demo::{DemoRow, DemoWriter};
+use crate::learn::init::{Counts, count_pair};
 use crate::seeds::{SimRng, rng_for, stream};
 use crate::sim::Pose;
 use crate::task::{Env, Episode};
@@ -68,6 +70,9 @@ pub struct Teleop {
     flash: u32,
     /// Real time stopped at a contact: the robot waits for the next arrow.
     stalled: bool,
+    /// Fig. 5's counts of the rows recorded so far, and how many rows they cover (made
+    /// as rows arrive, at drawing time).
+    counts: std::cell::RefCell<(usize, Counts)>,
 }
 
 /// Where teleop records.
@@ -119,7 +124,40 @@ impl Teleop {
             trail,
             flash: 0,
             stalled: false,
+            counts: std::cell::RefCell::new((0, Counts::default())),
         }
+    }
+
+    /// Fig. 5's counts of the recorded rows, brought up to date.
+    fn counts(&self, cfg: &crate::config::Config) -> std::cell::Ref<'_, (usize, Counts)> {
+        {
+            let mut c = self.counts.borrow_mut();
+            if c.0 < self.rows.len() {
+                let a = Antecedents::new(cfg);
+                for r in &self.rows[c.0..] {
+                    if r.mode == crate::control::behaviour::Behaviour::Avoid {
+                        let p = r.pair();
+                        let f = a.firing(&p.groups, p.theta_deg);
+                        count_pair(&mut c.1, &f, p.action_deg, cfg.init.top_rules);
+                    }
+                }
+                c.0 = self.rows.len();
+            }
+        }
+        self.counts.borrow()
+    }
+
+    /// The rule that fires most now and how many recorded pairs count for it (what this
+    /// drive teaches it), or None in open space (goal seeking: no rule learns there).
+    pub fn firing_rule(&self, cfg: &crate::config::Config) -> Option<(usize, f64, u32)> {
+        let obs = self.env.observation();
+        if obs.behaviour != crate::control::behaviour::Behaviour::Avoid {
+            return None;
+        }
+        let f = Antecedents::new(cfg).firing(&obs.groups, obs.theta_deg);
+        let (rule, mu) = f.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))?;
+        let pairs = self.counts(cfg).1.0[rule].iter().sum();
+        Some((rule, mu, pairs))
     }
 
     /// Whether there is a recording (open, or made at the first row).
@@ -355,7 +393,7 @@ impl Teleop {
             (1, "teleop".to_string()),
             (2, ctx.ws.arena_label.clone()),
             (0, rec),
-            (0, format!("{} rows", self.rows.len())),
+            (0, crate::error::count(self.rows.len() as u64, "row")),
         ];
         let title = fit_title(&parts, 3, left.width);
         LiveArena {
@@ -386,13 +424,24 @@ impl Teleop {
                 (if narrow { "goals" } else { "goals reached" }, self.goals.to_string()),
             ]),
             kv(&[("rows", self.rows.len().to_string()), ("avoid rows", self.avoid_rows().to_string())]),
+            match self.firing_rule(&ctx.ws.cfg) {
+                Some((rule, mu, pairs)) if narrow => {
+                    kv(&[("rule", (rule + 1).to_string()), ("μ", format!("{mu:.2}")), ("pairs", pairs.to_string())])
+                }
+                Some((rule, mu, pairs)) => kv(&[
+                    ("rule", format!("{} ({})", rule + 1, short_rule(rule))),
+                    ("μ", format!("{mu:.2}")),
+                    ("its pairs", pairs.to_string()),
+                ]),
+                None => Line::from(Span::styled(" seeking: no rule learns here", DIM)),
+            },
             Line::raw(""),
         ];
         let width = usize::from(inner.width).saturating_sub(1);
         let mut lines: Vec<Line<'static>> = lines.into_iter().map(|l| fit_line(l, width)).collect();
         lines.extend(wrap(
             "Drive to the goal G; in front of an obstacle, turn away. `l` learns from the rows recorded (or the demos file).",
-            "",
+            " ",
             DIM,
             width,
         ));
