@@ -121,6 +121,16 @@ impl LeadChange {
         let what = if self.lost { "lost the lead" } else { "took the lead back" };
         format!("★ {what} at episode {}, step {}", self.episode, self.step)
     }
+
+    /// [`LeadChange::text`], or a short form in `room` columns ("★ lost lead: ep 3 step 41").
+    pub fn text_in(&self, room: usize) -> String {
+        let long = self.text();
+        if long.chars().count() <= room {
+            return long;
+        }
+        let what = if self.lost { "lost lead" } else { "lead back" };
+        format!("★ {what}: ep {} step {}", self.episode, self.step)
+    }
 }
 
 /// The candidate demonstrated most in a rule's counts (the smaller on a tie), if any was.
@@ -196,7 +206,8 @@ impl RuleView<'_> {
         }
         if let Some(c) = self.last_change() {
             let st = Style::new().fg(if c.lost { Color::Yellow } else { Color::Green }).add_modifier(Modifier::BOLD);
-            notes.push(fit_line(Line::from(Span::styled(format!(" {}", c.text()), st)), note_width));
+            let text = format!(" {}", c.text_in(note_width.saturating_sub(1)));
+            notes.push(fit_line(Line::from(Span::styled(text, st)), note_width));
         }
         let [note_area, area] =
             Layout::vertical([Constraint::Length(notes.len() as u16), Constraint::Min(1)]).areas(area);
@@ -399,7 +410,11 @@ impl Scale {
         if total <= 0.0 || width == 0 {
             return format!("{:width$}", "│");
         }
-        let left = ((self.neg / total) * width as f64).round() as usize;
+        // Each side with a value gets at least a cell, so a small positive worth beside
+        // large negative ones still shows.
+        let lo = usize::from(self.neg > 0.0);
+        let hi = width - usize::from(self.pos > 0.0);
+        let left = (((self.neg / total) * width as f64).round() as usize).clamp(lo, hi.max(lo));
         let right = width - left;
         if v < 0.0 {
             // Halves, right-aligned against zero.
@@ -519,6 +534,9 @@ mod tests {
         w[3] = 0.1;
         let s = Scale::of(&w);
         let (neg, pos) = (s.bar(-0.187, 12), s.bar(0.1, 12));
+        // A positive worth far smaller than the negative ones still gets its side.
+        let tiny = Scale { neg: 1.0, pos: 0.01 };
+        assert!(tiny.bar(0.01, 12).trim().chars().count() == 1, "{:?}", tiny.bar(0.01, 12));
         let zero = neg.trim_end().chars().count();
         assert!(pos.chars().take(zero).all(|c| c == ' ') && pos.chars().nth(zero) == Some('█'), "{neg:?} {pos:?}");
     }
