@@ -455,6 +455,10 @@ enum Cmd {
         /// project's controllers/).
         #[arg(long, value_name = "NAME", default_value = "epuck_sfsl")]
         webots_controller: String,
+        /// With --format wbt: the route whose start and goal the world holds (1-based;
+        /// one world per route).
+        #[arg(long, value_name = "N", default_value_t = 1)]
+        route: usize,
     },
     /// Arena tools: `sfsl arena check A...` measures every passage.
     Arena {
@@ -752,8 +756,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let (ca, cb) = (SavedController::load(&a)?, SavedController::load(&b)?);
             out(&report::diff((&sfsl::error::path_label(&a), &ca), (&sfsl::error::path_label(&b), &cb)))
         }
-        Some(Cmd::Export { controller, arena, format, out: path, webots_controller }) => {
-            export(controller.as_deref(), arena.as_deref(), format, &path, &webots_controller)
+        Some(Cmd::Export { controller, arena, format, out: path, webots_controller, route }) => {
+            export(controller.as_deref(), arena.as_deref(), format, &path, &webots_controller, route)
         }
         Some(Cmd::Merge { dirs, out }) => merge(&dirs, &out),
         Some(Cmd::Arena { cmd: ArenaCmd::Check { arenas, common } }) => arena_check(&arenas, &common),
@@ -897,6 +901,7 @@ fn export(
     format: ExportFormat,
     path: &std::path::Path,
     webots: &str,
+    route: usize,
 ) -> Result<(), CliError> {
     sfsl::files::check_file_target(path)?;
     let text = match (format, controller, arena) {
@@ -907,7 +912,19 @@ fn export(
         (ExportFormat::Wbt, _, Some(a)) => {
             let cfg = sfsl::config::Config::default();
             let arena = setup::load_arena(a, &cfg)?;
-            sfsl::export::wbt::world(&arena, webots, cfg.robot.radius_cm)
+            let n = arena.routes.len();
+            if route == 0 || (route > n && !(route == 1 && n == 0)) {
+                return Err(sfsl::error::InputError::invalid(
+                    "--route".as_ref(),
+                    format!(
+                        "{} has {}: give a route from 1 to {n}, got {route}",
+                        arena.name,
+                        sfsl::error::count(n as u64, "route")
+                    ),
+                )
+                .into());
+            }
+            sfsl::export::wbt::world_of_route(&arena, route - 1, webots, cfg.robot.radius_cm)
         }
         (ExportFormat::C, None, _) => {
             return Err(sfsl::error::InputError::invalid(

@@ -425,3 +425,40 @@ fn the_rear_sensor_patch_applies_and_touches_two_files() {
         .expect("git runs");
     assert!(o.status.success(), "the patch no longer applies: {}", String::from_utf8_lossy(&o.stderr));
 }
+
+/// `--route N` puts route N's start and goal in the Webots world (issue 22: only route 1
+/// was written); a route the arena does not have is status 2 naming --route.
+#[test]
+fn the_webots_export_takes_any_route() {
+    let dir = tempfile::tempdir().unwrap();
+    let arena = common::root("arenas/test-1.toml");
+    let a = sfsl::sim::Arena::load(&arena, 3.5).unwrap();
+    assert!(a.routes.len() >= 2);
+    let export = |route: &str| {
+        let out = dir.path().join(format!("r{route}.wbt"));
+        let o = sfsl(&[
+            "export",
+            "--arena",
+            arena.to_str().unwrap(),
+            "--format",
+            "wbt",
+            "--route",
+            route,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        (o, out)
+    };
+    let (o1, p1) = export("1");
+    let (o2, p2) = export("2");
+    assert!(o1.status.success() && o2.status.success());
+    let (w1, w2) = (std::fs::read_to_string(p1).unwrap(), std::fs::read_to_string(p2).unwrap());
+    let m = |v: f64, c: f64| format!("{}", ((v - c) / 100.0 * 1e4).round() / 1e4);
+    let start2 =
+        format!("translation {} {} 0", m(a.routes[1].start[0], a.width / 2.0), m(a.routes[1].start[1], a.height / 2.0));
+    assert!(w2.contains(&start2) && !w1.contains(&start2), "{start2}\n{w2}");
+    let (bad, _) = export("9");
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("--route") && err.contains("give a route from 1 to"), "{err}");
+}

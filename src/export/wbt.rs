@@ -1,7 +1,7 @@
 //! An arena as a Webots world (`.wbt`, Webots R2023b and later): a `RectangleArena` of
-//! the arena's size, every box and cylinder as a solid at its pose, the goal of the first
-//! route as a flat marker (not solid, as in the model), and an `E-puck` at the first
-//! route's start facing its heading (without routes, at the first free point from the
+//! the arena's size, every box and cylinder as a solid at its pose, the goal of one route
+//! (the first, or `--route N`: one world per route) as a flat marker (not solid, as in
+//! the model), and an `E-puck` at that route's start facing its heading (without routes, at the first free point from the
 //! lower left, facing +x), with a GPS and a compass on its turret and the goal (x y, m)
 //! as its `controllerArgs`. Webots is z-up (ENU) in metres with the arena's
 //! centre at the origin; the arena's x and y (cm, y up) map to x and y.
@@ -19,9 +19,15 @@ const TURRET: &str = "  turretSlot [\n    GPS {\n    }\n    Compass {\n    }\n  
 
 const PROTO: &str = "https://raw.githubusercontent.com/cyberbotics/webots/R2023b/projects";
 
-/// The world text of `arena`; `controller` names the e-puck's controller (a directory
-/// of the Webots project's `controllers/`), `"<extern>"` for an external one.
+/// The world text of `arena` with its first route; `controller` names the e-puck's
+/// controller (a directory of the Webots project's `controllers/`), `"<extern>"` for an
+/// external one.
 pub fn world(arena: &Arena, controller: &str, robot_radius: f64) -> String {
+    world_of_route(arena, 0, controller, robot_radius)
+}
+
+/// [`world`] with route `route` (0-based; past the last, the arena without a route).
+pub fn world_of_route(arena: &Arena, route: usize, controller: &str, robot_radius: f64) -> String {
     let (cx, cy) = (arena.width / 2.0, arena.height / 2.0);
     let m = |v: f64| literal(round_m(v / 100.0));
     let pos = |p: [f64; 2]| format!("{} {}", m(p[0] - cx), m(p[1] - cy));
@@ -74,7 +80,7 @@ pub fn world(arena: &Arena, controller: &str, robot_radius: f64) -> String {
             }
         }
     }
-    if let Some(r) = arena.routes.first() {
+    if let Some(r) = arena.routes.get(route) {
         w.push_str(&format!(
             "Solid {{\n  translation {} 0.0005\n  children [\n    Shape {{\n      appearance PBRAppearance {{\n        baseColor 0.1 0.7 0.2\n        roughness 1\n        metalness 0\n      }}\n      geometry Cylinder {{\n        height 0.001\n        radius 0.05\n      }}\n    }}\n  ]\n  name \"goal\"\n}}\n",
             pos(r.goal)
