@@ -115,6 +115,13 @@ fn switching_method_starts_a_fresh_run() {
     key(&mut a, KeyCode::Char('l'));
     key(&mut a, KeyCode::Enter);
     a.advance_learning(500);
+    // One `m` on a run in progress asks; another key keeps the run; `m` `m` switches.
+    key(&mut a, KeyCode::Char('m'));
+    assert_eq!(a.learning().unwrap().method(), Method::SFSL);
+    assert!(a.status().starts_with("m again discards this run"), "{}", a.status());
+    key(&mut a, KeyCode::Char('v'));
+    key(&mut a, KeyCode::Char('m'));
+    assert_eq!(a.learning().unwrap().method(), Method::SFSL, "the other key cancelled it");
     key(&mut a, KeyCode::Char('m'));
     let l = a.learning().unwrap();
     assert_eq!(l.method(), Method::FSL);
@@ -692,4 +699,43 @@ fn teleop_names_the_rule_that_fires_and_its_pairs() {
     assert_eq!(pairs, sup.counts.0[rule].iter().sum::<u32>(), "rule {}", rule + 1);
     let t = format!("{}", draw(&a, 160, 50).backend());
     assert!(t.contains(&format!("rule {} (", rule + 1)) && t.contains(&format!("its pairs {pairs}")), "{t}");
+}
+
+/// `d`'s choice of demonstrations survives `b` and `l` (issue 22): a person who chose the
+/// file over the recording finds the file again.
+#[test]
+fn the_chosen_demonstrations_survive_teleop_and_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let writer = DemoWriter::create(&dir.path().join("rec.csv")).unwrap();
+    let mut a = app_with(Config::default(), Some(writer));
+    // Drive until the recording holds avoid rows, so `l` would take it by default.
+    let mut k = 0;
+    while a.teleop().avoid_rows() == 0 {
+        key(&mut a, if k % 7 == 6 { KeyCode::Right } else { KeyCode::Up });
+        k += 1;
+        assert!(k < 600, "no avoid row recorded");
+    }
+    key(&mut a, KeyCode::Char('l'));
+    assert_eq!(a.init().unwrap().source(), sfsl::tui::Source::Recording);
+    key(&mut a, KeyCode::Char('d'));
+    assert_eq!(a.init().unwrap().source(), sfsl::tui::Source::File);
+    key(&mut a, KeyCode::Char('b'));
+    key(&mut a, KeyCode::Char('l'));
+    assert_eq!(a.init().unwrap().source(), sfsl::tui::Source::File, "the choice stood");
+}
+
+/// The worth initialisation warns where demonstrations cannot help: the rules without a
+/// pair, and those whose pairs all chose one angle (issue 22), as Fig. 5's counts say.
+#[test]
+fn the_initialisation_warns_where_demonstrations_cannot_help() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    let cfg = Config::default();
+    let rows = sfsl::demo::read(&root("demos/training.csv")).unwrap();
+    let c = sfsl::demo::supervision(&rows, &cfg).counts.0;
+    let none: Vec<String> = (0..24).filter(|&i| c[i].iter().all(|&n| n == 0)).map(|i| (i + 1).to_string()).collect();
+    assert!(!none.is_empty(), "the shipped file leaves a rule without a pair");
+    let t = format!("{}", draw(&a, 200, 60).backend());
+    let want = format!("without a pair (demonstrations cannot help there): {}", none.join(", "));
+    assert!(t.contains(&want), "{want}\n{t}");
 }

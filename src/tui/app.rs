@@ -66,6 +66,8 @@ pub struct App {
     method: Method,
     screen: Screen,
     help: bool,
+    /// The demonstration source the person chose with `d`, kept across `b` and `l`.
+    source_choice: Option<Source>,
     /// The help page's first line shown (↑ ↓ scroll it).
     help_scroll: std::cell::Cell<u16>,
     quit: bool,
@@ -96,6 +98,7 @@ impl App {
             method: s.method,
             screen: Screen::Teleop,
             help: false,
+            source_choice: None,
             help_scroll: std::cell::Cell::new(0),
             quit: false,
             teleop,
@@ -249,6 +252,11 @@ impl App {
                 self.method = method;
                 self.build_init(source);
             }
+            Action::ChooseSource { method, source } => {
+                self.method = method;
+                self.source_choice = Some(source);
+                self.build_init(source);
+            }
             Action::StartLearning => self.start_learning(),
             Action::RestartWith(method) => {
                 self.method = method;
@@ -269,7 +277,9 @@ impl App {
 
     /// `l` in teleop: the recording if it has avoid rows, else the demonstrations file.
     pub fn open_init(&mut self) {
-        let src = if self.teleop.avoid_rows() > 0 { Source::Recording } else { Source::File };
+        // The person's choice (`d`) stands; without one, the recording if it has avoid rows.
+        let src =
+            self.source_choice.unwrap_or(if self.teleop.avoid_rows() > 0 { Source::Recording } else { Source::File });
         if self.build_init(src) {
             self.screen = Screen::Init;
         }

@@ -20,7 +20,7 @@ pub use history::{Bounded, WorthHistory};
 pub use picker::CONTROLLERS_DIR;
 pub use screens::Workspace;
 pub use screens::compare::Compare;
-pub use screens::init::Init;
+pub use screens::init::{Init, Source};
 pub use screens::learn::{HISTORY_POINTS, Learn};
 pub use screens::teleop::{Recording, TRAIL_POINTS, Teleop};
 

@@ -212,6 +212,7 @@ impl Compare {
         ];
         // The method always; the configuration's name and the seed where they fit whole.
         let mut parts = vec![(0, run.method().label().to_string()), (2, format!("seed {}", ctx.ws.seed))];
+        parts.extend(run.demonstrations_named().map(|d| (3, d)));
         parts.extend(ctx.ws.config_label.iter().map(|c| (1, c.clone())));
         let title = crate::tui::widgets::fit_title(&parts, usize::MAX, area.width);
         if big {

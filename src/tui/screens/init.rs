@@ -21,7 +21,9 @@ use crate::tui::widgets::{DIM, LABEL, fit_title, worth, worth_short};
 /// Where the worth initialisation takes its demonstrations from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Source {
+    /// This session's teleop recording.
     Recording,
+    /// The demonstration file (`--demos`, `demos/training.csv` by default).
     File,
 }
 
@@ -87,7 +89,7 @@ impl Init {
             KeyCode::Char('m') => Some(Action::Init { method: next_method(self.method), source: self.source }),
             KeyCode::Char('d') => {
                 let other = if self.source == Source::File { Source::Recording } else { Source::File };
-                Some(Action::Init { method: self.method, source: other })
+                Some(Action::ChooseSource { method: self.method, source: other })
             }
             KeyCode::Char('b') | KeyCode::Backspace => Some(Action::Teleop),
             KeyCode::Char('c') => Some(Action::Compare),
@@ -203,6 +205,33 @@ impl Init {
             ));
         }
         let foot_width = usize::from(inner.width).saturating_sub(1);
+        // Where demonstrations cannot help: rules without a pair, and rules whose pairs all
+        // chose one angle (they teach that angle and nothing of the rest).
+        if self.method.supervised() && !self.supervision.pairs.is_empty() {
+            let counts = &self.supervision.counts.0;
+            let list = |v: Vec<usize>| v.iter().map(|i| (i + 1).to_string()).collect::<Vec<_>>().join(", ");
+            let none: Vec<usize> = (0..counts.len()).filter(|&i| counts[i].iter().all(|&c| c == 0)).collect();
+            let one: Vec<usize> = (0..counts.len())
+                .filter(|&i| counts[i].iter().sum::<u32>() > 1 && counts[i].iter().filter(|&&c| c > 0).count() == 1)
+                .collect();
+            let warn = Style::new().fg(Color::Yellow);
+            if !none.is_empty() {
+                let text = format!(
+                    "{} without a pair (demonstrations cannot help there): {}",
+                    crate::error::count(none.len() as u64, "rule"),
+                    list(none)
+                );
+                foot.extend(crate::tui::widgets::wrap(&text, " ", warn, foot_width));
+            }
+            if !one.is_empty() {
+                let text = format!(
+                    "{} whose pairs all chose one angle: {}",
+                    crate::error::count(one.len() as u64, "rule"),
+                    list(one)
+                );
+                foot.extend(crate::tui::widgets::wrap(&text, " ", warn, foot_width));
+            }
+        }
         foot.extend(crate::tui::widgets::wrap(
             &if wide {
                 format!(

@@ -79,6 +79,8 @@ pub struct Learn {
     changes: Vec<Vec<LeadChange>>,
     /// The learning step scrubbed back to (← →), None for now.
     scrub: Option<u64>,
+    /// `m` was pressed once on a run in progress: a second `m` discards it.
+    confirm_switch: bool,
 }
 
 /// Lead changes kept per rule.
@@ -125,6 +127,7 @@ impl Learn {
             leads: [None; N_RULES],
             changes: vec![Vec::new(); N_RULES],
             scrub: None,
+            confirm_switch: false,
         }
         .with_favourites()
     }
@@ -221,6 +224,18 @@ impl Learn {
         l
     }
 
+    /// Where the run's demonstrations came from, for a title ("demos training.csv"), for
+    /// the methods that use them.
+    pub fn demonstrations_named(&self) -> Option<String> {
+        if !self.method.supervised() || self.resumed.is_some() {
+            return None;
+        }
+        let name = std::path::Path::new(&self.source_label)
+            .file_name()
+            .map_or_else(|| self.source_label.clone(), |f| f.to_string_lossy().into_owned());
+        Some(format!("demos {name}"))
+    }
+
     /// The demonstration pairs and Fig. 5's counts the run started from.
     pub fn demonstrations(&self) -> (usize, &Counts) {
         (self.pairs, &self.counts)
@@ -303,6 +318,7 @@ impl Learn {
     }
 
     pub(crate) fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
+        let confirming = std::mem::take(&mut self.confirm_switch);
         match k.code {
             KeyCode::Char(' ') => self.paused = !self.paused,
             KeyCode::Char('n') => {
@@ -327,7 +343,20 @@ impl Learn {
             KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
             KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
             KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
-            KeyCode::Char('m') => return Some(Action::RestartWith(super::init::next_method(self.method))),
+            KeyCode::Char('m') => {
+                let next = super::init::next_method(self.method);
+                let started = self.learning.agent().learning_steps() > 0 || !self.learning.records().is_empty();
+                if started && !self.learning.done() && !confirming {
+                    // A run in progress is not thrown away by one key.
+                    self.confirm_switch = true;
+                    return Some(Action::Say(format!(
+                        "m again discards this run (episode {}) and starts {} afresh; any other key keeps it",
+                        self.learning.episode_number(),
+                        next.label()
+                    )));
+                }
+                return Some(Action::RestartWith(next));
+            }
             KeyCode::Char('e') => return Some(Action::RunTests),
             KeyCode::Char('s') => return Some(Action::SaveController),
             KeyCode::Char('o') => return Some(Action::OpenPicker),
@@ -433,6 +462,9 @@ impl Learn {
             (2, ctx.ws.arena_label.clone()),
             (1, format!("seed {}", ctx.ws.seed)),
         ];
+        if let Some(d) = self.demonstrations_named() {
+            parts.push((2, d));
+        }
         if let Some(c) = &ctx.ws.config_label {
             // "config X" where it fits beside the method, the bare file name where only
             // that does, dropped before the method where not even that does.

@@ -64,6 +64,9 @@ pub enum Action {
     OpenInit,
     /// The worth initialisation of `method` from `source`.
     Init { method: Method, source: Source },
+    /// The person chose `source` (`d`): the worth initialisation from it, and the choice
+    /// kept for the next `l`.
+    ChooseSource { method: Method, source: Source },
     /// A fresh learning run from the worth initialisation shown.
     StartLearning,
     /// A fresh learning run of another method from the same demonstrations.
