@@ -136,6 +136,11 @@ impl Agent for FuzzySarsa {
         self.policy.clear();
     }
 
+    fn learning_rate(&self) -> Option<f64> {
+        let f = self.policy.fsl();
+        Some(fsl::learning_rate(f.alpha0, f.tau, self.learn_steps))
+    }
+
     fn greedy(&self) -> Box<dyn Agent> {
         Box::new(super::Greedy::new(self.worths.clone(), self.policy.controller()))
     }
@@ -251,6 +256,18 @@ mod tests {
     use super::*;
     use crate::sim::ir::Groups;
     use crate::task::Observation;
+
+    /// The rate an agent reports is the one its next update uses: its own α0 and τ and
+    /// its step count (a resumed agent's too), not a configuration's.
+    #[test]
+    fn the_learning_rate_is_the_agents_own() {
+        let mut cfg = Config::default();
+        cfg.fsl.alpha0 = 0.7;
+        let a = FuzzySarsa::resumed(Worths::default(), Bootstrap::Sarsa, &cfg, 500);
+        assert_eq!(a.learning_rate(), Some(fsl::learning_rate(0.7, cfg.fsl.tau, 500)));
+        assert_ne!(a.learning_rate(), Some(fsl::learning_rate(Config::default().fsl.alpha0, cfg.fsl.tau, 500)));
+        assert_eq!(a.greedy().learning_rate(), None, "a greedy agent does not learn");
+    }
 
     fn avoid_obs(front: f64, theta: f64) -> Observation {
         Observation {

@@ -67,6 +67,12 @@ pub trait Agent: Send {
         0
     }
 
+    /// The learning rate its next update uses, for agents that learn (the workbench
+    /// shows the agent's own, never one recomputed from a configuration).
+    fn learning_rate(&self) -> Option<f64> {
+        None
+    }
+
     /// What a saved controller keeps of this agent: its worths, or its fixed
     /// consequents; `None` for an agent with neither.
     fn consequents(&self) -> Option<Consequents> {

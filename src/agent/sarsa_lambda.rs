@@ -105,6 +105,11 @@ impl Agent for SarsaLambda {
         self.learn_steps += 1;
     }
 
+    fn learning_rate(&self) -> Option<f64> {
+        let f = self.policy.fsl();
+        Some(fsl::learning_rate(f.alpha0, f.tau, self.learn_steps))
+    }
+
     fn reset(&mut self) {
         self.policy.clear();
         *self.traces = [[0.0; N_CAND]; N_RULES];

@@ -517,7 +517,8 @@ impl Learn {
             "- (learning)".to_string()
         };
         let steps = lr.agent().learning_steps();
-        let alpha = fsl::learning_rate(cfg.fsl.alpha0, cfg.fsl.tau, steps);
+        // The agent's own rate (its configuration, its steps), "-" for one that does not learn.
+        let alpha = lr.agent().learning_rate().map_or("-".to_string(), |a| format!("{a:.3}"));
         let mu = Controller::new(cfg).firing(obs).mu_of(self.rule);
         // Under 50 columns the same lines in short words.
         let narrow = area.width < 52;
@@ -544,7 +545,7 @@ impl Learn {
                     (obs.behaviour.as_str(), String::new()),
                     (&format!("rule {} μ", self.rule + 1), format!("{mu:.2}")),
                 ]),
-                kv(&[("steps", steps.to_string()), ("α", format!("{alpha:.3}")), ("", speed.clone())]),
+                kv(&[("steps", steps.to_string()), ("α", alpha.clone()), ("", speed.clone())]),
             ]
         } else {
             Vec::new()
@@ -567,7 +568,7 @@ impl Learn {
                     ("S_right", format!("{:.0}", g.right)),
                     ("θ", signed_deg(obs.theta_deg)),
                 ]),
-                kv(&[("learning steps", steps.to_string()), ("α", format!("{alpha:.3}")), ("speed", speed)]),
+                kv(&[("learning steps", steps.to_string()), ("α", alpha), ("speed", speed)]),
             ];
         }
         lines.push(Line::from(Span::styled(
