@@ -1,5 +1,5 @@
-//! The default experiment's report and figures, committed under `tests/golden/` (the
-//! README shows them), must be what the code produces: `sfsl --batch --runs 30 --out`
+//! The default experiment's report and figures, committed under `tests/golden/` (docs/findings.md
+//! shows them), must be what the code produces: `sfsl --batch --runs 30 --out`
 //! is rerun and compared byte for byte. After a deliberate change of the model,
 //! regenerate them with `SFSL_BLESS=1 cargo test --test golden` and say why in the commit.
 
