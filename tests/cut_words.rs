@@ -10,9 +10,8 @@ use ratatui::backend::TestBackend;
 use ratatui::crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use std::time::Instant;
 
-use sfsl::agent::Method;
 use sfsl::config::Config;
-use sfsl::tui::{App, Screen, Setup};
+use sfsl::tui::{App, Screen};
 
 mod common;
 
@@ -64,16 +63,6 @@ fn cuts(t: &Terminal<TestBackend>) -> Vec<String> {
     found
 }
 
-fn setup(ws: sfsl::tui::Workspace) -> Setup {
-    Setup {
-        ws,
-        method: Method::SFSL,
-        recording: sfsl::tui::Recording::Off,
-        record_label: String::new(),
-        existing_rows: Vec::new(),
-    }
-}
-
 /// Every screen in its states: a name and the workbench in that state.
 fn states(controllers: &std::path::Path) -> Vec<(String, App)> {
     let ws = || {
@@ -81,7 +70,7 @@ fn states(controllers: &std::path::Path) -> Vec<(String, App)> {
         ws.controllers = controllers.to_path_buf();
         ws
     };
-    let fresh = || App::new(setup(ws()));
+    let fresh = || common::app_in(ws());
     let mut out: Vec<(String, App)> = Vec::new();
     out.push(("teleop at start".into(), fresh()));
     let mut a = fresh();

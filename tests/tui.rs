@@ -233,13 +233,7 @@ fn empty_arena_app() -> App {
     let mut ws = common::workspace(Config::default());
     let arena = sfsl::sim::Arena::parse(std::path::Path::new("box.toml"), "size_cm = [60.0, 40.0]\n", 3.5).unwrap();
     ws.arena = std::sync::Arc::new(arena);
-    App::new(sfsl::tui::Setup {
-        ws,
-        method: Method::SFSL,
-        recording: sfsl::tui::Recording::Off,
-        record_label: String::new(),
-        existing_rows: Vec::new(),
-    })
+    common::app_in(ws)
 }
 
 #[test]
@@ -462,14 +456,7 @@ fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
     let dir = tempfile::tempdir().unwrap();
     let mut ws = common::workspace(Config::default());
     ws.controllers = dir.path().join("controllers");
-    let setup = |ws: sfsl::tui::Workspace| sfsl::tui::Setup {
-        ws,
-        method: Method::SFSL,
-        recording: sfsl::tui::Recording::Off,
-        record_label: String::new(),
-        existing_rows: Vec::new(),
-    };
-    let mut a = App::new(setup(ws.clone()));
+    let mut a = common::app_in(ws.clone());
     key(&mut a, KeyCode::Char('l'));
     key(&mut a, KeyCode::Enter);
     // To the boundary after episode 3.
@@ -490,7 +477,7 @@ fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
 
     // Resumed in a new workbench, learning goes on step for step as in the first.
     let saved = sfsl::experiment::SavedController::load(&file).unwrap();
-    let mut b = App::new(setup(ws.clone()));
+    let mut b = common::app_in(ws.clone());
     b.resume(&saved, "controllers/sfsl-seed1-episode3.toml").unwrap();
     assert_eq!(b.screen(), Screen::Learn);
     assert!(
@@ -547,13 +534,7 @@ fn the_calibrated_configuration_runs_and_the_headers_name_it() {
     let cfg = Config::load(&root("configs/paper-fsl.toml")).unwrap();
     let mut ws = common::workspace(cfg);
     ws.config_label = Some("paper-fsl.toml".into());
-    let mut a = App::new(sfsl::tui::Setup {
-        ws,
-        method: Method::SFSL,
-        recording: sfsl::tui::Recording::Off,
-        record_label: String::new(),
-        existing_rows: Vec::new(),
-    });
+    let mut a = common::app_in(ws);
     key(&mut a, KeyCode::Char('l'));
     key(&mut a, KeyCode::Enter);
     assert_eq!(a.screen(), Screen::Learn);
@@ -588,13 +569,7 @@ fn a_finished_batch_controller_resumes_at_a_valid_pose_with_its_favourite() {
     assert!(d.pairs > 0 && saved.counts().unwrap().total() > 0);
     assert!(saved.tries.is_none(), "the batch does not count tries");
     let ws = common::workspace(Config::default());
-    let mut a = App::new(sfsl::tui::Setup {
-        ws,
-        method: Method::SFSL,
-        recording: sfsl::tui::Recording::Off,
-        record_label: String::new(),
-        existing_rows: Vec::new(),
-    });
+    let mut a = common::app_in(ws);
     a.resume(&saved, "out/controllers/sfsl-seed1.toml").unwrap();
     let gap = a.learning().unwrap().learning().env().world().gap();
     assert!(gap >= 0.0, "the robot overlaps a solid by {} cm", -gap);

@@ -57,6 +57,19 @@ pub enum Class {
     Open,
 }
 
+impl Class {
+    /// What a gap `width` cm wide means for a robot of `robot_radius` cm.
+    pub fn of(width: f64, robot_radius: f64) -> Class {
+        if width < 2.0 * robot_radius {
+            Class::Closed
+        } else if width < open_min_cm(robot_radius) {
+            Class::Narrow
+        } else {
+            Class::Open
+        }
+    }
+}
+
 /// The gap between two bodies.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Passage {
@@ -295,13 +308,7 @@ pub fn check(arena: &Arena, robot_radius: f64) -> Check {
         if blocked {
             return None;
         }
-        let class = if width < 2.0 * robot_radius {
-            Class::Closed
-        } else if width < open {
-            Class::Narrow
-        } else {
-            Class::Open
-        };
+        let class = Class::of(width, robot_radius);
         let at = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
         Some(Passage { a: bodies[i].0, b: bodies[j].0, width_cm: width, at, class })
     };
@@ -472,7 +479,6 @@ mod tests {
     /// the index, the reference the indexed one must equal.
     fn brute_force(arena: &Arena, robot_radius: f64) -> (Vec<Passage>, Option<Passage>) {
         let (bodies, n) = bodies(arena);
-        let open = open_min_cm(robot_radius);
         let mut all = Vec::new();
         for i in 0..bodies.len() {
             for j in i + 1..bodies.len() {
@@ -487,13 +493,7 @@ mod tests {
                 if blocked {
                     continue;
                 }
-                let class = if width < 2.0 * robot_radius {
-                    Class::Closed
-                } else if width < open {
-                    Class::Narrow
-                } else {
-                    Class::Open
-                };
+                let class = Class::of(width, robot_radius);
                 let at = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
                 all.push(Passage { a: bodies[i].0, b: bodies[j].0, width_cm: width, at, class });
             }

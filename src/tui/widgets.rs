@@ -64,9 +64,8 @@ pub fn fit_title(parts: &[(u8, String)], shorten: usize, width: u16) -> String {
     if over > 0
         && let Some(k) = keep.iter().position(|(i, _)| *i == shorten)
     {
-        let chars: Vec<char> = out[k].chars().collect();
-        let cut = (over + 1).min(chars.len());
-        out[k] = format!("…{}", chars[cut..].iter().collect::<String>());
+        let n = out[k].chars().count();
+        out[k] = shorten_left(&out[k], n.saturating_sub(over).max(1));
     }
     format!(" {} ", out.join(" · "))
 }
@@ -144,6 +143,17 @@ pub fn wrap(text: &str, indent: &str, style: Style, width: usize) -> Vec<Line<'s
 pub fn fit_panel(lines: Vec<Line<'static>>, area: Rect) -> Vec<Line<'static>> {
     let room = usize::from(area.width).saturating_sub(3);
     lines.into_iter().map(|l| fit_line(l, room)).collect()
+}
+
+/// `s` in at most `room` characters, shortened from its left with "…" when it is longer
+/// ("…/teleop-2026-12-13.csv": a path's end says most).
+pub fn shorten_left(s: &str, room: usize) -> String {
+    let n = s.chars().count();
+    if n <= room {
+        return s.to_string();
+    }
+    let keep = room.saturating_sub(1);
+    format!("…{}", s.chars().skip(n - keep).collect::<String>())
 }
 
 /// Labels and bold values on one line.

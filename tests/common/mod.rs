@@ -83,6 +83,17 @@ pub fn workspace(cfg: Config) -> Workspace {
     }
 }
 
+/// The workbench of `ws` in teleop, SFSL, not recording.
+pub fn app_in(ws: Workspace) -> App {
+    App::new(Setup {
+        ws,
+        method: Method::SFSL,
+        recording: Recording::Off,
+        record_label: String::new(),
+        existing_rows: Vec::new(),
+    })
+}
+
 /// The workbench in teleop, recording through `writer` (shown as demos/recording.csv).
 pub fn app_with(cfg: Config, writer: Option<DemoWriter>) -> App {
     App::new(Setup {

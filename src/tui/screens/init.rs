@@ -193,6 +193,7 @@ impl Init {
             rows.push(Line::from(spans));
         }
         let mut foot = Vec::new();
+        let foot_width = usize::from(inner.width).saturating_sub(1);
         if self.supervision.pairs.is_empty() && self.method.supervised() {
             foot.extend(crate::tui::widgets::wrap(
                 &format!(
@@ -201,10 +202,9 @@ impl Init {
                 ),
                 " ",
                 Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD),
-                usize::from(inner.width).saturating_sub(1),
+                foot_width,
             ));
         }
-        let foot_width = usize::from(inner.width).saturating_sub(1);
         // Where demonstrations cannot help: rules without a pair, and rules whose pairs all
         // chose one angle (they teach that angle and nothing of the rest).
         if self.method.supervised() && !self.supervision.pairs.is_empty() {
@@ -215,21 +215,13 @@ impl Init {
                 .filter(|&i| counts[i].iter().sum::<u32>() > 1 && counts[i].iter().filter(|&&c| c > 0).count() == 1)
                 .collect();
             let warn = Style::new().fg(Color::Yellow);
-            if !none.is_empty() {
-                let text = format!(
-                    "{} without a pair (demonstrations cannot help there): {}",
-                    crate::error::count(none.len() as u64, "rule"),
-                    list(none)
-                );
-                foot.extend(crate::tui::widgets::wrap(&text, " ", warn, foot_width));
-            }
-            if !one.is_empty() {
-                let text = format!(
-                    "{} whose pairs all chose one angle: {}",
-                    crate::error::count(one.len() as u64, "rule"),
-                    list(one)
-                );
-                foot.extend(crate::tui::widgets::wrap(&text, " ", warn, foot_width));
+            for (rules, what) in
+                [(none, "without a pair (demonstrations cannot help there)"), (one, "whose pairs all chose one angle")]
+            {
+                if !rules.is_empty() {
+                    let text = format!("{} {what}: {}", crate::error::count(rules.len() as u64, "rule"), list(rules));
+                    foot.extend(crate::tui::widgets::wrap(&text, " ", warn, foot_width));
+                }
             }
         }
         foot.extend(crate::tui::widgets::wrap(

@@ -19,7 +19,9 @@ use crate::learn::init::Counts;
 use crate::learn::{Supervision, fsl};
 use crate::tui::history::{Bounded, WorthHistory};
 use crate::tui::rule_view::{LeadChange, RuleView, Tries, View, favourite_of};
-use crate::tui::widgets::{DIM, LABEL, LiveArena, fit_line, fit_panel, fit_title, kv, signed_deg, split_side};
+use crate::tui::widgets::{
+    DIM, LABEL, LiveArena, fit_line, fit_panel, fit_title, kv, shorten_left, signed_deg, split_side,
+};
 
 use super::teleop::TRAIL_POINTS;
 
@@ -146,27 +148,6 @@ impl Learn {
         self
     }
 
-    /// Notes where ★ lost or took back a rule's lead at this step.
-    fn track_leads(&mut self, w: &Worths) {
-        let (steps, episode, step) = (
-            self.learning.agent().learning_steps(),
-            self.learning.episode_number(),
-            self.learning.env().episode().steps,
-        );
-        for i in 0..N_RULES {
-            let Some(f) = self.favourites[i] else { continue };
-            let leads = fsl::first_best(w.rule(i)).0 == f;
-            if self.leads[i].is_some_and(|was| was != leads) {
-                let c = &mut self.changes[i];
-                if c.len() == CHANGES_KEPT {
-                    c.remove(0);
-                }
-                c.push(LeadChange { learning_step: steps, episode, step, lost: !leads });
-            }
-            self.leads[i] = Some(leads);
-        }
-    }
-
     /// The plotted rule's lead changes so far.
     pub fn lead_changes(&self) -> &[LeadChange] {
         &self.changes[self.rule]
@@ -230,10 +211,7 @@ impl Learn {
         if !self.method.supervised() || self.resumed.is_some() {
             return None;
         }
-        let name = std::path::Path::new(&self.source_label)
-            .file_name()
-            .map_or_else(|| self.source_label.clone(), |f| f.to_string_lossy().into_owned());
-        Some(format!("demos {name}"))
+        Some(format!("demos {}", file_name(&self.source_label)))
     }
 
     /// The demonstration pairs and Fig. 5's counts the run started from.
@@ -301,10 +279,15 @@ impl Learn {
             if o.learned
                 && let Some(w) = self.learning.agent().worths()
             {
-                self.history.record(self.learning.agent().learning_steps(), w);
+                let at = LeadChange {
+                    learning_step: self.learning.agent().learning_steps(),
+                    episode: self.learning.episode_number(),
+                    step: self.learning.env().episode().steps,
+                    lost: false,
+                };
+                self.history.record(at.learning_step, w);
                 self.tries.update(w);
-                let w = w.clone();
-                self.track_leads(&w);
+                track_leads(w, &self.favourites, &mut self.leads, &mut self.changes, at);
             }
             if o.transition.failure {
                 self.flash = FLASH_FRAMES;
@@ -575,12 +558,7 @@ impl Learn {
             if let Some(r) = &self.resumed {
                 // The file's name always (shortened from its left), then what it kept.
                 let room = usize::from(area.width).saturating_sub(4 + "resumed from ".len()).max(2);
-                let n = r.chars().count();
-                let r: String = if n > room {
-                    format!("…{}", r.chars().skip(n + 1 - room).collect::<String>())
-                } else {
-                    r.clone()
-                };
+                let r = shorten_left(r, room);
                 let mut parts = vec![(0, format!("resumed from {r}"))];
                 if self.method.supervised() && self.pairs > 0 {
                     parts.push((1, format!("{} demonstration pairs", self.pairs)));
@@ -597,19 +575,11 @@ impl Learn {
                 let room = usize::from(area.width).saturating_sub(3);
                 let long = format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label);
                 let head = format!(" {} demonstration pairs from ", self.pairs);
-                let n = self.source_label.chars().count();
                 let left = room.saturating_sub(head.chars().count());
                 if long.chars().count() <= room {
                     long
-                } else if let Some(name) = std::path::Path::new(&self.source_label)
-                    .file_name()
-                    .map(|f| f.to_string_lossy().into_owned())
-                    .filter(|f| f.chars().count() <= left)
-                {
-                    format!("{head}{name}")
                 } else if left >= 8 {
-                    let tail: String = self.source_label.chars().skip((n + 1).saturating_sub(left)).collect();
-                    if tail.chars().count() < n { format!("{head}…{tail}") } else { format!("{head}{tail}") }
+                    format!("{head}{}", shorten_left(&file_name(&self.source_label), left))
                 } else {
                     format!(" {} demonstration pairs", self.pairs)
                 }
@@ -709,5 +679,33 @@ impl Learn {
     pub fn set_rule(&mut self, rule: usize, view: View) {
         self.rule = rule;
         self.view = view;
+    }
+}
+
+/// A path label's last component (the whole label when it has none).
+fn file_name(label: &str) -> String {
+    std::path::Path::new(label).file_name().map_or_else(|| label.to_string(), |f| f.to_string_lossy().into_owned())
+}
+
+/// Notes where ★ lost or took back a rule's lead at `at` (its `lost` is set here), for
+/// the rules with a favourite.
+fn track_leads(
+    w: &Worths,
+    favourites: &[Option<usize>; N_RULES],
+    leads: &mut [Option<bool>; N_RULES],
+    changes: &mut [Vec<LeadChange>],
+    at: LeadChange,
+) {
+    for i in 0..N_RULES {
+        let Some(f) = favourites[i] else { continue };
+        let now = fsl::first_best(w.rule(i)).0 == f;
+        if leads[i].is_some_and(|was| was != now) {
+            let c = &mut changes[i];
+            if c.len() == CHANGES_KEPT {
+                c.remove(0);
+            }
+            c.push(LeadChange { lost: !now, ..at });
+        }
+        leads[i] = Some(now);
     }
 }
