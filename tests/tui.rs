@@ -674,6 +674,11 @@ fn teleop_names_the_rule_that_fires_and_its_pairs() {
     assert_eq!(pairs, sup.counts.0[rule].iter().sum::<u32>(), "rule {}", rule + 1);
     let t = format!("{}", draw(&a, 160, 50).backend());
     assert!(t.contains(&format!("rule {} (", rule + 1)) && t.contains(&format!("its pairs {pairs}")), "{t}");
+    // A tall panel lists every rule's pairs so far, the firing one among them.
+    let t = format!("{}", draw(&a, 200, 60).backend());
+    assert!(t.contains("rule        pairs  most chosen"), "{t}");
+    let row = format!(" {:>2} {:<8} {pairs:>5}", rule + 1, sfsl::control::fuzzy::short_rule(rule));
+    assert!(t.contains(&row), "{row}\n{t}");
 }
 
 /// `d`'s choice of demonstrations survives `b` and `l` (issue 22): a person who chose the

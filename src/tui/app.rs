@@ -80,6 +80,9 @@ pub struct App {
     picker: Option<Picker>,
     /// The latest message for the status line.
     status: String,
+    /// A short form of one status message, shown in its place where it does not fit: the
+    /// (long, short) pair.
+    status_short: Option<(String, String)>,
     /// The last messages, newest last (`?` lists them), and how many frames the one shown
     /// has stood.
     log: Bounded<String>,
@@ -108,6 +111,7 @@ impl App {
             compare: None,
             picker: None,
             status: String::new(),
+            status_short: None,
             log: Bounded::new(LOG_KEPT),
             status_age: 0,
             raster: RasterCache::default(),
@@ -330,7 +334,11 @@ impl App {
         let pace = self.learn.as_ref().map_or(Pace::default(), Learn::pace);
         self.learn = Some(Learn::new(self.method, learning, i.label().to_string(), i.supervision(), pace));
         self.screen = Screen::Learn;
-        self.status = self.learn.as_ref().map_or(String::new(), |l| l.what_to_watch().to_string());
+        if let Some(l) = &self.learn {
+            let (long, short) = l.what_to_watch();
+            self.status = long.to_string();
+            self.status_short = Some((long.to_string(), short.to_string()));
+        }
     }
 
     /// Two learners of `a` and `b`, from the worth initialisation's demonstrations (or the
@@ -610,8 +618,12 @@ impl Widget for &App {
                 }
             }
         }
-        fit_line(Line::from(Span::styled(self.status.clone(), DIM)), usize::from(status.width).saturating_sub(1))
-            .render(status, buf);
+        let room = usize::from(status.width).saturating_sub(1);
+        let shown = match &self.status_short {
+            Some((long, short)) if *long == self.status && long.chars().count() > room => short,
+            _ => &self.status,
+        };
+        fit_line(Line::from(Span::styled(shown.clone(), DIM)), room).render(status, buf);
         keys_line(self.keys(), footer.width).render(footer, buf);
         if let Some(p) = &self.picker {
             p.render(body, buf);

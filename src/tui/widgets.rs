@@ -75,7 +75,9 @@ pub fn fit_title(parts: &[(u8, String)], shorten: usize, width: u16) -> String {
 /// workbench goes through it (the status, the panels' lines), so what does not fit is
 /// left out visibly, not cut mid-word at a border.
 pub fn fit_line(line: Line<'static>, width: usize) -> Line<'static> {
-    if line.width() <= width {
+    // Trailing spaces (a `kv` line's last separator) may run past the width unseen.
+    let text: String = line.spans.iter().map(|s| s.content.as_ref()).collect();
+    if unicode_width::UnicodeWidthStr::width(text.trim_end()) <= width {
         return line;
     }
     let style = line.spans.last().map(|s| s.style).unwrap_or_default();

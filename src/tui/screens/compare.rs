@@ -203,13 +203,16 @@ impl Compare {
         let l = run.learning();
         let p = &ctx.ws.cfg.protocol;
         let ldi = if l.done() { l.ldi().to_string() } else { "-".into() };
-        let stats = vec![
-            kv(&[
-                ("episode", format!("{}/{}", l.episode_number(), p.max_episodes)),
-                ("streak", l.streak().to_string()),
-            ]),
-            kv(&[("failures", l.total_failures().to_string()), ("LDI", ldi)]),
+        let items = [
+            ("episode", format!("{}/{}", l.episode_number(), p.max_episodes)),
+            ("streak", l.streak().to_string()),
+            ("failures", l.total_failures().to_string()),
+            ("LDI", ldi),
         ];
+        // Two items a line where they fit, one a line in a narrow panel (the small
+        // layout has four rows for them).
+        let per_line = if area.width >= 32 || big { 2 } else { 1 };
+        let stats: Vec<Line<'static>> = items.chunks(per_line).map(kv).collect();
         // The method always; the configuration's name and the seed where they fit whole.
         let mut parts = vec![(0, run.method().label().to_string()), (2, format!("seed {}", ctx.ws.seed))];
         parts.extend(run.demonstrations_named().map(|d| (3, d)));
@@ -314,7 +317,11 @@ impl Compare {
             )));
         }
         lines.extend(crate::tui::widgets::wrap(
-            "this seed's rows, as `sfsl --batch --runs 1 --seed S --demos FILE` gives them",
+            if area.width >= 84 {
+                "this seed's rows, as `sfsl --batch --runs 1 --seed S --demos FILE` gives them"
+            } else {
+                "this seed's rows, as the batch gives them"
+            },
             " ",
             DIM,
             usize::from(area.width).saturating_sub(1),

@@ -379,12 +379,18 @@ impl Learn {
         self.paused
     }
 
-    /// The line that says what to watch, when learning opens.
-    pub fn what_to_watch(&self) -> &'static str {
+    /// The line that says what to watch when learning opens, and its short form.
+    pub fn what_to_watch(&self) -> (&'static str, &'static str) {
         if self.method.supervised() {
-            "★ is the candidate the demonstrations favour: watch whether it keeps the lead"
+            (
+                "★ is the candidate the demonstrations favour: watch whether it keeps the lead",
+                "★ = the demonstrations' favourite: does it keep the lead?",
+            )
         } else {
-            "▶ is the greedy pick: watch the worths sort themselves out as the robot fails and learns"
+            (
+                "▶ is the greedy pick: watch the worths sort themselves out as the robot fails and learns",
+                "▶ = the greedy pick: watch the worths sort themselves out",
+            )
         }
     }
 
@@ -578,7 +584,12 @@ impl Learn {
                 let left = room.saturating_sub(head.chars().count());
                 if long.chars().count() <= room {
                     long
+                } else if left >= file_name(&self.source_label).chars().count() {
+                    format!("{head}{}", file_name(&self.source_label))
                 } else if left >= 8 {
+                    // "12 pairs from …135835.csv": the count, then as much of the name as fits.
+                    let head = format!(" {} pairs from ", self.pairs);
+                    let left = room.saturating_sub(head.chars().count());
                     format!("{head}{}", shorten_left(&file_name(&self.source_label), left))
                 } else {
                     format!(" {} demonstration pairs", self.pairs)
@@ -605,17 +616,17 @@ impl Learn {
         block.render(area, buf);
         let [a, b] = Layout::vertical([Constraint::Length(1), Constraint::Min(1)]).areas(inner);
         let early = ctx.ws.cfg.protocol.early_episodes;
-        let (this, first) = if inner.width < 32 {
-            ("now".to_string(), format!("1-{early}"))
+        let (this, total, first) = if inner.width < 32 {
+            ("now".to_string(), "all", format!("1-{early}"))
         } else if inner.width < 50 {
-            ("now".to_string(), format!("first {early}"))
+            ("now".to_string(), "total", format!("first {early}"))
         } else {
-            ("this episode".to_string(), format!("first {early} episodes"))
+            ("this episode".to_string(), "total", format!("first {early} episodes"))
         };
         fit_line(
             kv(&[
                 (&this, lr.env().episode().failures.to_string()),
-                ("total", lr.total_failures().to_string()),
+                (total, lr.total_failures().to_string()),
                 (&first, lr.early_failures().to_string()),
             ]),
             usize::from(a.width).saturating_sub(1),

@@ -5,21 +5,24 @@
 use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::Rect;
+use ratatui::style::{Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use super::{Action, Ctx, FLASH_FRAMES};
-use crate::control::fuzzy::{Antecedents, short_rule};
+use crate::control::fuzzy::{Antecedents, N_RULES, short_rule};
 use crate::demo::file::MAX_DEMO_ROWS;
 use crate::demo::{DemoRow, DemoWriter};
+use crate::learn::fsl::CANDIDATES;
 use crate::learn::init::{Counts, count_pair};
 use crate::seeds::{SimRng, rng_for, stream};
 use crate::sim::Pose;
 use crate::task::{Env, Episode};
 use crate::tui::history::Bounded;
-use crate::tui::widgets::{DIM, LiveArena, fit_line, fit_title, kv, signed_deg, split_side, wrap};
+use crate::tui::rule_view::favourite_of;
+use crate::tui::widgets::{DIM, LABEL, LiveArena, fit_line, fit_title, kv, signed_deg, split_side, wrap};
 
 /// Turn sizes of the keyboard joystick (degrees).
 pub const TURN_SIZES: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 30.0, 45.0];
@@ -129,7 +132,7 @@ impl Teleop {
     }
 
     /// Fig. 5's counts of the recorded rows, brought up to date.
-    fn counts(&self, cfg: &crate::config::Config) -> std::cell::Ref<'_, (usize, Counts)> {
+    fn counts(&self, cfg: &crate::config::Config) -> Counts {
         {
             let mut c = self.counts.borrow_mut();
             if c.0 < self.rows.len() {
@@ -144,7 +147,8 @@ impl Teleop {
                 c.0 = self.rows.len();
             }
         }
-        self.counts.borrow()
+        // A copy (1.2 kB), so no borrow outlives the call.
+        self.counts.borrow().1.clone()
     }
 
     /// The rule that fires most now and how many recorded pairs count for it (what this
@@ -156,7 +160,7 @@ impl Teleop {
         }
         let f = Antecedents::new(cfg).firing(&obs.groups, obs.theta_deg);
         let (rule, mu) = f.iter().max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))?;
-        let pairs = self.counts(cfg).1.0[rule].iter().sum();
+        let pairs = self.counts(cfg).0[rule].iter().sum();
         Some((rule, mu, pairs))
     }
 
@@ -414,10 +418,13 @@ impl Teleop {
         let (l, f, r) = if narrow { ("L", "F", "R") } else { ("S_left", "S_front", "S_right") };
         let lines = vec![
             kv(&[(l, format!("{:.0}", g.left)), (f, format!("{:.0}", g.front)), (r, format!("{:.0}", g.right))]),
-            kv(&[("theta", signed_deg(obs.theta_deg)), ("behaviour", obs.behaviour.as_str().to_string())]),
             kv(&[
-                ("turn size", format!("{:.0}°", self.turn())),
-                ("mode", if self.realtime { "real-time" } else { "step" }.to_string()),
+                (if narrow { "θ" } else { "theta" }, signed_deg(obs.theta_deg)),
+                (if narrow { "" } else { "behaviour" }, obs.behaviour.as_str().to_string()),
+            ]),
+            kv(&[
+                (if narrow { "turn" } else { "turn size" }, format!("{:.0}°", self.turn())),
+                (if narrow { "" } else { "mode" }, if self.realtime { "real-time" } else { "step" }.to_string()),
             ]),
             kv(&[
                 (if narrow { "failures" } else { "failures (collisions)" }, self.collisions.to_string()),
@@ -426,13 +433,14 @@ impl Teleop {
             kv(&[("rows", self.rows.len().to_string()), ("avoid rows", self.avoid_rows().to_string())]),
             match self.firing_rule(&ctx.ws.cfg) {
                 Some((rule, mu, pairs)) if narrow => {
-                    kv(&[("rule", (rule + 1).to_string()), ("μ", format!("{mu:.2}")), ("pairs", pairs.to_string())])
+                    Line::raw(format!(" rule {} · μ {mu:.2} · {pairs} pairs", rule + 1))
                 }
                 Some((rule, mu, pairs)) => kv(&[
                     ("rule", format!("{} ({})", rule + 1, short_rule(rule))),
                     ("μ", format!("{mu:.2}")),
                     ("its pairs", pairs.to_string()),
                 ]),
+                None if narrow => Line::from(Span::styled(" seeking (no rule learns)", DIM)),
                 None => Line::from(Span::styled(" seeking: no rule learns here", DIM)),
             },
             Line::raw(""),
@@ -445,6 +453,29 @@ impl Teleop {
             DIM,
             width,
         ));
+        // A tall panel also shows what the recording teaches each rule so far (Fig. 5's
+        // counts): its pairs and the angle demonstrated most, the firing rule bold.
+        if usize::from(inner.height) >= lines.len() + 2 + N_RULES && width >= 30 {
+            let firing = self.firing_rule(&ctx.ws.cfg).map(|f| f.0);
+            let counts = self.counts(&ctx.ws.cfg);
+            lines.push(Line::raw(""));
+            lines.push(Line::from(Span::styled(" rule        pairs  most chosen", LABEL)));
+            for (i, row) in counts.0.iter().enumerate() {
+                let n: u32 = row.iter().sum();
+                let fav = favourite_of(row).map_or("-".to_string(), |j| format!("{:+}°", CANDIDATES[j]));
+                let st = if firing == Some(i) {
+                    Style::new().add_modifier(Modifier::BOLD)
+                } else if n == 0 {
+                    DIM
+                } else {
+                    Style::new()
+                };
+                lines.push(Line::from(Span::styled(
+                    format!(" {:>2} {:<8} {n:>5}  {fav:>11}", i + 1, short_rule(i)),
+                    st,
+                )));
+            }
+        }
         Paragraph::new(lines).render(inner, buf);
     }
 }
