@@ -18,7 +18,7 @@ use super::screens::init::{Init, Source};
 use super::screens::learn::{Learn, Pace};
 use super::screens::teleop::{Recording, Teleop, is_arrow};
 use super::screens::test::Test;
-use super::screens::{Action, Ctx, Workspace};
+use super::screens::{Action, Ctx, Cx, Screens, Workspace};
 use super::widgets::{DIM, KEY, fit_line, keys_line, wrap};
 use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
@@ -71,11 +71,8 @@ pub struct App {
     /// The help page's first line shown (↑ ↓ scroll it).
     help_scroll: std::cell::Cell<u16>,
     quit: bool,
-    teleop: Teleop,
-    init: Option<Init>,
-    learn: Option<Learn>,
-    test: Option<Test>,
-    compare: Option<Compare>,
+    /// The screens: teleop always, the others once opened.
+    s: Screens,
     /// The controller picker, when open.
     picker: Option<Picker>,
     /// The latest message for the status line.
@@ -104,11 +101,7 @@ impl App {
             source_choice: None,
             help_scroll: std::cell::Cell::new(0),
             quit: false,
-            teleop,
-            init: None,
-            learn: None,
-            test: None,
-            compare: None,
+            s: Screens { teleop, init: None, learn: None, test: None, compare: None },
             picker: None,
             status: String::new(),
             status_short: None,
@@ -145,27 +138,27 @@ impl App {
 
     /// The teleop screen.
     pub fn teleop(&self) -> &Teleop {
-        &self.teleop
+        &self.s.teleop
     }
 
     /// The worth initialisation screen, once opened.
     pub fn init(&self) -> Option<&Init> {
-        self.init.as_ref()
+        self.s.init.as_ref()
     }
 
     /// The learning screen, once learning started.
     pub fn learning(&self) -> Option<&Learn> {
-        self.learn.as_ref()
+        self.s.learn.as_ref()
     }
 
     /// The last greedy test's routes.
     pub fn test_results(&self) -> Option<&[RouteResult]> {
-        self.test.as_ref().map(Test::results)
+        self.s.test.as_ref().map(Test::results)
     }
 
     /// Steps the learning run `n` control steps at once (what frames do a few at a time).
     pub fn advance_learning(&mut self, n: u32) {
-        if let Some(l) = &mut self.learn {
+        if let Some(l) = &mut self.s.learn {
             l.advance(n, None);
         }
     }
@@ -176,7 +169,7 @@ impl App {
     pub fn on_key(&mut self, k: KeyEvent, now: Instant) {
         if k.kind == KeyEventKind::Release {
             if self.screen == Screen::Teleop {
-                self.teleop.on_release(k.code);
+                self.s.teleop.on_release(k.code);
             }
             return;
         }
@@ -230,13 +223,8 @@ impl App {
         if k.kind == KeyEventKind::Repeat && !repeatable {
             return;
         }
-        let action = match self.screen {
-            Screen::Teleop => self.teleop.on_key(k, now, &mut self.status),
-            Screen::Init => self.init.as_mut().and_then(|i| i.on_key(k)),
-            Screen::Learn => self.learn.as_mut().and_then(|l| l.on_key(k)),
-            Screen::Test => self.test.as_mut().and_then(|t| t.on_key(k, self.ws.tests.len())),
-            Screen::Compare => self.compare.as_mut().and_then(|c| c.on_key(k)),
-        };
+        let mut cx = Cx { ctx: Ctx { ws: &self.ws, raster: &self.raster }, now, status: &mut self.status };
+        let action = self.s.get_mut(self.screen).and_then(|v| v.on_key(k, &mut cx));
         if let Some(a) = action {
             self.act(a);
         }
@@ -248,7 +236,7 @@ impl App {
         match a {
             Action::Say(s) => self.status = s,
             Action::Teleop => self.screen = Screen::Teleop,
-            Action::Learn => self.screen = if self.learn.is_some() { Screen::Learn } else { Screen::Teleop },
+            Action::Learn => self.screen = if self.s.learn.is_some() { Screen::Learn } else { Screen::Teleop },
             Action::SaveController => self.save_controller(),
             Action::OpenPicker => self.picker = Some(Picker::open(&self.ws.controllers)),
             Action::OpenInit => self.open_init(),
@@ -264,13 +252,13 @@ impl App {
             Action::StartLearning => self.start_learning(),
             Action::RestartWith(method) => {
                 self.method = method;
-                let src = self.init.as_ref().map_or(Source::File, Init::source);
+                let src = self.s.init.as_ref().map_or(Source::File, Init::source);
                 self.build_init(src);
                 self.start_learning();
             }
             Action::RunTests => self.run_tests(),
             Action::Compare => {
-                let a = self.init.as_ref().map_or(self.method, Init::method);
+                let a = self.s.init.as_ref().map_or(self.method, Init::method);
                 let b = if a == Method::FSL { Method::SFSL } else { Method::FSL };
                 self.start_compare(a, b);
             }
@@ -283,7 +271,7 @@ impl App {
     pub fn open_init(&mut self) {
         // The person's choice (`d`) stands; without one, the recording if it has avoid rows.
         let src =
-            self.source_choice.unwrap_or(if self.teleop.avoid_rows() > 0 { Source::Recording } else { Source::File });
+            self.source_choice.unwrap_or(if self.s.teleop.avoid_rows() > 0 { Source::Recording } else { Source::File });
         if self.build_init(src) {
             self.screen = Screen::Init;
         }
@@ -293,7 +281,7 @@ impl App {
     fn build_init(&mut self, src: Source) -> bool {
         let loaded;
         let (rows, label): (&[DemoRow], String) = match src {
-            Source::Recording => (self.teleop.rows(), self.teleop.label().to_string()),
+            Source::Recording => (self.s.teleop.rows(), self.s.teleop.label().to_string()),
             Source::File => match demo::read(&self.ws.demos_path) {
                 Ok(r) => {
                     loaded = r;
@@ -307,18 +295,18 @@ impl App {
         };
         let supervision = demo::supervision(rows, &self.ws.cfg);
         let ctx = Ctx { ws: &self.ws, raster: &self.raster };
-        let focus = self.learn.as_ref().map_or(RULE_23, |l| l.pace().rule);
-        self.init = Some(Init::new(&ctx, src, label, supervision, self.method, focus));
+        let focus = self.s.learn.as_ref().map_or(RULE_23, |l| l.pace().rule);
+        self.s.init = Some(Init::new(&ctx, src, label, supervision, self.method, focus));
         true
     }
 
     /// Starts a fresh learning run of the current method (from the init screen's
     /// demonstrations), as run 1 of `--batch --seed S` starts.
     pub fn start_learning(&mut self) {
-        if self.init.is_none() && !self.build_init(Source::File) {
+        if self.s.init.is_none() && !self.build_init(Source::File) {
             return;
         }
-        let Some(i) = &self.init else { return };
+        let Some(i) = &self.s.init else { return };
         self.method = i.method();
         if self.method.supervised() && i.supervision().pairs.is_empty() {
             self.status = format!(
@@ -331,10 +319,10 @@ impl App {
         }
         let agent = initial_agent(self.method, i.supervision(), &self.ws.cfg, self.ws.seed);
         let learning = Learning::new(self.ws.arena.clone(), &self.ws.cfg, agent, self.ws.seed);
-        let pace = self.learn.as_ref().map_or(Pace::default(), Learn::pace);
-        self.learn = Some(Learn::new(self.method, learning, i.label().to_string(), i.supervision(), pace));
+        let pace = self.s.learn.as_ref().map_or(Pace::default(), Learn::pace);
+        self.s.learn = Some(Learn::new(self.method, learning, i.label().to_string(), i.supervision(), pace));
         self.screen = Screen::Learn;
-        if let Some(l) = &self.learn {
+        if let Some(l) = &self.s.learn {
             let (long, short) = l.what_to_watch();
             self.status = long.to_string();
             self.status_short = Some((long.to_string(), short.to_string()));
@@ -344,10 +332,10 @@ impl App {
     /// Two learners of `a` and `b`, from the worth initialisation's demonstrations (or the
     /// file's), on the same run seed, stepped together.
     pub fn start_compare(&mut self, a: Method, b: Method) {
-        if self.init.is_none() && !self.build_init(Source::File) {
+        if self.s.init.is_none() && !self.build_init(Source::File) {
             return;
         }
-        let Some(i) = &self.init else { return };
+        let Some(i) = &self.s.init else { return };
         for m in [a, b] {
             if m.supervised() && i.supervision().pairs.is_empty() {
                 self.status =
@@ -355,26 +343,26 @@ impl App {
                 return;
             }
         }
-        let pace = self.learn.as_ref().map_or(Pace::default(), Learn::pace);
+        let pace = self.s.learn.as_ref().map_or(Pace::default(), Learn::pace);
         let run = |m: Method| {
             let agent = initial_agent(m, i.supervision(), &self.ws.cfg, self.ws.seed);
             let learning = Learning::new(self.ws.arena.clone(), &self.ws.cfg, agent, self.ws.seed);
             Learn::new(m, learning, i.label().to_string(), i.supervision(), pace)
         };
-        self.compare = Some(Compare::new(run(a), run(b)));
+        self.s.compare = Some(Compare::new(run(a), run(b)));
         self.screen = Screen::Compare;
         self.status = format!("{} and {} on the same episodes, seed {}", a.label(), b.label(), self.ws.seed);
     }
 
     /// The compare screen's state, if it was opened.
     pub fn comparison(&self) -> Option<&Compare> {
-        self.compare.as_ref()
+        self.s.compare.as_ref()
     }
 
     /// Steps both learners of the compare screen `n` steps at once.
     pub fn advance_compare(&mut self, n: u32) {
         let ctx = Ctx { ws: &self.ws, raster: &self.raster };
-        if let Some(c) = &mut self.compare {
+        if let Some(c) = &mut self.s.compare {
             c.advance(&ctx, n, None);
         }
     }
@@ -385,11 +373,11 @@ impl App {
         let method = saved.method_of()?;
         let learning = saved.resume_learning(self.ws.arena.clone(), &self.ws.cfg)?;
         self.method = method;
-        let pace = self.learn.as_ref().map_or(Pace::default(), Learn::pace);
+        let pace = self.s.learn.as_ref().map_or(Pace::default(), Learn::pace);
         let episodes = learning.records().len();
         let steps = learning.agent().learning_steps();
         let done = learning.done();
-        self.learn = Some(Learn::resumed(method, learning, label.to_string(), saved, pace, &self.ws.cfg));
+        self.s.learn = Some(Learn::resumed(method, learning, label.to_string(), saved, pace, &self.ws.cfg));
         self.screen = Screen::Learn;
         let exact = match &saved.resume {
             Some(r) if r.at_boundary => "",
@@ -413,7 +401,7 @@ impl App {
     /// `{method}-seed{seed}-episode{n}.toml` (a new name if that exists).
     pub fn save_controller(&mut self) {
         let dir = &self.ws.controllers;
-        let Some(l) = &self.learn else { return };
+        let Some(l) = &self.s.learn else { return };
         let lr = l.learning();
         let Some(saved) = SavedController::new(
             l.method(),
@@ -466,7 +454,7 @@ impl App {
         let cfg = saved.controller.apply(&self.ws.cfg);
         let results = run_tests(&self.ws.tests, &cfg, saved.test_agent().as_ref(), saved.seed);
         let label = crate::error::path_label(path);
-        self.test = Some(Test::of_file(method, results, saved.ldi.is_some(), label.clone()));
+        self.s.test = Some(Test::of_file(method, results, saved.ldi.is_some(), label.clone()));
         self.screen = Screen::Test;
         self.status = format!("greedy test of {label} (seed {}, as sfsl test --controller gives)", saved.seed);
     }
@@ -478,13 +466,13 @@ impl App {
 
     /// The greedy test of the current worths on every route of every test arena.
     pub fn run_tests(&mut self) {
-        let Some(l) = &self.learn else { return };
+        let Some(l) = &self.s.learn else { return };
         if self.ws.tests.iter().all(|a| a.routes.is_empty()) {
             self.status = "no test arena with routes".into();
             return;
         }
         let results = run_tests(&self.ws.tests, &self.ws.cfg, l.learning().agent(), self.ws.seed);
-        self.test = Some(Test::new(l.method(), results, l.learning().done()));
+        self.s.test = Some(Test::new(l.method(), results, l.learning().done()));
         self.screen = Screen::Test;
     }
 
@@ -504,40 +492,21 @@ impl App {
                 self.status.clear();
             }
         }
-        let mut changed =
-            if self.screen == Screen::Teleop { self.teleop.tick(now, &mut self.status) } else { self.teleop.fade() };
-        if self.screen == Screen::Learn
-            && let Some(l) = &mut self.learn
-        {
-            changed |= l.tick(now);
-        }
-        if self.screen == Screen::Compare
-            && let Some(c) = &mut self.compare
-        {
-            let ctx = Ctx { ws: &self.ws, raster: &self.raster };
-            changed |= c.tick(&ctx, now);
+        // The robot's flash fades behind another screen too.
+        let mut changed = if self.screen == Screen::Teleop { false } else { self.s.teleop.fade() };
+        let mut cx = Cx { ctx: Ctx { ws: &self.ws, raster: &self.raster }, now, status: &mut self.status };
+        if let Some(v) = self.s.get_mut(self.screen) {
+            changed |= v.tick(&mut cx);
         }
         changed
     }
 
     fn keys(&self) -> &'static [(&'static str, &'static str)] {
-        match self.screen {
-            Screen::Teleop => &Teleop::KEYS,
-            Screen::Init => &Init::KEYS,
-            Screen::Learn => &Learn::KEYS,
-            Screen::Test => &Test::KEYS,
-            Screen::Compare => &Compare::KEYS,
-        }
+        self.s.get(self.screen).map_or(&[], |v| v.keys())
     }
 
     fn help_text(&self) -> &'static [&'static str] {
-        match self.screen {
-            Screen::Teleop => &Teleop::HELP,
-            Screen::Init => &Init::HELP,
-            Screen::Learn => &Learn::HELP,
-            Screen::Test => &Test::HELP,
-            Screen::Compare => &Compare::HELP,
-        }
+        self.s.get(self.screen).map_or(&[], |v| v.help())
     }
 
     /// The help page: the whole screen, this screen's keys, what it shows, and the
@@ -595,28 +564,8 @@ impl Widget for &App {
         let [body, status, footer] =
             Layout::vertical([Constraint::Min(10), Constraint::Length(1), Constraint::Length(1)]).areas(area);
         let ctx = Ctx { ws: &self.ws, raster: &self.raster };
-        match self.screen {
-            Screen::Teleop => self.teleop.render(&ctx, body, buf),
-            Screen::Init => {
-                if let Some(i) = &self.init {
-                    i.render(body, buf)
-                }
-            }
-            Screen::Learn => {
-                if let Some(l) = &self.learn {
-                    l.render(&ctx, body, buf)
-                }
-            }
-            Screen::Test => {
-                if let Some(t) = &self.test {
-                    t.render(&ctx, body, buf)
-                }
-            }
-            Screen::Compare => {
-                if let Some(c) = &self.compare {
-                    c.render(&ctx, body, buf)
-                }
-            }
+        if let Some(v) = self.s.get(self.screen) {
+            v.render(&ctx, body, buf);
         }
         let room = usize::from(status.width).saturating_sub(1);
         let shown = match &self.status_short {

@@ -16,8 +16,8 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Widget};
 use std::time::{Duration, Instant};
 
-use super::learn::{FAST_BUDGET, Learn, SPEEDS};
-use super::{Action, Ctx};
+use super::learn::{FAST_BUDGET, Learn, Pacing};
+use super::{Action, Component, Ctx, Cx};
 use crate::agent::Method;
 use crate::experiment::{RouteResult, TestSummary, run_tests};
 use crate::tui::rule_view::View;
@@ -62,9 +62,7 @@ pub struct Compare {
     runs: [Learn; 2],
     rule: usize,
     view: View,
-    speed_index: usize,
-    fastest: bool,
-    paused: bool,
+    pacing: Pacing,
     /// Both rows, once both learners are done and tested.
     rows: Option<[Row; 2]>,
 }
@@ -77,9 +75,7 @@ impl Compare {
             runs: [a, b],
             rule: pace.rule,
             view: pace.view,
-            speed_index: pace.speed_index,
-            fastest: false,
-            paused: false,
+            pacing: Pacing { speed_index: pace.speed_index, fastest: false, paused: false },
             rows: None,
         }
     }
@@ -107,57 +103,6 @@ impl Compare {
         }
     }
 
-    pub(crate) fn tick(&mut self, ctx: &Ctx, now: Instant) -> bool {
-        if self.paused || self.rows.is_some() {
-            return false;
-        }
-        // Each learner gets half the frame's budget.
-        let half = Duration::from_micros(FAST_BUDGET.as_micros() as u64 / 2);
-        let n = if self.fastest { u32::MAX } else { SPEEDS[self.speed_index] };
-        for r in &mut self.runs {
-            r.advance(n, Some(Instant::now().max(now) + half));
-        }
-        self.advance(ctx, 0, None);
-        true
-    }
-
-    pub(crate) fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
-        match k.code {
-            KeyCode::Char(' ') => self.paused = !self.paused,
-            KeyCode::Char('+') | KeyCode::Char('=') => {
-                self.fastest = false;
-                self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1);
-            }
-            KeyCode::Char('-') => {
-                self.fastest = false;
-                self.speed_index = self.speed_index.saturating_sub(1);
-            }
-            KeyCode::Char('f') => self.fastest = !self.fastest,
-            // ← → scrub both runs' rule histories back and forth; end: now.
-            KeyCode::Left | KeyCode::Right => {
-                for r in &mut self.runs {
-                    r.scrub(k.code == KeyCode::Left);
-                }
-                return None;
-            }
-            KeyCode::End => {
-                for r in &mut self.runs {
-                    r.set_now();
-                }
-                return None;
-            }
-            KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
-            KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
-            KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
-            KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
-            _ => return None,
-        }
-        for r in &mut self.runs {
-            r.set_rule(self.rule, self.view);
-        }
-        None
-    }
-
     /// By priority: what does not fit the key bar is in `?`.
     pub(crate) const KEYS: [(&'static str, &'static str); 9] = [
         ("space", "pause"),
@@ -177,27 +122,6 @@ impl Compare {
         "stepped together; the chart counts their failures episode by",
         "episode. When both are done: their rows of Table 1 for the seed.",
     ];
-
-    pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
-        let big = area.width >= 120 && area.height >= 40;
-        let top_rows = if big { area.height * 2 / 5 } else { 7 };
-        let table_rows = if self.rows.is_some() { 4 } else { 0 };
-        let [top, table, bottom] =
-            Layout::vertical([Constraint::Length(top_rows), Constraint::Length(table_rows), Constraint::Min(4)])
-                .areas(area);
-        let [a, b, chart] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(top);
-        for (k, (run, at)) in self.runs.iter().zip([a, b]).enumerate() {
-            self.learner(ctx, run, at, buf, COLOURS[k], big);
-        }
-        self.chart(chart, buf);
-        if let Some(rows) = &self.rows {
-            self.table(rows, table, buf);
-        }
-        let [ra, rb] = Layout::horizontal([Constraint::Ratio(1, 2); 2]).areas(bottom);
-        for (run, at) in self.runs.iter().zip([ra, rb]) {
-            run.render_rule(ctx, at, buf, format!("{} · ", run.method().label()));
-        }
-    }
 
     fn learner(&self, ctx: &Ctx, run: &Learn, area: Rect, buf: &mut Buffer, colour: Color, big: bool) {
         let l = run.learning();
@@ -327,5 +251,79 @@ impl Compare {
             usize::from(area.width).saturating_sub(1),
         ));
         Paragraph::new(lines).render(area, buf);
+    }
+}
+
+impl Component for Compare {
+    fn on_key(&mut self, k: KeyEvent, _cx: &mut Cx) -> Option<Action> {
+        match k.code {
+            c if self.pacing.on_key(c) => {}
+            // ← → scrub both runs' rule histories back and forth; end: now.
+            KeyCode::Left | KeyCode::Right => {
+                for r in &mut self.runs {
+                    r.scrub(k.code == KeyCode::Left);
+                }
+                return None;
+            }
+            KeyCode::End => {
+                for r in &mut self.runs {
+                    r.set_now();
+                }
+                return None;
+            }
+            KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
+            KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
+            KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
+            KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
+            _ => return None,
+        }
+        for r in &mut self.runs {
+            r.set_rule(self.rule, self.view);
+        }
+        None
+    }
+
+    fn tick(&mut self, cx: &mut Cx) -> bool {
+        let (ctx, now) = (&cx.ctx, cx.now);
+        if self.pacing.paused || self.rows.is_some() {
+            return false;
+        }
+        // Each learner gets half the frame's budget.
+        let half = Duration::from_micros(FAST_BUDGET.as_micros() as u64 / 2);
+        let n = self.pacing.steps();
+        for r in &mut self.runs {
+            r.advance(n, Some(Instant::now().max(now) + half));
+        }
+        self.advance(ctx, 0, None);
+        true
+    }
+
+    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let big = area.width >= 120 && area.height >= 40;
+        let top_rows = if big { area.height * 2 / 5 } else { 7 };
+        let table_rows = if self.rows.is_some() { 4 } else { 0 };
+        let [top, table, bottom] =
+            Layout::vertical([Constraint::Length(top_rows), Constraint::Length(table_rows), Constraint::Min(4)])
+                .areas(area);
+        let [a, b, chart] = Layout::horizontal([Constraint::Ratio(1, 3); 3]).areas(top);
+        for (k, (run, at)) in self.runs.iter().zip([a, b]).enumerate() {
+            self.learner(ctx, run, at, buf, COLOURS[k], big);
+        }
+        self.chart(chart, buf);
+        if let Some(rows) = &self.rows {
+            self.table(rows, table, buf);
+        }
+        let [ra, rb] = Layout::horizontal([Constraint::Ratio(1, 2); 2]).areas(bottom);
+        for (run, at) in self.runs.iter().zip([ra, rb]) {
+            run.render_rule(ctx, at, buf, format!("{} · ", run.method().label()));
+        }
+    }
+
+    fn keys(&self) -> &'static [(&'static str, &'static str)] {
+        &Self::KEYS
+    }
+
+    fn help(&self) -> &'static [&'static str] {
+        &Self::HELP
     }
 }

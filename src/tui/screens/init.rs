@@ -10,7 +10,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 use std::cell::Cell;
 
-use super::{Action, Ctx};
+use super::{Action, Component, Ctx, Cx};
 use crate::agent::{Agent, Method};
 use crate::control::fuzzy::{INPUTS, N_INPUTS, N_RULES, term_name};
 use crate::experiment::initial_agent;
@@ -83,7 +83,26 @@ impl Init {
         self.start.worths().cloned().unwrap_or_default()
     }
 
-    pub(crate) fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
+    pub(crate) const KEYS: [(&'static str, &'static str); 8] = [
+        ("enter", "start learning"),
+        ("m", "SFSL/FSL/SFSL-P"),
+        ("c", "compare two"),
+        ("d", "demo source"),
+        ("↑ ↓", "scroll"),
+        ("b", "back to teleop"),
+        ("?", "keys"),
+        ("q", "quit"),
+    ];
+
+    pub(crate) const HELP: [&'static str; 3] = [
+        "",
+        "Counts c_ij of Fig. 5 per rule and candidate;",
+        "the learner starts from the worths of the method shown.",
+    ];
+}
+
+impl Component for Init {
+    fn on_key(&mut self, k: KeyEvent, _cx: &mut Cx) -> Option<Action> {
         match k.code {
             KeyCode::Enter | KeyCode::Char('l') => Some(Action::StartLearning),
             KeyCode::Char('m') => Some(Action::Init { method: next_method(self.method), source: self.source }),
@@ -107,24 +126,7 @@ impl Init {
         }
     }
 
-    pub(crate) const KEYS: [(&'static str, &'static str); 8] = [
-        ("enter", "start learning"),
-        ("m", "SFSL/FSL/SFSL-P"),
-        ("c", "compare two"),
-        ("d", "demo source"),
-        ("↑ ↓", "scroll"),
-        ("b", "back to teleop"),
-        ("?", "keys"),
-        ("q", "quit"),
-    ];
-
-    pub(crate) const HELP: [&'static str; 3] = [
-        "",
-        "Counts c_ij of Fig. 5 per rule and candidate;",
-        "the learner starts from the worths of the method shown.",
-    ];
-
-    pub(crate) fn render(&self, area: Rect, buf: &mut Buffer) {
+    fn render(&self, _ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let src = if self.source == Source::Recording { "this recording" } else { "file" };
         let parts = [
             (1, "worth initialisation (Fig. 5)".to_string()),
@@ -254,6 +256,14 @@ impl Init {
         }
         lines.extend(foot);
         Paragraph::new(lines).render(inner, buf);
+    }
+
+    fn keys(&self) -> &'static [(&'static str, &'static str)] {
+        &Self::KEYS
+    }
+
+    fn help(&self) -> &'static [&'static str] {
+        &Self::HELP
     }
 }
 

@@ -10,7 +10,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Sparkline, Widget};
 use std::time::{Duration, Instant};
 
-use super::{Action, Ctx, FLASH_FRAMES};
+use super::{Action, Component, Ctx, Cx, FLASH_FRAMES};
 use crate::agent::{Controller, Method};
 use crate::control::fuzzy::N_RULES;
 use crate::experiment::{Learning, SavedController};
@@ -50,6 +50,63 @@ impl Default for Pace {
     }
 }
 
+/// The pacing keys learning and compare share: space pauses and resumes, + and - change
+/// the steps a frame, f goes as fast as a frame's time allows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Pacing {
+    /// Index into [`SPEEDS`].
+    pub speed_index: usize,
+    pub fastest: bool,
+    pub paused: bool,
+}
+
+impl Pacing {
+    /// Answers a pacing key; whether `code` was one.
+    pub fn on_key(&mut self, code: KeyCode) -> bool {
+        match code {
+            KeyCode::Char(' ') => self.paused = !self.paused,
+            KeyCode::Char('+') | KeyCode::Char('=') => {
+                self.fastest = false;
+                self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1);
+            }
+            KeyCode::Char('-') => {
+                self.fastest = false;
+                self.speed_index = self.speed_index.saturating_sub(1);
+            }
+            KeyCode::Char('f') => self.fastest = !self.fastest,
+            _ => return false,
+        }
+        true
+    }
+
+    /// Control steps a frame at the speed set (not at "fastest").
+    pub fn speed(&self) -> u32 {
+        SPEEDS[self.speed_index]
+    }
+
+    /// Steps this frame may take: none paused, all the frame's time allows at fastest.
+    pub fn steps(&self) -> u32 {
+        if self.paused {
+            0
+        } else if self.fastest {
+            u32::MAX
+        } else {
+            self.speed()
+        }
+    }
+
+    /// "paused", "fastest" or "×N".
+    pub fn label(&self) -> String {
+        if self.paused {
+            "paused".to_string()
+        } else if self.fastest {
+            "fastest".to_string()
+        } else {
+            format!("×{}", self.speed())
+        }
+    }
+}
+
 /// The live learning screen's state.
 pub struct Learn {
     method: Method,
@@ -58,9 +115,7 @@ pub struct Learn {
     rule: usize,
     episode_failures: Bounded<u32>,
     trail: Bounded<[f64; 2]>,
-    speed_index: usize,
-    fastest: bool,
-    paused: bool,
+    pacing: Pacing,
     flash: u32,
     source_label: String,
     pairs: usize,
@@ -113,10 +168,8 @@ impl Learn {
             rule: pace.rule,
             episode_failures: Bounded::new(EPISODE_POINTS),
             trail,
-            speed_index: pace.speed_index,
-            fastest: pace.fastest,
             // Learning opens paused at episode 1, the line of what to watch on the status.
-            paused: true,
+            pacing: Pacing { speed_index: pace.speed_index, fastest: pace.fastest, paused: true },
             flash: 0,
             source_label,
             pairs: supervision.pairs.len(),
@@ -236,7 +289,7 @@ impl Learn {
 
     /// The speed, the plotted rule and the view, carried to the next run.
     pub fn pace(&self) -> Pace {
-        Pace { rule: self.rule, speed_index: self.speed_index, fastest: self.fastest, view: self.view }
+        Pace { rule: self.rule, speed_index: self.pacing.speed_index, fastest: self.pacing.fastest, view: self.view }
     }
 
     /// The method learning.
@@ -266,7 +319,7 @@ impl Learn {
 
     /// Control steps per frame.
     pub fn speed(&self) -> u32 {
-        SPEEDS[self.speed_index]
+        self.pacing.speed()
     }
 
     /// Steps learning up to `n` steps, stopping early at `deadline` (checked every 64).
@@ -300,58 +353,9 @@ impl Learn {
         }
     }
 
-    pub(crate) fn on_key(&mut self, k: KeyEvent) -> Option<Action> {
-        let confirming = std::mem::take(&mut self.confirm_switch);
-        match k.code {
-            KeyCode::Char(' ') => self.paused = !self.paused,
-            KeyCode::Char('n') => {
-                self.paused = true;
-                self.advance(1, None);
-            }
-            KeyCode::Char('+') | KeyCode::Char('=') => {
-                self.fastest = false;
-                self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1);
-            }
-            KeyCode::Char('-') => {
-                self.fastest = false;
-                self.speed_index = self.speed_index.saturating_sub(1);
-            }
-            KeyCode::Char('f') => {
-                self.fastest = !self.fastest;
-                return Some(Action::Say(self.fastest_note()));
-            }
-            KeyCode::Left => self.scrub(true),
-            KeyCode::Right => self.scrub(false),
-            KeyCode::End => self.set_now(),
-            KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
-            KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
-            KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
-            KeyCode::Char('m') => {
-                let next = super::init::next_method(self.method);
-                let started = self.learning.agent().learning_steps() > 0 || !self.learning.records().is_empty();
-                if started && !self.learning.done() && !confirming {
-                    // A run in progress is not thrown away by one key.
-                    self.confirm_switch = true;
-                    return Some(Action::Say(format!(
-                        "m again discards this run (episode {}) and starts {} afresh; any other key keeps it",
-                        self.learning.episode_number(),
-                        next.label()
-                    )));
-                }
-                return Some(Action::RestartWith(next));
-            }
-            KeyCode::Char('e') => return Some(Action::RunTests),
-            KeyCode::Char('s') => return Some(Action::SaveController),
-            KeyCode::Char('o') => return Some(Action::OpenPicker),
-            KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
-            _ => {}
-        }
-        None
-    }
-
     /// What `f` did, said on the status line (while paused it only sets the speed).
     pub fn fastest_note(&self) -> String {
-        match (self.fastest, self.paused) {
+        match (self.pacing.fastest, self.pacing.paused) {
             (true, true) => "fastest: as fast as this machine goes once space resumes learning (paused now)".into(),
             (true, false) => "fastest: as many steps as a frame's time allows".into(),
             (false, true) => format!("speed ×{} steps a frame once space resumes learning (paused now)", self.speed()),
@@ -363,11 +367,11 @@ impl Learn {
     pub fn badge(&self) -> (String, Style) {
         if self.learning.done() {
             (" DONE: e test · s save ".into(), Style::new().fg(Color::Green).add_modifier(Modifier::BOLD))
-        } else if self.paused {
+        } else if self.pacing.paused {
             let fresh = self.learning.agent().learning_steps() == 0 && self.learning.records().is_empty();
             let what = if fresh { "space starts" } else { "space resumes" };
             (format!(" PAUSED · {what} "), Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD))
-        } else if self.fastest {
+        } else if self.pacing.fastest {
             (" LEARNING fastest ".into(), Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD))
         } else {
             (format!(" LEARNING ×{} ", self.speed()), Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD))
@@ -376,7 +380,7 @@ impl Learn {
 
     /// Whether learning waits for space.
     pub fn paused(&self) -> bool {
-        self.paused
+        self.pacing.paused
     }
 
     /// The line that says what to watch when learning opens, and its short form.
@@ -392,21 +396,6 @@ impl Learn {
                 "▶ = the greedy pick: watch the worths sort themselves out",
             )
         }
-    }
-
-    /// Learns for this frame (a number of steps, or the time budget at "fastest").
-    pub(crate) fn tick(&mut self, now: Instant) -> bool {
-        let mut changed = false;
-        if self.flash > 0 {
-            self.flash -= 1;
-            changed = true;
-        }
-        if !self.paused && !self.learning.done() {
-            let n = if self.fastest { u32::MAX } else { self.speed() };
-            self.advance(n, Some(now + FAST_BUDGET));
-            changed = true;
-        }
-        changed
     }
 
     /// By priority: what does not fit the key bar is in `?`.
@@ -441,43 +430,6 @@ impl Learn {
         "where ★ lost the lead, a green one where it took it back.",
     ];
 
-    pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
-        let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
-        let (left, right) = split_side(area, side);
-        let mut parts = vec![
-            (3, "sfsl".to_string()),
-            (1, "learning".to_string()),
-            (0, self.method.label().to_string()),
-            (2, ctx.ws.arena_label.clone()),
-            (1, format!("seed {}", ctx.ws.seed)),
-        ];
-        if let Some(d) = self.demonstrations_named() {
-            parts.push((2, d));
-        }
-        if let Some(c) = &ctx.ws.config_label {
-            // "config X" where it fits beside the method, the bare file name where only
-            // that does, dropped before the method where not even that does.
-            let room = usize::from(left.width).saturating_sub(4);
-            let method = self.method.label().chars().count() + 3;
-            let long = format!("config {c}");
-            let part = if method + long.chars().count() <= room {
-                (0, long)
-            } else if method + c.chars().count() <= room {
-                (0, c.clone())
-            } else {
-                (1, c.clone())
-            };
-            parts.push(part);
-        }
-        self.render_arena(ctx, left, buf, fit_title(&parts, 3, left.width));
-        let prog_rows = if right.width < 52 { 8 } else { 9 };
-        let [prog, coll, chart] =
-            Layout::vertical([Constraint::Length(prog_rows), Constraint::Length(5), Constraint::Min(8)]).areas(right);
-        self.progress(ctx, prog, buf);
-        self.collisions(ctx, coll, buf);
-        self.worth_panel(ctx, chart, buf);
-    }
-
     fn progress(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let cfg = &ctx.ws.cfg;
         let p = &cfg.protocol;
@@ -485,13 +437,7 @@ impl Learn {
         let env = lr.env();
         let obs = env.observation();
         let g = obs.groups;
-        let speed = if self.paused {
-            "paused".to_string()
-        } else if self.fastest {
-            "fastest".to_string()
-        } else {
-            format!("×{}", self.speed())
-        };
+        let speed = self.pacing.label();
         let ldi = if let Some(k) = lr.stuck() {
             format!("- (stopped: no start and goal could be drawn for episode {k})")
         } else if lr.done() {
@@ -690,6 +636,110 @@ impl Learn {
     pub fn set_rule(&mut self, rule: usize, view: View) {
         self.rule = rule;
         self.view = view;
+    }
+}
+
+impl Component for Learn {
+    fn on_key(&mut self, k: KeyEvent, _cx: &mut Cx) -> Option<Action> {
+        let confirming = std::mem::take(&mut self.confirm_switch);
+        match k.code {
+            KeyCode::Char('f') => {
+                self.pacing.on_key(k.code);
+                return Some(Action::Say(self.fastest_note()));
+            }
+            c if self.pacing.on_key(c) => {}
+            KeyCode::Char('n') => {
+                self.pacing.paused = true;
+                self.advance(1, None);
+            }
+            KeyCode::Left => self.scrub(true),
+            KeyCode::Right => self.scrub(false),
+            KeyCode::End => self.set_now(),
+            KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
+            KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
+            KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
+            KeyCode::Char('m') => {
+                let next = super::init::next_method(self.method);
+                let started = self.learning.agent().learning_steps() > 0 || !self.learning.records().is_empty();
+                if started && !self.learning.done() && !confirming {
+                    // A run in progress is not thrown away by one key.
+                    self.confirm_switch = true;
+                    return Some(Action::Say(format!(
+                        "m again discards this run (episode {}) and starts {} afresh; any other key keeps it",
+                        self.learning.episode_number(),
+                        next.label()
+                    )));
+                }
+                return Some(Action::RestartWith(next));
+            }
+            KeyCode::Char('e') => return Some(Action::RunTests),
+            KeyCode::Char('s') => return Some(Action::SaveController),
+            KeyCode::Char('o') => return Some(Action::OpenPicker),
+            KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
+            _ => {}
+        }
+        None
+    }
+
+    /// Learns for this frame (a number of steps, or the time budget at "fastest").
+    fn tick(&mut self, cx: &mut Cx) -> bool {
+        let now = cx.now;
+        let mut changed = false;
+        if self.flash > 0 {
+            self.flash -= 1;
+            changed = true;
+        }
+        if !self.pacing.paused && !self.learning.done() {
+            let n = self.pacing.steps();
+            self.advance(n, Some(now + FAST_BUDGET));
+            changed = true;
+        }
+        changed
+    }
+
+    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
+        let (left, right) = split_side(area, side);
+        let mut parts = vec![
+            (3, "sfsl".to_string()),
+            (1, "learning".to_string()),
+            (0, self.method.label().to_string()),
+            (2, ctx.ws.arena_label.clone()),
+            (1, format!("seed {}", ctx.ws.seed)),
+        ];
+        if let Some(d) = self.demonstrations_named() {
+            parts.push((2, d));
+        }
+        if let Some(c) = &ctx.ws.config_label {
+            // "config X" where it fits beside the method, the bare file name where only
+            // that does, dropped before the method where not even that does.
+            let room = usize::from(left.width).saturating_sub(4);
+            let method = self.method.label().chars().count() + 3;
+            let long = format!("config {c}");
+            let part = if method + long.chars().count() <= room {
+                (0, long)
+            } else if method + c.chars().count() <= room {
+                (0, c.clone())
+            } else {
+                (1, c.clone())
+            };
+            parts.push(part);
+        }
+        self.render_arena(ctx, left, buf, fit_title(&parts, 3, left.width));
+        let prog_rows = if right.width < 52 { 8 } else { 9 };
+        let [prog, coll, chart] =
+            Layout::vertical([Constraint::Length(prog_rows), Constraint::Length(5), Constraint::Min(8)]).areas(right);
+        self.progress(ctx, prog, buf);
+        self.collisions(ctx, coll, buf);
+        self.worth_panel(ctx, chart, buf);
+    }
+
+    fn keys(&self) -> &'static [(&'static str, &'static str)] {
+        &Self::KEYS
+    }
+
+    fn help(&self) -> &'static [&'static str] {
+        &Self::HELP
     }
 }
 

@@ -1,8 +1,13 @@
 //! The workbench's screens, one file each with its state, its keys and its drawing, as
 //! ratatui's demo2 gives each tab its own file: [`teleop`], [`init`] (Fig. 5), [`learn`]
-//! (live FSL, Fig. 10) and [`test`](mod@test) (the greedy test). A screen answers a key with an
-//! [`Action`] when the answer needs the rest of the workbench; [`App`](super::App) does
-//! it.
+//! (live FSL, Fig. 10), [`test`](mod@test) (the greedy test) and [`compare`]. Each
+//! implements [`Component`] (gitui's component shape: keys, time, drawing, its key list and
+//! help text), so [`App`](super::App) dispatches to the screen that is up in one place
+//! ([`Screens::get`]). A screen answers a key with an [`Action`] when the answer needs the
+//! rest of the workbench; the app does it.
+//!
+//! A new screen is its file, a [`Screen`](super::Screen) variant and its line in
+//! [`Screens::get`] and [`Screens::get_mut`].
 
 pub(crate) mod compare;
 pub(crate) mod init;
@@ -12,6 +17,11 @@ pub(crate) mod test;
 
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::time::Instant;
+
+use ratatui::buffer::Buffer;
+use ratatui::crossterm::event::KeyEvent;
+use ratatui::layout::Rect;
 
 use crate::agent::Method;
 use crate::config::Config;
@@ -49,6 +59,65 @@ pub const FLASH_FRAMES: u32 = 6;
 pub struct Ctx<'a> {
     pub ws: &'a Workspace,
     pub raster: &'a RasterCache,
+}
+
+/// What a screen answers a key or a tick with besides its own state: what it draws from,
+/// the time, and the status line it may write.
+pub struct Cx<'a> {
+    pub ctx: Ctx<'a>,
+    pub now: Instant,
+    pub status: &'a mut String,
+}
+
+/// One screen of the workbench.
+pub(crate) trait Component {
+    /// Answers a key press (or a repeat of a key that repeats).
+    fn on_key(&mut self, k: KeyEvent, cx: &mut Cx) -> Option<Action>;
+    /// Advances what runs by itself while the screen is up; whether anything changed.
+    fn tick(&mut self, _cx: &mut Cx) -> bool {
+        false
+    }
+    /// Draws the screen's body.
+    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer);
+    /// The keys of the footer and the help page: (key, what it does).
+    fn keys(&self) -> &'static [(&'static str, &'static str)];
+    /// The help page's "what it shows".
+    fn help(&self) -> &'static [&'static str];
+}
+
+/// The screens: teleop always, the others once opened.
+pub(crate) struct Screens {
+    pub teleop: teleop::Teleop,
+    pub init: Option<init::Init>,
+    pub learn: Option<learn::Learn>,
+    pub test: Option<test::Test>,
+    pub compare: Option<compare::Compare>,
+}
+
+impl Screens {
+    /// The screen `s`, if it was opened.
+    pub fn get(&self, s: super::Screen) -> Option<&dyn Component> {
+        use super::Screen as S;
+        match s {
+            S::Teleop => Some(&self.teleop),
+            S::Init => self.init.as_ref().map(|v| v as &dyn Component),
+            S::Learn => self.learn.as_ref().map(|v| v as &dyn Component),
+            S::Test => self.test.as_ref().map(|v| v as &dyn Component),
+            S::Compare => self.compare.as_ref().map(|v| v as &dyn Component),
+        }
+    }
+
+    /// The screen `s` to change, if it was opened.
+    pub fn get_mut(&mut self, s: super::Screen) -> Option<&mut dyn Component> {
+        use super::Screen as S;
+        match s {
+            S::Teleop => Some(&mut self.teleop),
+            S::Init => self.init.as_mut().map(|v| v as &mut dyn Component),
+            S::Learn => self.learn.as_mut().map(|v| v as &mut dyn Component),
+            S::Test => self.test.as_mut().map(|v| v as &mut dyn Component),
+            S::Compare => self.compare.as_mut().map(|v| v as &mut dyn Component),
+        }
+    }
 }
 
 /// What a screen asks of the workbench.

@@ -11,7 +11,7 @@ use ratatui::widgets::{Block, Paragraph, Widget};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use super::{Action, Ctx, FLASH_FRAMES};
+use super::{Action, Component, Ctx, Cx, FLASH_FRAMES};
 use crate::control::fuzzy::{Antecedents, N_RULES, short_rule};
 use crate::demo::file::MAX_DEMO_ROWS;
 use crate::demo::{DemoRow, DemoWriter};
@@ -206,56 +206,6 @@ impl Teleop {
         }
     }
 
-    pub(crate) fn on_key(&mut self, k: KeyEvent, now: Instant, status: &mut String) -> Option<Action> {
-        let dir = match k.code {
-            KeyCode::Up => Some(Dir::Straight),
-            KeyCode::Left => Some(Dir::Left),
-            KeyCode::Right => Some(Dir::Right),
-            _ => None,
-        };
-        if let Some(d) = dir {
-            if self.realtime {
-                self.held = Some((d, now));
-                self.stalled = false;
-            } else {
-                self.step(d, status);
-            }
-            return None;
-        }
-        match k.code {
-            KeyCode::Down => {
-                // Backing up is no control step: it cannot reach the goal.
-                let contact = self.env.back_up(1.0);
-                self.env.observe(&mut self.rng);
-                self.after_move(contact, 1.0, false, status);
-            }
-            KeyCode::Char('[') => self.turn_index = self.turn_index.saturating_sub(1),
-            KeyCode::Char(']') => self.turn_index = (self.turn_index + 1).min(TURN_SIZES.len() - 1),
-            KeyCode::Char(' ') if self.records() => {
-                self.recording = !self.recording;
-                *status = if self.recording { "recording resumed".into() } else { "recording paused".into() };
-            }
-            KeyCode::Char(' ') => {
-                *status =
-                    "not recording: `sfsl teleop --out FILE` (or plain `sfsl`) opens teleop with a recording".into();
-            }
-            KeyCode::Char('t') => {
-                self.realtime = !self.realtime;
-                self.held = None;
-                self.last_tick = Some(now);
-                *status = if self.realtime {
-                    "real-time mode: hold the arrows to steer".into()
-                } else {
-                    "step mode: one press, one step".into()
-                };
-            }
-            KeyCode::Char('r') => self.reset(status),
-            KeyCode::Char('l') => return Some(Action::OpenInit),
-            _ => {}
-        }
-        None
-    }
-
     /// One joystick step: records the state and the command, then moves.
     pub fn step(&mut self, d: Dir, status: &mut String) {
         let cmd = match d {
@@ -332,28 +282,6 @@ impl Teleop {
         *status = "back at the start, new goal".into();
     }
 
-    /// Real time: a step every tick, steered by the arrow held. The flash counts down.
-    pub(crate) fn tick(&mut self, now: Instant, status: &mut String) -> bool {
-        let mut changed = false;
-        if self.flash > 0 {
-            self.flash -= 1;
-            changed = true;
-        }
-        if self.realtime && !self.stalled && self.last_tick.is_none_or(|t| now.duration_since(t) >= REALTIME_TICK) {
-            self.last_tick = Some(now);
-            let d = match self.held {
-                Some((d, at)) if now.duration_since(at) <= HOLD_TIMEOUT => d,
-                _ => {
-                    self.held = None;
-                    Dir::Straight
-                }
-            };
-            self.step(d, status);
-            changed = true;
-        }
-        changed
-    }
-
     /// Counts the flash down when another screen is up.
     pub(crate) fn fade(&mut self) -> bool {
         if self.flash > 0 {
@@ -384,8 +312,84 @@ impl Teleop {
         "Real-time (t): the robot moves at 10 Hz, held arrows steer.",
         "Rows are flushed to the file as they are made.",
     ];
+}
 
-    pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+impl Component for Teleop {
+    fn on_key(&mut self, k: KeyEvent, cx: &mut Cx) -> Option<Action> {
+        let (now, status) = (cx.now, &mut *cx.status);
+        let dir = match k.code {
+            KeyCode::Up => Some(Dir::Straight),
+            KeyCode::Left => Some(Dir::Left),
+            KeyCode::Right => Some(Dir::Right),
+            _ => None,
+        };
+        if let Some(d) = dir {
+            if self.realtime {
+                self.held = Some((d, now));
+                self.stalled = false;
+            } else {
+                self.step(d, status);
+            }
+            return None;
+        }
+        match k.code {
+            KeyCode::Down => {
+                // Backing up is no control step: it cannot reach the goal.
+                let contact = self.env.back_up(1.0);
+                self.env.observe(&mut self.rng);
+                self.after_move(contact, 1.0, false, status);
+            }
+            KeyCode::Char('[') => self.turn_index = self.turn_index.saturating_sub(1),
+            KeyCode::Char(']') => self.turn_index = (self.turn_index + 1).min(TURN_SIZES.len() - 1),
+            KeyCode::Char(' ') if self.records() => {
+                self.recording = !self.recording;
+                *status = if self.recording { "recording resumed".into() } else { "recording paused".into() };
+            }
+            KeyCode::Char(' ') => {
+                *status =
+                    "not recording: `sfsl teleop --out FILE` (or plain `sfsl`) opens teleop with a recording".into();
+            }
+            KeyCode::Char('t') => {
+                self.realtime = !self.realtime;
+                self.held = None;
+                self.last_tick = Some(now);
+                *status = if self.realtime {
+                    "real-time mode: hold the arrows to steer".into()
+                } else {
+                    "step mode: one press, one step".into()
+                };
+            }
+            KeyCode::Char('r') => self.reset(status),
+            KeyCode::Char('l') => return Some(Action::OpenInit),
+            _ => {}
+        }
+        None
+    }
+
+    /// Real time: a step every tick, steered by the arrow held. The flash counts down.
+    fn tick(&mut self, cx: &mut Cx) -> bool {
+        let (now, status) = (cx.now, &mut *cx.status);
+        let mut changed = false;
+        if self.flash > 0 {
+            self.flash -= 1;
+            changed = true;
+        }
+        if self.realtime && !self.stalled && self.last_tick.is_none_or(|t| now.duration_since(t) >= REALTIME_TICK) {
+            self.last_tick = Some(now);
+            let d = match self.held {
+                Some((d, at)) if now.duration_since(at) <= HOLD_TIMEOUT => d,
+                _ => {
+                    self.held = None;
+                    Dir::Straight
+                }
+            };
+            self.step(d, status);
+            changed = true;
+        }
+        changed
+    }
+
+    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let (left, right) = split_side(area, 46);
         let rec = match (self.records(), self.recording) {
             (true, true) => format!("recording → {}", self.label),
@@ -477,5 +481,13 @@ impl Teleop {
             }
         }
         Paragraph::new(lines).render(inner, buf);
+    }
+
+    fn keys(&self) -> &'static [(&'static str, &'static str)] {
+        &Self::KEYS
+    }
+
+    fn help(&self) -> &'static [&'static str] {
+        &Self::HELP
     }
 }

@@ -9,7 +9,7 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 
-use super::{Action, Ctx};
+use super::{Action, Component, Ctx, Cx};
 use crate::agent::Method;
 use crate::draw::{PathLayer, Scene};
 use crate::experiment::{RouteResult, TestSummary};
@@ -42,7 +42,20 @@ impl Test {
         &self.results
     }
 
-    pub(crate) fn on_key(&mut self, k: KeyEvent, arenas: usize) -> Option<Action> {
+    pub(crate) const KEYS: [(&'static str, &'static str); 6] =
+        [("tab", "next arena"), ("e", "test again"), ("o", "open saved"), ("b", "back"), ("?", "keys"), ("q", "quit")];
+
+    pub(crate) const HELP: [&'static str; 4] = [
+        "",
+        "Greedy policy, no learning, on each test route.",
+        "o opens a saved controller of controllers/ and tests it with its",
+        "own seed: the numbers of sfsl test --controller FILE.",
+    ];
+}
+
+impl Component for Test {
+    fn on_key(&mut self, k: KeyEvent, cx: &mut Cx) -> Option<Action> {
+        let arenas = cx.ctx.ws.tests.len();
         match k.code {
             KeyCode::Tab | KeyCode::Right | KeyCode::Left => {
                 let n = arenas.max(1);
@@ -57,17 +70,7 @@ impl Test {
         }
     }
 
-    pub(crate) const KEYS: [(&'static str, &'static str); 6] =
-        [("tab", "next arena"), ("e", "test again"), ("o", "open saved"), ("b", "back"), ("?", "keys"), ("q", "quit")];
-
-    pub(crate) const HELP: [&'static str; 4] = [
-        "",
-        "Greedy policy, no learning, on each test route.",
-        "o opens a saved controller of controllers/ and tests it with its",
-        "own seed: the numbers of sfsl test --controller FILE.",
-    ];
-
-    pub(crate) fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let tests = &ctx.ws.tests;
         let (left, right) = split_side(area, 52);
         let ai = self.arena_index.min(tests.len().saturating_sub(1));
@@ -168,5 +171,13 @@ impl Test {
         Paragraph::new(crate::tui::widgets::fit_panel(lines, right))
             .block(Block::bordered().title(" routes "))
             .render(right, buf);
+    }
+
+    fn keys(&self) -> &'static [(&'static str, &'static str)] {
+        &Self::KEYS
+    }
+
+    fn help(&self) -> &'static [&'static str] {
+        &Self::HELP
     }
 }
