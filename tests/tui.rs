@@ -719,3 +719,52 @@ fn the_initialisation_warns_where_demonstrations_cannot_help() {
     let want = format!("without a pair (demonstrations cannot help there): {}", none.join(", "));
     assert!(t.contains(&want), "{want}\n{t}");
 }
+
+/// The learning screen's four moments (issue 22), each at 80 x 24 and 200 x 60: opened
+/// paused, ★ just lost the lead, scrubbed back, done (and tested). From 160 x 44 the
+/// screen has everything at once: the full ranked list, the chart's legend beside it, the
+/// failures of each episode on axes and Table 1's rows with the paper's.
+#[test]
+fn learning_moments_at_80x24_and_200x60() {
+    let shots = |a: &App, moment: &str| {
+        for (w, h) in [(80, 24), (200, 60)] {
+            insta::assert_snapshot!(format!("learning-{moment}_{w}x{h}"), draw(a, w, h).backend());
+        }
+    };
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    shots(&a, "opened");
+    while a.learning().unwrap().lead_changes().is_empty() {
+        a.advance_learning(1);
+    }
+    shots(&a, "lost-lead");
+    a.advance_learning(400);
+    for _ in 0..8 {
+        key(&mut a, KeyCode::Left);
+    }
+    shots(&a, "scrubbed");
+    key(&mut a, KeyCode::End);
+    while !a.learning().unwrap().learning().done() {
+        a.advance_learning(1000);
+    }
+    let big = format!("{}", draw(&a, 200, 60).backend());
+    assert!(big.contains("e runs the greedy test"), "{big}");
+    key(&mut a, KeyCode::Char('e'));
+    let routes = a.test_results().unwrap().len();
+    key(&mut a, KeyCode::Char('b'));
+    assert_eq!(a.screen(), Screen::Learn);
+    shots(&a, "done-tested");
+    let big = format!("{}", draw(&a, 200, 60).backend());
+    let lr = a.learning().unwrap().learning();
+    // Table 1's row of this run: its LDI and Failure Rate 1, the routes the test reached.
+    let row = big.lines().find(|l| l.contains("this run")).expect("Table 1's row");
+    assert!(row.contains(&format!(" {} ", lr.ldi())) && row.contains(&format!(" {} ", lr.total_failures())), "{row}");
+    assert!(row.contains(&format!("/{routes}")), "{row}");
+    assert!(big.contains("paper SFSL   25.4") && big.contains("paper FSL    37.6"), "{big}");
+    assert!(big.contains("failures (collisions) per episode") && big.contains("episode"), "{big}");
+    // All 13 candidates listed, and the legend's 13 angles beside the chart.
+    let listed = big.lines().filter(|l| l.contains("° ")).count();
+    assert!(listed >= 13, "{listed} candidate rows:\n{big}");
+    assert!(big.contains("-45 ──") && big.contains("45 ──"), "{big}");
+}

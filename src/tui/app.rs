@@ -472,7 +472,11 @@ impl App {
             return;
         }
         let results = run_tests(&self.ws.tests, &self.ws.cfg, l.learning().agent(), self.ws.seed);
-        self.s.test = Some(Test::new(l.method(), results, l.learning().done()));
+        let (method, done) = (l.method(), l.learning().done());
+        if let Some(l) = &mut self.s.learn {
+            l.set_tested(crate::experiment::TestSummary::of(&results));
+        }
+        self.s.test = Some(Test::new(method, results, done));
         self.screen = Screen::Test;
     }
 

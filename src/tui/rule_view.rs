@@ -156,6 +156,9 @@ pub struct RuleView<'a> {
     pub changes: &'a [LeadChange],
     /// The learning step scrubbed back to (← →), or None for now.
     pub at: Option<u64>,
+    /// Room for everything (a big screen): the ranked list lists all 13 candidates and
+    /// the history chart has its legend beside it.
+    pub full: bool,
 }
 
 impl RuleView<'_> {
@@ -193,8 +196,11 @@ impl RuleView<'_> {
         order.sort_by(|&a, &b| w[b].total_cmp(&w[a]).then(a.cmp(&b)));
         // The candidates that say something first: tried or demonstrated, in rank order;
         // the rest (never tried, never demonstrated) are summed up in one line.
-        let telling: Vec<usize> =
-            order.iter().copied().filter(|&j| tries[j] > 0 || demo.is_some_and(|d| d[j] > 0) || j == greedy).collect();
+        let telling: Vec<usize> = order
+            .iter()
+            .copied()
+            .filter(|&j| self.full || tries[j] > 0 || demo.is_some_and(|d| d[j] > 0) || j == greedy)
+            .collect();
         let rest = N_CAND - telling.len();
         // The list takes what it needs; the history the rest, when there is room for one.
         // What is said above the list: the scrubbed step, the last lead change.
@@ -212,7 +218,7 @@ impl RuleView<'_> {
         let [note_area, area] =
             Layout::vertical([Constraint::Length(notes.len() as u16), Constraint::Min(1)]).areas(area);
         Paragraph::new(notes).render(note_area, buf);
-        let needed = 1 + telling.len() as u16 + u16::from(rest > 0);
+        let needed = 1 + telling.len() as u16 + u16::from(rest > 0 || self.full);
         let history_rows = if area.height >= needed + 6 {
             area.height - needed
         } else if area.height >= 14 {
@@ -270,7 +276,15 @@ impl RuleView<'_> {
             lines.push(Line::from(spans));
         }
         let hidden = N_CAND - chosen.len();
-        if hidden > 0 {
+        if hidden == 0 && self.full {
+            // Every row is listed: what "tried" counts is still said.
+            let text = if self.tries.counted_since_resume() {
+                format!(" {untried} of 13 not tried since the resume")
+            } else {
+                format!(" {untried} of 13 never tried (still at their start)")
+            };
+            lines.push(fit_line(Line::from(Span::styled(text, DIM)), usize::from(list.width).saturating_sub(1)));
+        } else if hidden > 0 {
             let since = self.tries.counted_since_resume();
             let text = match (list.width >= 56, since) {
                 (true, false) => format!(" …  {hidden} more; {untried} of 13 never tried (still at their start)"),
@@ -281,7 +295,9 @@ impl RuleView<'_> {
             lines.push(fit_line(Line::from(Span::styled(text, DIM)), usize::from(list.width).saturating_sub(1)));
         }
         Paragraph::new(lines).render(list, buf);
-        if history_rows > 0 {
+        if history_rows > 0 && self.full {
+            self.full_chart(hist, buf);
+        } else if history_rows > 0 {
             let strong = |j: usize| j == greedy || Some(j) == fav;
             self.chart(hist, buf, &strong, false);
         }
@@ -354,7 +370,9 @@ impl RuleView<'_> {
     fn full_chart(&self, area: Rect, buf: &mut Buffer) {
         let greedy = self.greedy();
         let fav = self.favourite();
-        let [plot, legend] = Layout::horizontal([Constraint::Min(10), Constraint::Length(15)]).areas(area);
+        // A column between the plot and its legend, so no line runs into a label.
+        let [plot, _, legend] =
+            Layout::horizontal([Constraint::Min(10), Constraint::Length(1), Constraint::Length(15)]).areas(area);
         let strong = |j: usize| j == greedy || Some(j) == fav;
         self.chart(plot, buf, &strong, true);
         let mut lines = vec![Line::raw("")];

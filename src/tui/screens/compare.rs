@@ -315,7 +315,7 @@ impl Component for Compare {
         }
         let [ra, rb] = Layout::horizontal([Constraint::Ratio(1, 2); 2]).areas(bottom);
         for (run, at) in self.runs.iter().zip([ra, rb]) {
-            run.render_rule(ctx, at, buf, format!("{} · ", run.method().label()));
+            run.render_rule(ctx, at, buf, format!("{} · ", run.method().label()), false);
         }
     }
 

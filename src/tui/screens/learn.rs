@@ -6,21 +6,23 @@ use ratatui::buffer::Buffer;
 use ratatui::crossterm::event::{KeyCode, KeyEvent};
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Modifier, Style};
+use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Block, Paragraph, Sparkline, Widget};
+use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Sparkline, Widget};
 use std::time::{Duration, Instant};
 
 use super::{Action, Component, Ctx, Cx, FLASH_FRAMES};
 use crate::agent::{Controller, Method};
 use crate::control::fuzzy::N_RULES;
-use crate::experiment::{Learning, SavedController};
+use crate::experiment::{Learning, SavedController, TestSummary};
 use crate::learn::fsl::Worths;
 use crate::learn::init::Counts;
 use crate::learn::{Supervision, fsl};
+use crate::report::PAPER;
 use crate::tui::history::{Bounded, WorthHistory};
 use crate::tui::rule_view::{LeadChange, RuleView, Tries, View, favourite_of};
 use crate::tui::widgets::{
-    DIM, LABEL, LiveArena, fit_line, fit_panel, fit_title, kv, shorten_left, signed_deg, split_side,
+    DIM, LABEL, LiveArena, fit_line, fit_panel, fit_title, kv, shorten_left, signed_deg, split_side, wrap,
 };
 
 use super::teleop::TRAIL_POINTS;
@@ -31,6 +33,15 @@ pub const SPEEDS: [u32; 13] = [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048
 pub const HISTORY_POINTS: usize = 1024;
 /// Episodes kept for the per-episode collision bars.
 pub const EPISODE_POINTS: usize = 1000;
+/// From this body size (columns, rows: the terminal less the status and key lines) the
+/// learning screen shows everything at once.
+pub const BIG: (u16, u16) = (160, 42);
+/// The side column of the big layout, at least.
+const BIG_SIDE: u16 = 64;
+/// Rows under the arena in the big layout (the failures chart and Table 1), at least.
+const BIG_BOTTOM: u16 = 11;
+/// Table 1's panel in the big layout.
+const TABLE_WIDTH: u16 = 60;
 /// Time spent learning per frame at "fastest".
 pub const FAST_BUDGET: Duration = Duration::from_millis(14);
 
@@ -138,6 +149,8 @@ pub struct Learn {
     scrub: Option<u64>,
     /// `m` was pressed once on a run in progress: a second `m` discards it.
     confirm_switch: bool,
+    /// The last greedy test of this run's worths (`e`) and the learning step it tested at.
+    tested: Option<(u64, TestSummary)>,
 }
 
 /// Lead changes kept per rule.
@@ -183,6 +196,7 @@ impl Learn {
             changes: vec![Vec::new(); N_RULES],
             scrub: None,
             confirm_switch: false,
+            tested: None,
         }
         .with_favourites()
     }
@@ -430,6 +444,157 @@ impl Learn {
         "where ★ lost the lead, a green one where it took it back.",
     ];
 
+    /// The arena panel's title for a panel `width` wide: the method always, the rest by
+    /// priority.
+    fn title(&self, ctx: &Ctx, width: u16) -> String {
+        let mut parts = vec![
+            (3, "sfsl".to_string()),
+            (1, "learning".to_string()),
+            (0, self.method.label().to_string()),
+            (2, ctx.ws.arena_label.clone()),
+            (1, format!("seed {}", ctx.ws.seed)),
+        ];
+        if let Some(d) = self.demonstrations_named() {
+            parts.push((2, d));
+        }
+        if let Some(c) = &ctx.ws.config_label {
+            // "config X" where it fits beside the method, the bare file name where only
+            // that does, dropped before the method where not even that does.
+            let room = usize::from(width).saturating_sub(4);
+            let method = self.method.label().chars().count() + 3;
+            let long = format!("config {c}");
+            let part = if method + long.chars().count() <= room {
+                (0, long)
+            } else if method + c.chars().count() <= room {
+                (0, c.clone())
+            } else {
+                (1, c.clone())
+            };
+            parts.push(part);
+        }
+        fit_title(&parts, 3, width)
+    }
+
+    /// From 160 x 42 (the body): the arena with the failures of each episode (a chart with axes) and
+    /// Table 1's rows below it; beside them the progress and the plotted rule's full
+    /// ranked list above its history chart, the legend outside the plot.
+    fn render_big(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        // The arena at its full 1 cm a column where the width allows, the side the rest.
+        let arena_w = ctx.ws.arena.width.ceil() as u16 + 4;
+        let side = area.width.saturating_sub(arena_w).max(BIG_SIDE);
+        let (left, right) = split_side(area, side);
+        let rows = crate::draw::Scale::fit(&ctx.ws.arena, left.width.saturating_sub(2), left.height)
+            .map_or(left.height, |s| s.rows + 4);
+        let arena_h = rows.min(left.height.saturating_sub(BIG_BOTTOM));
+        let [arena, bottom] = Layout::vertical([Constraint::Length(arena_h), Constraint::Min(BIG_BOTTOM)]).areas(left);
+        self.render_arena(ctx, arena, buf, self.title(ctx, arena.width));
+        let [failures, table] =
+            Layout::horizontal([Constraint::Min(30), Constraint::Length(TABLE_WIDTH)]).areas(bottom);
+        self.failures_chart(ctx, failures, buf);
+        self.table(ctx, table, buf);
+        let [prog, rule] = Layout::vertical([Constraint::Length(9), Constraint::Min(8)]).areas(right);
+        self.progress(ctx, prog, buf);
+        self.render_rule(ctx, rule, buf, String::new(), true);
+    }
+
+    /// The failures of each learning episode so far, a bar an episode, with axes.
+    fn failures_chart(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let lr = &self.learning;
+        let early = ctx.ws.cfg.protocol.early_episodes;
+        let first = self.learning.records().len().saturating_sub(self.episode_failures.items.len());
+        let points: Vec<(f64, f64)> = self
+            .episode_failures
+            .items
+            .iter()
+            .enumerate()
+            .map(|(k, &f)| ((first + k + 1) as f64, f64::from(f)))
+            .collect();
+        let xmin = (first + 1) as f64;
+        let xmax = (first + points.len()).max(first + 2) as f64;
+        let ymax = points.iter().map(|p| p.1).fold(1.0, f64::max);
+        let parts = [
+            (0, "failures (collisions) per episode".to_string()),
+            (1, format!("this episode {}", lr.env().episode().failures)),
+            (2, format!("total {}", lr.total_failures())),
+            (3, format!("first {early} episodes {}", lr.early_failures())),
+        ];
+        let block = Block::bordered().title(fit_title(&parts, usize::MAX, area.width));
+        let data = Dataset::default()
+            .marker(Marker::HalfBlock)
+            .graph_type(GraphType::Bar)
+            .style(Style::new().fg(Color::Red))
+            .data(&points);
+        Chart::new(vec![data])
+            .block(block)
+            .x_axis(Axis::default().bounds([xmin - 0.5, xmax + 0.5]).labels(vec![
+                Line::raw(format!("{xmin:.0}")),
+                Line::raw("episode"),
+                // A column clear of the panel's border.
+                Line::raw(format!("{xmax:.0} ")),
+            ]))
+            .y_axis(Axis::default().bounds([0.0, ymax]).labels(vec![Line::raw("0"), Line::raw(format!("{ymax:.0}"))]))
+            .render(area, buf);
+    }
+
+    /// Table 1's columns for this run (the greedy test's once `e` ran on these worths)
+    /// and the paper's two rows.
+    fn table(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        let lr = &self.learning;
+        let p = &ctx.ws.cfg.protocol;
+        let now = lr.agent().learning_steps();
+        let tested = self.tested.as_ref().filter(|(at, _)| *at == now).map(|(_, t)| t);
+        let line = |name: &str, c: [String; 6]| {
+            format!(" {name:<11}{:>6}{:>6}{:>9}{:>5}{:>10}{:>8}", c[0], c[1], c[2], c[3], c[4], c[5])
+        };
+        let dash = || "-".to_string();
+        let mut lines = vec![
+            Line::from(Span::styled(
+                line("", ["LDI", "FR1", "first 10", "FR2", "distance", "reached"].map(String::from)),
+                LABEL,
+            )),
+            Line::from(Span::styled(
+                line(
+                    "this run",
+                    [
+                        if lr.done() { lr.ldi().to_string() } else { dash() },
+                        lr.total_failures().to_string(),
+                        if lr.records().len() >= p.early_episodes as usize {
+                            lr.early_failures().to_string()
+                        } else {
+                            dash()
+                        },
+                        tested.map_or_else(dash, |t| t.failures.to_string()),
+                        tested.and_then(|t| t.mean_distance_cm).map_or_else(dash, |d| format!("{d:.1}")),
+                        tested.map_or_else(dash, |t| format!("{}/{}", t.reached, t.routes)),
+                    ],
+                ),
+                Style::new().add_modifier(Modifier::BOLD),
+            )),
+        ];
+        for (name, ldi, fr1, fr2, dist) in PAPER {
+            lines.push(Line::from(Span::styled(
+                line(
+                    &format!("paper {name}"),
+                    [format!("{ldi}"), format!("{fr1}"), dash(), format!("{fr2}"), format!("{dist:.1}"), dash()],
+                ),
+                DIM,
+            )));
+        }
+        let note = match (tested, lr.done()) {
+            (Some(_), _) => "this run's test columns: the greedy test of these worths (e); distance in cm".to_string(),
+            (None, true) => "e runs the greedy test for FR2 and the distance (cm)".to_string(),
+            (None, false) => "LDI once ten episodes in a row are failure-free; e tests for FR2".to_string(),
+        };
+        lines.push(Line::raw(""));
+        lines.extend(wrap(&note, " ", DIM, usize::from(area.width).saturating_sub(3)));
+        Paragraph::new(fit_panel(lines, area)).block(Block::bordered().title(" Table 1 ")).render(area, buf);
+    }
+
+    /// The greedy test of the current worths ran (`e`): its summary for Table 1's row.
+    pub fn set_tested(&mut self, summary: TestSummary) {
+        self.tested = Some((self.learning.agent().learning_steps(), summary));
+    }
+
     fn progress(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
         let cfg = &ctx.ws.cfg;
         let p = &cfg.protocol;
@@ -590,12 +755,9 @@ impl Learn {
         Sparkline::default().data(&data).style(Style::new().fg(Color::Red)).render(bars, buf);
     }
 
-    fn worth_panel(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
-        self.render_rule(ctx, area, buf, String::new());
-    }
-
-    /// The plotted rule's panel of this run, its title starting with `prefix`.
-    pub fn render_rule(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer, prefix: String) {
+    /// The plotted rule's panel of this run, its title starting with `prefix`; `full` lists
+    /// every candidate and puts the chart's legend beside it (a big screen).
+    pub fn render_rule(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer, prefix: String, full: bool) {
         let Some(w) = self.learning.agent().worths() else {
             Paragraph::new(Line::from(Span::styled(" this method has no worths to show", DIM)))
                 .block(Block::bordered().title(format!(" {prefix}worths ")))
@@ -614,6 +776,7 @@ impl Learn {
             prefix,
             changes: &self.changes[self.rule],
             at: self.scrub,
+            full,
         }
         .render(area, buf);
     }
@@ -698,40 +861,18 @@ impl Component for Learn {
     }
 
     fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        if area.width >= BIG.0 && area.height >= BIG.1 {
+            return self.render_big(ctx, area, buf);
+        }
         let side = if area.width >= 140 { 62 } else { (area.width / 2).max(30) };
         let (left, right) = split_side(area, side);
-        let mut parts = vec![
-            (3, "sfsl".to_string()),
-            (1, "learning".to_string()),
-            (0, self.method.label().to_string()),
-            (2, ctx.ws.arena_label.clone()),
-            (1, format!("seed {}", ctx.ws.seed)),
-        ];
-        if let Some(d) = self.demonstrations_named() {
-            parts.push((2, d));
-        }
-        if let Some(c) = &ctx.ws.config_label {
-            // "config X" where it fits beside the method, the bare file name where only
-            // that does, dropped before the method where not even that does.
-            let room = usize::from(left.width).saturating_sub(4);
-            let method = self.method.label().chars().count() + 3;
-            let long = format!("config {c}");
-            let part = if method + long.chars().count() <= room {
-                (0, long)
-            } else if method + c.chars().count() <= room {
-                (0, c.clone())
-            } else {
-                (1, c.clone())
-            };
-            parts.push(part);
-        }
-        self.render_arena(ctx, left, buf, fit_title(&parts, 3, left.width));
+        self.render_arena(ctx, left, buf, self.title(ctx, left.width));
         let prog_rows = if right.width < 52 { 8 } else { 9 };
         let [prog, coll, chart] =
             Layout::vertical([Constraint::Length(prog_rows), Constraint::Length(5), Constraint::Min(8)]).areas(right);
         self.progress(ctx, prog, buf);
         self.collisions(ctx, coll, buf);
-        self.worth_panel(ctx, chart, buf);
+        self.render_rule(ctx, chart, buf, String::new(), false);
     }
 
     fn keys(&self) -> &'static [(&'static str, &'static str)] {
