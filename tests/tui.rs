@@ -768,3 +768,22 @@ fn learning_moments_at_80x24_and_200x60() {
     assert!(listed >= 13, "{listed} candidate rows:\n{big}");
     assert!(big.contains("-45 ──") && big.contains("45 ──"), "{big}");
 }
+
+/// `< >` on the worth initialisation choose the plotted rule: bold in the table, detailed
+/// beside it from 160 columns, and the rule learning then plots.
+#[test]
+fn the_initialisation_chooses_the_rule_learning_plots() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    let t = format!("{}", draw(&a, 160, 50).backend());
+    assert!(t.contains("rule 23 · Fig. 5 and Eq. 8"), "{t}");
+    key(&mut a, KeyCode::Char('>'));
+    let t = format!("{}", draw(&a, 160, 50).backend());
+    assert!(t.contains("rule 24 · Fig. 5 and Eq. 8") && t.contains("0 pairs here"), "{t}");
+    key(&mut a, KeyCode::Char('<'));
+    key(&mut a, KeyCode::Char('<'));
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.learning().unwrap().pace().rule, 21, "rule 22 is plotted");
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains("rule 22 ("), "{t}");
+}

@@ -319,7 +319,8 @@ impl App {
         }
         let agent = initial_agent(self.method, i.supervision(), &self.ws.cfg, self.ws.seed);
         let learning = Learning::new(self.ws.arena.clone(), &self.ws.cfg, agent, self.ws.seed);
-        let pace = self.s.learn.as_ref().map_or(Pace::default(), Learn::pace);
+        // The rule plotted is the one the initialisation showed (< > there).
+        let pace = Pace { rule: i.focus(), ..self.s.learn.as_ref().map_or(Pace::default(), Learn::pace) };
         self.s.learn = Some(Learn::new(self.method, learning, i.label().to_string(), i.supervision(), pace));
         self.screen = Screen::Learn;
         if let Some(l) = &self.s.learn {

@@ -83,11 +83,12 @@ impl Init {
         self.start.worths().cloned().unwrap_or_default()
     }
 
-    pub(crate) const KEYS: [(&'static str, &'static str); 8] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 9] = [
         ("enter", "start learning"),
         ("m", "SFSL/FSL/SFSL-P"),
         ("c", "compare two"),
         ("d", "demo source"),
+        ("< >", "rule"),
         ("↑ ↓", "scroll"),
         ("b", "back to teleop"),
         ("?", "keys"),
@@ -112,6 +113,18 @@ impl Component for Init {
             }
             KeyCode::Char('b') | KeyCode::Backspace => Some(Action::Teleop),
             KeyCode::Char('c') => Some(Action::Compare),
+            // The plotted rule: bold here, detailed beside the table on a wide screen, and
+            // the one learning plots.
+            KeyCode::Char('<') | KeyCode::Char(',') => {
+                self.focus = (self.focus + N_RULES - 1) % N_RULES;
+                self.top = None;
+                None
+            }
+            KeyCode::Char('>') | KeyCode::Char('.') => {
+                self.focus = (self.focus + 1) % N_RULES;
+                self.top = None;
+                None
+            }
             KeyCode::Up | KeyCode::Down | KeyCode::PageUp | KeyCode::PageDown => {
                 let room = self.rows_shown.get().max(1);
                 let top =
@@ -127,6 +140,14 @@ impl Component for Init {
     }
 
     fn render(&self, _ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+        // A wide screen: the table at its width and the plotted rule's detail beside it.
+        let area = if area.width >= WIDE {
+            let (table, side) = crate::tui::widgets::split_side(area, area.width - TABLE_COLUMNS);
+            self.detail(side, buf);
+            table
+        } else {
+            area
+        };
         let src = if self.source == Source::Recording { "this recording" } else { "file" };
         let parts = [
             (1, "worth initialisation (Fig. 5)".to_string()),
@@ -264,6 +285,93 @@ impl Component for Init {
 
     fn help(&self) -> &'static [&'static str] {
         &Self::HELP
+    }
+}
+
+/// From this width the plotted rule's detail stands beside the table.
+const WIDE: u16 = 160;
+/// The table's columns on a wide screen (its wide form and the border).
+const TABLE_COLUMNS: u16 = 116;
+
+impl Init {
+    /// The plotted rule in Fig. 5's terms: each candidate's count, bar and starting worth,
+    /// ★ the most chosen and ▶ the greedy pick at the start.
+    fn detail(&self, area: Rect, buf: &mut Buffer) {
+        let rule = self.focus;
+        let c = &self.supervision.counts.0[rule];
+        let total: u32 = c.iter().sum();
+        let w = self.worths();
+        let row = &w.0[rule];
+        let (greedy, _) = fsl::first_best(row);
+        let fav = crate::tui::rule_view::favourite_of(c);
+        let most = c.iter().copied().max().unwrap_or(0).max(1);
+        let width = usize::from(area.width).saturating_sub(3);
+        let bar_w = width.saturating_sub(30).min(30);
+        let mut lines = crate::tui::widgets::wrap(
+            &format!("{} (< > another rule)", crate::control::fuzzy::describe_rule(rule)),
+            " ",
+            Style::new().add_modifier(Modifier::BOLD),
+            width,
+        );
+        lines.extend(crate::tui::widgets::wrap(
+            &format!(
+                "{} here; {} starts from these worths",
+                crate::error::count(u64::from(total), "pair"),
+                self.method.label()
+            ),
+            " ",
+            DIM,
+            width,
+        ));
+        lines.push(Line::raw(""));
+        lines.push(Line::from(Span::styled(
+            format!(" {:<9}{:<w$} {:>5} {:>10}", "angle", "", "count", "start", w = bar_w),
+            LABEL,
+        )));
+        for (j, &v) in c.iter().enumerate() {
+            let mark = match (j == greedy, Some(j) == fav) {
+                (true, true) => "▶★",
+                (true, false) => "▶ ",
+                (false, true) => " ★",
+                (false, false) => "  ",
+            };
+            let filled = (f64::from(v) / f64::from(most) * bar_w as f64).round() as usize;
+            let style =
+                if j == greedy || Some(j) == fav { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
+            lines.push(Line::from(vec![
+                Span::styled(format!(" {:>4}° {mark} ", CANDIDATES[j]), style),
+                Span::styled(format!("{:<w$}", "█".repeat(filled), w = bar_w), Style::new().fg(Color::Yellow)),
+                Span::styled(format!(" {v:>5} {:>10}", worth(row[j])), style),
+            ]));
+        }
+        lines.push(Line::raw(""));
+        let said = if !self.method.supervised() {
+            format!("{} does not start from the demonstrations: {}.", self.method.label(), self.method.about())
+        } else if total == 0 {
+            "No pair fell in this rule: its worths start as FSL's, and the demonstrations cannot help here.".to_string()
+        } else if fav == Some(greedy) {
+            "▶ is ★ at the start: the greedy pick is the demonstrations' favourite. Learning shows whether it keeps the lead.".to_string()
+        } else {
+            "▶ differs from ★ at the start (the method's start is not Eq. 8's counts alone).".to_string()
+        };
+        lines.extend(crate::tui::widgets::wrap(&said, " ", DIM, width));
+        let covered = self.supervision.counts.0.iter().filter(|r| r.iter().any(|&v| v > 0)).count();
+        lines.push(Line::raw(""));
+        lines.extend(crate::tui::widgets::wrap(
+            &format!("{covered} of {N_RULES} rules have a pair; the table's bold row is this rule."),
+            " ",
+            DIM,
+            width,
+        ));
+        let title = fit_title(&[(0, format!("rule {}", rule + 1)), (1, "Fig. 5 and Eq. 8".to_string())], 0, area.width);
+        Paragraph::new(crate::tui::widgets::fit_panel(lines, area))
+            .block(Block::bordered().title(title))
+            .render(area, buf);
+    }
+
+    /// The plotted rule (bold, and the one learning plots).
+    pub fn focus(&self) -> usize {
+        self.focus
     }
 }
 
