@@ -139,7 +139,10 @@ fn arrow_keys_record_one_row_each() {
 fn live_learning_shows_rule_23_and_counts_that_change() {
     let Some(s) = Session::start("learn", &["train", "--seed", "3"]) else { return };
     let first = s.wait_for("the learning screen", |t| t.contains("rule 23 (θ Pos, front Near, right Near, left Far)"));
-    assert!(first.contains("collisions") && first.contains("this episode") && first.contains("total"));
+    assert!(
+        first.contains("failures (collisions)") && first.contains("total") && first.contains("first 10"),
+        "{first}"
+    );
     assert!(first.contains("▶") && first.contains("tried") && first.contains("demo"), "the ranked list:\n{first}");
     let steps = |t: &str| -> Option<u64> {
         let i = t.find("learning steps ")?;
@@ -234,4 +237,70 @@ fn every_screen_keeps_its_essentials_at_80_by_24() {
     s.keys(&["Escape"]);
     s.wait_exit();
     assert_eq!(sfsl::demo::read(&out).unwrap().len(), 2);
+}
+
+/// Teaching the robot (issue 22): about two minutes of a person's driving (3,000 arrow
+/// presses, the terminal's key repeat at 25 a second), scripted as bursts of ↑ with turns
+/// and backing up; then `l` learns from that recording and space starts learning. Checks
+/// the recording (a row per arrow press, pairs in several rules, turns among them) and
+/// that the screens say what they learn from.
+#[test]
+fn two_minutes_of_teaching_then_learning_from_the_recording() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("taught.csv");
+    let Some(s) = Session::sized("teach", &["teleop", "--out", out.to_str().unwrap()], 120, 40) else { return };
+    s.wait_for("the teleop screen", |t| t.contains("0 rows"));
+    // A person's drive: straight bursts, a turn now and then, backing up from a wall.
+    let mut state: u64 = 7;
+    let mut next = |n: u64| {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 33) % n
+    };
+    let mut arrows = 0;
+    let mut burst: Vec<&str> = Vec::new();
+    while arrows < 3000 {
+        let straight = 5 + next(25) as usize;
+        burst.extend(std::iter::repeat_n("Up", straight));
+        let turn = if next(2) == 0 { "Left" } else { "Right" };
+        let turns = 1 + next(5) as usize;
+        burst.extend(std::iter::repeat_n(turn, turns));
+        arrows += straight + turns;
+        if next(8) == 0 {
+            burst.extend(std::iter::repeat_n("Down", 6));
+        }
+        if burst.len() >= 120 {
+            s.keys(&burst);
+            burst.clear();
+        }
+    }
+    s.keys(&burst);
+    let screen = s.wait_for("every arrow press recorded", |t| rows_shown(t) == Some(arrows));
+    assert!(screen.contains("failures (collisions)"), "{screen}");
+    // Learn from this recording.
+    s.keys(&["l"]);
+    let init = s.wait_for("the initialisation of the recording", |t| t.contains("(this recording)"));
+    s.keys(&["Enter"]);
+    let learning = s.wait_for("learning, paused", |t| t.contains("PAUSED") && t.contains("taught.csv"));
+    s.keys(&["Space", "+", "+", "+", "+"]);
+    s.wait_for("learning to run", |t| t.contains("LEARNING ×16"));
+    s.keys(&["q"]);
+    s.wait_exit();
+    // The recording: a row an arrow press, pairs (avoid rows) in several rules, turns.
+    let rows = sfsl::demo::read(&out).unwrap();
+    assert_eq!(rows.len(), arrows);
+    let cfg = sfsl::config::Config::default();
+    let sup = sfsl::demo::supervision(&rows, &cfg);
+    let covered = sup.counts.0.iter().filter(|r| r.iter().any(|&c| c > 0)).count();
+    assert!(sup.pairs.len() >= 50 && covered >= 3, "{} pairs in {covered} rules", sup.pairs.len());
+    assert!(sup.pairs.iter().any(|p| p.action_deg != 0.0), "the turns are among the pairs");
+    eprintln!("{arrows} arrow presses: {} pairs in {covered} rules", sup.pairs.len());
+    // The screens said where the demonstrations come from, and what they cannot do.
+    let pairs = format!("{} pairs from", sup.pairs.len());
+    assert!(init.contains(&pairs), "{init}");
+    let without = 24 - covered;
+    if without > 0 {
+        let said = format!("{without} rule{} without a pair", if without == 1 { "" } else { "s" });
+        assert!(init.contains(&said), "{init}");
+    }
+    assert!(learning.contains("demos taught.csv") || learning.contains("taught.csv"), "{learning}");
 }

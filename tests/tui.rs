@@ -787,3 +787,32 @@ fn the_initialisation_chooses_the_rule_learning_plots() {
     let t = format!("{}", draw(&a, 120, 40).backend());
     assert!(t.contains("rule 22 ("), "{t}");
 }
+
+/// Driving ↑ past obstacles records avoid rows that all say 0° (issue 22): once the first
+/// five do, the status line and the panel say so.
+#[test]
+fn a_recording_of_straight_driving_near_obstacles_is_warned_of() {
+    let dir = tempfile::tempdir().unwrap();
+    let writer = DemoWriter::create(&dir.path().join("rec.csv")).unwrap();
+    let mut a = app_with(Config::default(), Some(writer));
+    let mut said = None;
+    for _ in 0..2000 {
+        key(&mut a, KeyCode::Up);
+        if a.status().contains("all say 0°") {
+            said = Some(a.status().to_string());
+            break;
+        }
+    }
+    let said = said.expect("the warning");
+    assert_eq!(a.teleop().avoid_and_straight(), (5, 5), "{said}");
+    assert!(said.contains("steer ← →"), "{said}");
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains("avoid rows 5 (all 0°: steer ← →)"), "{t}");
+    // A turn near the obstacle is a pair that says something else: the mark goes.
+    key(&mut a, KeyCode::Left);
+    let (avoid, straight) = a.teleop().avoid_and_straight();
+    if avoid > straight {
+        let t = format!("{}", draw(&a, 120, 40).backend());
+        assert!(!t.contains("all 0°"), "{t}");
+    }
+}

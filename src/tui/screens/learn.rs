@@ -512,20 +512,32 @@ impl Learn {
         let xmin = (first + 1) as f64;
         let xmax = (first + points.len()).max(first + 2) as f64;
         let ymax = points.iter().map(|p| p.1).fold(1.0, f64::max);
-        let parts = [
-            (0, "failures (collisions) per episode".to_string()),
-            (1, format!("this episode {}", lr.env().episode().failures)),
-            (2, format!("total {}", lr.total_failures())),
-            (3, format!("first {early} episodes {}", lr.early_failures())),
-        ];
-        let block = Block::bordered().title(fit_title(&parts, usize::MAX, area.width));
+        let block = Block::bordered().title(if area.width >= 38 {
+            " failures (collisions) per episode "
+        } else if area.width >= 26 {
+            " failures (collisions) "
+        } else {
+            " failures "
+        });
+        let inner = block.inner(area);
+        block.render(area, buf);
+        let [counts, area] = Layout::vertical([Constraint::Length(1), Constraint::Min(3)]).areas(inner);
+        let first_n = if counts.width >= 44 { format!("first {early} episodes") } else { format!("first {early}") };
+        fit_line(
+            kv(&[
+                (if counts.width >= 44 { "this episode" } else { "now" }, lr.env().episode().failures.to_string()),
+                ("total", lr.total_failures().to_string()),
+                (&first_n, lr.early_failures().to_string()),
+            ]),
+            usize::from(counts.width).saturating_sub(1),
+        )
+        .render(counts, buf);
         let data = Dataset::default()
             .marker(Marker::HalfBlock)
             .graph_type(GraphType::Bar)
             .style(Style::new().fg(Color::Red))
             .data(&points);
         Chart::new(vec![data])
-            .block(block)
             .x_axis(Axis::default().bounds([xmin - 0.5, xmax + 0.5]).labels(vec![
                 Line::raw(format!("{xmin:.0}")),
                 Line::raw("episode"),

@@ -24,6 +24,10 @@ use crate::tui::history::Bounded;
 use crate::tui::rule_view::favourite_of;
 use crate::tui::widgets::{DIM, LABEL, LiveArena, fit_line, fit_title, kv, signed_deg, split_side, wrap};
 
+/// Avoid rows after which a recording whose avoid rows all drove straight on is warned of.
+pub const STRAIGHT_WARNING: usize = 5;
+/// The warning's colour.
+const WARN: Style = Style::new().fg(ratatui::style::Color::Yellow);
 /// Turn sizes of the keyboard joystick (degrees).
 pub const TURN_SIZES: [f64; 6] = [5.0, 10.0, 15.0, 20.0, 30.0, 45.0];
 /// Trail points kept (one per step).
@@ -181,7 +185,14 @@ impl Teleop {
 
     /// Rows recorded with mode `avoid`.
     pub fn avoid_rows(&self) -> usize {
-        self.rows.iter().filter(|r| r.mode == crate::control::behaviour::Behaviour::Avoid).count()
+        self.avoid_and_straight().0
+    }
+
+    /// The avoid rows, and how many of them drove straight on (↑, 0°): the pairs SFSL
+    /// learns avoidance from, and those that teach it nothing of turning away.
+    pub fn avoid_and_straight(&self) -> (usize, usize) {
+        let avoid = self.rows.iter().filter(|r| r.mode == crate::control::behaviour::Behaviour::Avoid);
+        avoid.fold((0, 0), |(n, z), r| (n + 1, z + usize::from(r.action_deg == 0.0)))
     }
 
     /// How the recording is named on screen.
@@ -214,6 +225,8 @@ impl Teleop {
             Dir::Right => self.turn(),
         };
         let row = DemoRow::new(self.rows.len(), self.env.world().pose(), self.env.observation(), cmd);
+        let avoid_row = row.mode == crate::control::behaviour::Behaviour::Avoid;
+        let before = self.rows.len();
         if self.recording
             && let Some(p) = self.pending.take()
         {
@@ -243,6 +256,15 @@ impl Teleop {
         }
         let t = self.env.step(cmd, &mut self.rng);
         self.after_move(t.contact, t.moved_cm, t.reached, status);
+        // Driving ↑ past obstacles records pairs that all say 0°: said once, when it
+        // becomes true of the first STRAIGHT_WARNING avoid rows.
+        let (avoid, straight) = self.avoid_and_straight();
+        let recorded = avoid_row && self.rows.len() > before;
+        if recorded && avoid == STRAIGHT_WARNING && straight == avoid {
+            *status = format!(
+                "the {avoid} rows near obstacles all say 0° (↑): SFSL learns avoiding from them, so steer ← → there"
+            );
+        }
     }
 
     fn after_move(&mut self, contact: bool, moved: f64, reached: bool, status: &mut String) {
@@ -304,11 +326,13 @@ impl Teleop {
         ("q", "quit"),
     ];
 
-    pub(crate) const HELP: [&'static str; 6] = [
+    pub(crate) const HELP: [&'static str; 8] = [
         "",
-        "Step mode: every arrow press is one control step and,",
-        "while recording, one demonstration row. Left turns",
-        "negative (the controller convention), Right positive.",
+        "Step mode: every arrow press is one control step (1 cm) and,",
+        "while recording, one demonstration row. Hold an arrow to drive:",
+        "the terminal's key repeat (about 25 presses a second) drives 60 cm in a few seconds.",
+        "Left turns negative (the controller convention), Right positive.",
+        "Near obstacles steer with ← →: those rows are the pairs SFSL learns avoiding from, and ↑ records 0°.",
         "Real-time (t): the robot moves at 10 Hz, held arrows steer.",
         "Rows are flushed to the file as they are made.",
     ];
@@ -434,7 +458,16 @@ impl Component for Teleop {
                 (if narrow { "failures" } else { "failures (collisions)" }, self.collisions.to_string()),
                 (if narrow { "goals" } else { "goals reached" }, self.goals.to_string()),
             ]),
-            kv(&[("rows", self.rows.len().to_string()), ("avoid rows", self.avoid_rows().to_string())]),
+            {
+                let (avoid, straight) = self.avoid_and_straight();
+                let mut line = kv(&[("rows", self.rows.len().to_string()), ("avoid rows", avoid.to_string())]);
+                if avoid >= STRAIGHT_WARNING && straight == avoid {
+                    // In place of kv's last separator.
+                    line.spans.pop();
+                    line.spans.push(Span::styled(if narrow { " all 0°" } else { " (all 0°: steer ← →)" }, WARN));
+                }
+                line
+            },
             match self.firing_rule(&ctx.ws.cfg) {
                 Some((rule, mu, pairs)) if narrow => {
                     Line::raw(format!(" rule {} · μ {mu:.2} · {pairs} pairs", rule + 1))
