@@ -413,7 +413,7 @@ fn on_screen(screen: &str) -> App {
 fn every_screen_at_common_sizes() {
     for screen in ["teleop", "init", "learn", "learn-chart", "test", "compare"] {
         let a = on_screen(screen);
-        for (w, h) in [(160, 50), (100, 30), (80, 24)] {
+        for (w, h) in [(200, 60), (160, 50), (100, 30), (80, 24)] {
             let frame = draw(&a, w, h);
             let text = format!("{}", frame.backend());
             // The essentials at every size: the way to the key help and out.
