@@ -798,14 +798,14 @@ fn a_recording_of_straight_driving_near_obstacles_is_warned_of() {
     let mut said = None;
     for _ in 0..2000 {
         key(&mut a, KeyCode::Up);
-        if a.status().contains("all say 0°") {
+        if a.status().contains("avoid rows, all 0° (↑)") {
             said = Some(a.status().to_string());
             break;
         }
     }
     let said = said.expect("the warning");
     assert_eq!(a.teleop().avoid_and_straight(), (5, 5), "{said}");
-    assert!(said.contains("steer ← →"), "{said}");
+    assert!(said.contains("steer ← →") && said.chars().count() < 80, "{said}");
     let t = format!("{}", draw(&a, 120, 40).backend());
     assert!(t.contains("avoid rows 5 (all 0°: steer ← →)"), "{t}");
     // A turn near the obstacle is a pair that says something else: the mark goes.
@@ -813,6 +813,6 @@ fn a_recording_of_straight_driving_near_obstacles_is_warned_of() {
     let (avoid, straight) = a.teleop().avoid_and_straight();
     if avoid > straight {
         let t = format!("{}", draw(&a, 120, 40).backend());
-        assert!(!t.contains("all 0°"), "{t}");
+        assert!(!t.contains("(all 0°: steer"), "{t}");
     }
 }

@@ -261,9 +261,7 @@ impl Teleop {
         let (avoid, straight) = self.avoid_and_straight();
         let recorded = avoid_row && self.rows.len() > before;
         if recorded && avoid == STRAIGHT_WARNING && straight == avoid {
-            *status = format!(
-                "the {avoid} rows near obstacles all say 0° (↑): SFSL learns avoiding from them, so steer ← → there"
-            );
+            *status = format!("{avoid} avoid rows, all 0° (↑): steer ← → near obstacles, SFSL learns from those rows");
         }
     }
 
