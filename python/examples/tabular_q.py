@@ -1,6 +1,6 @@
 """A Python learner on the paper's task: tabular Q-learning over the Discrete(13)
 candidates, on a coarse grid of the grouped observation, in pure numpy. It prints the
-failures per episode, in blocks, falling as it learns. Run from the repository root:
+failures per episode, in blocks, falling as it learns:
 
     .venv/bin/python python/examples/tabular_q.py [episodes]
 """
@@ -22,7 +22,8 @@ def state(obs: np.ndarray) -> int:
 
 
 def main(episodes: int = 3000, block: int = 250) -> None:
-    env = sfsl.EPuckNavigationEnv(arena="arenas/training.toml", observation="grouped", action="discrete")
+    # The paper's units (IR 0..3500, degrees): the bins above are in them.
+    env = sfsl.EPuckNavigationEnv(observation="grouped", action="discrete", normalize=False)
     rng = np.random.default_rng(1)
     q = np.zeros((4 * 4 * 4 * 8, 13))
     alpha, gamma = 0.2, 0.9

@@ -2,12 +2,14 @@
 Navigation" as a Gymnasium environment, simulated in Rust.
 
     import gymnasium, sfsl
-    env = gymnasium.make("sfsl/EPuckNavigation-v0", arena="arenas/training.toml")
+    env = gymnasium.make("sfsl/EPuckNavigation-v0")            # the shipped training arena
     obs, info = env.reset(seed=1)
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 
-Importing the package registers ``sfsl/EPuckNavigation-v0``. ``Controller`` runs a
-controller saved by the workbench or the batch; ``run_batch`` returns Table 1.
+Importing the package registers ``sfsl/EPuckNavigation-v0`` (``max_episode_steps`` 300).
+``sfsl.arenas`` has the shipped arenas, ``sfsl.sb3`` Stable-Baselines3's vector env (SB3
+an optional dependency), ``Controller`` runs a controller saved by the workbench or the
+batch, ``run_batch`` returns Table 1.
 """
 
 from __future__ import annotations
@@ -18,12 +20,15 @@ from typing import Any, Optional, Sequence
 
 import gymnasium
 
-from . import _sfsl
-from .env import CANDIDATES, MAX_ROTATION_DEG, EPuckNavigationEnv, EPuckNavigationVectorEnv
+from . import _sfsl, arenas
+from .env import _arena_path
+from .env import CANDIDATES, MAX_EPISODE_STEPS, MAX_ROTATION_DEG, EPuckNavigationEnv, EPuckNavigationVectorEnv
 
 __all__ = [
     "CANDIDATES",
+    "MAX_EPISODE_STEPS",
     "MAX_ROTATION_DEG",
+    "arenas",
     "Controller",
     "EPuckNavigationEnv",
     "EPuckNavigationVectorEnv",
@@ -68,13 +73,14 @@ def run_batch(
 ) -> dict:
     """The paper's experiment, as ``sfsl --batch --json`` writes it: ``{"seed", "runs",
     "methods": {name: {"runs": [...], "mean": {...}}}}``, the same numbers as the binary.
-    Relative paths are read from the working directory, then from the source checkout."""
+    Arenas are shipped names (``sfsl.arenas.NAMES``) or files; by default the shipped
+    training arena and test-1 and test-2."""
     text = _sfsl.run_batch_json(
         runs=runs,
         seed=seed,
         methods=list(methods) if methods is not None else None,
-        arena=os.fspath(arena) if arena is not None else None,
-        test_arenas=[os.fspath(a) for a in test_arenas] if test_arenas is not None else None,
+        arena=_arena_path(arena),
+        test_arenas=[_arena_path(a) for a in (test_arenas if test_arenas is not None else ("test-1", "test-2"))],
         demos=os.fspath(demos) if demos is not None else None,
         config=os.fspath(config) if config is not None else None,
         noise=noise,
@@ -86,4 +92,10 @@ gymnasium.register(
     id="sfsl/EPuckNavigation-v0",
     entry_point="sfsl.env:EPuckNavigationEnv",
     vector_entry_point="sfsl.env:EPuckNavigationVectorEnv",
+    max_episode_steps=MAX_EPISODE_STEPS,
+    # The env checks what these wrappers check, in Rust and at every step: actions (a
+    # ValueError), the order of reset and step (ResetNeeded), and its spaces are tested
+    # with Gymnasium's and SB3's checkers. Without them a step through make() costs half.
+    order_enforce=False,
+    disable_env_checker=True,
 )

@@ -1,13 +1,38 @@
-"""The Gymnasium classes around the native environment (``sfsl._sfsl``)."""
+"""The Gymnasium classes around the native environment (``sfsl._sfsl``).
+
+Spaces. ``normalize=True`` (the default) gives float32 observations scaled to [0, 1] (the
+IR values over their maximum, 3500) and [-1, 1] (theta over 180°), and a continuous
+action in [-1, 1] (times 45° is the rotation): what neural-network learners such as
+Stable-Baselines3's DQN and PPO need (on the raw form DQN reached no goal in 200k steps).
+``normalize=False`` gives the paper's units in float64: IR 0..3500, theta and the rotation
+in degrees.
+
+Actions. A continuous action is a number or an array of shape (1,); NaN, ±inf, None and
+any other shape raise ValueError; a value out of range is clipped to the Box (its
+convention). A discrete action is an integer 0..12 (a Python or numpy integer, or an
+integer array of one element); anything else raises ValueError.
+
+Episodes. ``step`` before ``reset``, or after an episode ended (terminated or truncated),
+raises ``gymnasium.error.ResetNeeded``; ``step`` after ``close`` raises
+``gymnasium.error.ClosedEnvironmentError``. A seed is an integer 0 .. 2**64 - 1; any other
+raises ValueError with the same message on the single and the vector env.
+
+Pickling (``pickle``, ``copy.deepcopy``, ``cloudpickle``) keeps the exact state: the
+environment is rebuilt from its arguments and replays the actions since its last seeded
+reset (the simulation is deterministic), so the copy's next step is the original's. The
+replay log costs 8 bytes a step (a robot-step for the vector env) since that reset.
+"""
 
 from __future__ import annotations
 
+import operator
 import os
 from typing import Any, Optional
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
+from gymnasium.error import ClosedEnvironmentError, ResetNeeded
 from gymnasium.vector import VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -15,10 +40,12 @@ try:  # gymnasium >= 1.1 names the autoreset modes
     from gymnasium.vector import AutoresetMode
 
     _SAME_STEP: Any = AutoresetMode.SAME_STEP
+    _NEXT_STEP: Any = AutoresetMode.NEXT_STEP
 except ImportError:  # pragma: no cover
-    _SAME_STEP = "SameStep"
+    _SAME_STEP, _NEXT_STEP = "SameStep", "NextStep"
 
 from . import _sfsl
+from . import arenas as _arenas
 
 #: The paper's 13 candidate rotations in degrees; ``Discrete(13)`` action k is CANDIDATES[k].
 CANDIDATES = np.array(_sfsl.candidates(), dtype=np.float64)
@@ -28,20 +55,46 @@ _IR_MAX = _sfsl.ir_max()
 GROUP_NAMES = tuple(_sfsl.group_names())
 #: The action space's bound: a continuous action is a rotation within ±MAX_ROTATION_DEG.
 MAX_ROTATION_DEG = _sfsl.max_rotation_deg()
+#: The most steps of an episode (the paper's 300): ``spec.max_episode_steps``.
+MAX_EPISODE_STEPS = 300
+
+_SEED_MESSAGE = "a seed is an integer 0 .. 2**64 - 1 (or None), got {!r}"
 
 
-def _spaces(observation: str, action: str) -> "tuple[spaces.Box, spaces.Space]":
+def check_seed(seed: Any) -> Optional[int]:
+    """The seed as an int, or ValueError (one message for the single and vector envs)."""
+    if seed is None:
+        return None
+    if isinstance(seed, (bool, np.bool_)):
+        raise ValueError(_SEED_MESSAGE.format(seed))
+    try:
+        s = operator.index(seed)
+    except TypeError:
+        raise ValueError(_SEED_MESSAGE.format(seed)) from None
+    if not 0 <= s < 2**64:
+        raise ValueError(_SEED_MESSAGE.format(seed))
+    return s
+
+
+def _spaces(observation: str, action: str, normalize: bool) -> "tuple[spaces.Box, spaces.Space]":
     if observation == "raw":
-        low = np.array([0.0] * 8 + [-180.0])
-        high = np.array([_IR_MAX] * 8 + [180.0])
+        n = 8
     elif observation == "grouped":
-        low = np.array([0.0] * len(GROUP_NAMES) + [-180.0])
-        high = np.array([_IR_MAX] * len(GROUP_NAMES) + [180.0])
+        n = len(GROUP_NAMES)
     else:
         raise ValueError(f"observation must be 'raw' or 'grouped', got {observation!r}")
-    obs_space = spaces.Box(low=low, high=high, dtype=np.float64)
+    if normalize:
+        low = np.array([0.0] * n + [-1.0], dtype=np.float32)
+        high = np.ones(n + 1, dtype=np.float32)
+        obs_space = spaces.Box(low=low, high=high, dtype=np.float32)
+    else:
+        low = np.array([0.0] * n + [-180.0])
+        high = np.array([_IR_MAX] * n + [180.0])
+        obs_space = spaces.Box(low=low, high=high, dtype=np.float64)
     if action == "continuous":
-        act_space: spaces.Space = spaces.Box(low=-MAX_ROTATION_DEG, high=MAX_ROTATION_DEG, shape=(1,), dtype=np.float64)
+        bound = 1.0 if normalize else MAX_ROTATION_DEG
+        dtype = np.float32 if normalize else np.float64
+        act_space: spaces.Space = spaces.Box(low=-bound, high=bound, shape=(1,), dtype=dtype)
     elif action == "discrete":
         act_space = spaces.Discrete(len(CANDIDATES))
     else:
@@ -49,20 +102,29 @@ def _spaces(observation: str, action: str) -> "tuple[spaces.Box, spaces.Space]":
     return obs_space, act_space
 
 
-def _arena_path(arena: "str | os.PathLike[str]") -> str:
-    return os.fspath(arena)
+def _arena_path(arena: "str | os.PathLike[str] | None") -> str:
+    """A shipped arena's name ("training", "paper-length/test-1") or a file path."""
+    if arena is None:
+        return str(_arenas.path("training"))
+    text = os.fspath(arena)
+    if text in _arenas.NAMES:
+        return str(_arenas.path(text))
+    return text
 
 
 class EPuckNavigationEnv(gymnasium.Env):
     """The task of Section 5 for one e-puck: reach a goal in a 120 x 80 cm arena
     without touching anything.
 
-    - observation ``"raw"``: ``Box(9)``, the eight IR readings ps0..ps7 (0..3500) and the
-      goal angle theta in degrees (positive to the right); ``"grouped"``: ``Box(4)``,
-      the paper's S_left, S_front, S_right (Eq. 7) and theta.
-    - action ``"continuous"``: ``Box(-45, 45, (1,))``, the rotation in degrees (positive
-      clockwise) before a 1 cm step; ``"discrete"``: ``Discrete(13)``, the paper's
-      candidates -45, -30, -20, -15, -10, -5, 0, 5, 10, 15, 20, 30, 45.
+    - observation ``"raw"``: ``Box(9)``, the eight IR readings ps0..ps7 and the goal angle
+      theta (positive to the right); ``"grouped"``: ``Box(4)``, the paper's S_left,
+      S_front, S_right (Eq. 7) and theta. Scaled to [0, 1] and [-1, 1] in float32 with
+      ``normalize=True`` (the default), in the paper's units (0..3500, degrees) in
+      float64 with ``normalize=False``.
+    - action ``"continuous"``: ``Box(1)``, the rotation (positive clockwise) before a 1 cm
+      step, in [-1, 1] (x 45°) normalized, in degrees (±45) raw; ``"discrete"``:
+      ``Discrete(13)``, the paper's candidates -45, -30, -20, -15, -10, -5, 0, 5, 10, 15,
+      20, 30, 45.
     - reward: Eqs. 10-11 (1 at the goal, -1 at a failure, -0.5 near an obstacle, else
       progress toward the goal).
     - ``terminated`` at the goal (closer than 5 cm), ``truncated`` after 300 steps.
@@ -73,34 +135,49 @@ class EPuckNavigationEnv(gymnasium.Env):
       observation returned is where the next action is taken.
     - ``reset(seed=s)`` starts episode 1 of run seed s, with the start and goal the batch
       draws for it; ``reset()`` the next episode of the same run.
+    - ``render_mode="rgb_array"``: the arena as an image (2 pixels a cm, 240 x 160, drawn in
+      Rust); ``"ansi"``: as text.
+    - ``arena``: a shipped arena's name (``sfsl.arenas.NAMES``; "training" by default) or
+      a file.
     """
 
-    metadata = {"render_modes": ["ansi"], "render_fps": 30}
+    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 30}
 
     def __init__(
         self,
-        arena: "str | os.PathLike[str]" = "arenas/training.toml",
+        arena: "str | os.PathLike[str] | None" = None,
         observation: str = "raw",
         action: str = "continuous",
         render_mode: Optional[str] = None,
         config: "Optional[str | os.PathLike[str]]" = None,
         noise: bool = True,
+        normalize: bool = True,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or 'ansi', got {render_mode!r}")
-        self.observation_space, self.action_space = _spaces(observation, action)
+            raise ValueError(f"render_mode must be None, 'ansi' or 'rgb_array', got {render_mode!r}")
+        self._args = dict(
+            arena=arena, observation=observation, action=action, render_mode=render_mode,
+            config=config, noise=noise, normalize=normalize,
+        )
+        self.observation_space, self.action_space = _spaces(observation, action, normalize)
         self._discrete = action == "discrete"
+        self._normalize = normalize
         self._native = _sfsl.NativeEnv(
             _arena_path(arena),
             grouped=observation == "grouped",
             discrete=self._discrete,
             config=os.fspath(config) if config is not None else None,
             noise=noise,
+            normalize=normalize,
         )
         self.render_mode = render_mode
         self._seeded = False
+        self._closed = False
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        seed = check_seed(seed)
+        if self._closed:
+            raise ClosedEnvironmentError("reset() on a closed environment")
         super().reset(seed=seed)
         if seed is None and not self._seeded:
             # Unseeded: a run seed from Gymnasium's generator, so it is still reproducible
@@ -108,52 +185,96 @@ class EPuckNavigationEnv(gymnasium.Env):
             seed = int(self.np_random.integers(0, 2**63 - 1))
         if seed is not None:
             self._seeded = True
-        obs = self._native.reset(seed)
-        return np.asarray(obs, dtype=np.float64), {}
+        return self._native.reset(seed), {}
 
     def step(self, action: Any):
-        a = float(action) if self._discrete else float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
-        if self._discrete and not self.action_space.contains(int(a)):
-            raise ValueError(f"action {action!r} is not in {self.action_space}")
-        obs, reward, terminated, truncated, failure, contact, behaviour, distance = self._native.step(a)
-        info = {"failure": failure, "contact": contact, "behaviour": behaviour, "distance_cm": distance}
-        return np.asarray(obs, dtype=np.float64), float(reward), bool(terminated), bool(truncated), info
+        # The action's check, the step, the observation's scaling and the info are one
+        # call into Rust (ValueError for a bad action, ResetNeeded without an episode).
+        if self._closed:
+            raise ClosedEnvironmentError("step() on a closed environment")
+        return self._native.step(action)
 
-    def render(self) -> Optional[str]:
+    def render(self) -> "Optional[str | np.ndarray]":
         if self.render_mode == "ansi":
             return self._native.render()
+        if self.render_mode == "rgb_array":
+            h, w, data = self._native.render_rgb(2)
+            return np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3).copy()
         return None
+
+    def close(self) -> None:
+        self._closed = True
+        super().close()
 
     def state(self) -> "tuple[tuple[float, float, float], tuple[float, float]]":
         """The robot's pose (x cm, y cm, heading radians) and the goal (x cm, y cm)."""
         pose, goal = self._native.state()
         return tuple(pose), tuple(goal)
 
+    # ----- pickling: rebuilt from the arguments, the steps replayed -----
+
+    def __getstate__(self) -> dict:
+        seed, log, needs_reset = self._native.log_state()
+        rng = self._np_random.bit_generator.state if self._np_random is not None else None
+        return {"args": self._args, "seed": seed, "log": log, "needs_reset": needs_reset,
+                "seeded": self._seeded, "closed": self._closed, "np_random": rng}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(**state["args"])
+        self._native.restore(state["seed"], state["log"], state["needs_reset"])
+        self._seeded, self._closed = state["seeded"], state["closed"]
+        if state["np_random"] is not None:
+            self._np_random = np.random.Generator(np.random.PCG64())
+            self._np_random.bit_generator.state = state["np_random"]
+
+
+_INFO_KEYS = ("failure", "contact", "behaviour", "distance_cm")
+
 
 class EPuckNavigationVectorEnv(VectorEnv):
-    """N e-pucks in one arena, stepped in one call into Rust (no Python loop). Robot i of
-    a ``reset(seed=s)`` is run seed s + i. A robot whose episode ends starts its next one
-    in the same step (same-step autoreset): ``info["final_obs"]`` holds the observations
-    where those episodes ended, ``info["_final_obs"]`` which robots they are."""
+    """N e-pucks in one arena, stepped in one call into Rust (no Python loop), in
+    parallel on the machine's threads (the results do not depend on how many). Robot i of
+    a ``reset(seed=s)`` is run seed s + i, as in Gymnasium's ``SyncVectorEnv``.
 
-    metadata = {"autoreset_mode": _SAME_STEP}
+    Autoreset: ``autoreset_mode="next_step"`` (the default, Gymnasium's, so
+    ``gymnasium.make_vec(..., vectorization_mode="sync")`` behaves the same): the step
+    after a robot's episode ended resets it (its action is ignored, reward 0).
+    ``"same_step"``: the ended robot starts its next episode in the same step;
+    ``info["final_obs"]`` and ``info["final_info"]`` hold where and how it ended
+    (``info["_final_obs"]`` which robots). The per-step ``info`` keys (``failure``,
+    ``contact``, ``behaviour``, ``distance_cm``) come with their ``_key`` masks, as
+    ``SyncVectorEnv`` gives them. Every action is checked before any robot moves."""
 
     def __init__(
         self,
         num_envs: int = 64,
-        arena: "str | os.PathLike[str]" = "arenas/training.toml",
+        arena: "str | os.PathLike[str] | None" = None,
         observation: str = "raw",
         action: str = "continuous",
         config: "Optional[str | os.PathLike[str]]" = None,
         noise: bool = True,
+        normalize: bool = True,
+        autoreset_mode: Any = "next_step",
+        render_mode: Optional[str] = None,
         **kwargs: Any,
     ) -> None:
+        mode = str(getattr(autoreset_mode, "value", autoreset_mode)).lower().replace("_", "").replace("-", "")
+        if mode not in ("nextstep", "samestep"):
+            raise ValueError(f"autoreset_mode must be 'next_step' or 'same_step', got {autoreset_mode!r}")
+        self._same_step = mode == "samestep"
+        self.metadata = {"autoreset_mode": _SAME_STEP if self._same_step else _NEXT_STEP, "render_modes": []}
+        self._args = dict(
+            num_envs=num_envs, arena=arena, observation=observation, action=action, config=config,
+            noise=noise, normalize=normalize, autoreset_mode="same_step" if self._same_step else "next_step",
+        )
         self.num_envs = int(num_envs)
-        self.single_observation_space, self.single_action_space = _spaces(observation, action)
+        self.single_observation_space, self.single_action_space = _spaces(observation, action, normalize)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.render_mode = render_mode
         self._width = self.single_observation_space.shape[0]
         self._discrete = action == "discrete"
+        self._normalize = normalize
         self._native = _sfsl.NativeVecEnv(
             _arena_path(arena),
             self.num_envs,
@@ -161,28 +282,148 @@ class EPuckNavigationVectorEnv(VectorEnv):
             discrete=self._discrete,
             config=os.fspath(config) if config is not None else None,
             noise=noise,
+            same_step=self._same_step,
+            normalize=normalize,
         )
         self._seeded = False
+        self._started = False
+        self._closed = False
+        self._log_seed: Optional[int] = None
+        self._log: list = []
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        seed = check_seed(seed)
+        if self._closed:
+            raise ClosedEnvironmentError("reset() on a closed environment")
         if seed is None and not self._seeded:
             seed = int(np.random.default_rng().integers(0, 2**62))
         if seed is not None:
+            if seed + self.num_envs - 1 >= 2**64:
+                raise ValueError(_SEED_MESSAGE.format(seed) + f" (robot i is run seed seed + i, for {self.num_envs})")
             self._seeded = True
-        obs = np.frombuffer(self._native.reset(seed), dtype="<f8").reshape(self.num_envs, self._width)
-        return obs.copy(), {}
+            self._log_seed, self._log = seed, []
+        else:
+            self._log.append(None)
+        obs = self._native.reset(seed)
+        self._started = True
+        return obs, {}
+
+    def _rotations(self, actions: Any) -> np.ndarray:
+        """The whole batch's actions in native form, checked before any robot moves."""
+        if actions is None:
+            raise ValueError(f"actions must be an array of {self.num_envs}, got None")
+        try:
+            a = np.asarray(actions)
+        except (TypeError, ValueError):
+            raise ValueError(f"actions must be an array of {self.num_envs}") from None
+        n = self.num_envs
+        if not self._discrete and a.dtype in (np.float32, np.float64) and a.shape in ((n,), (n, 1)):
+            # The common case, in a few array operations.
+            v = a.astype(np.float64).reshape(n)
+            if not np.isfinite(v).all():
+                i = int(np.flatnonzero(~np.isfinite(v))[0])
+                raise ValueError(f"robot {i}: a continuous action must be finite, got {v[i]}")
+            bound = 1.0 if self._normalize else MAX_ROTATION_DEG
+            np.clip(v, -bound, bound, out=v)
+            if self._normalize:
+                v *= MAX_ROTATION_DEG
+            return v
+        if self._discrete:
+            if a.shape not in ((n,), (n, 1)) or not (np.issubdtype(a.dtype, np.integer) or a.dtype == object):
+                raise ValueError(f"discrete actions are {n} integers 0..12, got dtype {a.dtype} shape {a.shape}")
+            a = a.reshape(n)
+            try:
+                k = a.astype(np.int64)
+            except (TypeError, ValueError):
+                raise ValueError(f"discrete actions are {n} integers 0..12") from None
+            bad = np.flatnonzero((k < 0) | (k >= len(CANDIDATES)))
+            if bad.size:
+                raise ValueError(f"robot {bad[0]}: a discrete action is an integer 0..12, got {k[bad[0]]}")
+            return k.astype(np.float64)
+        if a.shape not in ((n,), (n, 1)) or a.dtype == object:
+            raise ValueError(f"continuous actions have shape ({n}, 1) or ({n},), got shape {a.shape}")
+        try:
+            v = a.astype(np.float64).reshape(n)
+        except (TypeError, ValueError):
+            raise ValueError(f"continuous actions must be numbers, got dtype {a.dtype}") from None
+        bad = np.flatnonzero(~np.isfinite(v))
+        if bad.size:
+            raise ValueError(f"robot {bad[0]}: a continuous action must be finite, got {v[bad[0]]}")
+        bound = 1.0 if self._normalize else MAX_ROTATION_DEG
+        v = np.clip(v, -bound, bound)
+        return (v * MAX_ROTATION_DEG if self._normalize else v).astype(np.float64)
 
     def step(self, actions: Any):
-        a = np.ascontiguousarray(np.asarray(actions, dtype="<f8").reshape(self.num_envs))
-        obs, rew, term, trunc, fail, finals = self._native.step(a.tobytes())
-        obs = np.frombuffer(obs, dtype="<f8").reshape(self.num_envs, self._width).copy()
-        terminated = np.frombuffer(term, dtype=np.uint8).astype(bool)
-        truncated = np.frombuffer(trunc, dtype=np.uint8).astype(bool)
-        info: dict = {"failure": np.frombuffer(fail, dtype=np.uint8).astype(bool)}
-        done = terminated | truncated
-        if done.any():
-            final = np.zeros((self.num_envs, self._width))
-            final[done] = np.frombuffer(finals, dtype="<f8").reshape(-1, self._width)
-            info["final_obs"] = final
-            info["_final_obs"] = done
-        return obs, np.frombuffer(rew, dtype="<f8").copy(), terminated, truncated, info
+        if self._closed:
+            raise ClosedEnvironmentError("step() on a closed environment")
+        if not self._started:
+            raise ResetNeeded("call reset() before step()")
+        rot = self._rotations(actions)
+        r = self._native.step(rot)
+        self._log.append(rot)
+        terminated, truncated = r["terminated"], r["truncated"]
+        values = {
+            "failure": r["failure"],
+            "contact": r["contact"],
+            "behaviour": _BEHAVIOURS[r["avoid"]],
+            "distance_cm": r["distance_cm"],
+        }
+        # The robots whose info this step is theirs: all but those that only reset
+        # (next-step) or that ended and started again (same-step: their info is final_info).
+        if self._same_step:
+            done = terminated | truncated
+            mask = ~done
+        else:
+            mask = ~r["reset"]
+        info = _masked(values, mask)
+        if self._same_step and done.any():
+            final = np.full(self.num_envs, None, dtype=object)
+            for row, i in zip(r["final_obs"], np.flatnonzero(done)):
+                final[i] = row
+            info["final_obs"], info["_final_obs"] = final, done.copy()
+            info["final_info"], info["_final_info"] = _masked(values, done), done.copy()
+        return r["obs"], r["rewards"], terminated, truncated, info
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._closed = True
+
+    def __getstate__(self) -> dict:
+        return {"args": self._args, "seed": self._log_seed, "log": list(self._log),
+                "started": self._started, "closed": self._closed}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(**state["args"])
+        if state["seed"] is not None:
+            self._native.reset(state["seed"])
+            for entry in state["log"]:
+                if entry is None:
+                    self._native.reset(None)
+                else:
+                    self._native.step(entry)
+            self._seeded = True
+        self._log_seed, self._log = state["seed"], list(state["log"])
+        self._started, self._closed = state["started"], state["closed"]
+
+
+_BEHAVIOURS = np.array(["seek", "avoid"], dtype=object)
+
+
+def _masked(values: dict, mask: np.ndarray) -> dict:
+    """Info arrays as ``SyncVectorEnv`` builds them: each key's values where ``mask``
+    holds (False, 0.0 or None elsewhere) and its ``_key`` mask."""
+    out: dict = {}
+    if not mask.any():
+        return out
+    if mask.all():
+        for k in _INFO_KEYS:
+            out[k], out["_" + k] = values[k], mask.copy()
+        return out
+    for k in _INFO_KEYS:
+        v = values[k]
+        if v.dtype == object:
+            a = np.full(len(v), None, dtype=object)
+        else:
+            a = np.zeros(len(v), dtype=v.dtype)
+        a[mask] = v[mask]
+        out[k], out["_" + k] = a, mask.copy()
+    return out

@@ -20,8 +20,9 @@ FIXTURE = json.loads((Path(__file__).parent / "fixture.json").read_text())
 @pytest.mark.parametrize("observation", ["raw", "grouped"])
 @pytest.mark.parametrize("action", ["continuous", "discrete"])
 def test_gymnasium_checker_passes(observation, action):
-    env = sfsl.EPuckNavigationEnv(arena=TRAINING, observation=observation, action=action)
-    check_env(env, skip_render_check=True)
+    for normalize in (True, False):
+        env = sfsl.EPuckNavigationEnv(arena=TRAINING, observation=observation, action=action, normalize=normalize)
+        check_env(env, skip_render_check=True)
     assert env.observation_space.shape == ((9,) if observation == "raw" else (4,))
 
 
@@ -31,12 +32,12 @@ def test_registered_and_made_through_gymnasium():
     assert obs.shape == (9,) and info == {}
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert set(info) == {"failure", "contact", "behaviour", "distance_cm"}
-    assert env.spec.max_episode_steps is None  # the env truncates at 300 steps itself
+    assert env.spec.max_episode_steps == 300  # as the env truncates itself
 
 
 def test_same_seed_same_trajectory_as_rust():
     ep = FIXTURE["episode"]
-    env = sfsl.EPuckNavigationEnv(arena=TRAINING)
+    env = sfsl.EPuckNavigationEnv(arena=TRAINING, normalize=False)
     obs, _ = env.reset(seed=ep["seed"])
     assert obs.tolist() == ep["observations"][0]
     for k, a in enumerate(ep["actions"]):
@@ -62,7 +63,7 @@ def test_seeding_is_deterministic_and_episodes_follow():
 
 def test_vector_env_steps_like_single_envs():
     n = 5
-    vec = sfsl.EPuckNavigationVectorEnv(num_envs=n, arena=TRAINING, action="discrete")
+    vec = sfsl.EPuckNavigationVectorEnv(num_envs=n, arena=TRAINING, action="discrete", autoreset_mode="same_step")
     singles = [sfsl.EPuckNavigationEnv(arena=TRAINING, action="discrete") for _ in range(n)]
     obs, _ = vec.reset(seed=20)
     for i, s in enumerate(singles):
@@ -75,7 +76,8 @@ def test_vector_env_steps_like_single_envs():
         for i, s in enumerate(singles):
             o, r, te, tr, inf = s.step(int(actions[i]))
             assert r == rewards[i] and te == terminated[i] and tr == truncated[i]
-            assert inf["failure"] == info["failure"][i]
+            where = info["final_info"] if (te or tr) else info
+            assert where["_failure"][i] and inf["failure"] == where["failure"][i]
             if te or tr:
                 ended += 1
                 assert np.array_equal(info["final_obs"][i], o)
@@ -115,7 +117,7 @@ def test_errors_arrive_as_value_errors_naming_the_file(tmp_path):
         sfsl.run_batch(runs=1, methods=["nope"], arena=TRAINING)
     env = sfsl.EPuckNavigationEnv(arena=TRAINING, action="discrete")
     env.reset(seed=1)
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="integer 0..12"):
         env.step(13)
 
 
@@ -132,6 +134,6 @@ def test_make_vec_gives_the_native_vector_env():
     vec = gymnasium.make_vec("sfsl/EPuckNavigation-v0", num_envs=3, arena=TRAINING)
     assert isinstance(vec, sfsl.EPuckNavigationVectorEnv)
     obs, _ = vec.reset(seed=4)
-    assert obs.shape == (3, 9) and vec.action_space.shape == (3, 1)
+    assert obs.shape == (3, 9) and vec.action_space.shape == (3, 1) and obs.dtype == np.float32
     obs, rewards, terminated, truncated, info = vec.step(vec.action_space.sample())
     assert rewards.shape == (3,) and info["failure"].dtype == bool

@@ -18,7 +18,7 @@ pub(crate) mod sweep;
 
 pub use batch::{
     BatchResult, Demos, Detail, Experiment, Keep, MethodResult, PER_RUN_PAIRS, RunResult, RunSummary, SaveControllers,
-    TRACE_ROWS, initial_agent, run_batch, run_one, run_seed,
+    TRACE_ROWS, initial_agent, run_agent, run_batch, run_one, run_seed,
 };
 #[cfg(feature = "calibrate")]
 pub use calibrate::objective::{Measured, Terms, objective};

@@ -34,7 +34,7 @@ pub use figures::{DrawError, Figure, FigureError, heat_map};
 pub use manifest::{MANIFEST, MAX_MANIFEST_BYTES, MAX_RESULTS_BYTES, verify_dir};
 pub use output::{CONTROLLERS, controller_files, json_bytes, listed_controllers, listing, write_dir, write_json};
 pub use results::{
-    ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace,
+    ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace, means,
 };
 pub use stats::{Significance, Summary, mann_whitney, mean, summarize, welch};
 pub use sweep::{Cell as SweepCell, ParamRecord, SweepFile, table as sweep_table};

@@ -305,6 +305,12 @@ impl Arena {
 }
 
 impl Arena {
+    /// Whether `p` (cm) lies inside or on a solid of the arena file (walls not counted):
+    /// what a picture of the arena fills.
+    pub fn in_solid(&self, p: [f64; 2]) -> bool {
+        self.geometry.clearance_to_shapes(p) <= 0.0
+    }
+
     /// The first point (scanning rows of 1 cm from the lower left) where a robot of
     /// `radius` cm is clear of every solid and wall by a centimetre: where to put a robot
     /// in an arena without routes.
