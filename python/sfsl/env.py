@@ -139,6 +139,9 @@ class EPuckNavigationEnv(gymnasium.Env):
       Rust); ``"ansi"``: as text.
     - ``arena``: a shipped arena's name (``sfsl.arenas.NAMES``; "training" by default) or
       a file.
+    - ``seek_rule=True``: in the seek behaviour (no obstacle detected) the paper's fixed
+      goal-seeking rule steers and the action is ignored, so a learner acts only where
+      the paper's does (the avoidance behaviour).
     """
 
     metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 30}
@@ -152,12 +155,13 @@ class EPuckNavigationEnv(gymnasium.Env):
         config: "Optional[str | os.PathLike[str]]" = None,
         noise: bool = True,
         normalize: bool = True,
+        seek_rule: bool = False,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None, 'ansi' or 'rgb_array', got {render_mode!r}")
         self._args = dict(
             arena=arena, observation=observation, action=action, render_mode=render_mode,
-            config=config, noise=noise, normalize=normalize,
+            config=config, noise=noise, normalize=normalize, seek_rule=seek_rule,
         )
         self.observation_space, self.action_space = _spaces(observation, action, normalize)
         self._discrete = action == "discrete"
@@ -169,6 +173,7 @@ class EPuckNavigationEnv(gymnasium.Env):
             config=os.fspath(config) if config is not None else None,
             noise=noise,
             normalize=normalize,
+            seek_rule=seek_rule,
         )
         self.render_mode = render_mode
         self._seeded = False
@@ -318,16 +323,8 @@ class EPuckNavigationVectorEnv(VectorEnv):
             raise ValueError(f"actions must be an array of {self.num_envs}") from None
         n = self.num_envs
         if not self._discrete and a.dtype in (np.float32, np.float64) and a.shape in ((n,), (n, 1)):
-            # The common case, in a few array operations.
-            v = a.astype(np.float64).reshape(n)
-            if not np.isfinite(v).all():
-                i = int(np.flatnonzero(~np.isfinite(v))[0])
-                raise ValueError(f"robot {i}: a continuous action must be finite, got {v[i]}")
-            bound = 1.0 if self._normalize else MAX_ROTATION_DEG
-            np.clip(v, -bound, bound, out=v)
-            if self._normalize:
-                v *= MAX_ROTATION_DEG
-            return v
+            # The common case: Rust checks each value (finite), clips and scales it.
+            return a.astype(np.float64).reshape(n)
         if self._discrete:
             if a.shape not in ((n,), (n, 1)) or not (np.issubdtype(a.dtype, np.integer) or a.dtype == object):
                 raise ValueError(f"discrete actions are {n} integers 0..12, got dtype {a.dtype} shape {a.shape}")
@@ -336,9 +333,7 @@ class EPuckNavigationVectorEnv(VectorEnv):
                 k = a.astype(np.int64)
             except (TypeError, ValueError):
                 raise ValueError(f"discrete actions are {n} integers 0..12") from None
-            bad = np.flatnonzero((k < 0) | (k >= len(CANDIDATES)))
-            if bad.size:
-                raise ValueError(f"robot {bad[0]}: a discrete action is an integer 0..12, got {k[bad[0]]}")
+            # Rust checks the range, robot by robot, before any moves.
             return k.astype(np.float64)
         if a.shape not in ((n,), (n, 1)) or a.dtype == object:
             raise ValueError(f"continuous actions have shape ({n}, 1) or ({n},), got shape {a.shape}")
@@ -346,12 +341,7 @@ class EPuckNavigationVectorEnv(VectorEnv):
             v = a.astype(np.float64).reshape(n)
         except (TypeError, ValueError):
             raise ValueError(f"continuous actions must be numbers, got dtype {a.dtype}") from None
-        bad = np.flatnonzero(~np.isfinite(v))
-        if bad.size:
-            raise ValueError(f"robot {bad[0]}: a continuous action must be finite, got {v[bad[0]]}")
-        bound = 1.0 if self._normalize else MAX_ROTATION_DEG
-        v = np.clip(v, -bound, bound)
-        return (v * MAX_ROTATION_DEG if self._normalize else v).astype(np.float64)
+        return v
 
     def step(self, actions: Any):
         if self._closed:

@@ -32,10 +32,12 @@ import json
 import os
 from typing import Any, Callable, Optional, Sequence
 
+import gymnasium
+
 from . import _sfsl
 from .env import _arena_path
 
-__all__ = ["NativeAgent", "run", "test"]
+__all__ = ["NativeAgent", "run", "run_sb3", "test"]
 
 
 def NativeAgent(
@@ -97,7 +99,7 @@ def _tests(test_arenas: Optional[Sequence[Any]]) -> list:
     return [_arena_path(a) for a in (test_arenas if test_arenas is not None else ("test-1", "test-2"))]
 
 
-def _form(config: Any, noise: bool, observation: str, action: str, normalize: bool) -> dict:
+def _form(config: Any, noise: bool, observation: str, action: str, normalize: bool, seek_rule: bool) -> dict:
     """The settings and the observation's and action's form, as the engine takes them."""
     return {
         "config": os.fspath(config) if config is not None else None,
@@ -105,6 +107,7 @@ def _form(config: Any, noise: bool, observation: str, action: str, normalize: bo
         "grouped": observation == "grouped",
         "discrete": action == "discrete",
         "normalize": normalize,
+        "seek_rule": seek_rule,
     }
 
 
@@ -119,16 +122,20 @@ def run(
     observation: str = "raw",
     action: str = "continuous",
     normalize: bool = True,
+    seek_rule: bool = False,
 ) -> dict:
     """Table 1's row for the agents ``make_agent(run_seed)`` makes, one per run (see the
-    module's doc). An exception an agent raises stops the run and is raised here."""
+    module's doc), and ``learning_steps``: each run's control steps while learning. With
+    ``seek_rule`` the agent acts only in the avoidance behaviour (the fixed rule seeks the
+    goal), as the paper's learner does. An exception an agent raises stops the run and is
+    raised here."""
     text = _sfsl.protocol_run(
         lambda s: _adapt(make_agent(s)),
         runs,
         seed,
         _arena_path(arena),
         _tests(test_arenas),
-        **_form(config, noise, observation, action, normalize),
+        **_form(config, noise, observation, action, normalize, seek_rule),
     )
     return json.loads(text)
 
@@ -142,6 +149,7 @@ def test(
     observation: str = "raw",
     action: str = "continuous",
     normalize: bool = True,
+    seek_rule: bool = False,
 ) -> dict:
     """The greedy tests alone of ``policy`` (an agent's ``greedy_act``, or an SB3 model's
     deterministic ``predict``) on the test arenas with run seed ``seed``:
@@ -150,6 +158,107 @@ def test(
         _Adapter(policy),
         seed,
         _tests(test_arenas),
-        **_form(config, noise, observation, action, normalize),
+        **_form(config, noise, observation, action, normalize, seek_rule),
     )
     return json.loads(text)
+
+
+class _Recorder(gymnasium.Wrapper):
+    """The protocol around an environment an outside library trains on: episode k is the
+    run seed's episode k (the first reset seeds it, later ones go on), and the episodes'
+    steps, failures and goals are counted until the LDI stopping rule holds."""
+
+    def __init__(self, env: Any, run_seed: int, max_episodes: int, streak: int) -> None:
+        super().__init__(env)
+        self.run_seed, self.max_episodes, self.streak_needed = run_seed, max_episodes, streak
+        self.episodes: list = []
+        self.streak, self.steps, self.done = 0, 0, False
+        self._started = False
+        self._ep = [0, 0]
+
+    def reset(self, *, seed: Any = None, options: Any = None):
+        obs, info = self.env.reset(seed=None if self._started else self.run_seed)
+        self._started = True
+        self._ep = [0, 0]
+        return obs, info
+
+    def step(self, action: Any):
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        if not self.done:
+            self.steps += 1
+            self._ep[0] += 1
+            self._ep[1] += int(info["failure"])
+            if terminated or truncated:
+                self.episodes.append((self._ep[0], self._ep[1], bool(terminated)))
+                self.streak = self.streak + 1 if terminated and self._ep[1] == 0 else 0
+                self.done = self.streak >= self.streak_needed or len(self.episodes) >= self.max_episodes
+        return obs, reward, terminated, truncated, info
+
+    def row(self, early: int) -> dict:
+        return {
+            "ldi": len(self.episodes),
+            "train_failures": sum(f for _, f, _ in self.episodes),
+            "early_failures": sum(f for _, f, _ in self.episodes[:early]),
+        }
+
+
+def run_sb3(
+    make_model: Callable[[Any, int], Any],
+    runs: int = 5,
+    seed: int = 1,
+    arena: "Optional[str | os.PathLike[str]]" = None,
+    test_arenas: Optional[Sequence[Any]] = None,
+    observation: str = "raw",
+    action: str = "continuous",
+    normalize: bool = True,
+    seek_rule: bool = False,
+    max_episodes: int = 500,
+    success_streak: int = 10,
+    early_episodes: int = 10,
+) -> dict:
+    """The protocol for a Stable-Baselines3 model (or any learner that trains on a
+    Gymnasium env with a callback): ``make_model(env, run_seed)`` builds it on the env of
+    the run; it trains with ``model.learn`` until the LDI stopping rule holds (ten
+    failure-free episodes in a row that reach the goal, or ``max_episodes``), on the run
+    seed's episodes; then the greedy tests of its deterministic ``predict``. Returns
+    ``{"runs": [...], "mean": {...}, "learning_steps": [...], "wall_s": [...]}`` with the
+    rows of ``run`` (the same episode draws, recovery and counts)."""
+    import time
+
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class _Stop(BaseCallback):
+        def __init__(self, rec: _Recorder) -> None:
+            super().__init__()
+            self.rec = rec
+
+        def _on_step(self) -> bool:
+            return not self.rec.done
+
+    from .env import EPuckNavigationEnv
+
+    rows, steps, wall = [], [], []
+    for i in range(runs):
+        s = (seed + i) % 2**64
+        t0 = time.perf_counter()
+        env = EPuckNavigationEnv(arena=arena, observation=observation, action=action, normalize=normalize,
+                                 seek_rule=seek_rule)
+        rec = _Recorder(env, s, max_episodes, success_streak)
+        model = make_model(rec, s)
+        model.learn(total_timesteps=max_episodes * 300 + 1, callback=_Stop(rec))
+        t = test(model, seed=s, test_arenas=test_arenas, observation=observation, action=action,
+                 normalize=normalize, seek_rule=seek_rule)
+        wall.append(time.perf_counter() - t0)
+        t.pop("routes")
+        rows.append({"seed": s, **rec.row(early_episodes), **t})
+        steps.append(rec.steps)
+    return {"runs": rows, "mean": _means(rows), "learning_steps": steps, "wall_s": wall}
+
+
+def _means(rows: list) -> dict:
+    keys = ("ldi", "train_failures", "early_failures", "test_failures", "test_reached", "test_distance_cm")
+    out = {}
+    for k in keys:
+        v = [r[k] for r in rows if r.get(k) is not None]
+        out[k] = sum(v) / len(v) if v else None
+    return out

@@ -143,6 +143,8 @@ struct NativeEnv {
     /// (NaN for a reset without a seed).
     log_seed: Option<u64>,
     log: Vec<f64>,
+    /// In the seek behaviour the fixed goal-seeking rule steers (the action is ignored).
+    seek_rule: Option<sfsl::agent::Controller>,
 }
 
 /// `gymnasium.error.ResetNeeded(msg)`.
@@ -233,10 +235,22 @@ fn obs_array<'py>(py: Python<'py>, o: &Observation, grouped: bool, normalize: bo
     }
 }
 
+impl NativeEnv {
+    /// The rotation of a checked action, or the seek rule's in the seek behaviour.
+    fn rotation_of(&self, a: f64) -> PyResult<f64> {
+        match &self.seek_rule {
+            Some(ctl) if self.robot.env.observation().behaviour == Behaviour::Seek => {
+                Ok(ctl.seek(self.robot.env.observation()))
+            }
+            _ => rotation(a, self.discrete),
+        }
+    }
+}
+
 #[pymethods]
 impl NativeEnv {
     #[new]
-    #[pyo3(signature = (arena, grouped=false, discrete=false, config=None, noise=true, normalize=false))]
+    #[pyo3(signature = (arena, grouped=false, discrete=false, config=None, noise=true, normalize=false, seek_rule=false))]
     fn new(
         arena: PathBuf,
         grouped: bool,
@@ -244,6 +258,7 @@ impl NativeEnv {
         config: Option<PathBuf>,
         noise: bool,
         normalize: bool,
+        seek_rule: bool,
     ) -> PyResult<Self> {
         let cfg = load_config(config, noise)?;
         let arena = load_arena(&arena, &cfg)?;
@@ -256,6 +271,7 @@ impl NativeEnv {
             needs_reset: true,
             log_seed: None,
             log: Vec::new(),
+            seek_rule: seek_rule.then(|| sfsl::agent::Controller::new(&cfg)),
         })
     }
 
@@ -295,7 +311,7 @@ impl NativeEnv {
                 v.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG)
             }
         };
-        let t = self.robot.step(rotation(a, self.discrete)?);
+        let t = self.robot.step(self.rotation_of(a)?);
         self.log.push(a);
         if t.done() {
             self.needs_reset = true;
@@ -323,7 +339,8 @@ impl NativeEnv {
                 if a.is_nan() {
                     self.robot.reset(None)?;
                 } else {
-                    self.robot.step(rotation(a, self.discrete)?);
+                    let rot = self.rotation_of(a)?;
+                    self.robot.step(rot);
                 }
             }
             self.log_seed = Some(s);
@@ -503,58 +520,79 @@ impl NativeVecEnv {
         if actions.len() != n {
             return Err(PyValueError::new_err(format!("expected {n} actions, got {}", actions.len())));
         }
+        // Checked (finite; a candidate's index 0..12) and, for the continuous form, clipped
+        // to the Box and scaled from [-1, 1] when normalized.
+        let (discrete, normalize) = (self.discrete, self.normalize);
         let rotations: Vec<f64> = actions
             .iter()
             .enumerate()
-            .map(|(i, &a)| rotation(a, self.discrete).map_err(|e| PyValueError::new_err(format!("robot {i}: {e}"))))
+            .map(|(i, &a)| {
+                let r = rotation(a, discrete).map_err(|e| PyValueError::new_err(format!("robot {i}: {e}")))?;
+                Ok(match (discrete, normalize) {
+                    (true, _) => r,
+                    (false, true) => r.clamp(-1.0, 1.0) * MAX_ROTATION_DEG,
+                    (false, false) => r.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG),
+                })
+            })
             .collect::<PyResult<_>>()?;
         let (grouped, same_step) = (self.grouped, self.same_step);
         let width = if grouped { GROUPS.len() + 1 } else { 9 };
         let robots = &mut self.robots;
         let pending = &mut self.pending;
         let mut outs = vec![Outcome::default(); n];
+        // One robot's step; the robots in parallel from PARALLEL_FROM of them (below, the
+        // second thread's wake-up costs more than it saves).
+        let one = |r: &mut Robot, a: f64, pending: &mut bool, o: &mut Outcome| -> PyResult<()> {
+            let mut obs = Vec::with_capacity(9);
+            if std::mem::take(pending) {
+                // Next-step autoreset: this call starts the robot's next episode.
+                let next = r.reset(None)?;
+                obs_values(&next, grouped, &mut obs);
+                o.obs[..obs.len()].copy_from_slice(&obs);
+                o.distance_cm = r.env.world().distance_cm();
+                o.reset = true;
+                return Ok(());
+            }
+            let t = r.step(a);
+            o.reward = t.reward;
+            o.flags = [
+                u8::from(t.reached),
+                u8::from(t.truncated),
+                u8::from(t.failure),
+                u8::from(t.contact),
+                u8::from(t.obs.behaviour == Behaviour::Avoid),
+            ];
+            o.distance_cm = r.env.world().distance_cm();
+            obs_values(&t.obs, grouped, &mut obs);
+            if t.done() && !same_step {
+                *pending = true;
+            } else if t.done() {
+                o.last[..obs.len()].copy_from_slice(&obs);
+                o.ended = true;
+                obs.clear();
+                let next = r.reset(None)?;
+                obs_values(&next, grouped, &mut obs);
+            }
+            o.obs[..obs.len()].copy_from_slice(&obs);
+            Ok(())
+        };
         let failed: Option<PyErr> = py.allow_threads(|| {
             use rayon::prelude::*;
+            if n < PARALLEL_FROM {
+                return robots
+                    .iter_mut()
+                    .zip(&rotations)
+                    .zip(pending.iter_mut())
+                    .zip(outs.iter_mut())
+                    .find_map(|(((r, &a), p), o)| one(r, a, p, o).err());
+            }
             robots
                 .par_iter_mut()
                 .zip(rotations.par_iter())
                 .zip(pending.par_iter_mut())
                 .zip(outs.par_iter_mut())
                 .with_min_len(32)
-                .map(|(((r, &a), pending), o)| -> PyResult<()> {
-                    let mut obs = Vec::with_capacity(9);
-                    if std::mem::take(pending) {
-                        // Next-step autoreset: this call starts the robot's next episode.
-                        let next = r.reset(None)?;
-                        obs_values(&next, grouped, &mut obs);
-                        o.obs[..obs.len()].copy_from_slice(&obs);
-                        o.distance_cm = r.env.world().distance_cm();
-                        o.reset = true;
-                        return Ok(());
-                    }
-                    let t = r.step(a);
-                    o.reward = t.reward;
-                    o.flags = [
-                        u8::from(t.reached),
-                        u8::from(t.truncated),
-                        u8::from(t.failure),
-                        u8::from(t.contact),
-                        u8::from(t.obs.behaviour == Behaviour::Avoid),
-                    ];
-                    o.distance_cm = r.env.world().distance_cm();
-                    obs_values(&t.obs, grouped, &mut obs);
-                    if t.done() && !same_step {
-                        *pending = true;
-                    } else if t.done() {
-                        o.last[..obs.len()].copy_from_slice(&obs);
-                        o.ended = true;
-                        obs.clear();
-                        let next = r.reset(None)?;
-                        obs_values(&next, grouped, &mut obs);
-                    }
-                    o.obs[..obs.len()].copy_from_slice(&obs);
-                    Ok(())
-                })
+                .map(|(((r, &a), p), o)| one(r, a, p, o))
                 .find_any(|r| r.is_err())
                 .and_then(Result::err)
         });
@@ -601,6 +639,9 @@ impl NativeVecEnv {
         self.robots.len()
     }
 }
+
+/// Robots from which the vector env steps them in parallel.
+const PARALLEL_FROM: usize = 256;
 
 /// One robot's step in the vector env (fixed size: no allocation per robot and step).
 #[derive(Clone, Copy, Default)]
@@ -746,6 +787,9 @@ struct Form {
     grouped: bool,
     discrete: bool,
     normalize: bool,
+    /// In the seek behaviour the fixed goal-seeking rule steers and the agent is not
+    /// asked: it acts only where the paper's learner acts (the avoidance behaviour).
+    seek_rule: Option<sfsl::agent::Controller>,
 }
 
 impl Form {
@@ -794,6 +838,12 @@ impl Agent for PyAgent {
     fn act(&mut self, obs: &Observation, _rng: &mut SimRng) -> f64 {
         if self.failed() {
             return 0.0;
+        }
+        if let Some(ctl) = &self.form.seek_rule
+            && obs.behaviour == Behaviour::Seek
+        {
+            self.last = None;
+            return ctl.seek(obs);
         }
         Python::with_gil(|py| {
             let o = obs_array(py, obs, self.form.grouped, self.form.normalize);
@@ -911,7 +961,7 @@ impl NativeAgent {
 /// `sfsl.protocol`, or a `NativeAgent`): run i has run seed `seed + i`, as the batch's;
 /// returns `{"runs": [...], "mean": {...}}` as the binary's JSON has a method (JSON text).
 #[pyfunction]
-#[pyo3(signature = (make_agent, runs, seed, arena, test_arenas, config=None, noise=true, grouped=false, discrete=false, normalize=true))]
+#[pyo3(signature = (make_agent, runs, seed, arena, test_arenas, config=None, noise=true, grouped=false, discrete=false, normalize=true, seek_rule=false))]
 #[allow(clippy::too_many_arguments)]
 fn protocol_run(
     py: Python<'_>,
@@ -925,6 +975,7 @@ fn protocol_run(
     grouped: bool,
     discrete: bool,
     normalize: bool,
+    seek_rule: bool,
 ) -> PyResult<String> {
     if runs == 0 {
         return Err(PyValueError::new_err("runs must be at least 1"));
@@ -932,8 +983,10 @@ fn protocol_run(
     let src = Sources { train: arena, tests: test_arenas, demos: None, config, no_noise: !noise };
     let inputs = Inputs::load(&src, false).map_err(|e| err(Error::from(e)))?;
     let exp = inputs.experiment(inputs.cfg.clone(), None);
-    let form = Form { grouped, discrete, normalize };
+    let seek_rule = seek_rule.then(|| sfsl::agent::Controller::new(&exp.cfg));
+    let form = Form { grouped, discrete, normalize, seek_rule };
     let mut records = Vec::new();
+    let mut steps = Vec::new();
     for i in 0..runs {
         let s = sfsl::experiment::run_seed(seed, i);
         let made = make_agent.call1((s,))?;
@@ -949,19 +1002,22 @@ fn protocol_run(
         if let Some(e) = error.lock().ok().and_then(|mut e| e.take()) {
             return Err(e);
         }
-        let Some(summary) = summary else { return Err(PyValueError::new_err("the run stopped")) };
+        let Some((summary, learning_steps)) = summary else {
+            return Err(PyValueError::new_err("the run stopped"));
+        };
         records.push(sfsl::report::RunRecord { summary, episodes: None });
+        steps.push(learning_steps);
         py.check_signals()?;
     }
     let mean = sfsl::report::means(&records);
     let runs: Vec<_> = records.iter().map(|r| &r.summary).collect();
-    Ok(serde_json::json!({ "runs": runs, "mean": mean }).to_string())
+    Ok(serde_json::json!({ "runs": runs, "mean": mean, "learning_steps": steps }).to_string())
 }
 
 /// The greedy tests alone of `policy` (its `greedy_act`) on the test arenas, with the
 /// run seed `seed`: a summary (Failure Rate 2, routes reached, distance) as JSON text.
 #[pyfunction]
-#[pyo3(signature = (policy, seed, test_arenas, config=None, noise=true, grouped=false, discrete=false, normalize=true))]
+#[pyo3(signature = (policy, seed, test_arenas, config=None, noise=true, grouped=false, discrete=false, normalize=true, seek_rule=false))]
 #[allow(clippy::too_many_arguments)]
 fn protocol_test(
     policy: &Bound<'_, PyAny>,
@@ -972,11 +1028,12 @@ fn protocol_test(
     grouped: bool,
     discrete: bool,
     normalize: bool,
+    seek_rule: bool,
 ) -> PyResult<String> {
     let cfg = load_config(config, noise)?;
     let tests = test_arenas.iter().map(|p| load_arena(p, &cfg)).collect::<PyResult<Vec<_>>>()?;
     let error = Arc::new(std::sync::Mutex::new(None));
-    let form = Form { grouped, discrete, normalize };
+    let form = Form { grouped, discrete, normalize, seek_rule: seek_rule.then(|| sfsl::agent::Controller::new(&cfg)) };
     let agent = PyAgent { obj: policy.clone().unbind(), form, greedy: true, last: None, error: error.clone() };
     let results = sfsl::experiment::run_tests(&tests, &cfg, &agent, seed);
     if let Some(e) = error.lock().ok().and_then(|mut e| e.take()) {

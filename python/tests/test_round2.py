@@ -351,7 +351,9 @@ def test_the_protocol_gives_the_batchs_numbers_for_the_engines_learner(method):
 
     got = sfsl.protocol.run(lambda s: sfsl.protocol.NativeAgent(method, s), runs=2, seed=1)
     want = sfsl.run_batch(runs=2, seed=1, methods=[method])["methods"][method]
+    steps = got.pop("learning_steps")
     assert got == want
+    assert len(steps) == 2 and all(n >= 10 for n in steps)
 
 
 class _Straight:
@@ -402,3 +404,38 @@ def test_an_agents_error_stops_its_run_and_is_raised():
         sfsl.protocol.run(Broken, runs=1, seed=1, action="discrete")
     with pytest.raises(ValueError, match="integer 0..12"):
         sfsl.protocol.run(lambda s: type("A", (), {"act": lambda self, o: 99})(), runs=1, action="discrete")
+
+
+def test_training_on_the_env_follows_the_protocol_as_run_does():
+    """The recorder run_sb3 trains SB3 through counts the engine's episodes: a fixed agent
+    driven through it gives run's LDI and failures."""
+    import sfsl.protocol
+    from sfsl.protocol import _Recorder
+
+    for seek_rule in (False, True):
+        want = sfsl.protocol.run(_Straight, runs=1, seed=5, action="discrete", seek_rule=seek_rule)["runs"][0]
+        env = _Recorder(sfsl.EPuckNavigationEnv(action="discrete", seek_rule=seek_rule), 5, 500, 10)
+        agent = _Straight(5)
+        obs, _ = env.reset(seed=123)
+        while not env.done:
+            obs, _, te, tr, _ = env.step(agent.act(obs))
+            if te or tr:
+                obs, _ = env.reset()
+        got = env.row(10)
+        assert got == {k: want[k] for k in got}, seek_rule
+
+
+def test_run_sb3_trains_and_tests_a_model_under_the_protocol():
+    sb3()
+    import sfsl.protocol
+    from stable_baselines3 import DQN
+
+    row = sfsl.protocol.run_sb3(
+        lambda env, s: DQN("MlpPolicy", env, learning_starts=100, buffer_size=2_000, seed=s, exploration_fraction=0.5),
+        runs=1,
+        seed=2,
+        action="discrete",
+        max_episodes=3,
+    )
+    r = row["runs"][0]
+    assert r["ldi"] == 3 and r["test_routes"] == 4 and row["learning_steps"][0] >= 3

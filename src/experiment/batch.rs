@@ -283,13 +283,13 @@ fn run_with(
 /// [`run_one`] runs it (the run seed's episode draws, the recovery after a failure, the
 /// LDI stopping rule, the failures counted), then the greedy tests of `agent.greedy()`.
 /// `stop` is asked after every step (an agent that failed says so); a run stopped so
-/// returns None.
+/// returns None. With the summary, the control steps learning took.
 pub fn run_agent(
     exp: &Experiment,
     agent: Box<dyn Agent>,
     seed: u64,
     stop: &dyn Fn() -> bool,
-) -> Result<Option<RunSummary>, InputError> {
+) -> Result<Option<(RunSummary, u64)>, InputError> {
     let mut l = Learning::new(exp.train.clone(), &exp.cfg, agent, seed);
     while l.step().is_some() {
         if stop() {
@@ -300,23 +300,27 @@ pub fn run_agent(
         return Err(e);
     }
     let (ldi, train_failures, early_failures) = (l.ldi(), l.total_failures(), l.early_failures());
+    let steps = l.records().iter().map(|r| u64::from(r.steps)).sum();
     let agent = l.into_agent();
     let tests = run_tests(&exp.tests, &exp.cfg, agent.as_ref(), seed);
     if stop() {
         return Ok(None);
     }
     let t = TestSummary::of(&tests);
-    Ok(Some(RunSummary {
-        seed,
-        ldi: Some(ldi),
-        train_failures: Some(train_failures),
-        early_failures: Some(early_failures),
-        test_failures: t.failures,
-        test_reached: t.reached,
-        test_routes: t.routes,
-        test_distance_cm: t.mean_distance_cm,
-        missed: t.missed,
-    }))
+    Ok(Some((
+        RunSummary {
+            seed,
+            ldi: Some(ldi),
+            train_failures: Some(train_failures),
+            early_failures: Some(early_failures),
+            test_failures: t.failures,
+            test_reached: t.reached,
+            test_routes: t.routes,
+            test_distance_cm: t.mean_distance_cm,
+            missed: t.missed,
+        },
+        steps,
+    )))
 }
 
 /// All runs of one method.
