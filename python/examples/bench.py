@@ -48,7 +48,7 @@ print(n * calls / (time.perf_counter() - t))
 
 def vector(n: int, threads: str) -> float:
     env = dict(os.environ, RAYON_NUM_THREADS=threads)
-    calls = max(200, 400_000 // n)
+    calls = max(200, 1_500_000 // n)  # about a second a measurement
     out = subprocess.run([sys.executable, "-c", VECTOR, str(n), str(calls)], env=env, capture_output=True, text=True)
     return float(out.stdout)
 

@@ -539,98 +539,98 @@ impl NativeVecEnv {
         let width = if grouped { GROUPS.len() + 1 } else { 9 };
         let robots = &mut self.robots;
         let pending = &mut self.pending;
-        let mut outs = vec![Outcome::default(); n];
-        // One robot's step; the robots in parallel from PARALLEL_FROM of them (below, the
-        // second thread's wake-up costs more than it saves).
-        let one = |r: &mut Robot, a: f64, pending: &mut bool, o: &mut Outcome| -> PyResult<()> {
-            let mut obs = Vec::with_capacity(9);
+        // Each robot writes its own slots of the outputs: no serial assembly afterwards.
+        let mut obs = vec![0.0; n * width];
+        let mut last = vec![0.0; n * width];
+        let mut rewards = vec![0.0; n];
+        let mut distance = vec![0.0; n];
+        // terminated, truncated, failure, contact, avoid, reset (next-step), ended (same-step).
+        let mut flags = vec![[false; 7]; n];
+        let one = |r: &mut Robot,
+                   a: f64,
+                   pending: &mut bool,
+                   (obs, last): (&mut [f64], &mut [f64]),
+                   reward: &mut f64,
+                   distance: &mut f64,
+                   flags: &mut [bool; 7]|
+         -> PyResult<()> {
+            let mut v = Vec::with_capacity(9);
             if std::mem::take(pending) {
                 // Next-step autoreset: this call starts the robot's next episode.
                 let next = r.reset(None)?;
-                obs_values(&next, grouped, &mut obs);
-                o.obs[..obs.len()].copy_from_slice(&obs);
-                o.distance_cm = r.env.world().distance_cm();
-                o.reset = true;
+                obs_values(&next, grouped, &mut v);
+                obs.copy_from_slice(&v);
+                *distance = r.env.world().distance_cm();
+                flags[5] = true;
                 return Ok(());
             }
             let t = r.step(a);
-            o.reward = t.reward;
-            o.flags = [
-                u8::from(t.reached),
-                u8::from(t.truncated),
-                u8::from(t.failure),
-                u8::from(t.contact),
-                u8::from(t.obs.behaviour == Behaviour::Avoid),
-            ];
-            o.distance_cm = r.env.world().distance_cm();
-            obs_values(&t.obs, grouped, &mut obs);
+            *reward = t.reward;
+            *flags = [t.reached, t.truncated, t.failure, t.contact, t.obs.behaviour == Behaviour::Avoid, false, false];
+            *distance = r.env.world().distance_cm();
+            obs_values(&t.obs, grouped, &mut v);
             if t.done() && !same_step {
                 *pending = true;
             } else if t.done() {
-                o.last[..obs.len()].copy_from_slice(&obs);
-                o.ended = true;
-                obs.clear();
+                last.copy_from_slice(&v);
+                flags[6] = true;
+                v.clear();
                 let next = r.reset(None)?;
-                obs_values(&next, grouped, &mut obs);
+                obs_values(&next, grouped, &mut v);
             }
-            o.obs[..obs.len()].copy_from_slice(&obs);
+            obs.copy_from_slice(&v);
             Ok(())
         };
         let failed: Option<PyErr> = py.allow_threads(|| {
             use rayon::prelude::*;
             if n < PARALLEL_FROM {
-                return robots
-                    .iter_mut()
-                    .zip(&rotations)
-                    .zip(pending.iter_mut())
-                    .zip(outs.iter_mut())
-                    .find_map(|(((r, &a), p), o)| one(r, a, p, o).err());
+                let mut err = None;
+                for (i, r) in robots.iter_mut().enumerate() {
+                    let (o, l) = (&mut obs[i * width..(i + 1) * width], &mut last[i * width..(i + 1) * width]);
+                    let (rw, d, f) = (&mut rewards[i], &mut distance[i], &mut flags[i]);
+                    if let Err(e) = one(r, rotations[i], &mut pending[i], (o, l), rw, d, f) {
+                        err = Some(e);
+                        break;
+                    }
+                }
+                return err;
             }
-            robots
-                .par_iter_mut()
-                .zip(rotations.par_iter())
-                .zip(pending.par_iter_mut())
-                .zip(outs.par_iter_mut())
-                .with_min_len(32)
-                .map(|(((r, &a), p), o)| one(r, a, p, o))
+            (
+                robots.par_iter_mut(),
+                rotations.par_iter(),
+                pending.par_iter_mut(),
+                obs.par_chunks_mut(width),
+                last.par_chunks_mut(width),
+                rewards.par_iter_mut(),
+                distance.par_iter_mut(),
+                flags.par_iter_mut(),
+            )
+                .into_par_iter()
+                // A few large pieces a thread: fewer tasks, each robot's state in one cache.
+                .with_min_len(n.div_ceil(2 * rayon::current_num_threads()).max(32))
+                .map(|(r, &a, p, o, l, rw, d, f)| one(r, a, p, (o, l), rw, d, f))
                 .find_any(|r| r.is_err())
                 .and_then(Result::err)
         });
         if let Some(e) = failed {
             return Err(e);
         }
-        let mut obs = Vec::with_capacity(n * width);
-        let mut finals = Vec::new();
-        let mut rewards = Vec::with_capacity(n);
-        let mut distance = Vec::with_capacity(n);
-        let mut flags: [Vec<u8>; 5] = Default::default();
-        let mut reset = Vec::with_capacity(n);
-        for o in &outs {
-            obs.extend_from_slice(&o.obs[..width]);
-            if o.ended {
-                finals.extend_from_slice(&o.last[..width]);
-            }
-            reset.push(u8::from(o.reset));
-            rewards.push(o.reward);
-            distance.push(o.distance_cm);
-            for (f, v) in flags.iter_mut().zip(o.flags) {
-                f.push(v);
-            }
-        }
-        let [term, trunc, fail, contact, avoid] = flags;
-        let bools = |v: Vec<u8>| PyArray1::from_vec(py, v.into_iter().map(|b| b != 0).collect::<Vec<bool>>());
+        let flag = |k: usize| PyArray1::from_vec(py, flags.iter().map(|f| f[k]).collect::<Vec<bool>>());
+        let finals: Vec<f64> =
+            (0..n).filter(|&i| flags[i][6]).flat_map(|i| last[i * width..(i + 1) * width].iter().copied()).collect();
         let ended = finals.len() / width;
+        let avoid: Vec<u8> = flags.iter().map(|f| u8::from(f[4])).collect();
         Ok(Stepped {
             obs: obs_matrix(py, obs, n, width, self.normalize)?,
             rewards: PyArray1::from_vec(py, rewards),
-            terminated: bools(term),
-            truncated: bools(trunc),
-            failure: bools(fail),
-            contact: bools(contact),
+            terminated: flag(0),
+            truncated: flag(1),
+            failure: flag(2),
+            contact: flag(3),
             avoid: PyArray1::from_vec(py, avoid),
             distance_cm: PyArray1::from_vec(py, distance),
             final_obs: obs_matrix(py, finals, ended, width, self.normalize)?,
-            reset: bools(reset),
+            reset: flag(5),
         })
     }
 
@@ -642,22 +642,6 @@ impl NativeVecEnv {
 
 /// Robots from which the vector env steps them in parallel.
 const PARALLEL_FROM: usize = 256;
-
-/// One robot's step in the vector env (fixed size: no allocation per robot and step).
-#[derive(Clone, Copy, Default)]
-struct Outcome {
-    reward: f64,
-    /// terminated, truncated, failure, contact, avoid.
-    flags: [u8; 5],
-    distance_cm: f64,
-    obs: [f64; 9],
-    /// Same-step mode: the episode ended here (the robot has started its next).
-    ended: bool,
-    /// The observation where it ended.
-    last: [f64; 9],
-    /// Next-step mode: this call only reset the robot.
-    reset: bool,
-}
 
 /// What the vector env's step returns (a dict of numpy arrays).
 #[derive(IntoPyObject)]
