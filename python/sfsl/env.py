@@ -351,28 +351,9 @@ class EPuckNavigationVectorEnv(VectorEnv):
         rot = self._rotations(actions)
         r = self._native.step(rot)
         self._log.append(rot)
-        terminated, truncated = r["terminated"], r["truncated"]
-        values = {
-            "failure": r["failure"],
-            "contact": r["contact"],
-            "behaviour": _BEHAVIOURS[r["avoid"]],
-            "distance_cm": r["distance_cm"],
-        }
-        # The robots whose info this step is theirs: all but those that only reset
-        # (next-step) or that ended and started again (same-step: their info is final_info).
-        if self._same_step:
-            done = terminated | truncated
-            mask = ~done
-        else:
-            mask = ~r["reset"]
-        info = _masked(values, mask)
-        if self._same_step and done.any():
-            final = np.full(self.num_envs, None, dtype=object)
-            for row, i in zip(r["final_obs"], np.flatnonzero(done)):
-                final[i] = row
-            info["final_obs"], info["_final_obs"] = final, done.copy()
-            info["final_info"], info["_final_info"] = _masked(values, done), done.copy()
-        return r["obs"], r["rewards"], terminated, truncated, info
+        # The info (with its masks, final_obs and final_info) is built in Rust, as
+        # SyncVectorEnv builds it.
+        return r["obs"], r["rewards"], r["terminated"], r["truncated"], r["info"]
 
     def close_extras(self, **kwargs: Any) -> None:
         self._closed = True
@@ -393,27 +374,3 @@ class EPuckNavigationVectorEnv(VectorEnv):
             self._seeded = True
         self._log_seed, self._log = state["seed"], list(state["log"])
         self._started, self._closed = state["started"], state["closed"]
-
-
-_BEHAVIOURS = np.array(["seek", "avoid"], dtype=object)
-
-
-def _masked(values: dict, mask: np.ndarray) -> dict:
-    """Info arrays as ``SyncVectorEnv`` builds them: each key's values where ``mask``
-    holds (False, 0.0 or None elsewhere) and its ``_key`` mask."""
-    out: dict = {}
-    if not mask.any():
-        return out
-    if mask.all():
-        for k in _INFO_KEYS:
-            out[k], out["_" + k] = values[k], mask.copy()
-        return out
-    for k in _INFO_KEYS:
-        v = values[k]
-        if v.dtype == object:
-            a = np.full(len(v), None, dtype=object)
-        else:
-            a = np.zeros(len(v), dtype=v.dtype)
-        a[mask] = v[mask]
-        out[k], out["_" + k] = a, mask.copy()
-    return out

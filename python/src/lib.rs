@@ -606,8 +606,11 @@ impl NativeVecEnv {
                 flags.par_iter_mut(),
             )
                 .into_par_iter()
-                // A few large pieces a thread: fewer tasks, each robot's state in one cache.
-                .with_min_len(n.div_ceil(2 * rayon::current_num_threads()).max(32))
+                // Eight pieces a thread: large enough that a robot's state stays in one
+                // core's cache, small enough to balance robots whose steps cost more (a
+                // recovery, a reset). At 1024 robots on 2 threads: 1.83x one thread's with
+                // eight, 1.61x with two, 1.57x with sixteen (medians of three runs).
+                .with_min_len(n.div_ceil(8 * rayon::current_num_threads()).max(32))
                 .map(|(r, &a, p, o, l, rw, d, f)| one(r, a, p, (o, l), rw, d, f))
                 .find_any(|r| r.is_err())
                 .and_then(Result::err)
@@ -616,21 +619,34 @@ impl NativeVecEnv {
             return Err(e);
         }
         let flag = |k: usize| PyArray1::from_vec(py, flags.iter().map(|f| f[k]).collect::<Vec<bool>>());
-        let finals: Vec<f64> =
-            (0..n).filter(|&i| flags[i][6]).flat_map(|i| last[i * width..(i + 1) * width].iter().copied()).collect();
-        let ended = finals.len() / width;
-        let avoid: Vec<u8> = flags.iter().map(|f| u8::from(f[4])).collect();
+        // Gymnasium's info, as SyncVectorEnv builds it: each robot's step info where this
+        // step is its own (not a next-step reset; in same-step mode not an episode's end,
+        // whose info is final_info).
+        let done: Vec<bool> = flags.iter().map(|f| f[0] || f[1]).collect();
+        let own: Vec<bool> = flags.iter().zip(&done).map(|(f, &d)| if same_step { !d } else { !f[5] }).collect();
+        let info = info_dict(py, &flags, &distance, &own)?;
+        if same_step && done.iter().any(|&d| d) {
+            let mut rows: Vec<Py<PyAny>> = Vec::with_capacity(n);
+            for (i, &d) in done.iter().enumerate() {
+                rows.push(if d {
+                    obs_matrix(py, last[i * width..(i + 1) * width].to_vec(), 1, width, self.normalize)?
+                        .call_method1("reshape", (width,))?
+                        .unbind()
+                } else {
+                    py.None()
+                });
+            }
+            info.set_item("final_obs", PyArray1::from_vec(py, rows))?;
+            info.set_item("_final_obs", PyArray1::from_slice(py, &done))?;
+            info.set_item("final_info", info_dict(py, &flags, &distance, &done)?)?;
+            info.set_item("_final_info", PyArray1::from_slice(py, &done))?;
+        }
         Ok(Stepped {
             obs: obs_matrix(py, obs, n, width, self.normalize)?,
             rewards: PyArray1::from_vec(py, rewards),
             terminated: flag(0),
             truncated: flag(1),
-            failure: flag(2),
-            contact: flag(3),
-            avoid: PyArray1::from_vec(py, avoid),
-            distance_cm: PyArray1::from_vec(py, distance),
-            final_obs: obs_matrix(py, finals, ended, width, self.normalize)?,
-            reset: flag(5),
+            info,
         })
     }
 
@@ -651,15 +667,46 @@ struct Stepped<'py> {
     rewards: Bound<'py, PyArray1<f64>>,
     terminated: Bound<'py, PyArray1<bool>>,
     truncated: Bound<'py, PyArray1<bool>>,
-    failure: Bound<'py, PyArray1<bool>>,
-    contact: Bound<'py, PyArray1<bool>>,
-    /// 1 where the behaviour is avoid, 0 seek.
-    avoid: Bound<'py, PyArray1<u8>>,
-    distance_cm: Bound<'py, PyArray1<f64>>,
-    /// (robots that ended, width): where they ended (same-step mode).
-    final_obs: Bound<'py, PyAny>,
-    /// The robots this call only reset (next-step mode).
-    reset: Bound<'py, PyArray1<bool>>,
+    /// Gymnasium's vector info (keys with `_key` masks; `final_obs` and `final_info` in
+    /// same-step mode).
+    info: Bound<'py, PyDict>,
+}
+
+/// The step info of the robots where `mask` holds, as Gymnasium's `_add_info` makes it:
+/// each key's array (False, 0.0 or None elsewhere) and its `_key` mask; empty when no
+/// robot has info. `flags` are each robot's (terminated, truncated, failure, contact,
+/// avoid, ...).
+fn info_dict<'py>(
+    py: Python<'py>,
+    flags: &[[bool; 7]],
+    distance: &[f64],
+    mask: &[bool],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    if !mask.iter().any(|&m| m) {
+        return Ok(d);
+    }
+    let (seek, avoid) = (pyo3::intern!(py, "seek"), pyo3::intern!(py, "avoid"));
+    let pick = |k: usize| flags.iter().zip(mask).map(|(f, &m)| m && f[k]).collect::<Vec<bool>>();
+    let behaviour: Vec<Py<PyAny>> = flags
+        .iter()
+        .zip(mask)
+        .map(|(f, &m)| match (m, f[4]) {
+            (false, _) => py.None(),
+            (true, true) => avoid.clone().into_any().unbind(),
+            (true, false) => seek.clone().into_any().unbind(),
+        })
+        .collect();
+    let dist: Vec<f64> = distance.iter().zip(mask).map(|(&x, &m)| if m { x } else { 0.0 }).collect();
+    d.set_item("failure", PyArray1::from_vec(py, pick(2)))?;
+    d.set_item("_failure", PyArray1::from_slice(py, mask))?;
+    d.set_item("contact", PyArray1::from_vec(py, pick(3)))?;
+    d.set_item("_contact", PyArray1::from_slice(py, mask))?;
+    d.set_item("behaviour", PyArray1::from_vec(py, behaviour))?;
+    d.set_item("_behaviour", PyArray1::from_slice(py, mask))?;
+    d.set_item("distance_cm", PyArray1::from_vec(py, dist))?;
+    d.set_item("_distance_cm", PyArray1::from_slice(py, mask))?;
+    Ok(d)
 }
 
 /// Observations, robot-major, as an (rows, width) array: float32 scaled, or float64 raw.
