@@ -1,0 +1,289 @@
+//! `NativeVecEnv`: N robots stepped in one call, in parallel, with Gymnasium's vector info
+//! built in Rust.
+
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+
+use sfsl::control::behaviour::Behaviour;
+use sfsl::sim::ir::{GROUPS, IR_MAX};
+use sfsl::task::MAX_ROTATION_DEG;
+
+use crate::*;
+
+/// N robots in one arena, stepped in one call (`sfsl.EPuckNavigationVectorEnv`). Robot i
+/// of a reset with seed s is run seed s + i. A robot whose episode ends starts its next
+/// one in the same call (its final observation and info are kept aside).
+#[pyclass(module = "sfsl._sfsl")]
+pub(crate) struct NativeVecEnv {
+    robots: Vec<Robot>,
+    grouped: bool,
+    discrete: bool,
+    /// Same-step autoreset (an ended robot starts its next episode in the same call);
+    /// else next-step (Gymnasium's default: the call after the end resets it).
+    same_step: bool,
+    /// Next-step mode: the robots whose episode ended in the last call.
+    pending: Vec<bool>,
+    /// Observations scaled to [0, 1] and [-1, 1] in float32.
+    normalize: bool,
+}
+
+#[pymethods]
+impl NativeVecEnv {
+    #[new]
+    #[pyo3(signature = (arena, num_envs, grouped=false, discrete=false, config=None, noise=true, same_step=false, normalize=false))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        arena: PathBuf,
+        num_envs: usize,
+        grouped: bool,
+        discrete: bool,
+        config: Option<PathBuf>,
+        noise: bool,
+        same_step: bool,
+        normalize: bool,
+    ) -> PyResult<Self> {
+        if num_envs == 0 || num_envs > 1_000_000 {
+            return Err(PyValueError::new_err(format!("num_envs must be 1..1000000, got {num_envs}")));
+        }
+        let cfg = load_config(config, noise)?;
+        let arena = load_arena(&arena, &cfg)?;
+        let robots = (0..num_envs).map(|_| Robot::new(arena.clone(), &cfg)).collect::<PyResult<Vec<_>>>()?;
+        Ok(NativeVecEnv { robots, grouped, discrete, same_step, pending: vec![false; num_envs], normalize })
+    }
+
+    /// Resets every robot; returns the observations as bytes of f64, robot-major.
+    #[pyo3(signature = (seed=None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyAny>> {
+        let mut v = Vec::with_capacity(self.robots.len() * 9);
+        self.pending.fill(false);
+        for (i, r) in self.robots.iter_mut().enumerate() {
+            let o = r.reset(seed.map(|s| s.wrapping_add(i as u64)))?;
+            obs_values(&o, self.grouped, &mut v);
+        }
+        let width = if self.grouped { GROUPS.len() + 1 } else { 9 };
+        obs_matrix(py, v, self.robots.len(), width, self.normalize)
+    }
+
+    /// Steps every robot with `actions` (the rotations in degrees, or the candidates'
+    /// indices, one per robot), the robots in
+    /// parallel on the machine's threads (each robot is its own run: the results do not
+    /// depend on the number of threads). Every action is checked before any robot moves.
+    /// Returns a [`Stepped`] of bytes; robots that ended have started their next episode
+    /// (their final observations, robot by robot, follow).
+    fn step<'py>(&mut self, py: Python<'py>, actions: PyReadonlyArray1<'py, f64>) -> PyResult<Stepped<'py>> {
+        let n = self.robots.len();
+        let actions = actions.as_slice()?;
+        if actions.len() != n {
+            return Err(PyValueError::new_err(format!("expected {n} actions, got {}", actions.len())));
+        }
+        // Checked (finite; a candidate's index 0..12) and, for the continuous form, clipped
+        // to the Box and scaled from [-1, 1] when normalized.
+        let (discrete, normalize) = (self.discrete, self.normalize);
+        let rotations: Vec<f64> = actions
+            .iter()
+            .enumerate()
+            .map(|(i, &a)| {
+                let r = rotation(a, discrete).map_err(|e| PyValueError::new_err(format!("robot {i}: {e}")))?;
+                Ok(match (discrete, normalize) {
+                    (true, _) => r,
+                    (false, true) => r.clamp(-1.0, 1.0) * MAX_ROTATION_DEG,
+                    (false, false) => r.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG),
+                })
+            })
+            .collect::<PyResult<_>>()?;
+        let (grouped, same_step) = (self.grouped, self.same_step);
+        let width = if grouped { GROUPS.len() + 1 } else { 9 };
+        let robots = &mut self.robots;
+        let pending = &mut self.pending;
+        // Each robot writes its own slots of the outputs: no serial assembly afterwards.
+        let mut obs = vec![0.0; n * width];
+        let mut last = vec![0.0; n * width];
+        let mut rewards = vec![0.0; n];
+        let mut distance = vec![0.0; n];
+        // terminated, truncated, failure, contact, avoid, reset (next-step), ended (same-step).
+        let mut flags = vec![[false; 7]; n];
+        let one = |r: &mut Robot,
+                   a: f64,
+                   pending: &mut bool,
+                   (obs, last): (&mut [f64], &mut [f64]),
+                   reward: &mut f64,
+                   distance: &mut f64,
+                   flags: &mut [bool; 7]|
+         -> PyResult<()> {
+            let mut v = Vec::with_capacity(9);
+            if std::mem::take(pending) {
+                // Next-step autoreset: this call starts the robot's next episode.
+                let next = r.reset(None)?;
+                obs_values(&next, grouped, &mut v);
+                obs.copy_from_slice(&v);
+                *distance = r.env.world().distance_cm();
+                flags[5] = true;
+                return Ok(());
+            }
+            let t = r.step(a);
+            *reward = t.reward;
+            *flags = [t.reached, t.truncated, t.failure, t.contact, t.obs.behaviour == Behaviour::Avoid, false, false];
+            *distance = r.env.world().distance_cm();
+            obs_values(&t.obs, grouped, &mut v);
+            if t.done() && !same_step {
+                *pending = true;
+            } else if t.done() {
+                last.copy_from_slice(&v);
+                flags[6] = true;
+                v.clear();
+                let next = r.reset(None)?;
+                obs_values(&next, grouped, &mut v);
+            }
+            obs.copy_from_slice(&v);
+            Ok(())
+        };
+        let failed: Option<PyErr> = py.allow_threads(|| {
+            use rayon::prelude::*;
+            if n < PARALLEL_FROM {
+                let mut err = None;
+                for (i, r) in robots.iter_mut().enumerate() {
+                    let (o, l) = (&mut obs[i * width..(i + 1) * width], &mut last[i * width..(i + 1) * width]);
+                    let (rw, d, f) = (&mut rewards[i], &mut distance[i], &mut flags[i]);
+                    if let Err(e) = one(r, rotations[i], &mut pending[i], (o, l), rw, d, f) {
+                        err = Some(e);
+                        break;
+                    }
+                }
+                return err;
+            }
+            (
+                robots.par_iter_mut(),
+                rotations.par_iter(),
+                pending.par_iter_mut(),
+                obs.par_chunks_mut(width),
+                last.par_chunks_mut(width),
+                rewards.par_iter_mut(),
+                distance.par_iter_mut(),
+                flags.par_iter_mut(),
+            )
+                .into_par_iter()
+                // Eight pieces a thread: large enough that a robot's state stays in one
+                // core's cache, small enough to balance robots whose steps cost more (a
+                // recovery, a reset). At 1024 robots on 2 threads: 1.83x one thread's with
+                // eight, 1.61x with two, 1.57x with sixteen (medians of three runs).
+                .with_min_len(n.div_ceil(8 * rayon::current_num_threads()).max(32))
+                .map(|(r, &a, p, o, l, rw, d, f)| one(r, a, p, (o, l), rw, d, f))
+                .find_any(|r| r.is_err())
+                .and_then(Result::err)
+        });
+        if let Some(e) = failed {
+            return Err(e);
+        }
+        let flag = |k: usize| PyArray1::from_vec(py, flags.iter().map(|f| f[k]).collect::<Vec<bool>>());
+        // Gymnasium's info, as SyncVectorEnv builds it: each robot's step info where this
+        // step is its own (not a next-step reset; in same-step mode not an episode's end,
+        // whose info is final_info).
+        let done: Vec<bool> = flags.iter().map(|f| f[0] || f[1]).collect();
+        let own: Vec<bool> = flags.iter().zip(&done).map(|(f, &d)| if same_step { !d } else { !f[5] }).collect();
+        let info = info_dict(py, &flags, &distance, &own)?;
+        if same_step && done.iter().any(|&d| d) {
+            let mut rows: Vec<Py<PyAny>> = Vec::with_capacity(n);
+            for (i, &d) in done.iter().enumerate() {
+                rows.push(if d {
+                    obs_matrix(py, last[i * width..(i + 1) * width].to_vec(), 1, width, self.normalize)?
+                        .call_method1("reshape", (width,))?
+                        .unbind()
+                } else {
+                    py.None()
+                });
+            }
+            info.set_item("final_obs", PyArray1::from_vec(py, rows))?;
+            info.set_item("_final_obs", PyArray1::from_slice(py, &done))?;
+            info.set_item("final_info", info_dict(py, &flags, &distance, &done)?)?;
+            info.set_item("_final_info", PyArray1::from_slice(py, &done))?;
+        }
+        Ok(Stepped {
+            obs: obs_matrix(py, obs, n, width, self.normalize)?,
+            rewards: PyArray1::from_vec(py, rewards),
+            terminated: flag(0),
+            truncated: flag(1),
+            info,
+        })
+    }
+
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.robots.len()
+    }
+}
+
+/// Robots from which the vector env steps them in parallel.
+const PARALLEL_FROM: usize = 256;
+
+/// What the vector env's step returns (a dict of numpy arrays).
+#[derive(IntoPyObject)]
+struct Stepped<'py> {
+    /// (n, width), in the space's dtype.
+    obs: Bound<'py, PyAny>,
+    rewards: Bound<'py, PyArray1<f64>>,
+    terminated: Bound<'py, PyArray1<bool>>,
+    truncated: Bound<'py, PyArray1<bool>>,
+    /// Gymnasium's vector info (keys with `_key` masks; `final_obs` and `final_info` in
+    /// same-step mode).
+    info: Bound<'py, PyDict>,
+}
+
+/// The step info of the robots where `mask` holds, as Gymnasium's `_add_info` makes it:
+/// each key's array (False, 0.0 or None elsewhere) and its `_key` mask; empty when no
+/// robot has info. `flags` are each robot's (terminated, truncated, failure, contact,
+/// avoid, ...).
+fn info_dict<'py>(
+    py: Python<'py>,
+    flags: &[[bool; 7]],
+    distance: &[f64],
+    mask: &[bool],
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    if !mask.iter().any(|&m| m) {
+        return Ok(d);
+    }
+    let (seek, avoid) = (pyo3::intern!(py, "seek"), pyo3::intern!(py, "avoid"));
+    let pick = |k: usize| flags.iter().zip(mask).map(|(f, &m)| m && f[k]).collect::<Vec<bool>>();
+    let behaviour: Vec<Py<PyAny>> = flags
+        .iter()
+        .zip(mask)
+        .map(|(f, &m)| match (m, f[4]) {
+            (false, _) => py.None(),
+            (true, true) => avoid.clone().into_any().unbind(),
+            (true, false) => seek.clone().into_any().unbind(),
+        })
+        .collect();
+    let dist: Vec<f64> = distance.iter().zip(mask).map(|(&x, &m)| if m { x } else { 0.0 }).collect();
+    d.set_item("failure", PyArray1::from_vec(py, pick(2)))?;
+    d.set_item("_failure", PyArray1::from_slice(py, mask))?;
+    d.set_item("contact", PyArray1::from_vec(py, pick(3)))?;
+    d.set_item("_contact", PyArray1::from_slice(py, mask))?;
+    d.set_item("behaviour", PyArray1::from_vec(py, behaviour))?;
+    d.set_item("_behaviour", PyArray1::from_slice(py, mask))?;
+    d.set_item("distance_cm", PyArray1::from_vec(py, dist))?;
+    d.set_item("_distance_cm", PyArray1::from_slice(py, mask))?;
+    Ok(d)
+}
+
+/// Observations, robot-major, as an (rows, width) array: float32 scaled, or float64 raw.
+fn obs_matrix<'py>(
+    py: Python<'py>,
+    v: Vec<f64>,
+    rows: usize,
+    width: usize,
+    normalize: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    if normalize {
+        let scaled: Vec<f32> = v
+            .iter()
+            .enumerate()
+            .map(|(i, x)| (if i % width == width - 1 { x / 180.0 } else { x / IR_MAX }) as f32)
+            .collect();
+        Ok(PyArray1::from_vec(py, scaled).reshape([rows, width])?.into_any())
+    } else {
+        Ok(PyArray1::from_vec(py, v).reshape([rows, width])?.into_any())
+    }
+}
