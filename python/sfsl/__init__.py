@@ -95,7 +95,8 @@ gymnasium.register(
     max_episode_steps=MAX_EPISODE_STEPS,
     # The env checks what these wrappers check, in Rust and at every step: actions (a
     # ValueError), the order of reset and step (ResetNeeded), and its spaces are tested
-    # with Gymnasium's and SB3's checkers. Without them a step through make() costs half.
+    # with Gymnasium's and SB3's checkers. Without them a step through make() is about
+    # 1.2x as fast (docs/python.md).
     order_enforce=False,
     disable_env_checker=True,
 )

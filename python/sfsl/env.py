@@ -164,12 +164,10 @@ class EPuckNavigationEnv(gymnasium.Env):
             config=config, noise=noise, normalize=normalize, seek_rule=seek_rule,
         )
         self.observation_space, self.action_space = _spaces(observation, action, normalize)
-        self._discrete = action == "discrete"
-        self._normalize = normalize
         self._native = _sfsl.NativeEnv(
             _arena_path(arena),
             grouped=observation == "grouped",
-            discrete=self._discrete,
+            discrete=action == "discrete",
             config=os.fspath(config) if config is not None else None,
             noise=noise,
             normalize=normalize,
@@ -279,7 +277,6 @@ class EPuckNavigationVectorEnv(VectorEnv):
         self.render_mode = render_mode
         self._width = self.single_observation_space.shape[0]
         self._discrete = action == "discrete"
-        self._normalize = normalize
         self._native = _sfsl.NativeVecEnv(
             _arena_path(arena),
             self.num_envs,
@@ -326,15 +323,10 @@ class EPuckNavigationVectorEnv(VectorEnv):
             # The common case: Rust checks each value (finite), clips and scales it.
             return a.astype(np.float64).reshape(n)
         if self._discrete:
-            if a.shape not in ((n,), (n, 1)) or not (np.issubdtype(a.dtype, np.integer) or a.dtype == object):
+            if a.shape not in ((n,), (n, 1)) or not np.issubdtype(a.dtype, np.integer):
                 raise ValueError(f"discrete actions are {n} integers 0..12, got dtype {a.dtype} shape {a.shape}")
-            a = a.reshape(n)
-            try:
-                k = a.astype(np.int64)
-            except (TypeError, ValueError):
-                raise ValueError(f"discrete actions are {n} integers 0..12") from None
             # Rust checks the range, robot by robot, before any moves.
-            return k.astype(np.float64)
+            return a.astype(np.float64).reshape(n)
         if a.shape not in ((n,), (n, 1)) or a.dtype == object:
             raise ValueError(f"continuous actions have shape ({n}, 1) or ({n},), got shape {a.shape}")
         try:

@@ -10,7 +10,6 @@ use std::path::PathBuf;
 use sfsl::control::behaviour::Behaviour;
 use sfsl::draw::{RasterCache, Scene};
 use sfsl::learn::fsl::CANDIDATES;
-use sfsl::sim::ir::IR_MAX;
 use sfsl::task::{MAX_ROTATION_DEG, Observation};
 
 use crate::*;
@@ -112,16 +111,10 @@ fn finite_action(v: f64) -> PyResult<f64> {
 
 /// The observation as an array of the space's dtype: float32 scaled, or float64 raw.
 pub(crate) fn obs_array<'py>(py: Python<'py>, o: &Observation, grouped: bool, normalize: bool) -> Bound<'py, PyAny> {
-    let mut v = Vec::with_capacity(9);
-    obs_values(o, grouped, &mut v);
-    if normalize {
-        let last = v.len() - 1;
-        let scaled: Vec<f32> =
-            v.iter().enumerate().map(|(i, x)| (if i == last { x / 180.0 } else { x / IR_MAX }) as f32).collect();
-        PyArray1::from_slice(py, &scaled).into_any()
-    } else {
-        PyArray1::from_slice(py, &v).into_any()
-    }
+    let mut row = [0.0; 9];
+    let row = &mut row[..obs_width(grouped)];
+    obs_into(o, grouped, row);
+    obs_row(py, row, normalize)
 }
 
 impl NativeEnv {

@@ -9,6 +9,7 @@
 //! checks the action, scales the observation and builds the info in one call, and the
 //! vector env steps its robots in parallel (rayon) with the GIL released.
 
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyIOError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -52,15 +53,44 @@ fn load_config(config: Option<PathBuf>, noise: bool) -> PyResult<Config> {
     setup::load_config(config.as_deref(), !noise).map_err(input_err)
 }
 
-/// The observation as the Python side sees it: the eight raw IR values and theta, or
-/// the paper's three groups and theta.
-fn obs_values(o: &Observation, grouped: bool, out: &mut Vec<f64>) {
+/// Values in an observation row: the eight raw IR values and theta, or the paper's three
+/// groups and theta.
+fn obs_width(grouped: bool) -> usize {
+    if grouped { GROUPS.len() + 1 } else { 9 }
+}
+
+/// The observation as the Python side sees it, written into `out` (its row,
+/// [`obs_width`] long).
+fn obs_into(o: &Observation, grouped: bool, out: &mut [f64]) {
+    let n = out.len() - 1;
     if grouped {
-        out.extend_from_slice(&o.groups.values());
-        out.push(o.theta_deg);
+        out[..n].copy_from_slice(&o.groups.values());
     } else {
-        out.extend_from_slice(&o.raw);
-        out.push(o.theta_deg);
+        out[..n].copy_from_slice(&o.raw);
+    }
+    out[n] = o.theta_deg;
+}
+
+/// A row scaled to the normalized space: the IR values over their maximum, theta over
+/// 180°, in float32.
+fn scaled(row: &[f64]) -> impl Iterator<Item = f32> + '_ {
+    let last = row.len() - 1;
+    row.iter().enumerate().map(move |(i, x)| (if i == last { x / 180.0 } else { x / IR_MAX }) as f32)
+}
+
+/// One observation row as an array of the space's dtype: float32 scaled, or float64 raw.
+fn obs_row<'py>(py: Python<'py>, row: &[f64], normalize: bool) -> Bound<'py, PyAny> {
+    if normalize { PyArray1::from_iter(py, scaled(row)).into_any() } else { PyArray1::from_slice(py, row).into_any() }
+}
+
+/// Observation rows, robot-major, as a (rows, width) array of the space's dtype.
+fn obs_rows<'py>(py: Python<'py>, v: Vec<f64>, width: usize, normalize: bool) -> PyResult<Bound<'py, PyAny>> {
+    let rows = v.len() / width;
+    if normalize {
+        let s: Vec<f32> = v.chunks_exact(width).flat_map(scaled).collect();
+        Ok(PyArray1::from_vec(py, s).reshape([rows, width])?.into_any())
+    } else {
+        Ok(PyArray1::from_vec(py, v).reshape([rows, width])?.into_any())
     }
 }
 

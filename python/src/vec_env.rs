@@ -1,14 +1,13 @@
 //! `NativeVecEnv`: N robots stepped in one call, in parallel, with Gymnasium's vector info
 //! built in Rust.
 
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
+use numpy::{PyArray1, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
 
 use sfsl::control::behaviour::Behaviour;
-use sfsl::sim::ir::{GROUPS, IR_MAX};
 use sfsl::task::MAX_ROTATION_DEG;
 
 use crate::*;
@@ -54,25 +53,24 @@ impl NativeVecEnv {
         Ok(NativeVecEnv { robots, grouped, discrete, same_step, pending: vec![false; num_envs], normalize })
     }
 
-    /// Resets every robot; returns the observations as bytes of f64, robot-major.
+    /// Resets every robot; returns the observations, an (n, width) array.
     #[pyo3(signature = (seed=None))]
     fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyAny>> {
-        let mut v = Vec::with_capacity(self.robots.len() * 9);
+        let width = obs_width(self.grouped);
+        let mut v = vec![0.0; self.robots.len() * width];
         self.pending.fill(false);
-        for (i, r) in self.robots.iter_mut().enumerate() {
+        for (i, (r, row)) in self.robots.iter_mut().zip(v.chunks_exact_mut(width)).enumerate() {
             let o = r.reset(seed.map(|s| s.wrapping_add(i as u64)))?;
-            obs_values(&o, self.grouped, &mut v);
+            obs_into(&o, self.grouped, row);
         }
-        let width = if self.grouped { GROUPS.len() + 1 } else { 9 };
-        obs_matrix(py, v, self.robots.len(), width, self.normalize)
+        obs_rows(py, v, width, self.normalize)
     }
 
     /// Steps every robot with `actions` (the rotations in degrees, or the candidates'
     /// indices, one per robot), the robots in
     /// parallel on the machine's threads (each robot is its own run: the results do not
     /// depend on the number of threads). Every action is checked before any robot moves.
-    /// Returns a [`Stepped`] of bytes; robots that ended have started their next episode
-    /// (their final observations, robot by robot, follow).
+    /// Returns a [`Stepped`]: numpy arrays and Gymnasium's info.
     fn step<'py>(&mut self, py: Python<'py>, actions: PyReadonlyArray1<'py, f64>) -> PyResult<Stepped<'py>> {
         let n = self.robots.len();
         let actions = actions.as_slice()?;
@@ -95,7 +93,7 @@ impl NativeVecEnv {
             })
             .collect::<PyResult<_>>()?;
         let (grouped, same_step) = (self.grouped, self.same_step);
-        let width = if grouped { GROUPS.len() + 1 } else { 9 };
+        let width = obs_width(grouped);
         let robots = &mut self.robots;
         let pending = &mut self.pending;
         // Each robot writes its own slots of the outputs: no serial assembly afterwards.
@@ -113,12 +111,10 @@ impl NativeVecEnv {
                    distance: &mut f64,
                    flags: &mut [bool; 7]|
          -> PyResult<()> {
-            let mut v = Vec::with_capacity(9);
             if std::mem::take(pending) {
                 // Next-step autoreset: this call starts the robot's next episode.
                 let next = r.reset(None)?;
-                obs_values(&next, grouped, &mut v);
-                obs.copy_from_slice(&v);
+                obs_into(&next, grouped, obs);
                 *distance = r.env.world().distance_cm();
                 flags[5] = true;
                 return Ok(());
@@ -127,17 +123,17 @@ impl NativeVecEnv {
             *reward = t.reward;
             *flags = [t.reached, t.truncated, t.failure, t.contact, t.obs.behaviour == Behaviour::Avoid, false, false];
             *distance = r.env.world().distance_cm();
-            obs_values(&t.obs, grouped, &mut v);
             if t.done() && !same_step {
                 *pending = true;
+                obs_into(&t.obs, grouped, obs);
             } else if t.done() {
-                last.copy_from_slice(&v);
+                obs_into(&t.obs, grouped, last);
                 flags[6] = true;
-                v.clear();
                 let next = r.reset(None)?;
-                obs_values(&next, grouped, &mut v);
+                obs_into(&next, grouped, obs);
+            } else {
+                obs_into(&t.obs, grouped, obs);
             }
-            obs.copy_from_slice(&v);
             Ok(())
         };
         let failed: Option<PyErr> = py.allow_threads(|| {
@@ -188,9 +184,7 @@ impl NativeVecEnv {
             let mut rows: Vec<Py<PyAny>> = Vec::with_capacity(n);
             for (i, &d) in done.iter().enumerate() {
                 rows.push(if d {
-                    obs_matrix(py, last[i * width..(i + 1) * width].to_vec(), 1, width, self.normalize)?
-                        .call_method1("reshape", (width,))?
-                        .unbind()
+                    obs_row(py, &last[i * width..(i + 1) * width], self.normalize).unbind()
                 } else {
                     py.None()
                 });
@@ -201,7 +195,7 @@ impl NativeVecEnv {
             info.set_item("_final_info", PyArray1::from_slice(py, &done))?;
         }
         Ok(Stepped {
-            obs: obs_matrix(py, obs, n, width, self.normalize)?,
+            obs: obs_rows(py, obs, width, self.normalize)?,
             rewards: PyArray1::from_vec(py, rewards),
             terminated: flag(0),
             truncated: flag(1),
@@ -266,24 +260,4 @@ fn info_dict<'py>(
     d.set_item("distance_cm", PyArray1::from_vec(py, dist))?;
     d.set_item("_distance_cm", PyArray1::from_slice(py, mask))?;
     Ok(d)
-}
-
-/// Observations, robot-major, as an (rows, width) array: float32 scaled, or float64 raw.
-fn obs_matrix<'py>(
-    py: Python<'py>,
-    v: Vec<f64>,
-    rows: usize,
-    width: usize,
-    normalize: bool,
-) -> PyResult<Bound<'py, PyAny>> {
-    if normalize {
-        let scaled: Vec<f32> = v
-            .iter()
-            .enumerate()
-            .map(|(i, x)| (if i % width == width - 1 { x / 180.0 } else { x / IR_MAX }) as f32)
-            .collect();
-        Ok(PyArray1::from_vec(py, scaled).reshape([rows, width])?.into_any())
-    } else {
-        Ok(PyArray1::from_vec(py, v).reshape([rows, width])?.into_any())
-    }
 }

@@ -275,6 +275,8 @@ def test_the_vector_env_checks_the_whole_batch_before_any_robot_moves():
         dvec.step(np.array([0, 13, 1]))
     with pytest.raises(ValueError):
         dvec.step(np.array([0.5, 1.0, 2.0]))
+    with pytest.raises(ValueError):
+        dvec.step(np.array([0.5, 1, 2], dtype=object))  # no silent truncation to 0
 
 
 def test_a_step_needs_an_episode():
