@@ -221,8 +221,9 @@ fn every_screen_keeps_its_essentials_at_80_by_24() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("small.csv");
     let Some(s) = Session::sized("small", &["teleop", "--out", out.to_str().unwrap()], 80, 24) else { return };
-    let t = s.wait_for("teleop at 80x24", |t| t.contains("0 rows"));
-    assert!(t.contains("small.csv") && t.contains("q quit") && t.contains("? keys"), "{t}");
+    // Waited for whole: a capture can catch a frame half written to the terminal.
+    let t = s.wait_for("teleop at 80x24", |t| t.contains("0 rows") && t.contains("q quit"));
+    assert!(t.contains("small.csv") && t.contains("? keys"), "{t}");
     s.keys(&["Up", "Up"]);
     s.wait_for("two rows", |t| t.contains("2 rows"));
     s.keys(&["l"]);
@@ -297,10 +298,10 @@ fn two_minutes_of_teaching_then_learning_from_the_recording() {
     // The screens said where the demonstrations come from, and what they cannot do.
     let pairs = format!("{} pairs from", sup.pairs.len());
     assert!(init.contains(&pairs), "{init}");
+    // The warning of the rules without a pair says how many, or is absent with none.
     let without = 24 - covered;
-    if without > 0 {
-        let said = format!("{without} rule{} without a pair", if without == 1 { "" } else { "s" });
-        assert!(init.contains(&said), "{init}");
-    }
-    assert!(learning.contains("demos taught.csv") || learning.contains("taught.csv"), "{learning}");
+    let said = format!("{without} rule{} without a pair", if without == 1 { "" } else { "s" });
+    assert_eq!(init.contains("without a pair"), without > 0, "{init}");
+    assert!(without == 0 || init.contains(&said), "{init}");
+    assert!(learning.contains("taught.csv"), "{learning}");
 }

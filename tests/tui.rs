@@ -809,10 +809,20 @@ fn a_recording_of_straight_driving_near_obstacles_is_warned_of() {
     let t = format!("{}", draw(&a, 120, 40).backend());
     assert!(t.contains("avoid rows 5 (all 0°: steer ← →)"), "{t}");
     // A turn near the obstacle is a pair that says something else: the mark goes.
-    key(&mut a, KeyCode::Left);
-    let (avoid, straight) = a.teleop().avoid_and_straight();
-    if avoid > straight {
-        let t = format!("{}", draw(&a, 120, 40).backend());
-        assert!(!t.contains("(all 0°: steer"), "{t}");
+    for _ in 0..50 {
+        let (avoid, straight) = a.teleop().avoid_and_straight();
+        if avoid > straight {
+            break;
+        }
+        key(&mut a, KeyCode::Left);
     }
+    let (avoid, straight) = a.teleop().avoid_and_straight();
+    assert!(avoid > straight, "no turn was recorded near the obstacle: {avoid} avoid rows, {straight} straight");
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(!t.contains("(all 0°: steer"), "{t}");
+    // The counts kept as rows arrive are the recording's.
+    let rows = a.teleop().rows();
+    let scan = rows.iter().filter(|r| r.mode == sfsl::control::behaviour::Behaviour::Avoid);
+    let scanned = scan.fold((0, 0), |(n, z), r| (n + 1, z + usize::from(r.action_deg == 0.0)));
+    assert_eq!(a.teleop().avoid_and_straight(), scanned);
 }

@@ -46,6 +46,12 @@ pub enum Dir {
     Right,
 }
 
+/// (1, 1) for an avoid row that drove straight on, (1, 0) for another avoid row, else (0, 0).
+fn avoid_tally(r: &DemoRow) -> (usize, usize) {
+    let avoid = r.mode == crate::control::behaviour::Behaviour::Avoid;
+    (usize::from(avoid), usize::from(avoid && r.action_deg == 0.0))
+}
+
 /// Whether a key is one of the joystick's steering arrows.
 pub fn is_arrow(c: KeyCode) -> bool {
     matches!(c, KeyCode::Up | KeyCode::Left | KeyCode::Right)
@@ -65,6 +71,9 @@ pub struct Teleop {
     label: String,
     /// Rows in the file: those there before and those recorded now.
     rows: Vec<DemoRow>,
+    /// Of those rows, the avoid rows and those of them that drove straight on: counted as
+    /// rows arrive, never by a scan on the step or the frame.
+    avoid: (usize, usize),
     recording: bool,
     turn_index: usize,
     realtime: bool,
@@ -121,6 +130,7 @@ impl Teleop {
             writer,
             pending,
             label,
+            avoid: rows.iter().map(avoid_tally).fold((0, 0), |(a, z), (x, y)| (a + x, z + y)),
             rows,
             turn_index: 2,
             realtime: false,
@@ -191,8 +201,7 @@ impl Teleop {
     /// The avoid rows, and how many of them drove straight on (↑, 0°): the pairs SFSL
     /// learns avoidance from, and those that teach it nothing of turning away.
     pub fn avoid_and_straight(&self) -> (usize, usize) {
-        let avoid = self.rows.iter().filter(|r| r.mode == crate::control::behaviour::Behaviour::Avoid);
-        avoid.fold((0, 0), |(n, z), r| (n + 1, z + usize::from(r.action_deg == 0.0)))
+        self.avoid
     }
 
     /// How the recording is named on screen.
@@ -225,8 +234,7 @@ impl Teleop {
             Dir::Right => self.turn(),
         };
         let row = DemoRow::new(self.rows.len(), self.env.world().pose(), self.env.observation(), cmd);
-        let avoid_row = row.mode == crate::control::behaviour::Behaviour::Avoid;
-        let before = self.rows.len();
+        let mut warn = false;
         if self.recording
             && let Some(p) = self.pending.take()
         {
@@ -244,7 +252,12 @@ impl Teleop {
             match w.write(&row) {
                 Ok(()) => {
                     if self.rows.len() < MAX_DEMO_ROWS {
+                        let (a, z) = avoid_tally(&row);
+                        self.avoid = (self.avoid.0 + a, self.avoid.1 + z);
                         self.rows.push(row);
+                        // Driving ↑ past obstacles records pairs that all say 0°: said
+                        // once, when it becomes true of the first STRAIGHT_WARNING avoid rows.
+                        warn = a == 1 && self.avoid == (STRAIGHT_WARNING, STRAIGHT_WARNING);
                     }
                 }
                 Err(e) => {
@@ -256,12 +269,10 @@ impl Teleop {
         }
         let t = self.env.step(cmd, &mut self.rng);
         self.after_move(t.contact, t.moved_cm, t.reached, status);
-        // Driving ↑ past obstacles records pairs that all say 0°: said once, when it
-        // becomes true of the first STRAIGHT_WARNING avoid rows.
-        let (avoid, straight) = self.avoid_and_straight();
-        let recorded = avoid_row && self.rows.len() > before;
-        if recorded && avoid == STRAIGHT_WARNING && straight == avoid {
-            *status = format!("{avoid} avoid rows, all 0° (↑): steer ← → near obstacles, SFSL learns from those rows");
+        if warn {
+            *status = format!(
+                "{STRAIGHT_WARNING} avoid rows, all 0° (↑): steer ← → near obstacles, SFSL learns from those rows"
+            );
         }
     }
 
