@@ -1,5 +1,6 @@
-//! Drawing cost of the workbench: a full learning frame (arena, progress, collisions,
-//! rule 23's 13-line chart) on a 160 x 50 TestBackend. Target: under 2 ms a frame.
+//! Drawing cost of the workbench: a full learning frame on a 160 x 50 TestBackend, the big
+//! layout (arena, failures per episode, Table 1, progress, rule 23's 13 candidates and
+//! their 13-line chart). Target: under 2 ms a frame.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use ratatui::Terminal;
