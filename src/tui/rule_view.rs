@@ -243,7 +243,16 @@ impl RuleView<'_> {
                 chosen.push(j);
             }
         }
-        chosen.sort_by_key(|j| telling.iter().position(|t| t == j));
+        // Room left over (a panel taller than what says something): the silent candidates
+        // too, in rank order, rather than empty rows under "… N more".
+        let silent: Vec<usize> = order.iter().copied().filter(|j| !telling.contains(j)).collect();
+        let spare = room.saturating_sub(chosen.len());
+        let fits_all = chosen.len() + silent.len() <= room;
+        let extra = if fits_all { silent.len() } else { spare.saturating_sub(1) };
+        if chosen.len() == telling.len() {
+            chosen.extend(silent.iter().copied().take(extra));
+        }
+        chosen.sort_by_key(|j| order.iter().position(|t| t == j));
         let scale = Scale::of(w);
         for &j in &chosen {
             let strong = must(j);

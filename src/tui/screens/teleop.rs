@@ -270,9 +270,7 @@ impl Teleop {
         let t = self.env.step(cmd, &mut self.rng);
         self.after_move(t.contact, t.moved_cm, t.reached, status);
         if warn {
-            *status = format!(
-                "{STRAIGHT_WARNING} avoid rows, all 0° (↑): steer ← → near obstacles, SFSL learns from those rows"
-            );
+            *status = format!("{STRAIGHT_WARNING} avoid rows, all 0° (↑): steer ← → near obstacles");
         }
     }
 
@@ -469,7 +467,8 @@ impl Component for Teleop {
             ]),
             {
                 let (avoid, straight) = self.avoid_and_straight();
-                let mut line = kv(&[("rows", self.rows.len().to_string()), ("avoid rows", avoid.to_string())]);
+                let avoid_label = if narrow { "avoid" } else { "avoid rows" };
+                let mut line = kv(&[("rows", self.rows.len().to_string()), (avoid_label, avoid.to_string())]);
                 if avoid >= STRAIGHT_WARNING && straight == avoid {
                     // In place of kv's last separator.
                     line.spans.pop();
