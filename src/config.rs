@@ -303,7 +303,20 @@ impl Default for SupervisorConfig {
     }
 }
 
+/// The TOML text of `v`: the one writer of the TOML files sfsl makes (configurations,
+/// controllers, a sweep's best cell, the parameters of a report). A value TOML cannot hold
+/// is an error for the caller to report, never an empty text.
+pub fn toml_text<T: Serialize + ?Sized>(v: &T) -> Result<String, ValueError> {
+    toml::to_string(v).map_err(|e| ValueError(format!("cannot be written as TOML: {e}")))
+}
+
 impl Config {
+    /// FNV-1a of the configuration's TOML, hexadecimal: the one hash of a configuration
+    /// (a controller file's `config_hash`, a calibration state's key).
+    pub fn hash(&self) -> Result<String, ValueError> {
+        Ok(format!("{:016x}", crate::files::fnv1a(toml_text(self)?.as_bytes())))
+    }
+
     /// Reads a configuration file; every key optional, unknown keys rejected.
     pub fn load(path: &Path) -> Result<Config, InputError> {
         let text = read_text_limited(path)?;

@@ -27,6 +27,20 @@ pub const TMP_SUFFIX: &str = ".tmp";
 /// their own, larger limit.
 pub const MAX_TEXT_BYTES: u64 = 1 << 20;
 
+/// The largest `results.json`, `sweep.json` or calibration state read, and written.
+pub const MAX_RESULTS_BYTES: u64 = 1 << 30;
+
+/// FNV-1a (64 bits) of `bytes`: the one hash of the program's files and texts (an
+/// arena's content, a configuration, a manifest's entries).
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in bytes {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
 /// Reads a UTF-8 text file of at most [`MAX_TEXT_BYTES`].
 pub fn read_text_limited(path: &Path) -> Result<String, InputError> {
     read_text_with_limit(path, MAX_TEXT_BYTES)

@@ -62,6 +62,7 @@ pub mod learn;
 pub mod report;
 pub mod seeds;
 pub mod sim;
+pub mod stats;
 pub mod task;
 #[cfg(feature = "tui")]
 pub mod tui;

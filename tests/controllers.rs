@@ -149,8 +149,9 @@ fn a_controller_saved_with_rules_never_visited_says_so() {
     for _ in 0..200 {
         l.step();
     }
-    let s =
-        SavedController::new(sfsl::agent::Method::FSL, l.agent(), start.as_ref(), Some(&l), &cfg, &arena, 1).unwrap();
+    let s = SavedController::new(sfsl::agent::Method::FSL, l.agent(), start.as_ref(), Some(&l), &cfg, &arena, 1)
+        .unwrap()
+        .unwrap();
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("short.toml");
     s.save(&p).unwrap();
@@ -388,7 +389,9 @@ fn bad_controller_files_are_refused_with_status_2_and_the_file_named() {
     }
     let good = SavedController::new(sfsl::agent::Method::FSL, l.agent(), None, Some(&l), &cfg, &ws.arena, 1)
         .unwrap()
-        .to_toml();
+        .unwrap()
+        .to_toml()
+        .unwrap();
     // The good file is good.
     let p = dir.path().join("good.toml");
     std::fs::write(&p, &good).unwrap();

@@ -53,7 +53,7 @@ fn the_python_fixture_is_what_the_engine_produces() {
     // The time stamp is the one field that is not a function of the seed.
     let mut fixed = (**saved).clone();
     fixed.created_utc = "2026-01-01T00:00:00Z".to_string();
-    let controller_text = fixed.to_toml();
+    let controller_text = fixed.to_toml().unwrap();
     let probes: Vec<Vec<f64>> = vec![
         vec![0.0; 9],
         vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 60.0],

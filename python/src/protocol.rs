@@ -246,7 +246,7 @@ pub(crate) fn protocol_run(
         steps.push(learning_steps);
         py.check_signals()?;
     }
-    let mean = sfsl::report::means(&records);
+    let mean = sfsl::experiment::means(records.iter().map(|r| &r.summary));
     let runs: Vec<_> = records.iter().map(|r| &r.summary).collect();
     Ok(serde_json::json!({ "runs": runs, "mean": mean, "learning_steps": steps }).to_string())
 }

@@ -144,6 +144,40 @@ pub struct RunSummary {
     pub missed: super::missed::MissCounts,
 }
 
+/// Table 1's means over a method's runs (null where no run has the metric): the one
+/// statement of them, for the table, `results.json`, the calibration and Python's protocol.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeanRecord {
+    /// Mean LDI.
+    pub ldi: Option<f64>,
+    /// Mean Failure Rate 1.
+    pub train_failures: Option<f64>,
+    /// Mean failures of the first ten episodes.
+    pub early_failures: Option<f64>,
+    /// Mean Failure Rate 2.
+    pub test_failures: Option<f64>,
+    /// Mean routes reached.
+    pub test_reached: Option<f64>,
+    /// Mean traversed distance of the reached routes, cm.
+    pub test_distance_cm: Option<f64>,
+}
+
+/// The means of `runs`: each metric over the runs that have it.
+pub fn means<'a>(runs: impl IntoIterator<Item = &'a RunSummary> + Clone) -> MeanRecord {
+    let m = |f: &dyn Fn(&RunSummary) -> Option<f64>| {
+        let v: Vec<f64> = runs.clone().into_iter().filter_map(f).collect();
+        if v.is_empty() { None } else { Some(crate::stats::mean(&v)) }
+    };
+    MeanRecord {
+        ldi: m(&|r| r.ldi.map(f64::from)),
+        train_failures: m(&|r| r.train_failures.map(f64::from)),
+        early_failures: m(&|r| r.early_failures.map(f64::from)),
+        test_failures: m(&|r| Some(f64::from(r.test_failures))),
+        test_reached: m(&|r| Some(f64::from(r.test_reached))),
+        test_distance_cm: m(&|r| r.test_distance_cm),
+    }
+}
+
 /// The result of one run of one method.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
@@ -222,10 +256,11 @@ fn run_with(
     let start = agent.worths().cloned();
     let save = |l: Option<&Learning>, agent: &dyn Agent| {
         if !detail.controller {
-            return None;
+            return Ok(None);
         }
-        SavedController::new(method, agent, start.as_ref(), l, &exp.cfg, &exp.train, seed)
-            .map(|s| Box::new(s.with_demonstrations(supervision.pairs.len(), &supervision.counts)))
+        let saved = SavedController::new(method, agent, start.as_ref(), l, &exp.cfg, &exp.train, seed)
+            .map_err(|e| InputError::invalid("--config".as_ref(), e.0))?;
+        Ok(saved.map(|s| Box::new(s.with_demonstrations(supervision.pairs.len(), &supervision.counts))))
     };
     let (agent, learned) = if method.learns() {
         let mut l = Learning::new(exp.train.clone(), &exp.cfg, agent, seed);
@@ -248,7 +283,7 @@ fn run_with(
             early_failures: l.early_failures(),
             episodes: if detail.episodes { l.records().to_vec() } else { Vec::new() },
             trace: rows.points(),
-            controller: save(Some(&l), l.agent()),
+            controller: save(Some(&l), l.agent())?,
         };
         (l.into_agent(), Some(learned))
     } else {
@@ -274,7 +309,7 @@ fn run_with(
     };
     let (episodes, rule23, controller) = match learned {
         Some(l) => (l.episodes, l.trace, l.controller),
-        None => (Vec::new(), Vec::new(), save(None, agent.as_ref())),
+        None => (Vec::new(), Vec::new(), save(None, agent.as_ref())?),
     };
     Ok(RunResult { summary, episodes, tests, rule23, controller })
 }
@@ -352,6 +387,7 @@ pub fn run_seed(seed: u64, i: u32) -> u64 {
 
 /// Which runs of a batch keep their controller (`--save-controllers`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "workbench", derive(clap::ValueEnum))]
 pub enum SaveControllers {
     /// None.
     None,

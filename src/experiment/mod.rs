@@ -10,6 +10,7 @@ pub(crate) mod batch;
 #[cfg(feature = "calibrate")]
 pub(crate) mod calibrate;
 pub(crate) mod missed;
+pub mod paper;
 pub(crate) mod protocol;
 pub(crate) mod sampled;
 pub(crate) mod saved;
@@ -17,18 +18,19 @@ pub(crate) mod setup;
 pub(crate) mod sweep;
 
 pub use batch::{
-    BatchResult, Demos, Detail, Experiment, Keep, MethodResult, PER_RUN_PAIRS, RunResult, RunSummary, SaveControllers,
-    TRACE_ROWS, initial_agent, run_agent, run_batch, run_one, run_seed,
+    BatchResult, Demos, Detail, Experiment, Keep, MeanRecord, MethodResult, PER_RUN_PAIRS, RunResult, RunSummary,
+    SaveControllers, TRACE_ROWS, initial_agent, means, run_agent, run_batch, run_one, run_seed,
 };
 #[cfg(feature = "calibrate")]
 pub use calibrate::objective::{Measured, Terms, objective};
 #[cfg(feature = "calibrate")]
 pub use calibrate::sensitivity::{Estimate, KeyEffect, PointResult, Sensitivity, sensitivity};
 #[cfg(feature = "calibrate")]
-pub use calibrate::space::{Row, Scale, Space, SpaceParam};
+pub use calibrate::space::{DEFAULT_WEIGHTS, Scale, Space, SpaceParam};
 #[cfg(feature = "calibrate")]
 pub use calibrate::{
-    CalibrationSpec, CalibrationState, Evaluation, FAILED, Optimiser, Outcome, Phase, REPORT_SEED, StateKey, calibrate,
+    CalibrationSettings, CalibrationSpec, CalibrationState, Evaluation, FAILED, Optimiser, Outcome, Phase, REPORT_SEED,
+    StateKey, calibrate,
 };
 pub use missed::{Miss, MissCounts};
 pub use protocol::{
@@ -37,10 +39,10 @@ pub use protocol::{
 };
 pub use saved::{
     ArenaRef, Demonstrations, MAX_SOURCE_DATE_EPOCH, ResumeState, SCHEMA, SavedController, Settings, best_candidates,
-    config_hash, robot_pick, source_date_epoch,
+    robot_pick, source_date_epoch,
 };
 pub use setup::{
-    DEFAULT_DEMOS, DEFAULT_TESTS, Inputs, Labels, Sources, load_arena, load_config, load_demos, load_tests, resolve,
-    test_paths,
+    DEFAULT_DEMOS, DEFAULT_TESTS, DEFAULT_TRAIN, Inputs, Labels, Sources, load_arena, load_config, load_demos,
+    load_tests, resolve, test_paths,
 };
 pub use sweep::{ALIASES, CellRun, MAX_CELLS, Param, SweepSpec, parse_param, run_sweep, set_param};

@@ -12,6 +12,8 @@ use crate::demo::{self, DemoRow};
 use crate::error::InputError;
 use crate::sim::Arena;
 
+/// The training arena used when none is given.
+pub const DEFAULT_TRAIN: &str = "arenas/training.toml";
 /// The test arenas used when none is given.
 pub const DEFAULT_TESTS: [&str; 2] = ["arenas/test-1.toml", "arenas/test-2.toml"];
 /// The shipped recording: what the workbench learns from when a recording has none, and
@@ -167,33 +169,7 @@ impl Inputs {
     }
 }
 
-impl Inputs {
-    /// A warning for each arena (training first, then the tests) with a passage between
-    /// the robot's diameter and 15 cm that it does not declare deliberate.
-    pub fn arena_warnings(&self) -> Vec<String> {
-        let r = self.cfg.robot.radius_cm;
-        std::iter::once((&self.train, &self.labels.train))
-            .chain(self.tests.iter().zip(&self.labels.tests))
-            .filter_map(|(a, label)| {
-                // The warning must not cost more than the runs: past this many shapes the
-                // check is left to `sfsl arena check`, and the note says so.
-                if a.solids.len() > MAX_WARNING_SHAPES {
-                    return Some(format!(
-                        "note: {label} has {} shapes; its passages are not checked here (more than {MAX_WARNING_SHAPES}): run `sfsl arena check {label}`",
-                        a.solids.len()
-                    ));
-                }
-                crate::sim::passages::check(a, r).warning(label)
-            })
-            .collect()
-    }
-}
-
-/// The most shapes an arena may have for the batch and the sweep to check its passages
-/// before running (the check of 800 tiny cylinders takes about 0.2 s).
-pub const MAX_WARNING_SHAPES: usize = 1000;
-
 /// FNV-1a of a file, for the report (None when it cannot be read).
 pub fn file_hash(path: &Path) -> Option<u64> {
-    std::fs::read(path).ok().map(|b| crate::sim::arena::fnv1a(&b))
+    std::fs::read(path).ok().map(|b| crate::files::fnv1a(&b))
 }

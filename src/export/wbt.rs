@@ -26,6 +26,29 @@ pub fn world(arena: &Arena, controller: &str, robot_radius: f64) -> String {
     world_of_route(arena, 0, controller, robot_radius)
 }
 
+/// [`world`] with route `number` (1-based, as `--route` gives it): a route the arena
+/// does not have is bad input naming `--route` (an arena without routes has the world of
+/// route 1, with no start and goal).
+pub fn world_of_route_number(
+    arena: &Arena,
+    number: usize,
+    controller: &str,
+    robot_radius: f64,
+) -> Result<String, crate::error::InputError> {
+    let n = arena.routes.len();
+    if number == 0 || (number > n && !(number == 1 && n == 0)) {
+        return Err(crate::error::InputError::invalid(
+            "--route".as_ref(),
+            format!(
+                "{} has {}: give a route from 1 to {n}, got {number}",
+                arena.name,
+                crate::error::count(n as u64, "route")
+            ),
+        ));
+    }
+    Ok(world_of_route(arena, number - 1, controller, robot_radius))
+}
+
 /// [`world`] with route `route` (0-based; past the last, the arena without a route).
 pub fn world_of_route(arena: &Arena, route: usize, controller: &str, robot_radius: f64) -> String {
     let (cx, cy) = (arena.width / 2.0, arena.height / 2.0);

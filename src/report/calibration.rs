@@ -7,10 +7,11 @@
 use std::fmt::Write as _;
 
 use crate::config::Config;
+use crate::experiment::paper::PAPER_FSL;
 use crate::experiment::{Evaluation, Outcome, Phase, Space};
 
 /// The state file of a calibration directory (what `--resume` reads).
-pub const STATE_FILE: &str = "calibration.json";
+pub const CALIBRATION_STATE: &str = "calibration.json";
 
 fn mean_sd(v: &[f64]) -> (f64, f64) {
     let n = v.len() as f64;
@@ -73,25 +74,27 @@ pub fn trace_csv(space: &Space, evals: &[Evaluation]) -> String {
 
 /// `paper-fsl.toml`: the chosen configuration, every key, under a header that says how
 /// it was found.
-pub fn config_toml(space: &Space, o: &Outcome, command: &str) -> String {
+pub fn calibration_config(space: &Space, o: &Outcome, command: &str) -> Result<String, crate::error::ValueError> {
     let e = &o.state.evaluations[o.chosen];
     let mut h = String::new();
-    let _ = writeln!(h, "# The configuration that brings FSL's row nearest the paper's (Table 1: LDI 37.6,");
-    let _ = writeln!(h, "# Failure Rate 1 87.3, Failure Rate 2 2, distance 124.0 cm), found by");
+    let words = PAPER_FSL.words();
+    let (first, rest) = words.split_once(", ").unwrap_or((&words, ""));
+    let _ = writeln!(h, "# The configuration that brings FSL's row nearest the paper's (Table 1: {first},");
+    let _ = writeln!(h, "# {rest}), found by");
     let _ = writeln!(h, "#     {command}");
     let _ = writeln!(
         h,
         "# {} evaluations of {} runs ({}), calibration seeds {}..{}; the chosen point is the best",
-        o.state.key.budget,
-        o.state.key.runs,
-        o.state.key.optimiser.name(),
-        o.state.key.seed,
+        o.state.key.settings.budget,
+        o.state.key.settings.runs,
+        o.state.key.settings.optimiser.name(),
+        o.state.key.settings.seed,
         e.first_seed + u64::from(e.runs) - 1
     );
     let _ = writeln!(
         h,
         "# of {} finalists re-evaluated on {} runs (seeds {}..{}).",
-        o.state.key.finalists,
+        o.state.key.settings.finalists,
         e.runs,
         e.first_seed,
         e.first_seed + u64::from(e.runs) - 1
@@ -112,7 +115,48 @@ pub fn config_toml(space: &Space, o: &Outcome, command: &str) -> String {
         let _ = writeln!(h, "#   {} = {} (searched {}..{}, {:?})", p.key, num(*v), num(p.min), num(p.max), p.scale);
     }
     h.push_str("# Reports use seeds from 1001, which the calibration never used.\n\n");
-    h + &toml::to_string(&o.config).unwrap_or_default()
+    Ok(h + &crate::config::toml_text(&o.config)?)
+}
+
+/// The line `sfsl calibrate` prints: the chosen evaluation, FSL's means there and the
+/// paper's row.
+pub fn chosen_line(o: &Outcome) -> String {
+    let chosen = &o.state.evaluations[o.chosen];
+    let m = chosen.measured.as_ref();
+    let p = PAPER_FSL;
+    format!(
+        "chosen: evaluation {} (J {:.3} on {} runs): FSL LDI {}, Failure Rate 1 {}, Failure Rate 2 {}, distance {} cm (the paper: {:.1}, {:.1}, {}, {:.1})\n",
+        chosen.index,
+        chosen.terms.total,
+        chosen.runs,
+        m.map_or("-".into(), |m| format!("{:.1}", m.ldi)),
+        m.map_or("-".into(), |m| format!("{:.1}", m.failure_rate_1)),
+        m.map_or("-".into(), |m| format!("{:.1}", m.failure_rate_2)),
+        m.and_then(|m| m.distance_cm).map_or("-".into(), |d| format!("{d:.1}")),
+        p.ldi,
+        p.failure_rate_1,
+        p.failure_rate_2,
+        p.distance_cm,
+    )
+}
+
+/// `sfsl sensitivity`'s files for DIR: sensitivity.md (the table under `title`),
+/// sensitivity.json and the tornado figure.
+#[cfg(feature = "figures")]
+pub fn sensitivity_files(
+    s: &crate::experiment::Sensitivity,
+    title: &str,
+    dir: &std::path::Path,
+) -> Result<Vec<(String, Vec<u8>)>, super::ReportError> {
+    let table = sensitivity_table(s, title);
+    Ok(vec![
+        (
+            "sensitivity.md".to_string(),
+            format!("# sfsl sensitivity\n\n{table}\n![tornado](tornado.svg)\n").into_bytes(),
+        ),
+        ("sensitivity.json".to_string(), super::json_bytes(&dir.join("sensitivity.json"), s)?),
+        ("tornado.svg".to_string(), super::tornado(s)?.into_bytes()),
+    ])
 }
 
 /// `report.md`: the space, the objective, its noise, the search, the finalists and the
@@ -125,7 +169,7 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
     let _ = writeln!(
         s,
         "FSL only, {} runs an evaluation; objective J = Σ w |ln((sim + c) / (paper + c))| over LDI, Failure Rate 1 (c = 1), Failure Rate 2 (c = 1) and distance, weights {}, {}, {}, {}; target {}, {}, {}, {} cm.\n",
-        k.runs,
+        k.settings.runs,
         space.weights.ldi,
         space.weights.failure_rate_1,
         space.weights.failure_rate_2,
@@ -157,7 +201,7 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
         s,
         "\n## The objective's noise\n\nThe start point on {} blocks of {} seeds: J = {m:.3} ± {sd:.3} (sd between blocks).\n",
         noise.len(),
-        k.runs
+        k.settings.runs
     );
     s.push_str("| seeds | LDI | FR1 | FR2 | distance | J |\n|---|---:|---:|---:|---:|---:|\n");
     for e in &noise {
@@ -169,9 +213,9 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
         s,
         "\n## The search\n\n{} evaluations by {} on seeds {}..{}; the best J {}.\n",
         search.len(),
-        k.optimiser.name(),
-        k.seed,
-        k.seed + u64::from(k.runs) - 1,
+        k.settings.optimiser.name(),
+        k.settings.seed,
+        k.settings.seed + u64::from(k.settings.runs) - 1,
         best.map_or("-".into(), |b| format!("{:.3} (evaluation {})", b.terms.total, b.index))
     );
     if let Some(f) = figure {
@@ -222,17 +266,22 @@ fn row(s: &mut String, e: &Evaluation) {
 }
 
 /// The files of a calibration directory (with the figure when built with it).
-pub fn files(
+pub fn calibration_files(
     space: &Space,
     base: &Config,
     o: &Outcome,
     command: &str,
 ) -> Result<Vec<(String, Vec<u8>)>, super::ReportError> {
-    let path = std::path::Path::new(STATE_FILE);
+    let path = std::path::Path::new(CALIBRATION_STATE);
     let mut files = vec![
-        ("paper-fsl.toml".to_string(), config_toml(space, o, command).into_bytes()),
+        (
+            "paper-fsl.toml".to_string(),
+            calibration_config(space, o, command)
+                .map_err(|e| crate::error::Error::io(path, "write", std::io::Error::other(e)))?
+                .into_bytes(),
+        ),
         ("trace.csv".to_string(), trace_csv(space, &o.state.evaluations).into_bytes()),
-        (STATE_FILE.to_string(), super::output::json_bytes(path, &o.state)?),
+        (CALIBRATION_STATE.to_string(), super::output::json_bytes(path, &o.state)?),
     ];
     #[cfg(feature = "figures")]
     {

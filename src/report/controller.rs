@@ -5,13 +5,13 @@
 use serde::Serialize;
 use std::fmt::Write as _;
 
-use super::stats::summarize;
 use crate::control::fuzzy::{N_RULES, describe_rule};
 use crate::experiment::saved::{SavedController, best_candidates};
+use crate::stats::summarize;
 use std::sync::Arc;
 
 use crate::config::Config;
-use crate::experiment::{RouteResult, TestSummary, config_hash};
+use crate::experiment::{RouteResult, TestSummary};
 use crate::learn::fsl::CANDIDATES;
 use crate::sim::Arena;
 
@@ -103,7 +103,7 @@ impl TestReport {
             method: saved.method.clone(),
             trained_seed: saved.seed,
             ldi: saved.ldi,
-            same_config: config_hash(cfg) == saved.config_hash,
+            same_config: cfg.hash().is_ok_and(|h| h == saved.config_hash),
             test_arenas: tests.iter().map(|a| a.name.clone()).collect(),
             runs: seeds.iter().zip(&results).map(|(&s, r)| TestRun::new(s, r)).collect(),
         }

@@ -22,7 +22,9 @@ pub fn report_files(dir: &Path, r: &Report, tests: &[&Arena]) -> Result<Vec<(Str
     for f in figs {
         files.push((f.file, f.svg.into_bytes()));
     }
-    files.push(("report.md".to_string(), table::markdown(r, &captions).into_bytes()));
+    let md = table::markdown(r, &captions)
+        .map_err(|e| crate::error::Error::io(&dir.join("report.md"), "write", std::io::Error::other(e)))?;
+    files.push(("report.md".to_string(), md.into_bytes()));
     Ok(files)
 }
 
@@ -62,7 +64,7 @@ pub fn write_sweep_dir(dir: &Path, sweep: &SweepFile) -> Result<Vec<String>, Rep
     check_dir_target(dir)?;
     let params = sweep.params();
     let mut files = Vec::new();
-    let table = super::sweep::table(&params, &sweep.cells, sweep.runs);
+    let table = super::sweep::sweep_table(&params, &sweep.cells, sweep.runs);
     let mut md = format!("# sfsl sweep\n\n{table}\n");
     if params.len() <= 2 && sweep.design.is_none() && sweep.cells.len() == sweep.grid_cells {
         for m in Metric::ALL {
@@ -90,7 +92,7 @@ pub fn merge_sweeps(dirs: &[PathBuf], dest: &Path) -> Result<SweepFile, ReportEr
     for d in dirs {
         super::manifest::verify_dir(d, "sweep.json")?;
         let p = d.join("sweep.json");
-        let text = crate::files::read_text_with_limit(&p, super::manifest::MAX_RESULTS_BYTES)?;
+        let text = crate::files::read_text_with_limit(&p, crate::files::MAX_RESULTS_BYTES)?;
         let s: SweepFile = serde_json::from_str(&text)
             .map_err(|e| crate::error::InputError::at_line(&p, e.line(), format!("not a sweep's sweep.json: {e}")))?;
         parts.push((p, s));

@@ -5,13 +5,13 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::results::Report;
-use super::stats;
-use super::sweep::Cell;
+use super::sweep::SweepCell;
 use super::table::Metric;
 use crate::agent::Method;
 use crate::experiment::sweep::Param;
 use crate::learn::fsl::CANDIDATES;
 use crate::sim::{Arena, Solid};
+use crate::stats;
 
 /// Episodes per point of the learning curves.
 pub const BLOCK: usize = 10;
@@ -510,12 +510,12 @@ pub fn all(report: &Report, tests: &[&Arena]) -> Result<Vec<Figure>, FigureError
 }
 
 /// A heat map of one metric: one panel per method, cells over the first two parameters.
-pub fn heat_map(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, FigureError> {
+pub fn heat_map(params: &[Param], cells: &[SweepCell], metric: Metric) -> Result<String, FigureError> {
     heat_map_svg(params, cells, metric)
         .map_err(|source| FigureError { name: format!("heat-{}.svg", metric.key()), source })
 }
 
-fn heat_map_svg(params: &[Param], cells: &[Cell], metric: Metric) -> Result<String, DrawError> {
+fn heat_map_svg(params: &[Param], cells: &[SweepCell], metric: Metric) -> Result<String, DrawError> {
     let k = Metric::ALL.iter().position(|m| *m == metric).unwrap_or(0);
     let methods: Vec<String> =
         cells.first().map(|c| c.means.iter().map(|(m, _)| m.clone()).collect()).unwrap_or_default();

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 use crate::error::InputError;
-use crate::sim::arena::fnv1a;
+use crate::files::fnv1a;
 
 /// The name of an output directory's manifest.
 pub const MANIFEST: &str = "manifest.json";
@@ -39,9 +39,6 @@ pub struct ManifestFile {
 /// refused before any of its files is written). An entry is about 120 bytes, so this is
 /// about half a million files.
 pub const MAX_MANIFEST_BYTES: u64 = 64 << 20;
-
-/// The largest `results.json`, `sweep.json` or calibration state read, and written.
-pub const MAX_RESULTS_BYTES: u64 = 1 << 30;
 
 /// Reads an output directory's manifest.
 pub fn read_manifest(dir: &Path) -> Result<Manifest, InputError> {

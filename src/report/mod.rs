@@ -6,6 +6,7 @@
 //! Reporting reads the running side's results ([`crate::experiment`]); running never
 //! imports reporting.
 
+pub(crate) mod arenas;
 #[cfg(feature = "calibrate")]
 pub(crate) mod calibration;
 pub(crate) mod controller;
@@ -16,14 +17,14 @@ pub(crate) mod figures;
 pub(crate) mod manifest;
 pub(crate) mod output;
 pub(crate) mod results;
-pub(crate) mod stats;
 pub(crate) mod sweep;
 pub(crate) mod table;
 
+pub use arenas::{MAX_WARNING_SHAPES, arena_check, arena_warnings, check_text, passage_warning};
+#[cfg(all(feature = "figures", feature = "calibrate"))]
+pub use calibration::sensitivity_files;
 #[cfg(feature = "calibrate")]
-pub use calibration::{
-    STATE_FILE as CALIBRATION_STATE, config_toml as calibration_config, files as calibration_files, sensitivity_table,
-};
+pub use calibration::{CALIBRATION_STATE, calibration_config, calibration_files, chosen_line, sensitivity_table};
 pub use controller::{RouteRow, TestReport, TestRun, diff};
 #[cfg(feature = "figures")]
 pub use dir::{merge_into, merge_sweeps, report_files, write_report_dir, write_sweep_dir};
@@ -31,17 +32,14 @@ pub use dir::{merge_into, merge_sweeps, report_files, write_report_dir, write_sw
 pub use figures::tornado;
 #[cfg(feature = "figures")]
 pub use figures::{DrawError, Figure, FigureError, heat_map};
-pub use manifest::{MANIFEST, MAX_MANIFEST_BYTES, MAX_RESULTS_BYTES, verify_dir};
+pub use manifest::{MANIFEST, MAX_MANIFEST_BYTES, verify_dir};
 pub use output::{CONTROLLERS, controller_files, json_bytes, listed_controllers, listing, write_dir, write_json};
-pub use results::{
-    ArenaInfo, DemoInfo, LseInfo, MeanRecord, MethodRecord, PathRecord, Report, RunRecord, Series, Trace, means,
-};
-pub use stats::{Significance, Summary, mann_whitney, mean, summarize, welch};
-pub use sweep::{Cell as SweepCell, ParamRecord, SweepFile, table as sweep_table};
+pub use results::{ArenaInfo, DemoInfo, LseInfo, MethodRecord, PathRecord, Report, RunRecord, Series, Trace};
+pub use sweep::{ParamRecord, SweepCell, SweepFile, is_sweep_slice, sweep_table};
 #[cfg(feature = "calibrate")]
 pub use sweep::{best_by_objective, best_cell};
 
-pub use table::{Metric, PAPER, markdown, route_table, table};
+pub use table::{Metric, markdown, route_table, table};
 
 /// What writing a report directory can fail with: an output that could not be written
 /// (or bad input found on the way), or a figure that could not be drawn. The binary maps
@@ -61,23 +59,4 @@ impl From<crate::error::InputError> for ReportError {
     fn from(e: crate::error::InputError) -> Self {
         ReportError::Engine(e.into())
     }
-}
-
-/// `sfsl arena check`: each arena's passage report under its label, and the labels of
-/// those with a narrow passage they do not declare.
-pub fn arena_check(
-    labels: &[String],
-    arenas: &[std::sync::Arc<crate::sim::Arena>],
-    robot_radius: f64,
-) -> (String, Vec<String>) {
-    let mut text = String::new();
-    let mut failed = Vec::new();
-    for (label, a) in labels.iter().zip(arenas) {
-        let c = crate::sim::passages::check(a, robot_radius);
-        text += &c.text(label, a);
-        if !c.passes() {
-            failed.push(label.clone());
-        }
-    }
-    (text, failed)
 }

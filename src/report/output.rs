@@ -75,8 +75,8 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
         ))
     };
     for (name, bytes) in files {
-        if name.ends_with(".json") && bytes.len() as u64 > super::manifest::MAX_RESULTS_BYTES {
-            return Err(too_big(&dir.join(name), bytes.len() as u64, super::manifest::MAX_RESULTS_BYTES));
+        if name.ends_with(".json") && bytes.len() as u64 > crate::files::MAX_RESULTS_BYTES {
+            return Err(too_big(&dir.join(name), bytes.len() as u64, crate::files::MAX_RESULTS_BYTES));
         }
     }
     let manifest_estimate: u64 = files.iter().map(|(n, _)| n.len() as u64 + 80).sum::<u64>() + 64;
@@ -106,16 +106,18 @@ pub fn write_dir(dir: &Path, files: &[(String, Vec<u8>)]) -> Result<(), Error> {
 }
 
 /// The controller files a batch kept, as `controllers/{method}-seed{seed}.toml`.
-pub fn controller_files(b: &BatchResult) -> Vec<(String, Vec<u8>)> {
+pub fn controller_files(b: &BatchResult) -> Result<Vec<(String, Vec<u8>)>, Error> {
     let mut out = Vec::new();
     for m in &b.methods {
         for r in &m.runs {
             if let Some(c) = &r.controller {
-                out.push((controller_name(m.method.name(), r.summary.seed), c.to_toml().into_bytes()));
+                let name = controller_name(m.method.name(), r.summary.seed);
+                let text = c.to_toml().map_err(|e| Error::io(name.as_ref(), "write", std::io::Error::other(e)))?;
+                out.push((name, text.into_bytes()));
             }
         }
     }
-    out
+    Ok(out)
 }
 
 /// The name in an output directory of the controller of `method`'s run with `seed`.

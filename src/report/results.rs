@@ -8,12 +8,11 @@ use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use super::stats;
 use crate::agent::Method;
 use crate::config::Config;
 use crate::error::{InputError, ValueError};
 use crate::experiment::setup::{Labels, load_arena};
-use crate::experiment::{BatchResult, Demos, Experiment, RunResult, RunSummary};
+use crate::experiment::{BatchResult, Demos, Experiment, MeanRecord, RunResult, RunSummary, means};
 use crate::files::read_text_with_limit;
 use crate::learn::fsl::N_CAND;
 use crate::sim::Arena;
@@ -39,23 +38,6 @@ pub struct RunRecord {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     /// Per-episode series (with `--out`).
     pub episodes: Option<Series>,
-}
-
-/// The means over runs (null where no run has the metric).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MeanRecord {
-    /// Mean LDI.
-    pub ldi: Option<f64>,
-    /// Mean Failure Rate 1.
-    pub train_failures: Option<f64>,
-    /// Mean failures of the first ten episodes.
-    pub early_failures: Option<f64>,
-    /// Mean Failure Rate 2.
-    pub test_failures: Option<f64>,
-    /// Mean routes reached.
-    pub test_reached: Option<f64>,
-    /// Mean traversed distance of the reached routes, cm.
-    pub test_distance_cm: Option<f64>,
 }
 
 /// Rule 23's 13 worths over learning steps (downsampled), for Fig. 10.
@@ -222,22 +204,6 @@ fn round(v: f64, k: f64) -> f64 {
     (v * k).round() / k
 }
 
-/// The means of a method's runs.
-pub fn means(runs: &[RunRecord]) -> MeanRecord {
-    let m = |f: &dyn Fn(&RunSummary) -> Option<f64>| {
-        let v: Vec<f64> = runs.iter().map(|r| &r.summary).filter_map(f).collect();
-        if v.is_empty() { None } else { Some(stats::mean(&v)) }
-    };
-    MeanRecord {
-        ldi: m(&|r| r.ldi.map(f64::from)),
-        train_failures: m(&|r| r.train_failures.map(f64::from)),
-        early_failures: m(&|r| r.early_failures.map(f64::from)),
-        test_failures: m(&|r| Some(f64::from(r.test_failures))),
-        test_reached: m(&|r| Some(f64::from(r.test_reached))),
-        test_distance_cm: m(&|r| r.test_distance_cm),
-    }
-}
-
 impl Report {
     /// The report of a batch (or a slice of one).
     pub fn new(exp: &Experiment, b: &BatchResult, labels: &Labels) -> Report {
@@ -260,7 +226,10 @@ impl Report {
                     })
                     .collect()
             });
-            methods.insert(mr.method.name().to_string(), MethodRecord { mean: means(&runs), runs, rule23, test_paths });
+            methods.insert(
+                mr.method.name().to_string(),
+                MethodRecord { mean: means(runs.iter().map(|r| &r.summary)), runs, rule23, test_paths },
+            );
         }
         let supervised = b.methods.iter().any(|m| m.method.supervised());
         // Run 0's demonstrations stand for the batch's (they are the file's in file mode);
@@ -323,7 +292,7 @@ impl Report {
 
     /// Reads a `results.json`.
     pub fn load(path: &Path) -> Result<Report, InputError> {
-        let text = read_text_with_limit(path, super::manifest::MAX_RESULTS_BYTES)?;
+        let text = read_text_with_limit(path, crate::files::MAX_RESULTS_BYTES)?;
         serde_json::from_str(&text).map_err(|e| InputError {
             path: path.to_path_buf(),
             line: Some(e.line()),
@@ -375,7 +344,7 @@ impl Report {
                     m.test_paths = r.methods[name].test_paths.clone();
                 }
             }
-            m.mean = means(&m.runs);
+            m.mean = means(m.runs.iter().map(|r| &r.summary));
         }
         Ok(out)
     }

@@ -4,17 +4,17 @@
 use std::fmt::Write as _;
 
 use super::results::Report;
-use super::stats::{mean, welch};
 use super::table::{Metric, fmt_p};
 use crate::agent::Method;
 use crate::experiment::setup::Labels;
 use crate::experiment::sweep::Param;
 use crate::experiment::{BatchResult, Experiment};
+use crate::stats::{mean, welch};
 
 /// One cell of the grid.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Cell {
+pub struct SweepCell {
     /// The cell's values, one per parameter.
     pub values: Vec<String>,
     /// Per method and metric: the mean over runs.
@@ -25,9 +25,9 @@ pub struct Cell {
     pub p_fr1: Option<f64>,
 }
 
-impl Cell {
+impl SweepCell {
     /// The summary of one cell's batch.
-    pub fn new(values: &[String], exp: &Experiment, b: &BatchResult, labels: &Labels) -> Cell {
+    pub fn new(values: &[String], exp: &Experiment, b: &BatchResult, labels: &Labels) -> SweepCell {
         let r = Report::new(exp, b, labels);
         let means = r
             .iter()
@@ -37,13 +37,13 @@ impl Cell {
             let (a, f) = (r.method(Method::SFSL)?, r.method(Method::FSL)?);
             welch(&metric.values(a), &metric.values(f)).map(|t| t.p)
         };
-        Cell { values: values.to_vec(), means, p_ldi: p(Metric::Ldi), p_fr1: p(Metric::TrainFailures) }
+        SweepCell { values: values.to_vec(), means, p_ldi: p(Metric::Ldi), p_fr1: p(Metric::TrainFailures) }
     }
 
     /// A design's point that was not run (its episodes cannot start): every mean absent.
-    pub fn cannot_start(values: &[String], methods: &[Method]) -> Cell {
+    pub fn cannot_start(values: &[String], methods: &[Method]) -> SweepCell {
         let means = methods.iter().map(|m| (m.name().to_string(), vec![None; Metric::ALL.len()])).collect();
-        Cell { values: values.to_vec(), means, p_ldi: None, p_fr1: None }
+        SweepCell { values: values.to_vec(), means, p_ldi: None, p_fr1: None }
     }
 }
 
@@ -67,13 +67,19 @@ pub struct SweepFile {
     /// The index of the first cell here.
     pub first_cell: usize,
     /// The cells here, in the grid's order.
-    pub cells: Vec<Cell>,
+    pub cells: Vec<SweepCell>,
     /// The configuration the cells' values change.
     pub config: crate::config::Config,
     /// The calibration space given (`--space`): its target names the nearest cell.
     #[cfg(feature = "calibrate")]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub space: Option<crate::experiment::Space>,
+}
+
+/// Whether `dir` is a sweep's output (a `sweep.json`, no `results.json`): what `sfsl
+/// merge` is given decides which merge it makes.
+pub fn is_sweep_slice(dir: &std::path::Path) -> bool {
+    dir.join("sweep.json").exists() && !dir.join("results.json").exists()
 }
 
 /// A swept parameter as `sweep.json` keeps it.
@@ -104,7 +110,7 @@ impl SweepFile {
         runs: u32,
         seed: u64,
         first_cell: usize,
-        cells: Vec<Cell>,
+        cells: Vec<SweepCell>,
         config: crate::config::Config,
     ) -> SweepFile {
         SweepFile {
@@ -123,6 +129,36 @@ impl SweepFile {
             #[cfg(feature = "calibrate")]
             space: None,
         }
+    }
+
+    /// Runs the cells of `spec` (the whole grid, a slice, or a design's points) and
+    /// gathers them into the sweep's record, with `space` (a calibration space names the
+    /// cell nearest its target); `progress` is called once a run.
+    pub fn run(
+        spec: &crate::experiment::SweepSpec,
+        #[cfg(feature = "calibrate")] space: Option<crate::experiment::Space>,
+        progress: &(dyn Fn() + Sync),
+    ) -> Result<SweepFile, crate::error::InputError> {
+        use crate::experiment::CellRun;
+        let mut cells = Vec::new();
+        crate::experiment::run_sweep(spec, progress, &mut |values, run| {
+            cells.push(match run {
+                CellRun::Ran(exp, b) => SweepCell::new(values, exp, b, &spec.inputs.labels),
+                CellRun::CannotStart => SweepCell::cannot_start(values, spec.methods),
+            });
+        })?;
+        let first = spec.cell_range.map_or(0, |r| r.0);
+        let mut file =
+            SweepFile::new(spec.params, spec.methods, spec.runs, spec.seed, first, cells, spec.inputs.cfg.clone());
+        if let Some(d) = &spec.design {
+            file.grid_cells = d.len();
+            file.design = Some(format!("sobol {} seed {}", d.len(), spec.seed));
+        }
+        #[cfg(feature = "calibrate")]
+        {
+            file.space = space;
+        }
+        Ok(file)
     }
 
     /// The sweep of slices (their `sweep.json`, each checked): the same grid, methods,
@@ -177,7 +213,7 @@ fn mean_opt(v: &[f64]) -> Option<f64> {
 }
 
 /// The grid as a table (text, also valid Markdown).
-pub fn table(params: &[Param], cells: &[Cell], runs: u32) -> String {
+pub fn sweep_table(params: &[Param], cells: &[SweepCell], runs: u32) -> String {
     let mut o = String::new();
     let metrics = [Metric::Ldi, Metric::TrainFailures, Metric::EarlyFailures, Metric::TestFailures];
     let methods: Vec<String> =
@@ -260,7 +296,7 @@ pub fn best_cell(sweep: &SweepFile) -> Result<Option<(String, String)>, crate::e
     let text = format!(
         "# The cell of the sweep nearest the space's target (J {j:.3}): {}\n\n{}",
         named.join(" "),
-        toml::to_string(&cfg).unwrap_or_default()
+        crate::config::toml_text(&cfg).map_err(|e| e.at(std::path::Path::new("best.toml")))?
     );
     Ok(Some((line, text)))
 }

@@ -3,14 +3,12 @@
 use std::fmt::Write as _;
 
 use super::results::{MethodRecord, Report};
-use super::stats::{Summary, mann_whitney, mean, summarize, welch};
 use crate::agent::Method;
 use crate::experiment::RunSummary;
 use crate::experiment::missed::{Miss, MissCounts};
+use crate::stats::{Summary, mann_whitney, mean, summarize, welch};
 
-/// The paper's Table 1 (five runs on a real e-puck): LDI, FR1, FR2, distance.
-pub const PAPER: [(&str, f64, f64, f64, f64); 2] =
-    [("SFSL", 25.4, 8.8, 1.0, 107.09), ("FSL", 37.6, 87.3, 2.0, 124.001)];
+use crate::experiment::paper::PAPER;
 
 /// The metrics of Table 1, in column order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -161,7 +159,8 @@ pub fn table(r: &Report) -> String {
         }
         out.push('\n');
     }
-    for (name, ldi, fr1, fr2, dist) in PAPER {
+    for (name, r) in PAPER {
+        let (ldi, fr1, fr2, dist) = (r.ldi, r.failure_rate_1, r.failure_rate_2, r.distance_cm);
         let _ = writeln!(
             out,
             "{:<16}{:>w$}{:>w$}{:>w$}{:>w$}{:>w$}{:>w$}",
@@ -278,7 +277,7 @@ fn md_num(v: f64) -> String {
 
 /// `report.md`: Table 1 with mean, sd and 95% interval per metric, the paper's rows,
 /// the tests against FSL, the figures, and the configuration.
-pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
+pub fn markdown(r: &Report, figures: &[(String, String)]) -> Result<String, crate::error::ValueError> {
     let mut o = String::new();
     let _ = writeln!(o, "# sfsl report\n");
     let _ = writeln!(
@@ -311,7 +310,8 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
         }
         o.push('\n');
     }
-    for (name, ldi, fr1, fr2, dist) in PAPER {
+    for (name, r) in PAPER {
+        let (ldi, fr1, fr2, dist) = (r.ldi, r.failure_rate_1, r.failure_rate_2, r.distance_cm);
         let _ = writeln!(o, "| paper {name} (5 runs, real e-puck) | {ldi} | {fr1} | - | {fr2} | {dist} | all |");
     }
     let _ = writeln!(o, "\n## Per metric: n, mean, sd, 95% interval\n");
@@ -425,9 +425,9 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> String {
     let _ = writeln!(
         o,
         "\nEvery parameter (the `--config` format):\n\n```toml\n{}```",
-        toml::to_string(&r.config).unwrap_or_default()
+        crate::config::toml_text(&r.config)?
     );
-    o
+    Ok(o)
 }
 
 /// `--routes`: every test route's straight line and, over the runs that reached it, the

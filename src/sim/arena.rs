@@ -293,7 +293,7 @@ impl Arena {
         Ok(Arena {
             name,
             source: path.to_path_buf(),
-            content_hash: fnv1a(text.as_bytes()),
+            content_hash: crate::files::fnv1a(text.as_bytes()),
             width: w,
             height: h,
             solids,
@@ -343,15 +343,6 @@ fn degrees(v: f64) -> Result<f64, ValueError> {
         return Err(format!("must be within [-{MAX_ANGLE_DEG}, {MAX_ANGLE_DEG}] degrees, got {v}").into());
     }
     Ok(v - 360.0 * (v / 360.0).round())
-}
-
-pub(crate) fn fnv1a(bytes: &[u8]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for b in bytes {
-        h ^= u64::from(*b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
 }
 
 #[cfg(test)]

@@ -19,6 +19,7 @@
 //! cell, the shapes within `reach` of any point of it. Queries that reach further
 //! (never in the default model) fall back to every shape.
 
+use super::grid::BoxGrid;
 use parry2d::math::{Isometry, Point, Vector};
 use parry2d::query::PointQuery;
 #[cfg(test)]
@@ -363,11 +364,8 @@ pub struct Geometry {
     bodies: Vec<Body>,
     /// The first `n_solids` bodies are the arena's shapes, the rest its walls.
     n_solids: usize,
-    nx: usize,
-    ny: usize,
-    /// Compressed rows: the shapes of cell k are `items[offsets[k]..offsets[k + 1]]`.
-    offsets: Vec<u32>,
-    items: Vec<u32>,
+    /// The broad phase: the shapes within `reach` of each cell.
+    grid: BoxGrid,
     all: Vec<u32>,
 }
 
@@ -400,32 +398,10 @@ impl Geometry {
         ];
         // IR range (5 cm) from the body edge, or a 6 cm move of the centre.
         let reach = robot_radius + 6.0;
-        let nx = ((width / CELL_CM).ceil() as usize).max(1);
-        let ny = ((height / CELL_CM).ceil() as usize).max(1);
-        let mut cells: Vec<Vec<u32>> = vec![Vec::new(); nx * ny];
-        let all_solids: Vec<Solid> = solids.iter().cloned().chain(walls.iter().cloned()).collect();
-        for (i, s) in all_solids.iter().enumerate() {
-            let (lo, hi) = s.bounds();
-            let cx = |x: f64| ((x / CELL_CM).floor().max(0.0) as usize).min(nx - 1);
-            let cy = |y: f64| ((y / CELL_CM).floor().max(0.0) as usize).min(ny - 1);
-            if hi[0] + reach < 0.0 || hi[1] + reach < 0.0 || lo[0] - reach > width || lo[1] - reach > height {
-                continue;
-            }
-            for gy in cy(lo[1] - reach)..=cy(hi[1] + reach) {
-                for gx in cx(lo[0] - reach)..=cx(hi[0] + reach) {
-                    cells[gy * nx + gx].push(i as u32);
-                }
-            }
-        }
-        let mut offsets = Vec::with_capacity(cells.len() + 1);
-        let mut items = Vec::new();
-        offsets.push(0);
-        for c in &cells {
-            items.extend_from_slice(c);
-            offsets.push(items.len() as u32);
-        }
+        let boxes: Vec<([f64; 2], [f64; 2])> = solids.iter().chain(walls.iter()).map(Solid::bounds).collect();
+        let grid = BoxGrid::new(width, height, CELL_CM, &boxes, reach);
         let all = (0..bodies.len() as u32).collect();
-        Geometry { width, height, robot_radius, reach, bodies, n_solids: solids.len(), nx, ny, offsets, items, all }
+        Geometry { width, height, robot_radius, reach, bodies, n_solids: solids.len(), grid, all }
     }
 
     /// The shapes that can matter to a query from `p` reaching `extent` cm.
@@ -435,12 +411,7 @@ impl Geometry {
         if extent > self.reach || !inside {
             return &self.all;
         }
-        // Through i64 (the point is inside, so in range): a float-to-u64 cast costs a
-        // dozen instructions on x86-64, a float-to-i64 one.
-        let gx = ((p[0] / CELL_CM) as i64 as usize).min(self.nx - 1);
-        let gy = ((p[1] / CELL_CM) as i64 as usize).min(self.ny - 1);
-        let k = gy * self.nx + gx;
-        &self.items[self.offsets[k] as usize..self.offsets[k + 1] as usize]
+        self.grid.at_inside(p)
     }
 
     /// Casts `N` rays from points around `from`, each `(origin, unit direction)`, and

@@ -6,7 +6,9 @@
 //! goal, the reward, failures and the recovery live in [`crate::task`].
 
 pub mod arena;
+pub(crate) mod gaps;
 pub(crate) mod geometry;
+pub(crate) mod grid;
 pub mod ir;
 pub mod passages;
 pub mod robot;

@@ -16,6 +16,7 @@
 //! robot cannot be there), and two walls that meet at a corner have none.
 
 use super::arena::Arena;
+use super::gaps::{Index, Shape, closest, inside};
 use super::geometry::{Solid, dist};
 
 /// Width from which a passage counts as open, for a robot of `robot_radius` cm: the
@@ -123,146 +124,6 @@ impl Check {
     pub fn passes(&self) -> bool {
         self.deliberate || self.narrow().next().is_none()
     }
-
-    /// The report of `sfsl arena check` for the arena labelled `label`.
-    pub fn text(&self, label: &str, arena: &Arena) -> String {
-        let (boxes, cyl) = arena.solids.iter().fold((0, 0), |(b, c), s| match s {
-            Solid::Rect { .. } => (b + 1, c),
-            Solid::Disk { .. } => (b, c + 1),
-        });
-        let n = |k: usize, one: &str, many: &str| format!("{k} {}", if k == 1 { one } else { many });
-        let mut t = format!(
-            "{label} ({}, {} x {} cm, {}, {}, {})\n",
-            arena.name,
-            arena.width,
-            arena.height,
-            n(boxes, "box", "boxes"),
-            n(cyl, "cylinder", "cylinders"),
-            n(arena.routes.len(), "route", "routes")
-        );
-        let (closed, open) = (2.0 * self.robot_radius, open_min_cm(self.robot_radius));
-        t += &format!(
-            "  free area for the robot's centre: {:.0} cm² ({:.1}% of the arena)\n",
-            self.free_area_cm2,
-            100.0 * self.free_fraction
-        );
-        match self.narrowest_open() {
-            Some(p) => t += &format!("  narrowest open passage: {p}\n"),
-            None => t += "  narrowest open passage: none\n",
-        }
-        let closed_n = self.passages.iter().filter(|p| p.class == Class::Closed && p.width_cm > 0.0).count();
-        t += &format!("  closed gaps (narrower than the robot's {closed} cm, above 0): {closed_n}\n");
-        let narrow: Vec<&Passage> = self.narrow().collect();
-        if narrow.is_empty() {
-            t += &format!("  passages between {closed} and {open} cm: none\n  ok\n");
-        } else {
-            t += &format!("  passages between {closed} and {open} cm: {}\n", narrow.len());
-            for p in &narrow {
-                t += &format!("    {p}\n");
-            }
-            if self.deliberate {
-                t += "  ok: the arena says its narrow passages are deliberate\n";
-            } else {
-                t += "  NARROW: a robot fits but has about 2 cm to spare; widen or close these, \
-                       or set deliberate_narrow_passages = true\n";
-            }
-        }
-        t
-    }
-
-    /// One line for a warning on stderr, or None when the check passes.
-    pub fn warning(&self, label: &str) -> Option<String> {
-        if self.passes() {
-            return None;
-        }
-        let narrow: Vec<String> = self.narrow().map(|p| p.to_string()).collect();
-        Some(format!(
-            "warning: {label} has {} passage(s) between {} and {} cm, where the robot fits with about 2 cm \
-             to spare and most failures happen: {} (see `sfsl arena check`)",
-            narrow.len(),
-            2.0 * self.robot_radius,
-            open_min_cm(self.robot_radius),
-            narrow.join("; ")
-        ))
-    }
-}
-
-/// A body as geometry: a convex polygon, a disk, or a wall (a half-plane bounding the
-/// arena's inside).
-enum Shape {
-    Poly([[f64; 2]; 4]),
-    Disk([f64; 2], f64),
-    /// Axis 0 (x) or 1 (y) and the wall's coordinate.
-    Wall(usize, f64),
-}
-
-/// The solids of an arena in a uniform grid of their bounding boxes.
-struct Index {
-    bounds: Vec<([f64; 2], [f64; 2])>,
-    cell: f64,
-    nx: usize,
-    ny: usize,
-    cells: Vec<Vec<usize>>,
-}
-
-impl Index {
-    fn new(arena: &Arena) -> Index {
-        let bounds: Vec<([f64; 2], [f64; 2])> = arena.solids.iter().map(|s| s.bounds()).collect();
-        // About one solid a cell, at most 512 x 512 cells, at least 1 cm.
-        let n = bounds.len().max(1) as f64;
-        let cell = (arena.width * arena.height / n).sqrt().max(arena.width.max(arena.height) / 512.0).max(1.0);
-        let nx = (arena.width / cell).ceil().max(1.0) as usize;
-        let ny = (arena.height / cell).ceil().max(1.0) as usize;
-        let mut index = Index { bounds, cell, nx, ny, cells: vec![Vec::new(); nx * ny] };
-        for (s, &(lo, hi)) in index.bounds.clone().iter().enumerate() {
-            let ((x0, y0), (x1, y1)) = (index.cell_of(lo), index.cell_of(hi));
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    index.cells[y * nx + x].push(s);
-                }
-            }
-        }
-        index
-    }
-
-    fn cell_of(&self, p: [f64; 2]) -> (usize, usize) {
-        let c = |v: f64, n: usize| ((v / self.cell).floor().max(0.0) as usize).min(n - 1);
-        (c(p[0], self.nx), c(p[1], self.ny))
-    }
-
-    /// The solids whose bounding box covers the cell of `p` (those that can contain it).
-    fn at(&self, p: [f64; 2]) -> &[usize] {
-        let (x, y) = self.cell_of(p);
-        &self.cells[y * self.nx + x]
-    }
-
-    /// The pairs (i < j) of solids whose bounding boxes are less than `reach` apart.
-    fn pairs_within(&self, reach: f64) -> Vec<(usize, usize)> {
-        let mut pairs = Vec::new();
-        for (i, &(lo, hi)) in self.bounds.iter().enumerate() {
-            let ((x0, y0), (x1, y1)) =
-                (self.cell_of([lo[0] - reach, lo[1] - reach]), self.cell_of([hi[0] + reach, hi[1] + reach]));
-            for y in y0..=y1 {
-                for x in x0..=x1 {
-                    for &j in &self.cells[y * self.nx + x] {
-                        if j > i && box_gap(self.bounds[i], self.bounds[j]) < reach {
-                            pairs.push((i, j));
-                        }
-                    }
-                }
-            }
-        }
-        pairs.sort_unstable();
-        pairs.dedup();
-        pairs
-    }
-}
-
-/// The distance between two bounding boxes (0 when they overlap).
-fn box_gap(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64 {
-    let dx = (b.0[0] - a.1[0]).max(a.0[0] - b.1[0]).max(0.0);
-    let dy = (b.0[1] - a.1[1]).max(a.0[1] - b.1[1]).max(0.0);
-    dx.hypot(dy)
 }
 
 /// The arena's solids as numbered bodies (boxes and cylinders in the file's order), then
@@ -303,7 +164,7 @@ pub fn check(arena: &Arena, robot_radius: f64) -> Check {
             && (1..20).any(|k| {
                 let t = f64::from(k) / 20.0;
                 let m = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
-                index.at(m).iter().any(|&s| s != i && s != j && inside(&bodies[s].1, m))
+                index.at(m).iter().map(|&s| s as usize).any(|s| s != i && s != j && inside(&bodies[s].1, m))
             });
         if blocked {
             return None;
@@ -353,117 +214,6 @@ pub fn check(arena: &Arena, robot_radius: f64) -> Check {
         deliberate: arena.deliberate_narrow_passages,
         robot_radius,
     }
-}
-
-/// The closest point of segment `a..b` to `p`.
-fn on_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let len2 = d[0] * d[0] + d[1] * d[1];
-    let t = if len2 > 0.0 { (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
-    [a[0] + t * d[0], a[1] + t * d[1]]
-}
-
-/// Whether `p` is inside (or on) a shape.
-fn inside(s: &Shape, p: [f64; 2]) -> bool {
-    match s {
-        Shape::Poly(v) => poly_contains(v, p),
-        Shape::Disk(c, r) => dist(*c, p) <= *r,
-        Shape::Wall(..) => false,
-    }
-}
-
-fn poly_contains(v: &[[f64; 2]; 4], p: [f64; 2]) -> bool {
-    // The corners run counter-clockwise: inside is left of every edge.
-    (0..4).all(|k| {
-        let (a, b) = (v[k], v[(k + 1) % 4]);
-        (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]) >= 0.0
-    })
-}
-
-/// Whether two convex quadrilaterals overlap (no separating edge normal).
-fn polys_overlap(a: &[[f64; 2]; 4], b: &[[f64; 2]; 4]) -> bool {
-    let separated_by = |v: &[[f64; 2]; 4], other: &[[f64; 2]; 4]| {
-        (0..4).any(|k| {
-            let (p, q) = (v[k], v[(k + 1) % 4]);
-            let n = [q[1] - p[1], p[0] - q[0]];
-            let proj = |x: [f64; 2]| n[0] * (x[0] - p[0]) + n[1] * (x[1] - p[1]);
-            // Outward normal of a counter-clockwise polygon: every point of `other` beyond.
-            other.iter().all(|&x| proj(x) > 0.0)
-        })
-    };
-    !(separated_by(a, b) || separated_by(b, a))
-}
-
-/// The closest point of a polygon's boundary to `p`.
-fn poly_closest(v: &[[f64; 2]; 4], p: [f64; 2]) -> [f64; 2] {
-    (0..4).map(|k| on_segment(p, v[k], v[(k + 1) % 4])).min_by(|a, b| dist(*a, p).total_cmp(&dist(*b, p))).unwrap_or(p)
-}
-
-/// The closest points of two shapes (equal when they touch or overlap), or None for two
-/// walls that meet at a corner.
-fn closest(a: &Shape, b: &Shape, arena: &Arena) -> Option<([f64; 2], [f64; 2])> {
-    use Shape::*;
-    Some(match (a, b) {
-        (Poly(u), Poly(v)) => {
-            if polys_overlap(u, v) {
-                let c = [(u[0][0] + u[2][0]) / 2.0, (u[0][1] + u[2][1]) / 2.0];
-                return Some((c, c));
-            }
-            let mut best = (u[0], v[0]);
-            let mut d = f64::INFINITY;
-            for (from, to, flip) in [(u, v, false), (v, u, true)] {
-                for &p in from {
-                    let q = poly_closest(to, p);
-                    if dist(p, q) < d {
-                        d = dist(p, q);
-                        best = if flip { (q, p) } else { (p, q) };
-                    }
-                }
-            }
-            best
-        }
-        (Poly(v), Disk(c, r)) | (Disk(c, r), Poly(v)) => {
-            let q = poly_closest(v, *c);
-            if poly_contains(v, *c) || dist(q, *c) <= *r {
-                return Some((q, q));
-            }
-            let d = dist(q, *c);
-            let on_disk = [c[0] + (q[0] - c[0]) * r / d, c[1] + (q[1] - c[1]) * r / d];
-            (q, on_disk)
-        }
-        (Disk(c1, r1), Disk(c2, r2)) => {
-            let d = dist(*c1, *c2);
-            if d <= r1 + r2 {
-                return Some((*c1, *c1));
-            }
-            let u = [(c2[0] - c1[0]) / d, (c2[1] - c1[1]) / d];
-            ([c1[0] + u[0] * r1, c1[1] + u[1] * r1], [c2[0] - u[0] * r2, c2[1] - u[1] * r2])
-        }
-        (Poly(v), Wall(axis, w)) | (Wall(axis, w), Poly(v)) => {
-            let p = *v.iter().min_by(|a, b| (a[*axis] - w).abs().total_cmp(&(b[*axis] - w).abs()))?;
-            let mut q = p;
-            q[*axis] = *w;
-            (p, q)
-        }
-        (Disk(c, r), Wall(axis, w)) | (Wall(axis, w), Disk(c, r)) => {
-            let mut p = *c;
-            p[*axis] += if *w > c[*axis] { *r } else { -*r };
-            let mut q = *c;
-            q[*axis] = *w;
-            (p, q)
-        }
-        (Wall(a1, w1), Wall(a2, w2)) => {
-            if a1 != a2 {
-                return None;
-            }
-            // Opposite walls: the passage is the arena itself, measured across its middle.
-            let mid = [arena.width / 2.0, arena.height / 2.0];
-            let (mut p, mut q) = (mid, mid);
-            p[*a1] = *w1;
-            q[*a1] = *w2;
-            (p, q)
-        }
-    })
 }
 
 #[cfg(test)]
@@ -606,7 +356,6 @@ mod tests {
         let text = format!("deliberate_narrow_passages = true\n{}", bx([28.0, 60.0], [10.0, 16.0], 0.0));
         let c = check(&arena(&text), 3.5);
         assert!(c.passes() && c.narrow().count() == 1);
-        assert!(c.warning("t.toml").is_none());
         let empty = check(&arena(""), 3.5);
         // The robot's centre keeps 3.5 cm from every wall: (120 - 7) x (80 - 7).
         assert!((empty.free_area_cm2 - 113.0 * 73.0).abs() < 120.0, "{}", empty.free_area_cm2);
@@ -614,7 +363,5 @@ mod tests {
         // A 10 cm box removes its area dilated by the robot: 17 x 17 less the rounded corners.
         let removed = 17.0 * 17.0 - (4.0 - std::f64::consts::PI) * 3.5 * 3.5;
         assert!((empty.free_area_cm2 - with_box.free_area_cm2 - removed).abs() < 6.0);
-        let w = check(&arena(&bx([28.0, 60.0], [10.0, 16.0], 0.0)), 3.5).warning("t.toml").unwrap();
-        assert!(w.contains("t.toml") && w.contains("12.0 cm between box 1 and the top wall"), "{w}");
     }
 }

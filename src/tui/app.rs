@@ -389,7 +389,7 @@ impl App {
             "resumed from {label}: {} after {episodes} episodes, {steps} learning steps{state}{exact}",
             method.label()
         );
-        if saved.config_hash != crate::experiment::saved::config_hash(&self.ws.cfg) {
+        if self.ws.cfg.hash().ok().as_deref() != Some(saved.config_hash.as_str()) {
             self.status.push_str("; the configuration differs from the one it learned with");
         }
         if saved.train_arena.hash != format!("{:016x}", self.ws.arena.content_hash) {
@@ -404,7 +404,7 @@ impl App {
         let dir = &self.ws.controllers;
         let Some(l) = &self.s.learn else { return };
         let lr = l.learning();
-        let Some(saved) = SavedController::new(
+        let made = SavedController::new(
             l.method(),
             lr.agent(),
             l.start(),
@@ -412,13 +412,20 @@ impl App {
             &self.ws.cfg,
             &self.ws.arena,
             lr.run_seed(),
-        )
-        .map(|s| {
-            let (pairs, counts) = l.demonstrations();
-            s.with_demonstrations(pairs, counts).with_tries(l.tries().rows())
-        }) else {
-            self.status = format!("{} has no controller to save", l.method().label());
-            return;
+        );
+        let saved = match made {
+            Ok(Some(s)) => {
+                let (pairs, counts) = l.demonstrations();
+                s.with_demonstrations(pairs, counts).with_tries(l.tries().rows())
+            }
+            Ok(None) => {
+                self.status = format!("{} has no controller to save", l.method().label());
+                return;
+            }
+            Err(e) => {
+                self.status = format!("not saved: the configuration {e}");
+                return;
+            }
         };
         let base = format!("{}-seed{}-episode{}", l.method().name(), lr.run_seed(), lr.records().len());
         let path = (1..)

@@ -46,6 +46,7 @@ pub const FAILED: f64 = 1e6;
 
 /// The optimiser of the search phase.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "workbench", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Optimiser {
     /// CMA-ES (the `cmaes` crate): a population per generation, default size 4 + 3 ln d.
@@ -110,6 +111,34 @@ impl Evaluation {
     }
 }
 
+/// The settings of a calibration, as `sfsl calibrate` takes them and its state file keeps
+/// them (the one statement of them: the command line flattens this struct).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "workbench", derive(clap::Args))]
+pub struct CalibrationSettings {
+    /// FSL runs per evaluation.
+    #[cfg_attr(feature = "workbench", arg(long, default_value_t = 20, value_parser = clap::value_parser!(u32).range(1..=10_000)))]
+    pub runs: u32,
+    /// The first calibration seed (every seed stays below 1001, where reports start).
+    #[cfg_attr(feature = "workbench", arg(long, default_value_t = 1))]
+    pub seed: u64,
+    /// Evaluations of the search (each of --runs runs).
+    #[cfg_attr(feature = "workbench", arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000)))]
+    pub budget: u32,
+    /// The optimiser of the search phase.
+    #[cfg_attr(feature = "workbench", arg(long, value_enum, default_value = "cmaes"))]
+    pub optimiser: Optimiser,
+    /// Seed blocks the start point is evaluated on, for the objective's noise.
+    #[cfg_attr(feature = "workbench", arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100)))]
+    pub noise_blocks: u32,
+    /// Best points of the search re-evaluated at the end.
+    #[cfg_attr(feature = "workbench", arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100)))]
+    pub finalists: u32,
+    /// Their runs, as a multiple of --runs (on seeds the search did not use).
+    #[cfg_attr(feature = "workbench", arg(long, default_value_t = 5, value_parser = clap::value_parser!(u32).range(1..=100)))]
+    pub final_factor: u32,
+}
+
 /// What fixes a calibration: a state is resumed only with the same key.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct StateKey {
@@ -119,20 +148,9 @@ pub struct StateKey {
     pub config: String,
     /// FNV-1a of the training arena and of each test arena.
     pub arenas: Vec<String>,
-    /// Runs per evaluation.
-    pub runs: u32,
-    /// The first calibration seed.
-    pub seed: u64,
-    /// Evaluations of the search phase.
-    pub budget: usize,
-    /// The optimiser.
-    pub optimiser: Optimiser,
-    /// Blocks of seeds of the noise phase.
-    pub noise_blocks: usize,
-    /// Points re-evaluated.
-    pub finalists: usize,
-    /// Their runs, as a multiple of `runs`.
-    pub final_factor: u32,
+    /// The calibration's settings.
+    #[serde(flatten)]
+    pub settings: CalibrationSettings,
 }
 
 /// Every evaluation made so far, with the key that made them.
@@ -146,76 +164,73 @@ pub struct CalibrationState {
     pub evaluations: Vec<Evaluation>,
 }
 
+impl CalibrationState {
+    /// The state an interrupted calibration saved at `path` (`--resume`).
+    pub fn load(path: &std::path::Path) -> Result<CalibrationState, InputError> {
+        let text = crate::files::read_text_with_limit(path, crate::files::MAX_RESULTS_BYTES)?;
+        serde_json::from_str(&text)
+            .map_err(|e| InputError::at_line(path, e.line(), format!("not a calibration state: {e}")))
+    }
+
+    /// Saves the state at `path`, atomically (a kill leaves the last whole state).
+    pub fn save(&self, path: &std::path::Path) -> Result<(), Error> {
+        let bytes = serde_json::to_vec(self).map_err(|e| Error::io(path, "write", e.into()))?;
+        crate::files::write_atomic(path, &bytes)
+    }
+}
+
 /// What a calibration runs.
 pub struct CalibrationSpec<'a> {
     /// The base configuration (the keys the space does not search), arenas, test arenas.
     pub inputs: &'a Inputs,
     /// The space searched.
     pub space: &'a Space,
-    /// Runs per evaluation.
-    pub runs: u32,
-    /// The first calibration seed.
-    pub seed: u64,
-    /// Evaluations of the search phase.
-    pub budget: usize,
-    /// The optimiser.
-    pub optimiser: Optimiser,
-    /// Blocks of seeds the start point is evaluated on (the noise phase).
-    pub noise_blocks: usize,
-    /// Points re-evaluated at the end.
-    pub finalists: usize,
-    /// Their runs, as a multiple of `runs`.
-    pub final_factor: u32,
+    /// The runs, seeds, budget, optimiser and phases.
+    pub settings: CalibrationSettings,
 }
 
 impl CalibrationSpec<'_> {
     /// The key of this calibration.
-    pub fn key(&self) -> StateKey {
-        let h = |b: &[u8]| format!("{:016x}", crate::sim::arena::fnv1a(b));
-        let cfg = toml::to_string(&self.inputs.cfg).unwrap_or_default();
+    pub fn key(&self) -> Result<StateKey, Error> {
         let mut arenas = vec![format!("{:016x}", self.inputs.train.content_hash)];
         arenas.extend(self.inputs.tests.iter().map(|a| format!("{:016x}", a.content_hash)));
-        StateKey {
+        Ok(StateKey {
             space: format!("{:016x}", self.space.hash),
-            config: h(cfg.as_bytes()),
+            config: self.inputs.cfg.hash().map_err(|e| InputError::invalid("--config".as_ref(), e.0))?,
             arenas,
-            runs: self.runs,
-            seed: self.seed,
-            budget: self.budget,
-            optimiser: self.optimiser,
-            noise_blocks: self.noise_blocks,
-            finalists: self.finalists,
-            final_factor: self.final_factor,
-        }
+            settings: self.settings,
+        })
     }
 
     /// The first seed of the re-evaluation's block (after the noise blocks).
     pub fn final_seed(&self) -> u64 {
-        self.seed + self.noise_blocks as u64 * u64::from(self.runs)
+        let s = &self.settings;
+        s.seed + u64::from(s.noise_blocks) * u64::from(s.runs)
     }
 
     /// Evaluations a whole calibration makes.
     pub fn total(&self) -> usize {
-        self.noise_blocks + self.budget + self.finalists
+        let s = &self.settings;
+        (s.noise_blocks + s.finalists) as usize + s.budget as usize
     }
 
     /// Checks the seeds stay below [`REPORT_SEED`] and the counts are sensible.
     pub fn check(&self) -> Result<(), InputError> {
         let flag = |f: &str, m: String| InputError::invalid(std::path::Path::new(f), m);
-        if self.runs == 0 || self.budget == 0 || self.noise_blocks == 0 || self.finalists == 0 || self.final_factor == 0
-        {
+        let s = &self.settings;
+        if s.runs == 0 || s.budget == 0 || s.noise_blocks == 0 || s.finalists == 0 || s.final_factor == 0 {
             return Err(flag(
                 "--budget",
                 "runs, budget, noise blocks, finalists and their factor must be at least 1".into(),
             ));
         }
-        let last = self.final_seed() + u64::from(self.final_factor) * u64::from(self.runs);
-        if self.seed == 0 || last > REPORT_SEED {
+        let last = self.final_seed() + u64::from(s.final_factor) * u64::from(s.runs);
+        if s.seed == 0 || last > REPORT_SEED {
             return Err(flag(
                 "--seed",
                 format!(
                     "the calibration's seeds {}..{} must stay within 1..{REPORT_SEED}, where reports start ({} noise blocks and {}x the runs for the finalists, of {} runs)",
-                    self.seed, last, self.noise_blocks, self.final_factor, self.runs
+                    s.seed, last, s.noise_blocks, s.final_factor, s.runs
                 ),
             ));
         }
@@ -331,11 +346,12 @@ impl Evaluator<'_, '_> {
 
     /// A search evaluation, or None once the budget is spent (or the calibration must stop).
     fn search(&mut self, asked: &[f64]) -> Option<f64> {
-        if self.searched >= self.spec.budget {
+        if self.searched >= self.spec.settings.budget as usize {
             return None;
         }
         self.searched += 1;
-        self.evaluate(Phase::Search, asked, self.spec.seed, self.spec.runs)
+        let s = &self.spec.settings;
+        self.evaluate(Phase::Search, asked, s.seed, s.runs)
     }
 
     /// The search's best point by its objective (the point evaluated, inside the cube:
@@ -358,7 +374,8 @@ pub fn calibrate(
     save: &mut dyn FnMut(&CalibrationState) -> Result<(), Error>,
 ) -> Result<Outcome, Error> {
     spec.check()?;
-    let key = spec.key();
+    let key = spec.key()?;
+    let set = spec.settings;
     let replay = match resume {
         Some(s) if s.key == key => s.evaluations,
         Some(_) => {
@@ -380,11 +397,11 @@ pub fn calibrate(
         stop: None,
     };
     let start = spec.space.unit_of(&spec.inputs.cfg);
-    for b in 0..spec.noise_blocks {
-        ev.evaluate(Phase::Noise, &start, spec.seed + b as u64 * u64::from(spec.runs), spec.runs);
+    for b in 0..set.noise_blocks {
+        ev.evaluate(Phase::Noise, &start, set.seed + u64::from(b) * u64::from(set.runs), set.runs);
     }
-    let mut opt_seed = rng_for(spec.seed, &[stream::CALIBRATE]);
-    match spec.optimiser {
+    let mut opt_seed = rng_for(set.seed, &[stream::CALIBRATE]);
+    match set.optimiser {
         Optimiser::Cmaes => search_cmaes(&mut ev, &start, &mut opt_seed),
         Optimiser::NelderMead => search_nelder_mead(&mut ev, &start),
     }
@@ -396,7 +413,7 @@ pub fn calibrate(
     let mut ranked: Vec<&Evaluation> = ev.state.evaluations.iter().filter(|e| e.phase == Phase::Search).collect();
     ranked.sort_by(|a, b| a.terms.total.total_cmp(&b.terms.total).then(a.index.cmp(&b.index)));
     for e in ranked {
-        if finalists.len() == spec.finalists {
+        if finalists.len() == set.finalists as usize {
             break;
         }
         if !finalists.iter().any(|f| f.iter().zip(&e.unit).all(|(a, b)| a.to_bits() == b.to_bits())) {
@@ -404,7 +421,7 @@ pub fn calibrate(
         }
     }
     for f in &finalists {
-        ev.evaluate(Phase::Reevaluate, f, spec.final_seed(), spec.runs * spec.final_factor);
+        ev.evaluate(Phase::Reevaluate, f, spec.final_seed(), set.runs * set.final_factor);
     }
     if let Some(e) = ev.stop.take() {
         return Err(e);
@@ -427,10 +444,10 @@ fn search_cmaes(ev: &mut Evaluator, start: &[f64], seeds: &mut crate::seeds::Sim
     use rand::RngCore;
     let mut mean = start.to_vec();
     let mut sigma = 0.3;
-    while ev.searched < ev.spec.budget && ev.stop.is_none() {
+    while ev.searched < (ev.spec.settings.budget as usize) && ev.stop.is_none() {
         let seed = seeds.next_u64();
         let before = ev.searched;
-        let remaining = ev.spec.budget - ev.searched;
+        let remaining = (ev.spec.settings.budget as usize) - ev.searched;
         {
             // Past the budget the last generation is told the worst value, and CMA-ES stops
             // at its own count of evaluations.
@@ -472,7 +489,7 @@ fn search_nelder_mead(ev: &mut Evaluator, start: &[f64]) {
     use argmin::solver::neldermead::NelderMead;
     let mut base = start.to_vec();
     let mut step = 0.2;
-    while ev.searched < ev.spec.budget && ev.stop.is_none() {
+    while ev.searched < (ev.spec.settings.budget as usize) && ev.stop.is_none() {
         let mut simplex = vec![base.clone()];
         for i in 0..base.len() {
             let mut v = base.clone();
@@ -520,9 +537,7 @@ mod tests {
     }
 
     fn spec<'a>(inputs: &'a Inputs, space: &'a Space, optimiser: Optimiser) -> CalibrationSpec<'a> {
-        CalibrationSpec {
-            inputs,
-            space,
+        let settings = CalibrationSettings {
             runs: 2,
             seed: 1,
             budget: 9,
@@ -530,7 +545,8 @@ mod tests {
             noise_blocks: 2,
             finalists: 2,
             final_factor: 2,
-        }
+        };
+        CalibrationSpec { inputs, space, settings }
     }
 
     #[test]
@@ -564,7 +580,7 @@ mod tests {
                 assert_eq!(resumed, whole, "{optimiser:?} stopped after {stop_after}");
             }
             // Another key is refused.
-            let other = CalibrationSpec { runs: 3, ..spec };
+            let other = CalibrationSpec { settings: CalibrationSettings { runs: 3, ..spec.settings }, ..spec };
             let e = calibrate(&other, Some(whole.state.clone()), &|_| {}, &mut |_| Ok(())).unwrap_err();
             assert!(e.to_string().contains("another space"), "{e}");
         }
@@ -575,7 +591,10 @@ mod tests {
         let (inputs, space) = (inputs(), space());
         let ok = spec(&inputs, &space, Optimiser::Cmaes);
         ok.check().unwrap();
-        let far = CalibrationSpec { runs: 100, noise_blocks: 5, final_factor: 6, ..ok };
+        let far = CalibrationSpec {
+            settings: CalibrationSettings { runs: 100, noise_blocks: 5, final_factor: 6, ..ok.settings },
+            ..ok
+        };
         let e = far.check().unwrap_err();
         assert!(e.to_string().contains("1001"), "{e}");
     }

@@ -11,7 +11,7 @@
 //! times off). The weights and the target are the space file's.
 
 use super::super::batch::RunSummary;
-use super::space::Row;
+use crate::experiment::paper::Row;
 
 /// The means of FSL's runs that the objective compares with the paper.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -33,15 +33,14 @@ pub struct Measured {
 impl Measured {
     /// The means of `runs` (a learning method's: each has an LDI).
     pub fn of(runs: &[RunSummary]) -> Measured {
-        let mean = |v: Vec<f64>| if v.is_empty() { 0.0 } else { v.iter().sum::<f64>() / v.len() as f64 };
-        let distances: Vec<f64> = runs.iter().filter_map(|r| r.test_distance_cm).collect();
+        let m = super::super::batch::means(runs);
         Measured {
-            ldi: mean(runs.iter().filter_map(|r| r.ldi).map(f64::from).collect()),
-            failure_rate_1: mean(runs.iter().filter_map(|r| r.train_failures).map(f64::from).collect()),
-            failure_rate_2: mean(runs.iter().map(|r| f64::from(r.test_failures)).collect()),
-            distance_cm: (!distances.is_empty()).then(|| mean(distances)),
-            early_failures: mean(runs.iter().filter_map(|r| r.early_failures).map(f64::from).collect()),
-            reached: mean(runs.iter().map(|r| f64::from(r.test_reached)).collect()),
+            ldi: m.ldi.unwrap_or(0.0),
+            failure_rate_1: m.train_failures.unwrap_or(0.0),
+            failure_rate_2: m.test_failures.unwrap_or(0.0),
+            distance_cm: m.test_distance_cm,
+            early_failures: m.early_failures.unwrap_or(0.0),
+            reached: m.test_reached.unwrap_or(0.0),
         }
     }
 }
@@ -96,8 +95,10 @@ mod tests {
 
     #[test]
     fn the_paper_row_scores_zero_and_each_term_is_a_log_ratio() {
-        let p = Row::PAPER_FSL;
-        let w = Row::DEFAULT_WEIGHTS;
+        // The paper's row with its distance rounded (124.001 in the paper) to make the
+        // hand-worked distances exact.
+        let p = Row { distance_cm: 124.0, ..crate::experiment::paper::PAPER_FSL };
+        let w = super::super::space::DEFAULT_WEIGHTS;
         let exact = Measured {
             ldi: 37.6,
             failure_rate_1: 87.3,

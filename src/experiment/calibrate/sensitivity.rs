@@ -6,8 +6,8 @@
 //! percentile bootstrap over the runs, resampling seeds so that SFSL's and FSL's run of
 //! a seed stay together).
 
+use crate::stats::{mean, summarize};
 use rand::Rng;
-use statrs::distribution::{ContinuousCDF, StudentsT};
 
 use super::space::Space;
 use crate::agent::Method;
@@ -69,21 +69,10 @@ pub struct Sensitivity {
     pub keys: Vec<KeyEffect>,
 }
 
-fn mean(v: &[f64]) -> f64 {
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
+/// The mean of `v` with its 95% t interval.
 fn t_interval(v: &[f64]) -> Estimate {
-    let m = mean(v);
-    let n = v.len() as f64;
-    let half = if v.len() > 1 {
-        let sd = (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (n - 1.0)).sqrt();
-        let t = StudentsT::new(0.0, 1.0, n - 1.0).map_or(f64::NAN, |d| d.inverse_cdf(0.975));
-        t * sd / n.sqrt()
-    } else {
-        f64::NAN
-    };
-    Estimate { value: m, lo: m - half, hi: m + half }
+    let s = summarize(v);
+    Estimate { value: s.mean, lo: s.mean - s.ci95, hi: s.mean + s.ci95 }
 }
 
 /// The ratio of the means of `a` over `b` (paired by index) with a percentile bootstrap.

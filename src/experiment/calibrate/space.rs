@@ -32,6 +32,7 @@ use toml::Spanned;
 use super::super::sweep::set_param;
 use crate::config::Config;
 use crate::error::InputError;
+use crate::experiment::paper::{PAPER_FSL, Row};
 use crate::files::read_text_limited;
 
 /// How a key's range is searched.
@@ -77,34 +78,17 @@ impl SpaceParam {
     }
 }
 
-/// The four figures of a Table 1 row that the objective compares.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, serde::Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct Row {
-    /// Learning Duration Index.
-    pub ldi: f64,
-    /// Failure Rate 1.
-    pub failure_rate_1: f64,
-    /// Failure Rate 2.
-    pub failure_rate_2: f64,
-    /// Avg. Distance of the test routes, cm.
-    pub distance_cm: f64,
-}
+/// The default weights of the objective: LDI and Failure Rate 1 first, the test's two
+/// figures a quarter.
+pub const DEFAULT_WEIGHTS: Row = Row { ldi: 1.0, failure_rate_1: 1.0, failure_rate_2: 0.25, distance_cm: 0.25 };
 
-impl Row {
-    /// The paper's FSL row (Table 1).
-    pub const PAPER_FSL: Row = Row { ldi: 37.6, failure_rate_1: 87.3, failure_rate_2: 2.0, distance_cm: 124.0 };
-    /// The default weights: LDI and Failure Rate 1 first, the test's two figures a quarter.
-    pub const DEFAULT_WEIGHTS: Row = Row { ldi: 1.0, failure_rate_1: 1.0, failure_rate_2: 0.25, distance_cm: 0.25 };
-
-    fn values(&self) -> [(&'static str, f64); 4] {
-        [
-            ("ldi", self.ldi),
-            ("failure_rate_1", self.failure_rate_1),
-            ("failure_rate_2", self.failure_rate_2),
-            ("distance_cm", self.distance_cm),
-        ]
-    }
+fn row_values(r: &Row) -> [(&'static str, f64); 4] {
+    [
+        ("ldi", r.ldi),
+        ("failure_rate_1", r.failure_rate_1),
+        ("failure_rate_2", r.failure_rate_2),
+        ("distance_cm", r.distance_cm),
+    ]
 }
 
 /// A parsed and checked space file.
@@ -153,10 +137,10 @@ impl Space {
     pub fn parse(path: &Path, text: &str) -> Result<Space, InputError> {
         let f: SpaceFile = toml::from_str(text).map_err(|e| InputError::toml(path, text, &e))?;
         let at = |offset: usize, m: String| InputError::at_offset(path, text, offset, m);
-        let mut rows = [Row::PAPER_FSL, Row::DEFAULT_WEIGHTS];
+        let mut rows = [PAPER_FSL, DEFAULT_WEIGHTS];
         for (k, (given, what)) in [(&f.target, "target"), (&f.weights, "weights")].into_iter().enumerate() {
             if let Some(r) = given {
-                for (name, v) in r.get_ref().values() {
+                for (name, v) in row_values(r.get_ref()) {
                     let ok = v.is_finite() && v >= 0.0 && (what == "weights" || v > 0.0 || name == "failure_rate_2");
                     if !ok {
                         return Err(at(
@@ -168,7 +152,7 @@ impl Space {
                 rows[k] = *r.get_ref();
             }
         }
-        if rows[1].values().iter().all(|(_, w)| *w == 0.0) {
+        if row_values(&rows[1]).iter().all(|(_, w)| *w == 0.0) {
             return Err(InputError::invalid(path, "weights: at least one weight must be above 0"));
         }
         if f.param.is_empty() {
@@ -205,7 +189,7 @@ impl Space {
             params.push(SpaceParam { key, min, max, scale: p.scale });
         }
         let canonical = serde_json::to_string(&(rows[0], rows[1], &params)).unwrap_or_default();
-        let hash = crate::sim::arena::fnv1a(canonical.as_bytes());
+        let hash = crate::files::fnv1a(canonical.as_bytes());
         Ok(Space { target: rows[0], weights: rows[1], params, hash })
     }
 
@@ -238,6 +222,17 @@ impl Space {
     /// [`Space::sobol`]'s points written as a sweep's cells (four significant digits).
     pub fn design(&self, n: u32, seed: u64) -> Vec<Vec<String>> {
         self.sobol(n, seed).into_iter().map(|v| v.into_iter().map(four_digits).collect()).collect()
+    }
+
+    /// A sweep over `n` points of [`Space::design`]: one parameter per key (its values
+    /// are the design's cells, given one by one) and the cells.
+    pub fn design_params(&self, n: u32, seed: u64) -> (Vec<crate::experiment::Param>, Vec<Vec<String>>) {
+        let params = self
+            .params
+            .iter()
+            .map(|p| crate::experiment::Param { name: p.key.clone(), key: p.key.clone(), values: Vec::new() })
+            .collect();
+        (params, self.design(n, seed))
     }
 
     /// Where `cfg`'s values lie in the space (clamped into it).
@@ -304,7 +299,7 @@ mod tests {
     #[test]
     fn a_space_maps_the_unit_cube_onto_its_ranges() {
         let s = parse(GOOD).unwrap();
-        assert_eq!((s.target, s.weights), (Row::PAPER_FSL, Row::DEFAULT_WEIGHTS));
+        assert_eq!((s.target, s.weights), (PAPER_FSL, DEFAULT_WEIGHTS));
         let t = &s.params[0];
         assert!((t.value(0.0) - 1e-5).abs() < 1e-18 && (t.value(1.0) - 0.1).abs() < 1e-15);
         assert!((t.value(0.5) - 1e-3).abs() < 1e-15, "the middle of a log range is the geometric mean");

@@ -13,8 +13,8 @@ use crate::learn::fsl::N_CAND;
 
 impl SavedController {
     /// The file's text, a rule's 13 worths to a line.
-    pub fn to_toml(&self) -> String {
-        let text = toml::to_string(self).unwrap_or_default();
+    pub fn to_toml(&self) -> Result<String, ValueError> {
+        let text = crate::config::toml_text(self)?;
         let mut out = String::with_capacity(text.len() + 256);
         for line in text.lines() {
             if (line.starts_with("worths = [[") || line.starts_with("start_worths = [[")) && line.ends_with("]]") {
@@ -30,12 +30,13 @@ impl SavedController {
                 out.push('\n');
             }
         }
-        out
+        Ok(out)
     }
 
     /// Writes the file atomically.
     pub fn save(&self, path: &Path) -> Result<(), Error> {
-        write_atomic(path, self.to_toml().as_bytes())
+        let text = self.to_toml().map_err(|e| Error::io(path, "write", std::io::Error::other(e)))?;
+        write_atomic(path, text.as_bytes())
     }
 
     /// Reads and checks a controller file.
@@ -185,9 +186,10 @@ mod tests {
         for _ in 0..3000 {
             l.step();
         }
-        let s =
-            SavedController::new(Method::FSL, l.agent(), Some(&Worths::default()), Some(&l), &cfg, &arena, 3).unwrap();
-        let text = s.to_toml();
+        let s = SavedController::new(Method::FSL, l.agent(), Some(&Worths::default()), Some(&l), &cfg, &arena, 3)
+            .unwrap()
+            .unwrap();
+        let text = s.to_toml().unwrap();
         let back = SavedController::parse(Path::new("c.toml"), &text).unwrap();
         assert_eq!(back, s);
         assert_eq!(back.consequents(), Consequents::Worths(l.agent().worths().unwrap().clone()));
@@ -209,21 +211,23 @@ mod tests {
         tries[22][4] = 7;
         let s = SavedController::new(Method::SFSL, l.agent(), None, Some(&l), &cfg, &arena, 2)
             .unwrap()
+            .unwrap()
             .with_demonstrations(sup.pairs.len(), &sup.counts)
             .with_tries(tries.clone());
-        let back = SavedController::parse(Path::new("c.toml"), &s.to_toml()).unwrap();
+        let back = SavedController::parse(Path::new("c.toml"), &s.to_toml().unwrap()).unwrap();
         assert_eq!(back.counts(), Some(sup.counts.clone()));
         assert_eq!(back.demonstrations.as_ref().unwrap().pairs, sup.pairs.len() as u64);
         assert_eq!(back.tries, Some(tries));
         // A method that ignores demonstrations keeps none.
         let f = SavedController::new(Method::FSL, l.agent(), None, Some(&l), &cfg, &arena, 2)
             .unwrap()
+            .unwrap()
             .with_demonstrations(sup.pairs.len(), &sup.counts);
         assert!(f.demonstrations.is_none());
         let refused = |edit: &dyn Fn(&mut SavedController), want: &str| {
             let mut bad = s.clone();
             edit(&mut bad);
-            let e = SavedController::parse(Path::new("c.toml"), &bad.to_toml()).expect_err(want).to_string();
+            let e = SavedController::parse(Path::new("c.toml"), &bad.to_toml().unwrap()).expect_err(want).to_string();
             assert!(e.contains(want), "{e}");
         };
         refused(&|b| b.demonstrations.as_mut().unwrap().counts[3][0] = 5_000, "demonstrations.counts: a count of 5000");
@@ -237,7 +241,11 @@ mod tests {
         let cfg = Config::default();
         let arena = training();
         let agent = initial_agent(Method::FSL, &Supervision::none(&cfg), &cfg, 1);
-        let good = SavedController::new(Method::FSL, agent.as_ref(), None, None, &cfg, &arena, 1).unwrap().to_toml();
+        let good = SavedController::new(Method::FSL, agent.as_ref(), None, None, &cfg, &arena, 1)
+            .unwrap()
+            .unwrap()
+            .to_toml()
+            .unwrap();
         let p = Path::new("bad.toml");
         for (text, what) in [
             (good.replace("schema = 1", "schema = 2"), "schema 2"),

@@ -50,7 +50,6 @@ use crate::error::ValueError;
 use crate::learn::fsl::{N_CAND, Worths};
 use crate::learn::init::Counts;
 use crate::sim::Arena;
-use crate::sim::arena::fnv1a;
 
 mod file;
 mod resume;
@@ -83,7 +82,7 @@ pub struct SavedController {
     pub episodes: u32,
     /// Learning updates made.
     pub learning_steps: u64,
-    /// FNV-1a of the configuration it learned with ([`config_hash`]).
+    /// FNV-1a of the configuration it learned with ([`Config::hash`]).
     pub config_hash: String,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     /// The worths (24 rows of 13), for the fuzzy learners.
@@ -176,11 +175,6 @@ fn rows(w: &Worths) -> Vec<Vec<f64>> {
     w.0.iter().map(|r| r.to_vec()).collect()
 }
 
-/// FNV-1a of a configuration's TOML, hexadecimal.
-pub fn config_hash(cfg: &Config) -> String {
-    format!("{:016x}", fnv1a(toml::to_string(cfg).unwrap_or_default().as_bytes()))
-}
-
 impl Settings {
     /// The settings of `cfg`.
     pub fn of(cfg: &Config) -> Settings {
@@ -222,8 +216,8 @@ impl SavedController {
         cfg: &Config,
         train: &Arena,
         seed: u64,
-    ) -> Option<SavedController> {
-        let consequents = agent.consequents()?;
+    ) -> Result<Option<SavedController>, ValueError> {
+        let Some(consequents) = agent.consequents() else { return Ok(None) };
         let (worths, consequents) = match &consequents {
             Consequents::Worths(w) => (Some(rows(w)), None),
             Consequents::Fixed(q) => (None, Some(q.to_vec())),
@@ -239,7 +233,7 @@ impl SavedController {
             episode_failures: c.records.iter().map(|e| e.failures).collect(),
             episode_reached: c.records.iter().map(|e| e.reached).collect(),
         });
-        Some(SavedController {
+        Ok(Some(SavedController {
             schema: SCHEMA,
             sfsl: env!("CARGO_PKG_VERSION").to_string(),
             method: method.name().to_string(),
@@ -248,7 +242,7 @@ impl SavedController {
             ldi: learning.filter(|l| l.done()).map(Learning::ldi),
             episodes: learning.map_or(0, |l| l.records().len() as u32),
             learning_steps: agent.learning_steps(),
-            config_hash: config_hash(cfg),
+            config_hash: cfg.hash()?,
             worths,
             start_worths: start.map(rows),
             consequents,
@@ -257,7 +251,7 @@ impl SavedController {
             resume,
             demonstrations: None,
             tries: None,
-        })
+        }))
     }
 
     /// The file with the demonstrations the run started from (for the supervised methods;

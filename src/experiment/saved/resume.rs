@@ -69,8 +69,8 @@ mod tests {
             while a.records().len() < 12 || a.env().episode().steps != 0 {
                 a.step();
             }
-            let saved = SavedController::new(method, a.agent(), None, Some(&a), &cfg, &arena, 5).unwrap();
-            let saved = SavedController::parse(Path::new("s.toml"), &saved.to_toml()).unwrap();
+            let saved = SavedController::new(method, a.agent(), None, Some(&a), &cfg, &arena, 5).unwrap().unwrap();
+            let saved = SavedController::parse(Path::new("s.toml"), &saved.to_toml().unwrap()).unwrap();
             assert!(saved.resume.as_ref().unwrap().at_boundary);
             let mut b = saved.resume_learning(arena.clone(), &cfg).unwrap();
             assert_eq!(b.records(), a.records());

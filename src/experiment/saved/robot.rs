@@ -78,7 +78,7 @@ mod tests {
         let arena = training();
         let mut rng = crate::seeds::SimRng::seed_from_u64(4);
         let agent = initial_agent(Method::FSL, &Supervision::none(&cfg), &cfg, 1);
-        let mut s = SavedController::new(Method::FSL, agent.as_ref(), None, None, &cfg, &arena, 1).unwrap();
+        let mut s = SavedController::new(Method::FSL, agent.as_ref(), None, None, &cfg, &arena, 1).unwrap().unwrap();
         for row in s.worths.as_mut().unwrap() {
             row.iter_mut().for_each(|v| *v = rng.random_range(-1.0..1.0));
         }

@@ -14,11 +14,11 @@ use std::time::{Duration, Instant};
 use super::{Action, Component, Ctx, Cx, FLASH_FRAMES};
 use crate::agent::{Controller, Method};
 use crate::control::fuzzy::N_RULES;
+use crate::experiment::paper::PAPER;
 use crate::experiment::{Learning, SavedController, TestSummary};
 use crate::learn::fsl::Worths;
 use crate::learn::init::Counts;
 use crate::learn::{Supervision, fsl};
-use crate::report::PAPER;
 use crate::tui::history::{Bounded, WorthHistory};
 use crate::tui::rule_view::{LeadChange, RuleView, Tries, View, favourite_of};
 use crate::tui::widgets::{
@@ -583,7 +583,8 @@ impl Learn {
                 Style::new().add_modifier(Modifier::BOLD),
             )),
         ];
-        for (name, ldi, fr1, fr2, dist) in PAPER {
+        for (name, r) in PAPER {
+            let (ldi, fr1, fr2, dist) = (r.ldi, r.failure_rate_1, r.failure_rate_2, r.distance_cm);
             lines.push(Line::from(Span::styled(
                 line(
                     &format!("paper {name}"),

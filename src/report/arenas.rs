@@ -1,0 +1,129 @@
+//! What the passage check of the arenas ([`crate::sim::passages`]) becomes on the command
+//! line: the report of `sfsl arena check` and the warnings of `--batch`, `sweep` and
+//! `calibrate`.
+
+use std::sync::Arc;
+
+use crate::experiment::Inputs;
+use crate::sim::passages::{Check, Class, Passage, check, open_min_cm};
+use crate::sim::{Arena, Solid};
+
+/// `sfsl arena check`: each arena's passage report under its label, and the labels of
+/// those with a narrow passage they do not declare.
+pub fn arena_check(labels: &[String], arenas: &[Arc<Arena>], robot_radius: f64) -> (String, Vec<String>) {
+    let mut text = String::new();
+    let mut failed = Vec::new();
+    for (label, a) in labels.iter().zip(arenas) {
+        let c = check(a, robot_radius);
+        text += &check_text(&c, label, a);
+        if !c.passes() {
+            failed.push(label.clone());
+        }
+    }
+    (text, failed)
+}
+
+/// The report of `sfsl arena check` of `c` for the arena labelled `label`.
+pub fn check_text(c: &Check, label: &str, arena: &Arena) -> String {
+    let (boxes, cyl) = arena.solids.iter().fold((0, 0), |(b, c), s| match s {
+        Solid::Rect { .. } => (b + 1, c),
+        Solid::Disk { .. } => (b, c + 1),
+    });
+    let n = |k: usize, one: &str, many: &str| format!("{k} {}", if k == 1 { one } else { many });
+    let mut t = format!(
+        "{label} ({}, {} x {} cm, {}, {}, {})\n",
+        arena.name,
+        arena.width,
+        arena.height,
+        n(boxes, "box", "boxes"),
+        n(cyl, "cylinder", "cylinders"),
+        n(arena.routes.len(), "route", "routes")
+    );
+    let (closed, open) = (2.0 * c.robot_radius, open_min_cm(c.robot_radius));
+    t += &format!(
+        "  free area for the robot's centre: {:.0} cm² ({:.1}% of the arena)\n",
+        c.free_area_cm2,
+        100.0 * c.free_fraction
+    );
+    match c.narrowest_open() {
+        Some(p) => t += &format!("  narrowest open passage: {p}\n"),
+        None => t += "  narrowest open passage: none\n",
+    }
+    let closed_n = c.passages.iter().filter(|p| p.class == Class::Closed && p.width_cm > 0.0).count();
+    t += &format!("  closed gaps (narrower than the robot's {closed} cm, above 0): {closed_n}\n");
+    let narrow: Vec<&Passage> = c.narrow().collect();
+    if narrow.is_empty() {
+        t += &format!("  passages between {closed} and {open} cm: none\n  ok\n");
+    } else {
+        t += &format!("  passages between {closed} and {open} cm: {}\n", narrow.len());
+        for p in &narrow {
+            t += &format!("    {p}\n");
+        }
+        if c.deliberate {
+            t += "  ok: the arena says its narrow passages are deliberate\n";
+        } else {
+            t += "  NARROW: a robot fits but has about 2 cm to spare; widen or close these, \
+                   or set deliberate_narrow_passages = true\n";
+        }
+    }
+    t
+}
+
+/// One line for a warning on stderr of `c`, or None when the check passes.
+pub fn passage_warning(c: &Check, label: &str) -> Option<String> {
+    if c.passes() {
+        return None;
+    }
+    let narrow: Vec<String> = c.narrow().map(|p| p.to_string()).collect();
+    Some(format!(
+        "warning: {label} has {} passage(s) between {} and {} cm, where the robot fits with about 2 cm \
+         to spare and most failures happen: {} (see `sfsl arena check`)",
+        narrow.len(),
+        2.0 * c.robot_radius,
+        open_min_cm(c.robot_radius),
+        narrow.join("; ")
+    ))
+}
+
+/// The most shapes an arena may have for the batch and the sweep to check its passages
+/// before running (the check of 800 tiny cylinders takes about 0.2 s).
+pub const MAX_WARNING_SHAPES: usize = 1000;
+
+/// A warning for each arena of `inputs` (training first, then the tests) with a passage
+/// between the robot's diameter and 15 cm that it does not declare deliberate.
+pub fn arena_warnings(inputs: &Inputs) -> Vec<String> {
+    let r = inputs.cfg.robot.radius_cm;
+    std::iter::once((&inputs.train, &inputs.labels.train))
+        .chain(inputs.tests.iter().zip(&inputs.labels.tests))
+        .filter_map(|(a, label)| {
+            // The warning must not cost more than the runs: past this many shapes the
+            // check is left to `sfsl arena check`, and the note says so.
+            if a.solids.len() > MAX_WARNING_SHAPES {
+                return Some(format!(
+                    "note: {label} has {} shapes; its passages are not checked here (more than {MAX_WARNING_SHAPES}): run `sfsl arena check {label}`",
+                    a.solids.len()
+                ));
+            }
+            passage_warning(&check(a, r), label)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    #[test]
+    fn a_narrow_passage_warns_unless_it_is_deliberate() {
+        let bx = "[[box]]\ncenter_cm = [28.0, 60.0]\nsize_cm = [10.0, 16.0]\n";
+        let arena =
+            |body: &str| Arena::parse(Path::new("t.toml"), &format!("size_cm = [120.0, 80.0]\n{body}"), 3.5).unwrap();
+        let w = passage_warning(&check(&arena(bx), 3.5), "t.toml").unwrap();
+        assert!(w.contains("t.toml") && w.contains("12.0 cm between box 1 and the top wall"), "{w}");
+        let deliberate = arena(&format!("deliberate_narrow_passages = true\n{bx}"));
+        assert_eq!(passage_warning(&check(&deliberate, 3.5), "t.toml"), None);
+        let text = check_text(&check(&arena(bx), 3.5), "t.toml", &arena(bx));
+        assert!(text.contains("passages between 7 and 15 cm: 1") && text.contains("NARROW"), "{text}");
+    }
+}
