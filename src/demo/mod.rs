@@ -1,11 +1,11 @@
 //! Demonstrations: the CSV files (and the names of new recordings), the scripted
 //! supervisor, and what demonstrations give the learners.
 
-pub mod file;
-pub mod supervisor;
+pub(crate) mod file;
+pub(crate) mod supervisor;
 
-pub use file::{DemoRow, DemoWriter, new_recording_path, pairs, read};
-pub use supervisor::{DemoSummary, Supervisor, write_demo};
+pub use file::{DemoRow, DemoWriter, HEADER, MAX_DEMO_BYTES, MAX_DEMO_ROWS, new_recording_path, pairs, parse, read};
+pub use supervisor::{DemoSummary, Supervisor, drive, write_demo};
 
 use crate::config::Config;
 use crate::learn::Supervision;

@@ -1,8 +1,9 @@
 //! Reporting: what a batch's results become. [`Report`] is the data (`results.json`,
 //! what `sfsl merge` combines), [`table()`] Table 1 and [`markdown`] `report.md`,
-//! [`Figure`] the SVG figures, [`welch`] and [`mann_whitney`] the tests, [`sweep_table`]
-//! and [`heat_map`] a sweep's, [`TestReport`] and [`diff`] what `sfsl test` and
-//! `sfsl diff` print, [`write_report_dir`] the atomic writes of an output directory.
+//! [`Figure`] the SVG figures (the tests are [`crate::stats`]'), [`sweep_table`] and
+//! [`heat_map`] a sweep's, [`TestReport`] and [`diff`] what `sfsl test` and `sfsl diff`
+//! print, [`arena_check`] and [`arena_warnings`] what the passage check prints,
+//! [`write_report_dir`] the atomic writes of an output directory.
 //! Reporting reads the running side's results ([`crate::experiment`]); running never
 //! imports reporting.
 

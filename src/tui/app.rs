@@ -12,13 +12,15 @@ use ratatui::widgets::{Block, Clear, Paragraph, Widget, Wrap};
 use std::time::Instant;
 
 use super::history::Bounded;
+use super::pacing::Pace;
 use super::picker::{Pick, Picker};
+use super::screens::Source;
 use super::screens::compare::Compare;
-use super::screens::init::{Init, Source};
-use super::screens::learn::{Learn, Pace};
+use super::screens::init::Init;
+use super::screens::learn::Learn;
 use super::screens::teleop::{Recording, Teleop, is_arrow};
 use super::screens::test::Test;
-use super::screens::{Action, Ctx, Cx, Screens, Workspace};
+use super::screens::{Action, Component, EventCtx, RenderCtx, Workspace};
 use super::widgets::{DIM, KEY, fit_line, keys_line, wrap};
 use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
@@ -44,6 +46,41 @@ pub enum Screen {
     Test,
     /// Two learners side by side.
     Compare,
+}
+
+/// The screens: teleop always, the others once opened.
+pub(crate) struct Screens {
+    pub teleop: Teleop,
+    pub init: Option<Init>,
+    pub learn: Option<Learn>,
+    pub test: Option<Test>,
+    pub compare: Option<Compare>,
+}
+
+impl Screens {
+    /// The screen `s`, if it was opened.
+    pub fn get(&self, s: Screen) -> Option<&dyn Component> {
+        use Screen as S;
+        match s {
+            S::Teleop => Some(&self.teleop),
+            S::Init => self.init.as_ref().map(|v| v as &dyn Component),
+            S::Learn => self.learn.as_ref().map(|v| v as &dyn Component),
+            S::Test => self.test.as_ref().map(|v| v as &dyn Component),
+            S::Compare => self.compare.as_ref().map(|v| v as &dyn Component),
+        }
+    }
+
+    /// The screen `s` to change, if it was opened.
+    pub fn get_mut(&mut self, s: Screen) -> Option<&mut dyn Component> {
+        use Screen as S;
+        match s {
+            S::Teleop => Some(&mut self.teleop),
+            S::Init => self.init.as_mut().map(|v| v as &mut dyn Component),
+            S::Learn => self.learn.as_mut().map(|v| v as &mut dyn Component),
+            S::Test => self.test.as_mut().map(|v| v as &mut dyn Component),
+            S::Compare => self.compare.as_mut().map(|v| v as &mut dyn Component),
+        }
+    }
 }
 
 /// What the workbench opens with.
@@ -223,7 +260,7 @@ impl App {
         if k.kind == KeyEventKind::Repeat && !repeatable {
             return;
         }
-        let mut cx = Cx { ctx: Ctx { ws: &self.ws, raster: &self.raster }, now, status: &mut self.status };
+        let mut cx = EventCtx { ctx: RenderCtx { ws: &self.ws, raster: &self.raster }, now, status: &mut self.status };
         let action = self.s.get_mut(self.screen).and_then(|v| v.on_key(k, &mut cx));
         if let Some(a) = action {
             self.act(a);
@@ -294,7 +331,7 @@ impl App {
             },
         };
         let supervision = demo::supervision(rows, &self.ws.cfg);
-        let ctx = Ctx { ws: &self.ws, raster: &self.raster };
+        let ctx = RenderCtx { ws: &self.ws, raster: &self.raster };
         let focus = self.s.learn.as_ref().map_or(RULE_23, |l| l.pace().rule);
         self.s.init = Some(Init::new(&ctx, src, label, supervision, self.method, focus));
         true
@@ -362,7 +399,7 @@ impl App {
 
     /// Steps both learners of the compare screen `n` steps at once.
     pub fn advance_compare(&mut self, n: u32) {
-        let ctx = Ctx { ws: &self.ws, raster: &self.raster };
+        let ctx = RenderCtx { ws: &self.ws, raster: &self.raster };
         if let Some(c) = &mut self.s.compare {
             c.advance(&ctx, n, None);
         }
@@ -506,7 +543,7 @@ impl App {
         }
         // The robot's flash fades behind another screen too.
         let mut changed = if self.screen == Screen::Teleop { false } else { self.s.teleop.fade() };
-        let mut cx = Cx { ctx: Ctx { ws: &self.ws, raster: &self.raster }, now, status: &mut self.status };
+        let mut cx = EventCtx { ctx: RenderCtx { ws: &self.ws, raster: &self.raster }, now, status: &mut self.status };
         if let Some(v) = self.s.get_mut(self.screen) {
             changed |= v.tick(&mut cx);
         }
@@ -575,7 +612,7 @@ impl Widget for &App {
         }
         let [body, status, footer] =
             Layout::vertical([Constraint::Min(10), Constraint::Length(1), Constraint::Length(1)]).areas(area);
-        let ctx = Ctx { ws: &self.ws, raster: &self.raster };
+        let ctx = RenderCtx { ws: &self.ws, raster: &self.raster };
         if let Some(v) = self.s.get(self.screen) {
             v.render(&ctx, body, buf);
         }

@@ -9,6 +9,7 @@
 pub(crate) mod app;
 pub(crate) mod arena_view;
 pub(crate) mod history;
+pub(crate) mod pacing;
 pub(crate) mod picker;
 pub(crate) mod rule_view;
 pub(crate) mod screens;
@@ -18,9 +19,10 @@ pub use app::{App, MIN_SIZE, Screen, Setup};
 pub use arena_view::ArenaView;
 pub use history::{Bounded, WorthHistory};
 pub use picker::CONTROLLERS_DIR;
+pub use screens::Source;
 pub use screens::Workspace;
 pub use screens::compare::Compare;
-pub use screens::init::{Init, Source};
+pub use screens::init::Init;
 pub use screens::learn::{HISTORY_POINTS, Learn};
 pub use screens::teleop::{Recording, TRAIL_POINTS, Teleop};
 

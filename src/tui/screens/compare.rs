@@ -16,10 +16,11 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Widget};
 use std::time::{Duration, Instant};
 
-use super::learn::{FAST_BUDGET, Learn, Pacing};
-use super::{Action, Component, Ctx, Cx};
+use super::learn::Learn;
+use super::{Action, Component, EventCtx, RenderCtx};
 use crate::agent::Method;
 use crate::experiment::{RouteResult, TestSummary, run_tests};
+use crate::tui::pacing::{FAST_BUDGET, Pacing};
 use crate::tui::rule_view::View;
 use crate::tui::widgets::{DIM, LABEL, kv};
 
@@ -75,7 +76,7 @@ impl Compare {
             runs: [a, b],
             rule: pace.rule,
             view: pace.view,
-            pacing: Pacing { speed_index: pace.speed_index, fastest: false, paused: false },
+            pacing: Pacing { fastest: false, paused: false, ..pace.pacing },
             rows: None,
         }
     }
@@ -92,7 +93,7 @@ impl Compare {
 
     /// Both learners `n` steps further (each stops at its end), then, when both are
     /// done, their greedy tests.
-    pub fn advance(&mut self, ctx: &Ctx, n: u32, deadline: Option<Instant>) {
+    pub fn advance(&mut self, ctx: &RenderCtx, n: u32, deadline: Option<Instant>) {
         for r in &mut self.runs {
             r.advance(n, deadline);
         }
@@ -123,7 +124,7 @@ impl Compare {
         "episode. When both are done: their rows of Table 1 for the seed.",
     ];
 
-    fn learner(&self, ctx: &Ctx, run: &Learn, area: Rect, buf: &mut Buffer, colour: Color, big: bool) {
+    fn learner(&self, ctx: &RenderCtx, run: &Learn, area: Rect, buf: &mut Buffer, colour: Color, big: bool) {
         let l = run.learning();
         let p = &ctx.ws.cfg.protocol;
         let ldi = if l.done() { l.ldi().to_string() } else { "-".into() };
@@ -255,7 +256,7 @@ impl Compare {
 }
 
 impl Component for Compare {
-    fn on_key(&mut self, k: KeyEvent, _cx: &mut Cx) -> Option<Action> {
+    fn on_key(&mut self, k: KeyEvent, _cx: &mut EventCtx) -> Option<Action> {
         match k.code {
             c if self.pacing.on_key(c) => {}
             // ← → scrub both runs' rule histories back and forth; end: now.
@@ -283,7 +284,7 @@ impl Component for Compare {
         None
     }
 
-    fn tick(&mut self, cx: &mut Cx) -> bool {
+    fn tick(&mut self, cx: &mut EventCtx) -> bool {
         let (ctx, now) = (&cx.ctx, cx.now);
         if self.pacing.paused || self.rows.is_some() {
             return false;
@@ -298,7 +299,7 @@ impl Component for Compare {
         true
     }
 
-    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn render(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         let big = area.width >= 120 && area.height >= 40;
         let top_rows = if big { area.height * 2 / 5 } else { 7 };
         let table_rows = if self.rows.is_some() { 4 } else { 0 };

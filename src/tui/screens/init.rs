@@ -10,22 +10,13 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 use std::cell::Cell;
 
-use super::{Action, Component, Ctx, Cx};
+use super::{Action, Component, EventCtx, RenderCtx, Source};
 use crate::agent::{Agent, Method};
 use crate::control::fuzzy::{INPUTS, N_INPUTS, N_RULES, term_name};
 use crate::experiment::initial_agent;
 use crate::learn::fsl::{CANDIDATES, Worths};
 use crate::learn::{Supervision, fsl};
 use crate::tui::widgets::{DIM, LABEL, fit_title, worth, worth_short};
-
-/// Where the worth initialisation takes its demonstrations from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Source {
-    /// This session's teleop recording.
-    Recording,
-    /// The demonstration file (`--demos`, `demos/training.csv` by default).
-    File,
-}
 
 /// The worth initialisation's result, shown before learning starts.
 pub struct Init {
@@ -47,7 +38,7 @@ impl Init {
     /// Fig. 5 on the demonstrations of `source` (`label` names them), and `method`'s start
     /// with the learning run's seed, exactly as a batch run with that seed starts.
     pub fn new(
-        ctx: &Ctx,
+        ctx: &RenderCtx,
         source: Source,
         label: String,
         supervision: Supervision,
@@ -103,7 +94,7 @@ impl Init {
 }
 
 impl Component for Init {
-    fn on_key(&mut self, k: KeyEvent, _cx: &mut Cx) -> Option<Action> {
+    fn on_key(&mut self, k: KeyEvent, _cx: &mut EventCtx) -> Option<Action> {
         match k.code {
             KeyCode::Enter | KeyCode::Char('l') => Some(Action::StartLearning),
             KeyCode::Char('m') => Some(Action::Init { method: next_method(self.method), source: self.source }),
@@ -139,7 +130,7 @@ impl Component for Init {
         }
     }
 
-    fn render(&self, _ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn render(&self, _ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         // A wide screen: the table at its width and the plotted rule's detail beside it.
         let area = if area.width >= WIDE {
             let (table, side) = crate::tui::widgets::split_side(area, area.width - TABLE_COLUMNS);

@@ -9,9 +9,9 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart, Dataset, GraphType, Paragraph, Sparkline, Widget};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
-use super::{Action, Component, Ctx, Cx, FLASH_FRAMES};
+use super::{Action, Component, EventCtx, FLASH_FRAMES, RenderCtx};
 use crate::agent::{Controller, Method};
 use crate::control::fuzzy::N_RULES;
 use crate::experiment::paper::PAPER;
@@ -20,6 +20,7 @@ use crate::learn::fsl::Worths;
 use crate::learn::init::Counts;
 use crate::learn::{Supervision, fsl};
 use crate::tui::history::{Bounded, WorthHistory};
+use crate::tui::pacing::{FAST_BUDGET, Pace, Pacing};
 use crate::tui::rule_view::{LeadChange, RuleView, Tries, View, favourite_of};
 use crate::tui::widgets::{
     DIM, LABEL, LiveArena, fit_line, fit_panel, fit_title, kv, shorten_left, signed_deg, split_side, wrap,
@@ -27,8 +28,6 @@ use crate::tui::widgets::{
 
 use super::teleop::TRAIL_POINTS;
 
-/// Steps per frame of the speed control.
-pub const SPEEDS: [u32; 13] = [1, 2, 4, 8, 16, 32, 64, 128, 256, 512, 1024, 2048, 4096];
 /// Points kept per worth line of the chart.
 pub const HISTORY_POINTS: usize = 1024;
 /// Episodes kept for the per-episode collision bars.
@@ -42,82 +41,6 @@ const BIG_SIDE: u16 = 64;
 const BIG_BOTTOM: u16 = 11;
 /// Table 1's panel in the big layout.
 const TABLE_WIDTH: u16 = 60;
-/// Time spent learning per frame at "fastest".
-pub const FAST_BUDGET: Duration = Duration::from_millis(14);
-
-/// How the run was set up, and how fast it goes.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pace {
-    pub rule: usize,
-    pub speed_index: usize,
-    pub fastest: bool,
-    /// The picture of the plotted rule.
-    pub view: View,
-}
-
-impl Default for Pace {
-    fn default() -> Pace {
-        Pace { rule: crate::control::fuzzy::RULE_23, speed_index: 0, fastest: false, view: View::Ranked }
-    }
-}
-
-/// The pacing keys learning and compare share: space pauses and resumes, + and - change
-/// the steps a frame, f goes as fast as a frame's time allows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Pacing {
-    /// Index into [`SPEEDS`].
-    pub speed_index: usize,
-    pub fastest: bool,
-    pub paused: bool,
-}
-
-impl Pacing {
-    /// Answers a pacing key; whether `code` was one.
-    pub fn on_key(&mut self, code: KeyCode) -> bool {
-        match code {
-            KeyCode::Char(' ') => self.paused = !self.paused,
-            KeyCode::Char('+') | KeyCode::Char('=') => {
-                self.fastest = false;
-                self.speed_index = (self.speed_index + 1).min(SPEEDS.len() - 1);
-            }
-            KeyCode::Char('-') => {
-                self.fastest = false;
-                self.speed_index = self.speed_index.saturating_sub(1);
-            }
-            KeyCode::Char('f') => self.fastest = !self.fastest,
-            _ => return false,
-        }
-        true
-    }
-
-    /// Control steps a frame at the speed set (not at "fastest").
-    pub fn speed(&self) -> u32 {
-        SPEEDS[self.speed_index]
-    }
-
-    /// Steps this frame may take: none paused, all the frame's time allows at fastest.
-    pub fn steps(&self) -> u32 {
-        if self.paused {
-            0
-        } else if self.fastest {
-            u32::MAX
-        } else {
-            self.speed()
-        }
-    }
-
-    /// "paused", "fastest" or "×N".
-    pub fn label(&self) -> String {
-        if self.paused {
-            "paused".to_string()
-        } else if self.fastest {
-            "fastest".to_string()
-        } else {
-            format!("×{}", self.speed())
-        }
-    }
-}
-
 /// The live learning screen's state.
 pub struct Learn {
     method: Method,
@@ -182,7 +105,7 @@ impl Learn {
             episode_failures: Bounded::new(EPISODE_POINTS),
             trail,
             // Learning opens paused at episode 1, the line of what to watch on the status.
-            pacing: Pacing { speed_index: pace.speed_index, fastest: pace.fastest, paused: true },
+            pacing: Pacing { paused: true, ..pace.pacing },
             flash: 0,
             source_label,
             pairs: supervision.pairs.len(),
@@ -303,7 +226,7 @@ impl Learn {
 
     /// The speed, the plotted rule and the view, carried to the next run.
     pub fn pace(&self) -> Pace {
-        Pace { rule: self.rule, speed_index: self.pacing.speed_index, fastest: self.pacing.fastest, view: self.view }
+        Pace { rule: self.rule, pacing: Pacing { paused: false, ..self.pacing }, view: self.view }
     }
 
     /// The method learning.
@@ -446,7 +369,7 @@ impl Learn {
 
     /// The arena panel's title for a panel `width` wide: the method always, the rest by
     /// priority.
-    fn title(&self, ctx: &Ctx, width: u16) -> String {
+    fn title(&self, ctx: &RenderCtx, width: u16) -> String {
         let mut parts = vec![
             (3, "sfsl".to_string()),
             (1, "learning".to_string()),
@@ -478,7 +401,7 @@ impl Learn {
     /// From 160 x 42 (the body): the arena with the failures of each episode (a chart with axes) and
     /// Table 1's rows below it; beside them the progress and the plotted rule's full
     /// ranked list above its history chart, the legend outside the plot.
-    fn render_big(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn render_big(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         // The arena at its full 1 cm a column where the width allows, the side the rest.
         let arena_w = ctx.ws.arena.width.ceil() as u16 + 4;
         let side = area.width.saturating_sub(arena_w).max(BIG_SIDE);
@@ -498,7 +421,7 @@ impl Learn {
     }
 
     /// The failures of each learning episode so far, a bar an episode, with axes.
-    fn failures_chart(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn failures_chart(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         let lr = &self.learning;
         let early = ctx.ws.cfg.protocol.early_episodes;
         let first = self.learning.records().len().saturating_sub(self.episode_failures.items.len());
@@ -550,7 +473,7 @@ impl Learn {
 
     /// Table 1's columns for this run (the greedy test's once `e` ran on these worths)
     /// and the paper's two rows.
-    fn table(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn table(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         let lr = &self.learning;
         let p = &ctx.ws.cfg.protocol;
         let now = lr.agent().learning_steps();
@@ -608,7 +531,7 @@ impl Learn {
         self.tested = Some((self.learning.agent().learning_steps(), summary));
     }
 
-    fn progress(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn progress(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         let cfg = &ctx.ws.cfg;
         let p = &cfg.protocol;
         let lr = &self.learning;
@@ -732,7 +655,7 @@ impl Learn {
         Paragraph::new(fit_panel(lines, area)).block(Block::bordered().title(title)).render(area, buf);
     }
 
-    fn collisions(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn collisions(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         let lr = &self.learning;
         // One name for one count: the failures of Table 1, which the robot meets as collisions.
         let block = Block::bordered().title(if area.width >= 30 { " failures (collisions) " } else { " failures " });
@@ -770,7 +693,7 @@ impl Learn {
 
     /// The plotted rule's panel of this run, its title starting with `prefix`; `full` lists
     /// every candidate and puts the chart's legend beside it (a big screen).
-    pub fn render_rule(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer, prefix: String, full: bool) {
+    pub fn render_rule(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer, prefix: String, full: bool) {
         let Some(w) = self.learning.agent().worths() else {
             Paragraph::new(Line::from(Span::styled(" this method has no worths to show", DIM)))
                 .block(Block::bordered().title(format!(" {prefix}worths ")))
@@ -795,7 +718,7 @@ impl Learn {
     }
 
     /// The run's arena panel (the robot, its trail, start and goal) with `title`.
-    pub fn render_arena(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer, title: String) {
+    pub fn render_arena(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer, title: String) {
         let env = self.learning.env();
         LiveArena {
             title,
@@ -816,7 +739,7 @@ impl Learn {
 }
 
 impl Component for Learn {
-    fn on_key(&mut self, k: KeyEvent, _cx: &mut Cx) -> Option<Action> {
+    fn on_key(&mut self, k: KeyEvent, _cx: &mut EventCtx) -> Option<Action> {
         let confirming = std::mem::take(&mut self.confirm_switch);
         match k.code {
             KeyCode::Char('f') => {
@@ -858,7 +781,7 @@ impl Component for Learn {
     }
 
     /// Learns for this frame (a number of steps, or the time budget at "fastest").
-    fn tick(&mut self, cx: &mut Cx) -> bool {
+    fn tick(&mut self, cx: &mut EventCtx) -> bool {
         let now = cx.now;
         let mut changed = false;
         if self.flash > 0 {
@@ -873,7 +796,7 @@ impl Component for Learn {
         changed
     }
 
-    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn render(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         if area.width >= BIG.0 && area.height >= BIG.1 {
             return self.render_big(ctx, area, buf);
         }

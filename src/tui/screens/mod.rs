@@ -2,12 +2,14 @@
 //! ratatui's demo2 gives each tab its own file: [`teleop`], [`init`] (Fig. 5), [`learn`]
 //! (live FSL, Fig. 10), [`test`](mod@test) (the greedy test) and [`compare`]. Each
 //! implements [`Component`] (gitui's component shape: keys, time, drawing, its key list and
-//! help text), so [`App`](super::App) dispatches to the screen that is up in one place
-//! ([`Screens::get`]). A screen answers a key with an [`Action`] when the answer needs the
+//! help text), so [`App`](super::App) dispatches to the screen that is up in one place. A screen answers a key with an [`Action`] when the answer needs the
 //! rest of the workbench; the app does it.
 //!
-//! A new screen is its file, a [`Screen`](super::Screen) variant and its line in
-//! [`Screens::get`] and [`Screens::get_mut`].
+//! This module is what the screens share (the workspace, the contexts they draw and
+//! answer keys in, the [`Component`] trait, the [`Action`]s); the list of the screens is
+//! the app's ([`Screen`](super::Screen) beside `Screens` in `app.rs`). A new screen is
+//! its file, its variant and field there, and its line in `Screens::get` and
+//! `Screens::get_mut`.
 
 pub(crate) mod compare;
 pub(crate) mod init;
@@ -27,7 +29,6 @@ use crate::agent::Method;
 use crate::config::Config;
 use crate::draw::RasterCache;
 use crate::sim::Arena;
-use init::Source;
 
 /// What the workbench works on: the model, the arenas, the demonstrations, the seed.
 #[derive(Debug, Clone)]
@@ -56,15 +57,15 @@ pub struct Workspace {
 pub const FLASH_FRAMES: u32 = 6;
 
 /// What a screen draws from besides its own state.
-pub struct Ctx<'a> {
+pub struct RenderCtx<'a> {
     pub ws: &'a Workspace,
     pub raster: &'a RasterCache,
 }
 
 /// What a screen answers a key or a tick with besides its own state: what it draws from,
 /// the time, and the status line it may write.
-pub struct Cx<'a> {
-    pub ctx: Ctx<'a>,
+pub struct EventCtx<'a> {
+    pub ctx: RenderCtx<'a>,
     pub now: Instant,
     pub status: &'a mut String,
 }
@@ -72,52 +73,26 @@ pub struct Cx<'a> {
 /// One screen of the workbench.
 pub(crate) trait Component {
     /// Answers a key press (or a repeat of a key that repeats).
-    fn on_key(&mut self, k: KeyEvent, cx: &mut Cx) -> Option<Action>;
+    fn on_key(&mut self, k: KeyEvent, cx: &mut EventCtx) -> Option<Action>;
     /// Advances what runs by itself while the screen is up; whether anything changed.
-    fn tick(&mut self, _cx: &mut Cx) -> bool {
+    fn tick(&mut self, _cx: &mut EventCtx) -> bool {
         false
     }
     /// Draws the screen's body.
-    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer);
+    fn render(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer);
     /// The keys of the footer and the help page: (key, what it does).
     fn keys(&self) -> &'static [(&'static str, &'static str)];
     /// The help page's "what it shows".
     fn help(&self) -> &'static [&'static str];
 }
 
-/// The screens: teleop always, the others once opened.
-pub(crate) struct Screens {
-    pub teleop: teleop::Teleop,
-    pub init: Option<init::Init>,
-    pub learn: Option<learn::Learn>,
-    pub test: Option<test::Test>,
-    pub compare: Option<compare::Compare>,
-}
-
-impl Screens {
-    /// The screen `s`, if it was opened.
-    pub fn get(&self, s: super::Screen) -> Option<&dyn Component> {
-        use super::Screen as S;
-        match s {
-            S::Teleop => Some(&self.teleop),
-            S::Init => self.init.as_ref().map(|v| v as &dyn Component),
-            S::Learn => self.learn.as_ref().map(|v| v as &dyn Component),
-            S::Test => self.test.as_ref().map(|v| v as &dyn Component),
-            S::Compare => self.compare.as_ref().map(|v| v as &dyn Component),
-        }
-    }
-
-    /// The screen `s` to change, if it was opened.
-    pub fn get_mut(&mut self, s: super::Screen) -> Option<&mut dyn Component> {
-        use super::Screen as S;
-        match s {
-            S::Teleop => Some(&mut self.teleop),
-            S::Init => self.init.as_mut().map(|v| v as &mut dyn Component),
-            S::Learn => self.learn.as_mut().map(|v| v as &mut dyn Component),
-            S::Test => self.test.as_mut().map(|v| v as &mut dyn Component),
-            S::Compare => self.compare.as_mut().map(|v| v as &mut dyn Component),
-        }
-    }
+/// Where the worth initialisation takes its demonstrations from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Source {
+    /// This session's teleop recording.
+    Recording,
+    /// The demonstration file (`--demos`, `demos/training.csv` by default).
+    File,
 }
 
 /// What a screen asks of the workbench.

@@ -11,9 +11,9 @@ use ratatui::widgets::{Block, Paragraph, Widget};
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
-use super::{Action, Component, Ctx, Cx, FLASH_FRAMES};
+use super::{Action, Component, EventCtx, FLASH_FRAMES, RenderCtx};
 use crate::control::fuzzy::{Antecedents, N_RULES, short_rule};
-use crate::demo::file::MAX_DEMO_ROWS;
+use crate::demo::MAX_DEMO_ROWS;
 use crate::demo::{DemoRow, DemoWriter};
 use crate::learn::fsl::CANDIDATES;
 use crate::learn::init::{Counts, count_pair};
@@ -346,7 +346,7 @@ impl Teleop {
 }
 
 impl Component for Teleop {
-    fn on_key(&mut self, k: KeyEvent, cx: &mut Cx) -> Option<Action> {
+    fn on_key(&mut self, k: KeyEvent, cx: &mut EventCtx) -> Option<Action> {
         let (now, status) = (cx.now, &mut *cx.status);
         let dir = match k.code {
             KeyCode::Up => Some(Dir::Straight),
@@ -398,7 +398,7 @@ impl Component for Teleop {
     }
 
     /// Real time: a step every tick, steered by the arrow held. The flash counts down.
-    fn tick(&mut self, cx: &mut Cx) -> bool {
+    fn tick(&mut self, cx: &mut EventCtx) -> bool {
         let (now, status) = (cx.now, &mut *cx.status);
         let mut changed = false;
         if self.flash > 0 {
@@ -420,7 +420,7 @@ impl Component for Teleop {
         changed
     }
 
-    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn render(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         let (left, right) = split_side(area, 46);
         let rec = match (self.records(), self.recording) {
             (true, true) => format!("recording → {}", self.label),

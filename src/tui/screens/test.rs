@@ -9,7 +9,7 @@ use ratatui::style::{Color, Modifier, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
 
-use super::{Action, Component, Ctx, Cx};
+use super::{Action, Component, EventCtx, RenderCtx};
 use crate::agent::Method;
 use crate::draw::{PathLayer, Scene};
 use crate::experiment::{RouteResult, TestSummary};
@@ -54,7 +54,7 @@ impl Test {
 }
 
 impl Component for Test {
-    fn on_key(&mut self, k: KeyEvent, cx: &mut Cx) -> Option<Action> {
+    fn on_key(&mut self, k: KeyEvent, cx: &mut EventCtx) -> Option<Action> {
         let arenas = cx.ctx.ws.tests.len();
         match k.code {
             KeyCode::Tab | KeyCode::Right | KeyCode::Left => {
@@ -70,7 +70,7 @@ impl Component for Test {
         }
     }
 
-    fn render(&self, ctx: &Ctx, area: Rect, buf: &mut Buffer) {
+    fn render(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         let tests = &ctx.ws.tests;
         let (left, right) = split_side(area, 52);
         let ai = self.arena_index.min(tests.len().saturating_sub(1));
