@@ -3,29 +3,27 @@
 # PyPI), installs that wheel with Stable-Baselines3 (its torch from PyPI: about 4 GB of
 # CUDA wheels, run on the CPU) into a fresh virtual environment, and runs the tests
 # (python/tests) and the examples from outside the checkout, so nothing is read from the
-# source tree. Each step prints its time; it says why when it skips.
+# source tree. Each step prints its time. A missing python3, venv or package registry
+# fails under CI, naming it, and is a visible skip elsewhere.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
+# shellcheck source=scripts/ci-lib.sh
+. "$ROOT/scripts/ci-lib.sh"
 T0=$SECONDS
 lap() { echo "python-e2e: $1 after $((SECONDS - T0)) s"; }
-if ! command -v python3 >/dev/null 2>&1; then
-  echo "python-e2e: skipped: no python3"
-  exit 0
-fi
-if ! python3 -m venv --help >/dev/null 2>&1; then
-  (apt-get install -y -qq python3-venv >/dev/null 2>&1) || { echo "python-e2e: skipped: no python3 venv module"; exit 0; }
+PYTHON=${PYTHON:-python3}
+command -v "$PYTHON" >/dev/null 2>&1 || missing python-e2e "no python3 ($PYTHON) on PATH"
+if ! "$PYTHON" -m venv --help >/dev/null 2>&1; then
+  (apt-get install -y -qq python3-venv >/dev/null 2>&1) || missing python-e2e "no python3 venv module"
 fi
 cargo clippy --quiet -p sfsl-python --all-targets -- -D warnings
 lap "clippy"
 WORK=$(mktemp -d /tmp/sfsl-py.XXXXXX)
 trap 'rm -rf "$WORK"' EXIT
-python3 -m venv "$WORK/venv"
+"$PYTHON" -m venv "$WORK/venv"
 PY="$WORK/venv/bin/python"
-if ! "$PY" -m pip install --quiet --upgrade pip >/dev/null 2>&1; then
-  echo "python-e2e: skipped: pip cannot reach PyPI"
-  exit 0
-fi
+"$PY" -m pip install --quiet --upgrade pip >/dev/null 2>&1 || missing python-e2e "pip cannot reach PyPI"
 "$PY" -m pip install --quiet "maturin>=1.5,<2"
 (cd python && "$WORK/venv/bin/maturin" build --quiet --release -o "$WORK/wheels")
 WHEEL=$(ls "$WORK"/wheels/sfsl-*.whl)

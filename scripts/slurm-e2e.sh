@@ -5,29 +5,27 @@
 # for byte what one machine's `--batch` writes. Then the sweep recipe: a Sobol design
 # over the calibration space as an array of 4 slices (`sfsl sweep --cell-range`), merged
 # by a job that waits for the array, compared with the unsliced sweep, and a calibration
-# started from the merged sweep's best.toml. Needs root and apt-get (CI runs it when it
-# has both); it stops the daemons it started on exit.
+# started from the merged sweep's best.toml. Needs root and apt-get: without them it
+# fails under CI, naming what is missing, and skips visibly elsewhere; it stops the
+# daemons it started on exit.
 #
 #   bash scripts/slurm-e2e.sh            # 40 runs in 4 slices of 10; a 24-point design
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
+# shellcheck source=scripts/ci-lib.sh
+. "$ROOT/scripts/ci-lib.sh"
 T0=$SECONDS
 RUNS=${RUNS:-40}
 TASKS=4
 PER=$((RUNS / TASKS))
 
-if [ "$(id -u)" != 0 ]; then
-  echo "slurm-e2e: skipped: needs root to install and start slurm-wlm"
-  exit 0
-fi
+[ "$(id -u)" = 0 ] || missing slurm-e2e "not root: root installs and starts slurm-wlm"
 if ! command -v slurmctld >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1; then
   echo "slurm-e2e: installing slurm-wlm and munge"
   export DEBIAN_FRONTEND=noninteractive
-  (apt-get update -qq && apt-get install -y -qq slurm-wlm munge >/dev/null) || {
-    echo "slurm-e2e: skipped: apt-get could not install slurm-wlm and munge"
-    exit 0
-  }
+  (apt-get update -qq && apt-get install -y -qq slurm-wlm munge >/dev/null) ||
+    missing slurm-e2e "apt-get could not install slurm-wlm and munge"
 fi
 
 cargo build --release --quiet

@@ -56,24 +56,35 @@ fn killed_and_resumed_it_ends_where_an_uninterrupted_calibration_ends() {
     sfsl::config::Config::load(&out.join("paper-fsl.toml")).unwrap();
     for threads in ["1", "2"] {
         std::fs::remove_dir_all(&out).unwrap();
+        // Paused after 8 of the 33 evaluations: a state that stops where it is told, not
+        // where a kill happened to land.
+        let mut paused: Vec<&str> = a.clone();
+        paused.extend(["--stop-after", "8"]);
+        let o = bin().args(&paused).env("RAYON_NUM_THREADS", threads).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stderr).contains("paused after 8 new evaluations"));
+        assert_eq!(evaluations(&out), 8);
+        assert!(!out.join("paper-fsl.toml").exists(), "a paused calibration writes only its state");
+        // Resumed, then killed with SIGKILL at whatever point it reached: the state on disk
+        // is always a whole one (written atomically), and resuming from it ends where the
+        // uninterrupted calibration ends, wherever the kill fell.
+        let mut resumed: Vec<&str> = a.clone();
+        resumed.push("--resume");
         let mut child = bin()
-            .args(&a)
+            .args(&resumed)
             .env("RAYON_NUM_THREADS", threads)
             .stderr(Stdio::null())
             .stdout(Stdio::null())
             .spawn()
             .unwrap();
-        // SIGKILL once a few evaluations are saved, well before the end (33 in all).
         let t = Instant::now();
-        while evaluations(&out) < 8 && t.elapsed() < Duration::from_secs(60) {
+        while evaluations(&out) < 9 && t.elapsed() < Duration::from_secs(120) {
             std::thread::sleep(Duration::from_millis(5));
         }
         child.kill().unwrap();
         child.wait().unwrap();
         let saved = evaluations(&out);
-        assert!((8..33).contains(&saved), "killed after {saved} evaluations");
-        let mut resumed: Vec<&str> = a.clone();
-        resumed.push("--resume");
+        assert!(saved >= 9, "the resumed calibration saved no new evaluation in 120 s");
         let o = bin().args(&resumed).env("RAYON_NUM_THREADS", threads).output().unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(files(&out) == whole, "{threads} threads: resumed after {saved} evaluations, the files differ");
@@ -123,6 +134,7 @@ fn bad_spaces_and_seeds_are_status_2_with_the_place_named() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(!err.contains("panicked"));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("calibration.json") && !err.contains("panicked"), "{err}");
 }

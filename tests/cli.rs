@@ -40,8 +40,25 @@ fn batch_prints_table_and_writes_json() {
     assert_eq!(sfsl["runs"].as_array().unwrap().len(), 2);
     assert_eq!(sfsl["runs"][0]["seed"], 3);
     assert_eq!(sfsl["runs"][1]["seed"], 4);
-    let ldi = sfsl["runs"][0]["ldi"].as_u64().unwrap();
-    assert!((10..=500).contains(&ldi));
+    // Each run is the library's run of its seed (the binary adds nothing of its own).
+    let inputs = sfsl::experiment::Inputs::load(
+        &sfsl::experiment::Sources {
+            train: common::root("arenas/training.toml"),
+            tests: vec![],
+            demos: None,
+            config: None,
+            no_noise: false,
+        },
+        true,
+    )
+    .unwrap();
+    let exp = inputs.experiment(inputs.cfg.clone(), None);
+    for (k, seed) in [3u64, 4].into_iter().enumerate() {
+        let r = sfsl::experiment::run_one(&exp, sfsl::agent::Method::SFSL, seed, sfsl::experiment::Detail::SUMMARY)
+            .unwrap();
+        assert_eq!(sfsl["runs"][k]["ldi"].as_u64(), r.summary.ldi.map(u64::from), "seed {seed}");
+        assert_eq!(sfsl["runs"][k]["train_failures"].as_u64(), r.summary.train_failures.map(u64::from));
+    }
     assert_eq!(sfsl["runs"][0]["test_routes"], 4);
     let lse = &v["methods"]["lse"];
     assert!(lse["runs"][0]["ldi"].is_null());
@@ -53,21 +70,27 @@ fn batch_prints_table_and_writes_json() {
     assert_eq!(v["methods"]["fsl"]["mean"]["ldi"].as_f64().unwrap(), m);
 }
 
+/// The same seed gives the same results on any number of threads: 1, 2, 3 and 7 threads
+/// over 11 runs of three methods (33 runs, a count none of 2, 3 and 7 divides, so the
+/// runs fall into uneven pieces differently on each).
 #[test]
-fn batch_is_the_same_on_one_and_two_threads() {
+fn batch_is_the_same_on_any_number_of_threads() {
     let dir = tempfile::tempdir().unwrap();
     let mut outs = Vec::new();
-    for threads in ["1", "2"] {
+    for threads in ["1", "2", "3", "7"] {
         let json = dir.path().join(format!("r{threads}.json"));
         let o = bin()
             .env("RAYON_NUM_THREADS", threads)
-            .args(["--batch", "--runs", "3", "--methods", "fsl,sfsl", "--json", json.to_str().unwrap()])
+            .args(["--batch", "--runs", "11", "--methods", "fsl,sfsl,sfsl-p", "--json", json.to_str().unwrap()])
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("on {threads} threads")), "{}", stderr(&o));
         outs.push((stdout(&o), std::fs::read(&json).unwrap()));
     }
-    assert_eq!(outs[0], outs[1]);
+    for (k, o) in outs.iter().enumerate().skip(1) {
+        assert!(o == &outs[0], "run {k} differs from one thread's");
+    }
 }
 
 #[test]

@@ -281,10 +281,11 @@ fn controllers() -> Vec<(String, SavedController)> {
 
 #[test]
 fn the_c_export_computes_the_rust_controller() {
-    let Some(cc) = c_compiler() else {
-        println!("skipped: no C compiler (cc, gcc or clang) on this machine");
+    let cc = c_compiler();
+    if !common::have("a C compiler (cc, gcc or clang)", cc.is_some()) {
         return;
-    };
+    }
+    let cc = cc.unwrap_or_default();
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("harness.c"), HARNESS).unwrap();
     for (name, saved) in controllers() {
@@ -338,7 +339,7 @@ fn the_webots_worlds_are_the_committed_ones() {
         ok(&sfsl(&["export", "--arena", &arena, "--format", "wbt", "--out", out.to_str().unwrap()]));
         let text = std::fs::read_to_string(&out).unwrap();
         let want = golden.join(format!("{name}.wbt"));
-        if std::env::var("SFSL_BLESS").is_ok() {
+        if common::bless() {
             std::fs::create_dir_all(&golden).unwrap();
             std::fs::write(&want, &text).unwrap();
             continue;

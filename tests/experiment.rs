@@ -75,7 +75,7 @@ fn the_batch_warns_of_a_narrow_arena_and_not_of_the_shipped_ones() {
 /// The rows the scripted supervisor records with `seed` in the training arena.
 fn drive(seed: u64, pairs: usize) -> Vec<sfsl::demo::DemoRow> {
     let mut rows = Vec::new();
-    sfsl::demo::supervisor::drive(arena("arenas/training.toml"), &Config::default(), pairs, seed, |r| {
+    sfsl::demo::drive(arena("arenas/training.toml"), &Config::default(), pairs, seed, |r| {
         rows.push(*r);
         Ok(())
     })
@@ -183,7 +183,9 @@ fn every_missed_route_has_a_cause_in_the_report() {
         assert_eq!(missed, causes, "{name}");
         missed_somewhere += missed;
         // Run 0's routes carry their cause, and only the missed ones.
-        for t in m["test_paths"].as_array().into_iter().flatten() {
+        let paths = m["test_paths"].as_array().unwrap_or_else(|| panic!("{name}: run 0 keeps its test paths"));
+        assert_eq!(paths.len(), 4, "{name}");
+        for t in paths {
             assert_eq!(t["missed"].is_null(), t["reached"].as_bool().unwrap(), "{t}");
         }
         let label = sfsl::agent::Method::all().find(|x| x.name() == name).unwrap().label();

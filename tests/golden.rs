@@ -3,6 +3,7 @@
 //! is rerun and compared byte for byte. After a deliberate change of the model,
 //! regenerate them with `SFSL_BLESS=1 cargo test --test golden` and say why in the commit.
 
+mod common;
 use std::path::Path;
 use std::process::Command;
 
@@ -30,7 +31,7 @@ fn default_report_matches_the_committed_one() {
         .collect();
     produced.push(("table.txt".to_string(), table.into_bytes()));
     produced.sort();
-    if std::env::var("SFSL_BLESS").is_ok() {
+    if common::bless() {
         std::fs::create_dir_all(&golden).unwrap();
         for (name, bytes) in &produced {
             std::fs::write(golden.join(name), bytes).unwrap();

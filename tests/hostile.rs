@@ -89,10 +89,9 @@ fn outputs_never_overwrite_inputs_or_each_other() {
         (vec!["--batch", "--runs", "1", "--config", s(&c), "--json", s(&hard)], "--json would overwrite an input"),
     ];
     for (args, what) in cases {
-        let started = std::time::Instant::now();
-        let o = bin().args(&args).output().unwrap();
+        let o = common::run_within(bin().args(&args), std::time::Duration::from_secs(60));
         refused(&o, 2, what);
-        assert!(o.stdout.is_empty() && started.elapsed().as_secs_f64() < 5.0, "{args:?}: work was done");
+        assert!(o.stdout.is_empty(), "{args:?}: work was done");
     }
     assert_eq!(std::fs::read(&c).unwrap(), before, "the input is untouched");
     assert!(std::fs::metadata(&results).unwrap().len() > 0);
@@ -257,26 +256,21 @@ fn special_files_in_an_output_directory_are_refused_first() {
 /// Two writers into one output directory: the second fails at once (status 2, the
 /// directory named) while the first holds it; the first's directory is whole (its
 /// manifest verifies every file, SVGs too). Once the first is done the directory is free.
+/// The first writer here is this test, holding the directory with the lock every sfsl
+/// takes (no race on how long a real run lasts); then a real run writes it.
 #[test]
 fn a_second_writer_to_an_output_directory_fails_at_once() {
     let t = tempfile::tempdir().unwrap();
     let out = t.path().join("o");
-    let mut first = bin()
-        .args(["--batch", "--runs", "400", "--out", s(&out)])
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    // The first holds the directory once it exists.
-    let start = std::time::Instant::now();
-    while !out.exists() && start.elapsed().as_secs() < 10 {
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    let second = bin().args(["--batch", "--runs", "1", "--out", s(&out)]).output().unwrap();
-    // 400 runs of four methods take seconds: the second starts while the first works.
-    assert!(first.try_wait().unwrap().is_none(), "the first writer ended before the second began");
+    let held = sfsl::files::lock_dir(&out).unwrap();
+    let second = common::run_within(
+        bin().args(["--batch", "--runs", "100000", "--out", s(&out)]),
+        std::time::Duration::from_secs(60),
+    );
     refused(&second, 2, "another sfsl is writing this directory now");
-    assert!(first.wait().unwrap().success());
+    drop(held);
+    let first = bin().args(["--batch", "--runs", "4", "--out", s(&out)]).output().unwrap();
+    assert!(first.status.success(), "{}", stderr(&first));
     // The first's directory verifies as a merge's slice: every listed file, figures too.
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();

@@ -52,7 +52,8 @@ fn arena_text(shapes: &[Shape]) -> String {
 }
 
 /// Drives `steps` random commands (with the protocol's recoveries) and checks the
-/// invariants after every motion. Returns the steps made.
+/// invariants after every motion. Returns the steps made: 0 when no start fits the
+/// random world (a case the properties reject, so each accepted case checked `steps`).
 fn drive(shapes: &[Shape], seed: u64, steps: usize, step_cm: f64) -> usize {
     let mut cfg = Config::default();
     cfg.robot.step_cm = step_cm;
@@ -86,14 +87,29 @@ proptest! {
 
     #[test]
     fn robot_never_overlaps_or_escapes(shapes in prop::collection::vec(shape(), 0..25), seed in any::<u64>()) {
-        drive(&shapes, seed, 3000, 1.0);
+        let n = drive(&shapes, seed, 3000, 1.0);
+        // A world where no start fits is rejected: proptest draws another (and fails
+        // when too many are), so the 64 cases are 64 worlds driven 3000 steps each.
+        prop_assume!(n > 0);
+        prop_assert_eq!(n, 3000);
     }
 
     #[test]
     fn long_steps_never_tunnel(shapes in prop::collection::vec(shape(), 0..25), seed in any::<u64>()) {
         // Steps longer than the thinnest obstacle (0.2 cm) still stop at contact.
-        drive(&shapes, seed, 300, 6.0);
+        let n = drive(&shapes, seed, 300, 6.0);
+        prop_assume!(n > 0);
+        prop_assert_eq!(n, 300);
     }
+}
+
+/// The case proptest once shrank a failure to (a 0.006 cm overlap with one cylinder by
+/// the right wall), replayed as a plain test: the regression file it was kept in is not
+/// read when failure persistence is off, as it is here.
+#[test]
+fn the_cylinder_by_the_right_wall_is_never_overlapped() {
+    let shapes = [Shape::Disk { c: (105.6803005166732, 37.08594072042443), r: 4.459367992733105 }];
+    assert_eq!(drive(&shapes, 1790505658052795795, 3000, 1.0), 3000);
 }
 
 #[test]
@@ -105,12 +121,17 @@ fn a_million_steps_over_random_worlds() {
         ..ProptestConfig::default()
     });
     let total = std::sync::atomic::AtomicUsize::new(0);
+    let cases = std::sync::atomic::AtomicUsize::new(0);
     runner
         .run(&(prop::collection::vec(shape(), 0..40), any::<u64>()), |(shapes, seed)| {
-            total.fetch_add(drive(&shapes, seed, 12_000, 1.0), std::sync::atomic::Ordering::Relaxed);
+            let n = drive(&shapes, seed, 12_000, 1.0);
+            total.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
+            cases.fetch_add(usize::from(n > 0), std::sync::atomic::Ordering::Relaxed);
             Ok(())
         })
         .unwrap();
+    // Most random worlds of up to 40 shapes have room for a start: at least 84 of the 100.
+    assert!(cases.into_inner() >= 84);
     assert!(total.into_inner() >= 1_000_000);
 }
 
@@ -120,7 +141,6 @@ mod controller {
     use sfsl::config::FuzzyConfig;
     use sfsl::control::fuzzy::{Antecedents, Firing, Normalised};
     use sfsl::learn::Pair;
-    use sfsl::learn::fsl::CANDIDATES;
     use sfsl::learn::fsl::{self, N_CAND, Worths};
     use sfsl::learn::init;
     use sfsl::sim::ir::Groups;
@@ -210,7 +230,11 @@ mod controller {
             prop_assert!(w.0.iter().flatten().all(|v| v.is_finite() && (0.0..=1.0).contains(v)));
             let s = init::scaled_worths(&c, 1.0);
             prop_assert!(s.0.iter().flatten().all(|v| (0.0..=1.0).contains(v)));
-            prop_assert_eq!(CANDIDATES.len(), N_CAND);
+            // Each rule's scaled worths are its shares of its counts: they sum to 1.
+            for (i, row) in s.0.iter().enumerate() {
+                let n: u32 = c.0[i].iter().sum();
+                prop_assert!(n == 0 || (row.iter().sum::<f64>() - 1.0).abs() < 1e-9, "rule {}", i + 1);
+            }
         }
     }
 }
@@ -271,15 +295,17 @@ mod configurations {
         fn any_valid_configuration_runs_without_panic_or_nan(cfg in config(), seed in 0u64..1000) {
             prop_assert!(cfg.validate().is_ok());
             let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-            let Ok(train) = Arena::load(&root.join("arenas/training.toml"), cfg.robot.radius_cm) else { return Ok(()) };
-            let train = Arc::new(train);
-            if Env::new(train.clone(), &cfg).check_room().is_err() {
-                return Ok(());
-            }
+            // A robot too large for the shipped arenas, or a clearance and distance that no
+            // start and goal meet, is refused (and tested so on its own): such a case is
+            // rejected here and another drawn, so every accepted case runs everything below.
+            let train = Arena::load(&root.join("arenas/training.toml"), cfg.robot.radius_cm);
+            let test = Arena::load(&root.join("arenas/test-1.toml"), cfg.robot.radius_cm);
+            prop_assume!(train.is_ok() && test.is_ok());
+            let (train, test) = (Arc::new(train.unwrap()), Arc::new(test.unwrap()));
+            prop_assume!(Env::new(train.clone(), &cfg).check_room().is_ok());
             let rows = sfsl::demo::read(&root.join("demos/training.csv")).unwrap();
             let sup = sfsl::demo::supervision(&rows, &cfg);
-            let tests: Vec<Arc<Arena>> =
-                Arena::load(&root.join("arenas/test-1.toml"), cfg.robot.radius_cm).into_iter().map(Arc::new).collect();
+            let tests = vec![test];
             for m in [Method::FSL, Method::SFSL_P, Method::LSE, "fsl-lambda".parse().unwrap()] {
                 let mut agent = initial_agent(m, &sup, &cfg, seed);
                 if m.learns() {
@@ -293,16 +319,27 @@ mod configurations {
                     prop_assert!(l.agent().worths().unwrap().is_finite());
                     agent = l.into_agent();
                 }
-                for r in run_tests(&tests, &cfg, agent.as_ref(), seed) {
+                let routes = run_tests(&tests, &cfg, agent.as_ref(), seed);
+                prop_assert_eq!(routes.len(), tests[0].routes.len());
+                for r in routes {
                     prop_assert!(r.distance_cm.is_finite() && r.path.iter().flatten().all(|v| v.is_finite()));
                 }
             }
+            // The supervisor records its pairs in any valid configuration, or says why not.
             let mut rows = 0;
-            let _ = sfsl::demo::supervisor::drive(train, &cfg, 10, seed, |r| {
+            let mut avoid = 0;
+            let drove = sfsl::demo::drive(train, &cfg, 10, seed, |r| {
                 rows += 1;
+                avoid += usize::from(r.mode == sfsl::control::behaviour::Behaviour::Avoid);
                 assert!(r.action_deg.is_finite() && r.theta_deg.is_finite());
                 Ok(())
             });
+            match drove {
+                Ok(s) => prop_assert!(s.avoid_rows == 10 && avoid == 10 && s.rows == rows, "{s:?}"),
+                // Bad input naming the arena: no start and goal that far apart, or too few
+                // obstacles in sensing range to collect the pairs.
+                Err(e) => prop_assert!(e.exit_code() == 2 && e.to_string().contains("training.toml"), "{e}"),
+            }
         }
     }
 }

@@ -4,6 +4,7 @@
 //! rotations, and a small batch's JSON. `cargo test` checks that the committed file is
 //! what the code produces; `SFSL_BLESS=1 cargo test --test python_fixture` rewrites it.
 
+mod common;
 use serde_json::json;
 use std::path::Path;
 use std::sync::Arc;
@@ -43,6 +44,43 @@ fn the_python_fixture_is_what_the_engine_produces() {
         if t.done() {
             break;
         }
+    }
+    // Episodes of three run seeds driven by candidate indices (so that both action forms
+    // can give them): one cycling through the candidates, one seeking the goal (it
+    // reaches it), one a slow sweep; each step's observation, reward, failure,
+    // terminated (the goal) and truncated (the step limit).
+    let mut episodes = Vec::new();
+    for (seed, style) in [(7u64, "cycle"), (21, "seek"), (1234567, "sweep")] {
+        let mut env = sfsl::task::Env::new(arena.clone(), &cfg).auto_recovering();
+        let mut rng = rng_for(seed, &[stream::POLICY]);
+        let o = env.reset(Episode::Drawn { run_seed: seed, k: 0 }, &mut rng).unwrap();
+        let row = |o: &sfsl::task::Observation| o.raw.iter().copied().chain([o.theta_deg]).collect::<Vec<f64>>();
+        let mut obs = vec![row(&o)];
+        let (mut idx, mut rewards, mut failures, mut terminated, mut truncated) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut last = o;
+        for k in 0..cfg.protocol.max_steps as usize {
+            let j = match style {
+                "cycle" => (k * 5 + 3) % 13,
+                "seek" => sfsl::learn::init::nearest_candidate(last.theta_deg.clamp(-45.0, 45.0)),
+                _ => (k / 7) % 13,
+            };
+            idx.push(j);
+            let t = env.step(sfsl::learn::fsl::CANDIDATES[j], &mut rng);
+            obs.push(row(&t.obs));
+            rewards.push(t.reward);
+            failures.push(t.failure);
+            terminated.push(t.reached);
+            truncated.push(t.truncated);
+            last = t.obs;
+            if t.done() {
+                break;
+            }
+        }
+        episodes.push(json!({
+            "seed": seed, "candidates": idx, "observations": obs, "rewards": rewards, "failures": failures,
+            "terminated": terminated, "truncated": truncated,
+        }));
     }
     // A controller of a one-run batch, and its greedy rotations for a few observations.
     let exp = sfsl::experiment::Experiment::per_run(cfg.clone(), arena, vec![], 1200);
@@ -95,12 +133,13 @@ fn the_python_fixture_is_what_the_engine_produces() {
     let batch = sfsl::report::Report::new(&e2, &b2, &inputs.labels).compact_json();
     let fixture = json!({
         "episode": { "seed": seed, "actions": actions, "observations": obs, "rewards": rewards, "failures": failures },
+        "episodes": episodes,
         "controller": { "toml": controller_text, "probes": probes, "greedy": greedy },
         "batch": { "runs": 2, "seed": 5, "methods": ["fsl", "lse"], "json": batch },
     });
     let text = serde_json::to_string_pretty(&fixture).unwrap() + "\n";
     let path = root().join("python/tests/fixture.json");
-    if std::env::var("SFSL_BLESS").is_ok() {
+    if common::bless() {
         std::fs::write(&path, &text).unwrap();
         return;
     }

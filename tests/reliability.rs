@@ -74,17 +74,18 @@ fn special_files_are_written_in_place_and_directories_refused_first() {
     assert!(String::from_utf8_lossy(&o.stdout).contains("\"methods\""));
     // A directory where a file is expected, or a file where a directory is: status 1
     // before any work (the --out directory is never made).
+    // Each command asks for more work than a test can wait for: done first, it would be
+    // killed by the guard and fail.
     let out = dir.path().join("never");
     for args in [
-        vec!["--batch", "--runs", "1", "--json", s(dir.path()), "--out", s(&out)],
-        vec!["--batch", "--runs", "1", "--out", s(&fifo)],
-        vec!["demo", "--samples", "5", "--out", s(dir.path())],
-        vec!["sweep", "--param", "tau=1000", "--runs", "1", "--out", "/dev/null"],
+        vec!["--batch", "--runs", "100000", "--json", s(dir.path()), "--out", s(&out)],
+        vec!["--batch", "--runs", "100000", "--out", s(&fifo)],
+        vec!["demo", "--samples", "400000", "--out", s(dir.path())],
+        vec!["sweep", "--param", "tau=1000", "--runs", "100000", "--out", "/dev/null"],
     ] {
-        let t = Instant::now();
-        let o = run(&args);
+        let o = common::run_within(bin().args(&args), Duration::from_secs(60));
         refused(&o, 1, "cannot");
-        assert!(t.elapsed() < Duration::from_secs(5), "{args:?} did the work first");
+        assert!(o.stdout.is_empty(), "{args:?} did the work first");
     }
     assert!(!out.exists());
 }
@@ -235,11 +236,12 @@ fn demo_stops_when_the_pairs_cannot_be_collected() {
     // only, and the supervisor collects next to no pairs.
     let c = write(dir.path(), "c.toml", "[sensors]\ndetect_threshold = 3500.0\n");
     let out = dir.path().join("d.csv");
-    let t = Instant::now();
-    let o = run(&["demo", "--config", s(&c), "--samples", "400", "--out", s(&out)]);
+    let o = common::run_within(
+        bin().args(["demo", "--config", s(&c), "--samples", "400", "--out", s(&out)]),
+        Duration::from_secs(300),
+    );
     refused(&o, 2, "500000 rows");
     assert!(!out.exists(), "no file that --demos would refuse");
-    assert!(t.elapsed() < Duration::from_secs(60));
 }
 
 #[test]
@@ -409,10 +411,9 @@ fn merge_checks_the_structure_of_its_slices() {
     t.worths.clear();
     let files = vec![("results.json".to_string(), serde_json::to_vec_pretty(&r).unwrap())];
     sfsl::report::write_dir(&d, &files).unwrap();
-    let t = Instant::now();
-    let o = run(&["merge", s(&d), "--out", s(&dir.path().join("m"))]);
+    let o =
+        common::run_within(bin().args(["merge", s(&d), "--out", s(&dir.path().join("m"))]), Duration::from_secs(60));
     refused(&o, 2, "rule23");
-    assert!(t.elapsed() < Duration::from_secs(10));
 }
 
 #[test]

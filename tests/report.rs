@@ -155,6 +155,7 @@ fn routes_table_measures_each_route() {
     let rows: Vec<Vec<&str>> =
         lines[1..].iter().filter(|l| l.starts_with("FSL")).map(|l| l.split_whitespace().collect()).collect();
     assert_eq!(rows.len(), 2, "{text}");
+    assert!(rows.iter().any(|r| r[4] != "0/3"), "FSL reaches a paper-length route in three runs: {text}");
     for (k, r) in rows.iter().enumerate() {
         // method arena route straight reached path encoder turns
         assert_eq!(r[1], "paper-test-1");

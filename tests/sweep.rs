@@ -71,11 +71,21 @@ fn sliced_and_merged_is_the_whole_sweep() {
 fn a_design_over_a_space_slices_merges_and_names_its_best_cell() {
     let t = tempfile::tempdir().unwrap();
     let d = |n: &str| t.path().join(n).display().to_string();
+    // A space of two keys whose start-to-goal distance reaches past what the arena holds
+    // (the draw of a start and goal gives up after 1000 tries): some points cannot start.
+    let space = t.path().join("space.toml");
+    std::fs::write(
+        &space,
+        "[[param]]\nkey = \"fsl.temperature\"\nmin = 1e-5\nmax = 0.1\nscale = \"log\"\n\
+         [[param]]\nkey = \"protocol.min_start_goal_cm\"\nmin = 10.0\nmax = 200.0\nscale = \"linear\"\n",
+    )
+    .unwrap();
+    let space = space.display().to_string();
     let design = |out: &str, range: Option<&str>| {
         let mut a = vec![
             "sweep",
             "--space",
-            "configs/calibration-space.toml",
+            &space,
             "--design",
             "8",
             "--methods",
@@ -92,12 +102,17 @@ fn a_design_over_a_space_slices_merges_and_names_its_best_cell() {
         (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
     };
     let (stdout, stderr) = design(&d("whole"), None);
-    // Two points of this design ask for more start-to-goal room than the arena has.
-    assert!(stderr.contains("2 of the 8 design points here not run"), "{stderr}");
+    // The points that ask for more start-to-goal room than the arena has are rows of -.
     let rows: Vec<&str> =
         stdout.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| fsl.temperature")).collect();
     assert_eq!(rows.len(), 8, "{stdout}");
-    assert_eq!(rows.iter().filter(|r| r.ends_with("| - | - | - | - |")).count(), 2, "{stdout}");
+    let dashes: Vec<&&str> = rows.iter().filter(|r| r.ends_with("| - | - | - | - |")).collect();
+    assert!(!dashes.is_empty() && dashes.len() < 8, "{stdout}");
+    for r in &dashes {
+        let distance: f64 = r.split('|').nth(2).unwrap().trim().parse().unwrap();
+        assert!(distance > 100.0, "only a distance few start and goal pairs reach stops a point: {r}");
+    }
+    assert!(stderr.contains(&format!("{} of the 8 design points here not run", dashes.len())), "{stderr}");
     assert!(stdout.contains("nearest the space's target: cell "), "{stdout}");
     design(&d("a"), Some("0..3"));
     design(&d("b"), Some("3..8"));

@@ -1,10 +1,16 @@
 //! End to end: the real binary in a real terminal (tmux), driven by keys as a person
-//! would. `.ci/run` installs tmux; without it these tests fail under CI and are skipped
-//! (with a message) elsewhere.
+//! would. `.ci/run` installs tmux and exports `CI=true`; without tmux these tests fail
+//! under CI, naming it, and are skipped with a message elsewhere.
+
+mod common;
 
 use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
+
+fn has_tmux() -> bool {
+    Command::new("tmux").arg("-V").output().is_ok_and(|o| o.status.success())
+}
 
 struct Session {
     name: String,
@@ -32,9 +38,7 @@ impl Session {
 
     /// Starts `args` in a new detached tmux session of `w` x `h`.
     fn sized(tag: &str, args: &[&str], w: u16, h: u16) -> Option<Session> {
-        if Command::new("tmux").arg("-V").output().is_err() {
-            assert!(std::env::var("CI").is_err(), "tmux is missing under CI");
-            eprintln!("skipping: tmux is not installed");
+        if !common::have("tmux", has_tmux()) {
             return None;
         }
         let name = format!("sfsl-{tag}-{}", std::process::id());
@@ -47,8 +51,7 @@ impl Session {
 
     /// Starts a shell command (in the checkout) in a new detached session.
     fn shell(tag: &str, script: &str) -> Option<Session> {
-        if Command::new("tmux").arg("-V").output().is_err() {
-            assert!(std::env::var("CI").is_err(), "tmux is missing under CI");
+        if !common::have("tmux", has_tmux()) {
             return None;
         }
         let name = format!("sfsl-{tag}-{}", std::process::id());

@@ -6,7 +6,8 @@ Navigation" as a Gymnasium environment, simulated in Rust.
     obs, info = env.reset(seed=1)
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
 
-Importing the package registers ``sfsl/EPuckNavigation-v0`` (``max_episode_steps`` 300).
+Importing the package registers ``sfsl/EPuckNavigation-v0`` (``max_episode_steps`` the
+engine's step limit, ``MAX_EPISODE_STEPS``).
 ``sfsl.arenas`` has the shipped arenas, ``sfsl.sb3`` Stable-Baselines3's vector env (SB3
 an optional dependency), ``Controller`` runs a controller saved by the workbench or the
 batch, ``run_batch`` returns Table 1.

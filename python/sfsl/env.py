@@ -55,8 +55,9 @@ _IR_MAX = _sfsl.ir_max()
 GROUP_NAMES = tuple(_sfsl.group_names())
 #: The action space's bound: a continuous action is a rotation within ±MAX_ROTATION_DEG.
 MAX_ROTATION_DEG = _sfsl.max_rotation_deg()
-#: The most steps of an episode (the paper's 300): ``spec.max_episode_steps``.
-MAX_EPISODE_STEPS = 300
+#: The most steps of an episode at the defaults (the engine's ``protocol.max_steps``, the
+#: paper's): ``spec.max_episode_steps``.
+MAX_EPISODE_STEPS = _sfsl.protocol_settings()["max_steps"]
 
 _SEED_MESSAGE = "a seed is an integer 0 .. 2**64 - 1 (or None), got {!r}"
 
@@ -127,7 +128,8 @@ class EPuckNavigationEnv(gymnasium.Env):
       20, 30, 45.
     - reward: Eqs. 10-11 (1 at the goal, -1 at a failure, -0.5 near an obstacle, else
       progress toward the goal).
-    - ``terminated`` at the goal (closer than 5 cm), ``truncated`` after 300 steps.
+    - ``terminated`` at the goal (closer than 5 cm), ``truncated`` at the step limit
+      (``MAX_EPISODE_STEPS`` at the defaults, the configuration's ``protocol.max_steps``).
     - ``info``: ``failure`` (a contact, or a sensor past the failure threshold),
       ``contact``, ``behaviour`` ("avoid" or "seek", the subsumption's pick),
       ``distance_cm`` (the encoders' distance this episode).

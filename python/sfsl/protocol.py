@@ -7,8 +7,9 @@ Table 1 beside the engine's::
 
 ``run`` trains one agent per run under the batch's protocol: run i has run seed
 ``seed + i`` and the same episode draws as ``sfsl --batch --seed S`` (starts, goals,
-sensor noise), the recovery after a failure, the LDI stopping rule (ten failure-free
-episodes in a row that reach the goal, at most 500 episodes) and the failures counted;
+sensor noise), the recovery after a failure, the LDI stopping rule (the configuration's
+streak of failure-free episodes that reach the goal, or its episode limit: the engine's
+rule, not a copy) and the failures counted;
 then the greedy tests on the test arenas. It returns the method's part of the binary's
 JSON: ``{"runs": [{"seed", "ldi", "train_failures", "early_failures", "test_failures",
 "test_reached", "test_routes", "test_distance_cm", "missed"}, ...], "mean": {...}}``.
@@ -165,16 +166,21 @@ def test(
 
 class _Recorder(gymnasium.Wrapper):
     """The protocol around an environment an outside library trains on: episode k is the
-    run seed's episode k (the first reset seeds it, later ones go on), and the episodes'
-    steps, failures and goals are counted until the LDI stopping rule holds."""
+    run seed's episode k (the first reset seeds it, later ones go on), and the engine's
+    bookkeeping (``_sfsl.Tally``) counts the episodes' steps, failures and goals until its
+    LDI stopping rule holds."""
 
-    def __init__(self, env: Any, run_seed: int, max_episodes: int, streak: int) -> None:
+    def __init__(self, env: Any, run_seed: int, config: Any = None) -> None:
         super().__init__(env)
-        self.run_seed, self.max_episodes, self.streak_needed = run_seed, max_episodes, streak
-        self.episodes: list = []
-        self.streak, self.steps, self.done = 0, 0, False
+        self.run_seed = run_seed
+        self.tally = _sfsl.Tally(config=config)
+        self.steps = 0
         self._started = False
         self._ep = [0, 0]
+
+    @property
+    def done(self) -> bool:
+        return self.tally.over
 
     def reset(self, *, seed: Any = None, options: Any = None):
         obs, info = self.env.reset(seed=None if self._started else self.run_seed)
@@ -184,22 +190,18 @@ class _Recorder(gymnasium.Wrapper):
 
     def step(self, action: Any):
         obs, reward, terminated, truncated, info = self.env.step(action)
-        if not self.done:
+        if not self.tally.over:
             self.steps += 1
             self._ep[0] += 1
-            self._ep[1] += int(info["failure"])
+            if info["failure"]:
+                self._ep[1] += 1
+                self.tally.failure()
             if terminated or truncated:
-                self.episodes.append((self._ep[0], self._ep[1], bool(terminated)))
-                self.streak = self.streak + 1 if terminated and self._ep[1] == 0 else 0
-                self.done = self.streak >= self.streak_needed or len(self.episodes) >= self.max_episodes
+                self.tally.end_episode(self._ep[0], self._ep[1], bool(terminated))
         return obs, reward, terminated, truncated, info
 
-    def row(self, early: int) -> dict:
-        return {
-            "ldi": len(self.episodes),
-            "train_failures": sum(f for _, f, _ in self.episodes),
-            "early_failures": sum(f for _, f, _ in self.episodes[:early]),
-        }
+    def row(self) -> dict:
+        return dict(self.tally.row())
 
 
 def run_sb3(
@@ -212,15 +214,15 @@ def run_sb3(
     action: str = "continuous",
     normalize: bool = True,
     seek_rule: bool = False,
-    max_episodes: int = 500,
-    success_streak: int = 10,
-    early_episodes: int = 10,
+    config: "Optional[str | os.PathLike[str]]" = None,
+    noise: bool = True,
 ) -> dict:
     """The protocol for a Stable-Baselines3 model (or any learner that trains on a
     Gymnasium env with a callback): ``make_model(env, run_seed)`` builds it on the env of
-    the run; it trains with ``model.learn`` until the LDI stopping rule holds (ten
-    failure-free episodes in a row that reach the goal, or ``max_episodes``), on the run
-    seed's episodes; then the greedy tests of its deterministic ``predict``. Returns
+    the run (the configuration ``config``: its world and its protocol); it trains with
+    ``model.learn`` until the engine's LDI stopping rule holds (the configuration's streak
+    of failure-free episodes that reach the goal, or its episode limit), on the run seed's
+    episodes; then the greedy tests of its deterministic ``predict``. Returns
     ``{"runs": [...], "mean": {...}, "learning_steps": [...], "wall_s": [...]}`` with the
     rows of ``run`` (the same episode draws, recovery and counts)."""
     import time
@@ -242,23 +244,16 @@ def run_sb3(
         s = (seed + i) % 2**64
         t0 = time.perf_counter()
         env = EPuckNavigationEnv(arena=arena, observation=observation, action=action, normalize=normalize,
-                                 seek_rule=seek_rule)
-        rec = _Recorder(env, s, max_episodes, success_streak)
+                                 seek_rule=seek_rule, config=config, noise=noise)
+        cfg = os.fspath(config) if config is not None else None
+        rec = _Recorder(env, s, cfg)
         model = make_model(rec, s)
-        model.learn(total_timesteps=max_episodes * 300 + 1, callback=_Stop(rec))
-        t = test(model, seed=s, test_arenas=test_arenas, observation=observation, action=action,
-                 normalize=normalize, seek_rule=seek_rule)
+        model.learn(total_timesteps=rec.tally.budget + 1, callback=_Stop(rec))
+        t = test(model, seed=s, test_arenas=test_arenas, config=config, noise=noise, observation=observation,
+                 action=action, normalize=normalize, seek_rule=seek_rule)
         wall.append(time.perf_counter() - t0)
         t.pop("routes")
-        rows.append({"seed": s, **rec.row(early_episodes), **t})
+        rows.append({"seed": s, **rec.row(), **t})
         steps.append(rec.steps)
-    return {"runs": rows, "mean": _means(rows), "learning_steps": steps, "wall_s": wall}
-
-
-def _means(rows: list) -> dict:
-    keys = ("ldi", "train_failures", "early_failures", "test_failures", "test_reached", "test_distance_cm")
-    out = {}
-    for k in keys:
-        v = [r[k] for r in rows if r.get(k) is not None]
-        out[k] = sum(v) / len(v) if v else None
-    return out
+    return {"runs": rows, "mean": json.loads(_sfsl.table_means(json.dumps(rows))), "learning_steps": steps,
+            "wall_s": wall}

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use sfsl::control::behaviour::Behaviour;
 use sfsl::draw::{RasterCache, Scene};
 use sfsl::learn::fsl::CANDIDATES;
-use sfsl::task::{MAX_ROTATION_DEG, Observation};
+use sfsl::task::Observation;
 
 use crate::*;
 
@@ -118,13 +118,14 @@ pub(crate) fn obs_array<'py>(py: Python<'py>, o: &Observation, grouped: bool, no
 }
 
 impl NativeEnv {
-    /// The rotation of a checked action, or the seek rule's in the seek behaviour.
+    /// The rotation of an action's value (as given: an index, or a number in the form's
+    /// units), or the seek rule's in the seek behaviour.
     fn rotation_of(&self, a: f64) -> PyResult<f64> {
         match &self.seek_rule {
             Some(ctl) if self.robot.env.observation().behaviour == Behaviour::Seek => {
                 Ok(ctl.seek(self.robot.env.observation()))
             }
-            _ => rotation(a, self.discrete),
+            _ => decode_action(a, self.discrete, self.normalize),
         }
     }
 }
@@ -182,17 +183,7 @@ impl NativeEnv {
         if self.needs_reset {
             return Err(reset_needed(py, "call reset() before step(): no episode is running"));
         }
-        let a = if self.discrete {
-            discrete_action(action)?
-        } else {
-            let v = continuous_action(action)?;
-            // The Box convention: out of range is clipped.
-            if self.normalize {
-                v.clamp(-1.0, 1.0) * MAX_ROTATION_DEG
-            } else {
-                v.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG)
-            }
-        };
+        let a = if self.discrete { discrete_action(action)? } else { continuous_action(action)? };
         let t = self.robot.step(self.rotation_of(a)?);
         self.log.push(a);
         if t.done() {

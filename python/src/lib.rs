@@ -34,7 +34,7 @@ mod protocol;
 mod vec_env;
 
 use env::NativeEnv;
-use protocol::{NativeAgent, protocol_run, protocol_test};
+use protocol::{NativeAgent, Tally, protocol_run, protocol_settings, protocol_test, table_means};
 use vec_env::NativeVecEnv;
 
 /// An input error as Python's ValueError, with the same message (file, line, column).
@@ -142,15 +142,21 @@ impl Robot {
     }
 }
 
-/// The rotation of an action: degrees for the continuous form, a candidate's index
-/// (0..13, the paper's -45..45) for the discrete one.
-fn rotation(action: f64, discrete: bool) -> PyResult<f64> {
+/// The rotation (degrees) of an action of the form given: a candidate's index (discrete:
+/// an integer 0..12), or a number clipped to the Box (Gymnasium's convention: ±45°, or
+/// ±1 times 45° when normalized). The one decoder of the single env, the vector env and
+/// the protocol's adapter; a value that is not finite, or not a candidate's index, is
+/// ValueError.
+pub(crate) fn decode_action(action: f64, discrete: bool, normalize: bool) -> PyResult<f64> {
     if !action.is_finite() {
         return Err(PyValueError::new_err(format!("an action must be a finite number, got {action}")));
     }
     if !discrete {
-        // The Box convention: out of range is clipped (the environment clamps to ±45°).
-        return Ok(action);
+        return Ok(if normalize {
+            action.clamp(-1.0, 1.0) * MAX_ROTATION_DEG
+        } else {
+            action.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG)
+        });
     }
     let k = action as i64;
     if action.fract() != 0.0 || !(0..CANDIDATES.len() as i64).contains(&k) {
@@ -228,7 +234,7 @@ fn run_batch_json(
         return Err(PyValueError::new_err("runs must be at least 1"));
     }
     let src = Sources {
-        train: arena.unwrap_or_else(|| "arenas/training.toml".into()),
+        train: arena.unwrap_or_else(|| sfsl::experiment::DEFAULT_TRAIN.into()),
         tests: test_arenas.unwrap_or_default(),
         demos,
         config,
@@ -277,6 +283,9 @@ fn _sfsl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<NativeAgent>()?;
     m.add_function(wrap_pyfunction!(protocol_run, m)?)?;
     m.add_function(wrap_pyfunction!(protocol_test, m)?)?;
+    m.add_function(wrap_pyfunction!(protocol_settings, m)?)?;
+    m.add_function(wrap_pyfunction!(table_means, m)?)?;
+    m.add_class::<Tally>()?;
     m.add_function(wrap_pyfunction!(candidates, m)?)?;
     m.add_function(wrap_pyfunction!(max_rotation_deg, m)?)?;
     m.add_function(wrap_pyfunction!(ir_max, m)?)?;

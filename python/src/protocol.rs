@@ -13,7 +13,7 @@ use sfsl::control::behaviour::Behaviour;
 use sfsl::error::Error;
 use sfsl::experiment::{self as setup, Inputs, Sources};
 use sfsl::seeds::SimRng;
-use sfsl::task::{MAX_ROTATION_DEG, Observation};
+use sfsl::task::Observation;
 
 use crate::env::{continuous_action, discrete_action, obs_array};
 use crate::*;
@@ -32,16 +32,8 @@ struct Form {
 impl Form {
     /// The rotation of what the agent's `act` returned, or ValueError.
     fn rotation(&self, a: &Bound<'_, PyAny>) -> PyResult<f64> {
-        if self.discrete {
-            rotation(discrete_action(a)?, true)
-        } else {
-            let v = continuous_action(a)?;
-            Ok(if self.normalize {
-                v.clamp(-1.0, 1.0) * MAX_ROTATION_DEG
-            } else {
-                v.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG)
-            })
-        }
+        let v = if self.discrete { discrete_action(a)? } else { continuous_action(a)? };
+        decode_action(v, self.discrete, self.normalize)
     }
 }
 
@@ -175,7 +167,7 @@ impl NativeAgent {
     ) -> PyResult<Self> {
         let m: Method = method.parse().map_err(|e: sfsl::error::ValueError| PyValueError::new_err(e.0))?;
         let src = Sources {
-            train: arena.unwrap_or_else(|| "arenas/training.toml".into()),
+            train: arena.unwrap_or_else(|| sfsl::experiment::DEFAULT_TRAIN.into()),
             tests: Vec::new(),
             demos,
             config,
@@ -286,4 +278,82 @@ pub(crate) fn protocol_test(
         "test_distance_cm": t.mean_distance_cm, "routes": routes,
     })
     .to_string())
+}
+
+/// The protocol's settings of a configuration (`config`, or the defaults): the step
+/// limit of an episode and the LDI stopping rule's numbers, as the engine reads them.
+#[pyfunction]
+#[pyo3(signature = (config=None))]
+pub(crate) fn protocol_settings(config: Option<PathBuf>) -> PyResult<std::collections::HashMap<&'static str, u32>> {
+    let p = load_config(config, true)?.protocol;
+    Ok([
+        ("max_steps", p.max_steps),
+        ("max_episodes", p.max_episodes),
+        ("success_streak", p.success_streak),
+        ("early_episodes", p.early_episodes),
+    ]
+    .into_iter()
+    .collect())
+}
+
+/// The engine's bookkeeping of the learning phase and its stopping rule
+/// ([`sfsl::experiment::Tally`]), for a learner that trains on its own loop: count each
+/// failure, close each episode; `over` once the LDI rule holds.
+#[pyclass(module = "sfsl._sfsl")]
+pub(crate) struct Tally {
+    tally: sfsl::experiment::Tally,
+    max_steps: u32,
+}
+
+#[pymethods]
+impl Tally {
+    #[new]
+    #[pyo3(signature = (config=None))]
+    fn new(config: Option<PathBuf>) -> PyResult<Self> {
+        let p = load_config(config, true)?.protocol;
+        Ok(Tally { tally: sfsl::experiment::Tally::new(&p), max_steps: p.max_steps })
+    }
+
+    /// Counts a failure of the episode running.
+    fn failure(&mut self) {
+        self.tally.failure();
+    }
+
+    /// Closes an episode of `steps` steps and `failures` failures that reached the goal
+    /// or not; whether learning is over.
+    fn end_episode(&mut self, steps: u32, failures: u32, reached: bool) -> bool {
+        self.tally.end_episode(sfsl::experiment::EpisodeRecord { steps, failures, reached })
+    }
+
+    /// Whether the LDI stopping rule holds.
+    #[getter]
+    fn over(&self) -> bool {
+        self.tally.over()
+    }
+
+    /// The most control steps learning can take: every episode to the step limit.
+    #[getter]
+    fn budget(&self) -> u64 {
+        u64::from(self.tally.max_episodes()) * u64::from(self.max_steps)
+    }
+
+    /// The row's learning part: `{"ldi", "train_failures", "early_failures"}`.
+    fn row(&self) -> std::collections::HashMap<&'static str, u32> {
+        [
+            ("ldi", self.tally.ldi()),
+            ("train_failures", self.tally.total_failures()),
+            ("early_failures", self.tally.early_failures()),
+        ]
+        .into_iter()
+        .collect()
+    }
+}
+
+/// Table 1's means of rows (JSON text of a list of run rows, as `run` returns them), by
+/// the engine's [`sfsl::experiment::means`]: JSON text of the means.
+#[pyfunction]
+pub(crate) fn table_means(rows: &str) -> PyResult<String> {
+    let runs: Vec<sfsl::experiment::RunSummary> =
+        serde_json::from_str(rows).map_err(|e| PyValueError::new_err(format!("not rows of runs: {e}")))?;
+    serde_json::to_string(&sfsl::experiment::means(&runs)).map_err(|e| PyValueError::new_err(e.to_string()))
 }

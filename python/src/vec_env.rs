@@ -8,7 +8,6 @@ use pyo3::types::PyDict;
 use std::path::PathBuf;
 
 use sfsl::control::behaviour::Behaviour;
-use sfsl::task::MAX_ROTATION_DEG;
 
 use crate::*;
 
@@ -84,12 +83,7 @@ impl NativeVecEnv {
             .iter()
             .enumerate()
             .map(|(i, &a)| {
-                let r = rotation(a, discrete).map_err(|e| PyValueError::new_err(format!("robot {i}: {e}")))?;
-                Ok(match (discrete, normalize) {
-                    (true, _) => r,
-                    (false, true) => r.clamp(-1.0, 1.0) * MAX_ROTATION_DEG,
-                    (false, false) => r.clamp(-MAX_ROTATION_DEG, MAX_ROTATION_DEG),
-                })
+                decode_action(a, discrete, normalize).map_err(|e| PyValueError::new_err(format!("robot {i}: {e}")))
             })
             .collect::<PyResult<_>>()?;
         let (grouped, same_step) = (self.grouped, self.same_step);

@@ -20,9 +20,18 @@ FIXTURE = json.loads((Path(__file__).parent / "fixture.json").read_text())
 @pytest.mark.parametrize("observation", ["raw", "grouped"])
 @pytest.mark.parametrize("action", ["continuous", "discrete"])
 def test_gymnasium_checker_passes(observation, action):
+    """Gymnasium's checker with its warnings as errors. The one warning let through is the
+    raw continuous form's, whose action space is the paper's ±45° by design (the
+    normalized form, the default, is the one the warning recommends)."""
+    import warnings
+
     for normalize in (True, False):
         env = sfsl.EPuckNavigationEnv(arena=TRAINING, observation=observation, action=action, normalize=normalize)
-        check_env(env, skip_render_check=True)
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            if action == "continuous" and not normalize:
+                warnings.filterwarnings("ignore", message=".*symmetric and normalized space.*")
+            check_env(env, skip_render_check=True)
     assert env.observation_space.shape == ((9,) if observation == "raw" else (4,))
 
 
@@ -47,6 +56,39 @@ def test_same_seed_same_trajectory_as_rust():
         assert info["failure"] == ep["failures"][k]
     assert terminated or truncated
     assert any(ep["failures"]), "the fixture should exercise the recovery"
+
+
+def _scaled(row):
+    """A raw observation row as the normalized space holds it (the engine's scaling)."""
+    r = np.asarray(row, dtype=np.float64)
+    return np.concatenate([r[:-1] / sfsl.env._IR_MAX, r[-1:] / 180.0]).astype(np.float32)
+
+
+@pytest.mark.parametrize("action", ["continuous", "discrete"])
+@pytest.mark.parametrize("normalize", [False, True])
+@pytest.mark.parametrize("k", range(3))
+def test_every_form_steps_as_rust_does(action, normalize, k):
+    """Three run seeds of the fixture (a truncated episode with failures, one that reaches
+    the goal, another truncated one), each given in every action form: the observation,
+    reward, failure, terminated and truncated of every step are the engine's."""
+    ep = FIXTURE["episodes"][k]
+    env = sfsl.EPuckNavigationEnv(arena=TRAINING, action=action, normalize=normalize)
+    obs, _ = env.reset(seed=ep["seed"])
+    want = (lambda r: _scaled(r)) if normalize else (lambda r: np.asarray(r, dtype=np.float64))
+    assert obs.dtype == (np.float32 if normalize else np.float64)
+    assert np.array_equal(obs, want(ep["observations"][0]))
+    for step, j in enumerate(ep["candidates"]):
+        deg = float(sfsl.CANDIDATES[j])
+        a = j if action == "discrete" else np.array([deg / 45.0 if normalize else deg])
+        obs, reward, terminated, truncated, info = env.step(a)
+        where = f"seed {ep['seed']} step {step}"
+        assert np.array_equal(obs, want(ep["observations"][step + 1])), where
+        assert reward == ep["rewards"][step], where
+        assert info["failure"] == ep["failures"][step], where
+        assert (terminated, truncated) == (ep["terminated"][step], ep["truncated"][step]), where
+    assert terminated or truncated
+    ends = {(any(e["terminated"]), any(e["truncated"])) for e in FIXTURE["episodes"]}
+    assert ends == {(True, False), (False, True)}, "the fixture ends one way and the other"
 
 
 def test_seeding_is_deterministic_and_episodes_follow():

@@ -32,10 +32,15 @@ def sb3():
 
 @pytest.mark.parametrize("action", ["continuous", "discrete"])
 def test_sb3_checker_passes(action):
+    """SB3's checker on the default (normalized) forms, every warning an error."""
+    import warnings
+
     sb3()
     from stable_baselines3.common.env_checker import check_env
 
-    check_env(sfsl.EPuckNavigationEnv(action=action), warn=True)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(sfsl.EPuckNavigationEnv(action=action), warn=True)
 
 
 def test_sb3_idioms_by_id_run_unchanged():
@@ -46,8 +51,14 @@ def test_sb3_idioms_by_id_run_unchanged():
     venv = make_vec_env("sfsl/EPuckNavigation-v0", n_envs=2, seed=1)
     assert venv.reset().shape == (2, 9)
     model = PPO("MlpPolicy", "sfsl/EPuckNavigation-v0", n_steps=64, batch_size=64, n_epochs=1, seed=1)
+    before = [p.detach().clone() for p in model.policy.parameters()]
     model.learn(128)
-    assert model.num_timesteps >= 128
+    assert model.num_timesteps == 128
+    # It trained: the policy's weights moved, and its rollouts held the env's rewards
+    # (within Eq. 10's range) and observations (in the normalized space).
+    assert any((a != b.detach()).any() for a, b in zip(before, model.policy.parameters()))
+    buf = model.rollout_buffer
+    assert np.all(np.abs(buf.rewards) <= 1.0) and np.all((buf.observations >= -1.0) & (buf.observations <= 1.0))
 
 
 def test_dqn_and_ppo_through_the_adapter():
@@ -58,7 +69,15 @@ def test_dqn_and_ppo_through_the_adapter():
     venv = sfsl.sb3.make_vec(8, seed=3, action="discrete")
     dqn = DQN("MlpPolicy", venv, learning_starts=200, train_freq=4, buffer_size=5_000, seed=3)
     dqn.learn(2_000)
-    assert dqn.num_timesteps >= 2_000
+    # SB3 collects train_freq steps of the 8 robots at a time: 63 rounds of 32.
+    assert dqn.num_timesteps == 2_016
+    # The replay buffer holds the env's transitions (a row per round of the 8 robots):
+    # candidates' indices, and Eq. 10's rewards.
+    n = dqn.replay_buffer.size()
+    assert n == 2_016 // 8
+    acts = dqn.replay_buffer.actions[:n]
+    assert np.all((acts >= 0) & (acts <= 12)) and len(np.unique(acts)) > 1
+    assert np.all(np.abs(dqn.replay_buffer.rewards[:n]) <= 1.0)
     ppo = PPO("MlpPolicy", sfsl.sb3.make_vec(16, seed=4), n_steps=64, batch_size=256, n_epochs=1, seed=4)
     ppo.learn(2_048)
     obs = ppo.get_env().reset()
@@ -252,10 +271,18 @@ def test_out_of_range_is_clipped_as_the_box_says():
         a.step(np.array([1000.0]))
         b.step(np.array([1.0]))
     assert a.state() == b.state()
+    # A discrete action as a numpy integer, a one-element array or an int: one action.
+    states = []
     for k in (np.int64(3), np.array([3]), 3):
         e = sfsl.EPuckNavigationEnv(action="discrete")
         e.reset(seed=1)
-        e.step(k)
+        obs, reward, *_ = e.step(k)
+        states.append((e.state(), obs.tolist(), reward))
+    assert states[0] == states[1] == states[2]
+    moved = sfsl.EPuckNavigationEnv(action="discrete")
+    moved.reset(seed=1)
+    moved.step(4)
+    assert moved.state() != states[0][0], "another candidate turns another way"
 
 
 def test_the_vector_env_checks_the_whole_batch_before_any_robot_moves():
@@ -318,8 +345,13 @@ def test_the_shipped_arenas_work_from_any_directory(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert sfsl.arenas.path("training").is_file() and "paper-length/test-1" in sfsl.arenas.NAMES
     env = gymnasium.make("sfsl/EPuckNavigation-v0")
-    env.reset(seed=1)
-    sfsl.EPuckNavigationEnv(arena="test-2").reset(seed=1)
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (9,)
+    (x, y, _), _ = env.unwrapped.state()
+    assert 0 < x < 120 and 0 < y < 80, "a start inside the shipped training arena"
+    other = sfsl.EPuckNavigationEnv(arena="test-2")
+    other.reset(seed=1)
+    assert other.state() != env.unwrapped.state(), "test-2 is another arena: another start"
     with pytest.raises(ValueError, match="shipped arenas are"):
         sfsl.arenas.path("nope")
 
@@ -358,6 +390,50 @@ def test_the_protocol_gives_the_batchs_numbers_for_the_engines_learner(method):
     assert len(steps) == 2 and all(n >= 10 for n in steps)
 
 
+#: A configuration far from the defaults in the protocol's numbers and the learner's.
+_CONFIG = """
+[protocol]
+success_streak = 3
+max_episodes = 40
+max_steps = 250
+early_episodes = 4
+[fsl]
+alpha0 = 0.7
+temperature = 0.001
+"""
+
+
+@pytest.mark.parametrize("method", ["fsl", "sfsl-p"])
+def test_the_protocol_gives_the_batchs_row_under_a_non_default_config(method, tmp_path):
+    """Python's protocol runs the engine's rule with the configuration's numbers, not
+    constants of its own: the same learner and seeds give the batch's row exactly."""
+    import sfsl.protocol
+
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(_CONFIG)
+    got = sfsl.protocol.run(lambda s: sfsl.protocol.NativeAgent(method, s, config=cfg), runs=3, seed=7, config=cfg)
+    want = sfsl.run_batch(runs=3, seed=7, methods=[method], config=str(cfg))["methods"][method]
+    got.pop("learning_steps")
+    assert got == want
+    # The configuration's rule holds, not the paper's: a streak of 3, at most 40 episodes.
+    for r in got["runs"]:
+        assert 3 <= r["ldi"] <= 40
+    defaults = sfsl.run_batch(runs=3, seed=7, methods=[method])["methods"][method]
+    assert [r["ldi"] for r in got["runs"]] != [r["ldi"] for r in defaults["runs"]]
+
+
+def test_the_protocols_settings_are_the_engines(tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text(_CONFIG)
+    from sfsl import _sfsl
+
+    assert _sfsl.protocol_settings() == {"max_steps": 300, "max_episodes": 500, "success_streak": 10,
+                                         "early_episodes": 10}
+    assert _sfsl.protocol_settings(str(cfg)) == {"max_steps": 250, "max_episodes": 40, "success_streak": 3,
+                                                 "early_episodes": 4}
+    assert _sfsl.Tally(str(cfg)).budget == 40 * 250
+
+
 class _Straight:
     """A Python agent: straight on, turning right near an obstacle, learning nothing but
     counting what it is given."""
@@ -389,8 +465,10 @@ def test_a_python_agent_runs_under_the_protocol():
     assert [a.seed for a in agents] == [3, 4]
     assert all(a.learned > 0 and a.resets > 0 for a in agents)
     assert [r["seed"] for r in row["runs"]] == [3, 4]
-    for r in row["runs"]:
-        assert 10 <= r["ldi"] <= 500 and r["train_failures"] >= 0 and r["test_routes"] == 4
+    for a, r in zip(agents, row["runs"]):
+        # reset() at every learning episode's start and every test route's: the LDI is
+        # the number of episodes the agent was run in.
+        assert a.resets == r["ldi"] + 4 and r["test_routes"] == 4
     t = sfsl.protocol.test(_Straight(0), seed=3, action="discrete")
     assert t["test_routes"] == 4 and len(t["routes"]) == 4
 
@@ -414,17 +492,24 @@ def test_training_on_the_env_follows_the_protocol_as_run_does():
     import sfsl.protocol
     from sfsl.protocol import _Recorder
 
-    for seek_rule in (False, True):
-        want = sfsl.protocol.run(_Straight, runs=1, seed=5, action="discrete", seek_rule=seek_rule)["runs"][0]
-        env = _Recorder(sfsl.EPuckNavigationEnv(action="discrete", seek_rule=seek_rule), 5, 500, 10)
+    for seek_rule, config in ((False, None), (True, None), (False, _CONFIG)):
+        path = None
+        if config is not None:
+            path = Path(os.environ.get("TMPDIR", "/tmp")) / f"sfsl-recorder-{os.getpid()}.toml"
+            path.write_text(config)
+        want = sfsl.protocol.run(_Straight, runs=1, seed=5, action="discrete", seek_rule=seek_rule,
+                                 config=path)["runs"][0]
+        env = _Recorder(sfsl.EPuckNavigationEnv(action="discrete", seek_rule=seek_rule, config=path), 5,
+                        str(path) if path else None)
         agent = _Straight(5)
         obs, _ = env.reset(seed=123)
         while not env.done:
             obs, _, te, tr, _ = env.step(agent.act(obs))
             if te or tr:
                 obs, _ = env.reset()
-        got = env.row(10)
-        assert got == {k: want[k] for k in got}, seek_rule
+        got = env.row()
+        assert set(got) == {"ldi", "train_failures", "early_failures"}
+        assert got == {k: want[k] for k in got}, (seek_rule, config)
 
 
 def test_run_sb3_trains_and_tests_a_model_under_the_protocol():
@@ -432,12 +517,16 @@ def test_run_sb3_trains_and_tests_a_model_under_the_protocol():
     import sfsl.protocol
     from stable_baselines3 import DQN
 
+    cfg = Path(os.environ.get("TMPDIR", "/tmp")) / f"sfsl-sb3-{os.getpid()}.toml"
+    cfg.write_text("[protocol]\nmax_episodes = 3\n")
     row = sfsl.protocol.run_sb3(
         lambda env, s: DQN("MlpPolicy", env, learning_starts=100, buffer_size=2_000, seed=s, exploration_fraction=0.5),
         runs=1,
         seed=2,
         action="discrete",
-        max_episodes=3,
+        config=cfg,
     )
     r = row["runs"][0]
     assert r["ldi"] == 3 and r["test_routes"] == 4 and row["learning_steps"][0] >= 3
+    # The means are the engine's (Table 1's) of the rows.
+    assert row["mean"]["ldi"] == 3.0 and row["mean"]["test_failures"] == r["test_failures"]

@@ -254,11 +254,54 @@ pub(super) const SFQL: MethodInfo = MethodInfo {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::fuzzy::N_RULES;
     use crate::sim::ir::Groups;
     use crate::task::Observation;
 
-    /// The rate an agent reports is the one its next update uses: its own α0 and τ and
-    /// its step count (a resumed agent's too), not a configuration's.
+    /// The two bootstraps, each pinned to its cell and value on the same transition: the
+    /// state's one rule has a worth of 0.3 on -20° (the candidate taken) and 0.8 on +20°,
+    /// -9 elsewhere. At a temperature so high that the softmax is near uniform, Sarsa's
+    /// next pick a' is (for this seed) a -9 candidate and Q' its worth; Q-learning's Q' is
+    /// the rule's best, 0.8, whatever it would pick.
+    #[test]
+    fn sarsa_bootstraps_from_its_pick_and_q_learning_from_the_best() {
+        let mut cfg = Config::default();
+        cfg.fsl.temperature = 1e6;
+        let s = avoid_obs(2500.0, 0.0);
+        let f = Controller::new(&cfg).firing(&s);
+        assert_eq!(f.len, 1);
+        let rule = f.rules[0] as usize;
+        let mut w = Worths::default();
+        w.0[rule] = [-9.0; fsl::N_CAND];
+        w.0[rule][2] = 0.3;
+        w.0[rule][10] = 0.8;
+        let learned = |bootstrap| {
+            let mut a = FuzzySarsa::new(w.clone(), bootstrap, &cfg);
+            let mut rng = crate::seeds::rng_for(5, &[]);
+            a.act(&s, &mut rng);
+            // The step taken: -20°, whatever the draw (Q(s, a) = 0.3 for both learners).
+            let mut c = a.policy.current.take().unwrap();
+            c.picks[0] = 2;
+            a.policy.current = Some(c);
+            a.learn(&transition(s, -0.05), &mut rng);
+            a
+        };
+        let sarsa = learned(Bootstrap::Sarsa);
+        let next = sarsa.policy.pending.expect("Sarsa keeps a' for its next act").picks[0] as usize;
+        assert!(next != 2 && next != 10, "seed 5 draws a -9 candidate, got {next}");
+        // Eq. 6 then 5 at alpha 0.4, mu 1: dQ = -0.05 + 0.9 * (-9) - 0.3 = -8.45.
+        assert!((sarsa.worths.0[rule][2] - (0.3 - 0.4 * 8.45)).abs() < 1e-12, "{}", sarsa.worths.0[rule][2]);
+        let q = learned(Bootstrap::QLearning);
+        // dQ = -0.05 + 0.9 * 0.8 - 0.3 = 0.37.
+        assert!((q.worths.0[rule][2] - (0.3 + 0.4 * 0.37)).abs() < 1e-12, "{}", q.worths.0[rule][2]);
+        assert!(q.policy.pending.is_none(), "Q-learning keeps no pick: its next act draws afresh");
+        // Only the taken cell moved.
+        for a in [&sarsa, &q] {
+            let moved = (0..fsl::N_CAND).filter(|&k| a.worths.0[rule][k] != w.0[rule][k]).count();
+            assert_eq!(moved, 1);
+        }
+    }
+
     #[test]
     fn the_learning_rate_is_the_agents_own() {
         let mut cfg = Config::default();
@@ -311,10 +354,19 @@ mod tests {
         let mut rng = crate::seeds::rng_for(3, &[]);
         let s = avoid_obs(2500.0, 0.0);
         a.act(&s, &mut rng);
+        let picked = a.policy.current.expect("an avoidance step picks");
+        assert_eq!(picked.firing.len, 1, "a corner input: one rule");
+        let (rule, j) = (picked.firing.rules[0] as usize, picked.picks[0] as usize);
         a.learn(&transition(s, -0.5), &mut rng);
         let pending = a.policy.pending.expect("the next state is an avoidance state: a' is kept");
-        // Eq. 5 with dQ = -0.5 + 0.9 * 0 - 0 at alpha 0.4: the first pick's worth is -0.2.
-        assert!(a.worths.0.iter().flatten().any(|&w| (w + 0.2).abs() < 1e-12));
+        // Eq. 5 with dQ = -0.5 + 0.9 * Q(s', a') - Q(s, a) = -0.5 + 0.9 * 0 - 0 at alpha
+        // 0.4 and mu 1: the picked cell is -0.2, every other cell still 0.
+        assert_eq!(a.worths.0[rule][j], -0.2);
+        let moved: Vec<(usize, usize)> = (0..N_RULES)
+            .flat_map(|i| (0..fsl::N_CAND).map(move |k| (i, k)))
+            .filter(|&(i, k)| a.worths.0[i][k] != 0.0)
+            .collect();
+        assert_eq!(moved, vec![(rule, j)]);
         assert_eq!(a.act(&s, &mut rng), pending.action);
         // A failure drops a': the robot is moved before it acts again.
         a.learn(&Transition { failure: true, ..transition(s, -1.0) }, &mut rng);

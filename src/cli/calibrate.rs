@@ -30,6 +30,10 @@ pub struct Args {
     /// Go on from DIR/calibration.json (what an interrupted calibration saved).
     #[arg(long)]
     resume: bool,
+    /// Pause after N new evaluations, the state saved for `--resume` (a calibration in
+    /// slices of a cluster's time limit).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..))]
+    stop_after: Option<u32>,
 }
 
 impl Run for Args {
@@ -41,8 +45,9 @@ impl Run for Args {
     }
 
     /// The search, saved after every evaluation to DIR/calibration.json, then the
-    /// directory's files. The command recorded in them leaves out `--resume` and `--out`,
-    /// so a resumed calibration writes what one that never stopped writes, wherever.
+    /// directory's files. The command recorded in them leaves out `--resume`, `--stop-after`
+    /// and `--out`, so a resumed calibration writes what one that never stopped writes,
+    /// wherever.
     fn run(self, how: &Invocation) -> Result<(), CliError> {
         let dir = &self.out;
         sfsl::files::check_dir_target(dir)?;
@@ -54,7 +59,7 @@ impl Run for Args {
         let state_path = dir.join(report::CALIBRATION_STATE);
         let saved = if self.resume { Some(CalibrationState::load(&state_path)?) } else { None };
         std::fs::create_dir_all(dir).map_err(|e| sfsl::error::Error::io(dir, "create", e))?;
-        let command = how.recorded(&["out", "resume"]);
+        let command = how.recorded(&["out", "resume", "stop_after"]);
         let pb = progress_bar(spec.total() as u64, "calibrate", "evaluations");
         let best = std::sync::Mutex::new(f64::INFINITY);
         let progress = |e: &Evaluation| {
@@ -68,8 +73,17 @@ impl Run for Args {
             pb.inc(1);
         };
         let t = Instant::now();
-        let outcome = sfsl::experiment::calibrate(&spec, saved, &progress, &mut |s| s.save(&state_path))?;
+        let stop_after = self.stop_after.map(|n| n as usize);
+        let outcome = sfsl::experiment::calibrate(&spec, saved, stop_after, &progress, &mut |s| s.save(&state_path))?;
         pb.finish_and_clear();
+        let Some(outcome) = outcome else {
+            note(&format!(
+                "paused after {} new evaluations, saved in {}: `--resume` goes on",
+                self.stop_after.unwrap_or(0),
+                state_path.display()
+            ));
+            return Ok(());
+        };
         let files = report::calibration_files(&space, &inputs.cfg, &outcome, &command)?;
         report::write_dir(dir, &files)?;
         note(&format!(

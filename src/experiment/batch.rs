@@ -55,7 +55,7 @@ impl Demos {
             Demos::File { supervision, .. } => Ok(Cow::Borrowed(supervision.as_ref())),
             Demos::PerRun { pairs } => {
                 let mut rows = Vec::new();
-                crate::demo::supervisor::drive(train.clone(), cfg, *pairs, seed, |r| {
+                crate::demo::drive(train.clone(), cfg, *pairs, seed, |r| {
                     rows.push(*r);
                     Ok(())
                 })

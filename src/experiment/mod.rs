@@ -34,8 +34,8 @@ pub use calibrate::{
 };
 pub use missed::{Miss, MissCounts};
 pub use protocol::{
-    Checkpoint, EpisodeRecord, Learning, PATH_POINTS, RouteResult, StepOutcome, TestSummary, control_step, run_route,
-    run_tests,
+    Checkpoint, EpisodeRecord, Learning, PATH_POINTS, RouteResult, StepOutcome, Tally, TestSummary, control_step,
+    run_route, run_tests,
 };
 pub use saved::{
     ArenaRef, Demonstrations, MAX_SOURCE_DATE_EPOCH, ResumeState, SCHEMA, SavedController, Settings, best_candidates,

@@ -16,7 +16,7 @@ use std::sync::Arc;
 
 use super::sampled::Sampled;
 use crate::agent::Agent;
-use crate::config::Config;
+use crate::config::{Config, ProtocolConfig};
 use crate::error::InputError;
 use crate::seeds::{SimRng, rng_for, stream};
 use crate::sim::Arena;
@@ -86,6 +86,98 @@ impl Checkpoint {
     };
 }
 
+/// The bookkeeping of the learning phase and its stopping rule (Section 5), the one
+/// statement of them: the episodes so far, the failures (all, and those of the first
+/// `early_episodes` episodes), and the streak of successive successful episodes; learning
+/// is over after `success_streak` successes in a row (LDI = the episodes run) or
+/// `max_episodes` episodes. [`Learning`] keeps one, and so does Python's protocol for a
+/// learner that trains on its own loop (`sfsl.protocol.run_sb3`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tally {
+    records: Vec<EpisodeRecord>,
+    streak: u32,
+    total_failures: u32,
+    early_failures: u32,
+    max_episodes: u32,
+    success_streak: u32,
+    early_episodes: u32,
+}
+
+impl Tally {
+    /// Before the first episode, under the protocol `p`.
+    pub fn new(p: &ProtocolConfig) -> Tally {
+        Tally::resumed(p, &Checkpoint::START)
+    }
+
+    /// Going on from `c`'s counts.
+    pub fn resumed(p: &ProtocolConfig, c: &Checkpoint) -> Tally {
+        Tally {
+            records: c.records.clone(),
+            streak: c.streak,
+            total_failures: c.total_failures,
+            early_failures: c.early_failures,
+            max_episodes: p.max_episodes,
+            success_streak: p.success_streak,
+            early_episodes: p.early_episodes,
+        }
+    }
+
+    /// Counts a failure of the episode running (the one after the records).
+    pub fn failure(&mut self) {
+        self.total_failures += 1;
+        if (self.records.len() as u32) < self.early_episodes {
+            self.early_failures += 1;
+        }
+    }
+
+    /// Closes an episode; whether learning is over.
+    pub fn end_episode(&mut self, rec: EpisodeRecord) -> bool {
+        self.records.push(rec);
+        self.streak = if rec.success() { self.streak + 1 } else { 0 };
+        self.over()
+    }
+
+    /// Whether the stopping rule holds: the streak, or the episode limit.
+    pub fn over(&self) -> bool {
+        self.streak >= self.success_streak || self.records.len() as u32 >= self.max_episodes
+    }
+
+    /// The episodes closed so far.
+    pub fn records(&self) -> &[EpisodeRecord] {
+        &self.records
+    }
+
+    /// Learning Duration Index: the episodes run (meaningful once over).
+    pub fn ldi(&self) -> u32 {
+        self.records.len() as u32
+    }
+
+    /// Successive successful episodes up to now.
+    pub fn streak(&self) -> u32 {
+        self.streak
+    }
+
+    /// Failure Rate 1 so far.
+    pub fn total_failures(&self) -> u32 {
+        self.total_failures
+    }
+
+    /// Failures of the first `early_episodes` episodes so far.
+    pub fn early_failures(&self) -> u32 {
+        self.early_failures
+    }
+
+    /// The most episodes learning runs.
+    pub fn max_episodes(&self) -> u32 {
+        self.max_episodes
+    }
+
+    /// Whether the episode running is one of the first `early_episodes`.
+    fn in_early_episodes(&self) -> bool {
+        (self.records.len() as u32) < self.early_episodes
+    }
+}
+
 /// What one step of [`Learning`] did.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepOutcome {
@@ -105,19 +197,13 @@ pub struct Learning {
     agent: Box<dyn Agent>,
     rng: SimRng,
     run_seed: u64,
-    records: Vec<EpisodeRecord>,
-    streak: u32,
-    total_failures: u32,
-    early_failures: u32,
+    tally: Tally,
     done: bool,
     /// The episode for which no start and goal could be drawn, if learning stopped so.
     stuck: Option<u32>,
     /// Where the generator stood when the current episode began (a checkpoint resumes
     /// from there).
     episode_rng_pos: u128,
-    max_episodes: u32,
-    success_streak: u32,
-    early_episodes: u32,
 }
 
 impl std::fmt::Debug for Learning {
@@ -125,8 +211,8 @@ impl std::fmt::Debug for Learning {
         f.debug_struct("Learning")
             .field("run_seed", &self.run_seed)
             .field("episode", &self.episode_number())
-            .field("streak", &self.streak)
-            .field("total_failures", &self.total_failures)
+            .field("streak", &self.tally.streak)
+            .field("total_failures", &self.tally.total_failures)
             .field("done", &self.done)
             .finish_non_exhaustive()
     }
@@ -141,11 +227,11 @@ impl Learning {
 
     fn begin_episode(&mut self) {
         self.episode_rng_pos = self.rng.get_word_pos();
-        let episode = Episode::Drawn { run_seed: self.run_seed, k: self.records.len() as u64 };
+        let episode = Episode::Drawn { run_seed: self.run_seed, k: u64::from(self.tally.ldi()) };
         match self.env.reset(episode, &mut self.rng) {
             Ok(_) => self.agent.reset(),
             Err(_) => {
-                self.stuck = Some(self.records.len() as u32 + 1);
+                self.stuck = Some(self.tally.ldi() + 1);
                 self.done = true;
             }
         }
@@ -161,18 +247,13 @@ impl Learning {
         let t = control_step(&mut self.env, self.agent.as_mut(), true, &mut self.rng);
         let learned = self.agent.learning_steps() != before;
         if t.failure {
-            self.total_failures += 1;
-            if (self.records.len() as u32) < self.early_episodes {
-                self.early_failures += 1;
-            }
+            self.tally.failure();
         }
         let mut ended = None;
         if t.done() {
             let e = self.env.episode();
             let rec = EpisodeRecord { steps: e.steps, failures: e.failures, reached: e.reached };
-            self.records.push(rec);
-            self.streak = if rec.success() { self.streak + 1 } else { 0 };
-            if self.streak >= self.success_streak || self.records.len() as u32 >= self.max_episodes {
+            if self.tally.end_episode(rec) {
                 self.done = true;
             } else {
                 self.begin_episode();
@@ -190,17 +271,17 @@ impl Learning {
     /// again from its start on resuming) while the worths keep what it learned so far.
     pub fn checkpoint(&self) -> Checkpoint {
         let at_boundary = self.done || self.env.episode().steps == 0;
-        let (mut total, mut early) = (self.total_failures, self.early_failures);
+        let (mut total, mut early) = (self.tally.total_failures, self.tally.early_failures);
         if !at_boundary {
             let f = self.env.episode().failures;
             total -= f.min(total);
-            if (self.records.len() as u32) < self.early_episodes {
+            if self.tally.in_early_episodes() {
                 early -= f.min(early);
             }
         }
         Checkpoint {
-            records: self.records.clone(),
-            streak: self.streak,
+            records: self.tally.records.clone(),
+            streak: self.tally.streak,
             total_failures: total,
             early_failures: early,
             rng_word_pos: self.episode_rng_pos,
@@ -219,7 +300,6 @@ impl Learning {
         run_seed: u64,
         checkpoint: &Checkpoint,
     ) -> Learning {
-        let p = &cfg.protocol;
         let mut rng = rng_for(run_seed, &[stream::POLICY]);
         rng.set_word_pos(checkpoint.rng_word_pos);
         let mut l = Learning {
@@ -227,21 +307,15 @@ impl Learning {
             agent,
             rng,
             run_seed,
-            records: checkpoint.records.clone(),
-            streak: checkpoint.streak,
-            total_failures: checkpoint.total_failures,
-            early_failures: checkpoint.early_failures,
+            tally: Tally::resumed(&cfg.protocol, checkpoint),
             done: false,
             stuck: None,
             episode_rng_pos: checkpoint.rng_word_pos,
-            max_episodes: p.max_episodes,
-            success_streak: p.success_streak,
-            early_episodes: p.early_episodes,
         };
         // The next episode's start and goal (their own stream: the policy's is untouched),
         // so the robot stands at a valid pose even when the file's run is finished.
         l.begin_episode();
-        if l.streak >= l.success_streak || l.records.len() as u32 >= l.max_episodes {
+        if l.tally.over() {
             l.done = true;
         }
         l
@@ -259,7 +333,7 @@ impl Learning {
 
     /// Learning Duration Index: episodes run (meaningful once done).
     pub fn ldi(&self) -> u32 {
-        self.records.len() as u32
+        self.tally.ldi()
     }
 
     /// The 1-based number of the current (or, when done, the last) episode.
@@ -284,22 +358,27 @@ impl Learning {
 
     /// The episodes finished so far.
     pub fn records(&self) -> &[EpisodeRecord] {
-        &self.records
+        self.tally.records()
     }
 
     /// Successive failure-free episodes that reached the goal, up to now.
     pub fn streak(&self) -> u32 {
-        self.streak
+        self.tally.streak
     }
 
     /// Failure Rate 1 so far.
     pub fn total_failures(&self) -> u32 {
-        self.total_failures
+        self.tally.total_failures
     }
 
     /// Failures of the first `protocol.early_episodes` episodes.
     pub fn early_failures(&self) -> u32 {
-        self.early_failures
+        self.tally.early_failures
+    }
+
+    /// The protocol's bookkeeping.
+    pub fn tally(&self) -> &Tally {
+        &self.tally
     }
 
     /// Whether learning is over (the streak, the episode limit, or stuck).
@@ -488,7 +567,7 @@ mod tests {
         // The pose is the draw of the episode after the last one.
         let mut env = Env::new(arena(), &cfg);
         let mut rng = rng_for(5, &[stream::POLICY]);
-        env.reset(Episode::Drawn { run_seed: 5, k: l.records.len() as u64 }, &mut rng).unwrap();
+        env.reset(Episode::Drawn { run_seed: 5, k: u64::from(l.ldi()) }, &mut rng).unwrap();
         assert_eq!(env.world().pose(), pose);
     }
 
@@ -502,8 +581,149 @@ mod tests {
         };
         let (a, b) = (run(), run());
         assert_eq!(a, b);
-        assert!(a.0 >= 10 && a.0 <= 500);
         assert!(a.2.is_finite());
+        // The run ended by the rule: ten successes in a row, the one before not one.
+        let mut l = Learning::new(arena(), &cfg, fsl(&cfg), 5);
+        l.run();
+        let r = l.records();
+        assert_eq!(r.len() as u32, a.0);
+        assert!(r.len() < 500, "FSL learns this small arena: {}", r.len());
+        assert!(r[r.len() - 10..].iter().all(EpisodeRecord::success));
+        assert!(r.len() == 10 || !r[r.len() - 11].success());
+        assert_eq!(l.total_failures(), r.iter().map(|e| e.failures).sum::<u32>());
+    }
+
+    /// What a scripted episode does.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    enum Plan {
+        /// Turn to the goal (at most 45° a step) and drive there: a success.
+        Reach,
+        /// Drive straight away from the goal into a wall (a failure), then to the goal.
+        FailThenReach,
+        /// Circle on the spot: never a failure, never the goal, out of steps.
+        Circle,
+    }
+
+    /// An agent whose every episode follows its plan, whatever it observes.
+    struct Script {
+        plans: Vec<Plan>,
+        episode: usize,
+        failed: bool,
+    }
+
+    impl Agent for Script {
+        fn act(&mut self, obs: &crate::task::Observation, _rng: &mut SimRng) -> f64 {
+            let plan = self.plans.get(self.episode.wrapping_sub(1)).copied().unwrap_or(Plan::Reach);
+            match plan {
+                Plan::Circle => 45.0,
+                Plan::FailThenReach if !self.failed => {
+                    // Turn the back to the goal, then straight on to the wall.
+                    let away = obs.theta_deg - 180.0 * obs.theta_deg.signum();
+                    if obs.theta_deg.abs() < 170.0 { away.clamp(-45.0, 45.0) } else { 0.0 }
+                }
+                _ => obs.theta_deg.clamp(-45.0, 45.0),
+            }
+        }
+
+        fn learn(&mut self, t: &Transition, _rng: &mut SimRng) {
+            self.failed |= t.failure;
+        }
+
+        fn reset(&mut self) {
+            self.episode += 1;
+            self.failed = false;
+        }
+
+        fn greedy(&self) -> Box<dyn Agent> {
+            Box::new(Script { plans: self.plans.clone(), episode: 0, failed: false })
+        }
+    }
+
+    /// A free arena whose starts and goals keep 12 cm from the walls: the straight line
+    /// between them never comes near a wall, so a `Reach` episode has no failure.
+    fn open_world() -> (Arc<Arena>, Config) {
+        let mut cfg = Config::default();
+        cfg.protocol.clearance_cm = 12.0;
+        cfg.protocol.max_steps = 1000;
+        let arena = Arena::parse(Path::new("open.toml"), "size_cm = [120.0, 80.0]\n", 3.5).unwrap();
+        (Arc::new(arena), cfg)
+    }
+
+    fn scripted(plans: Vec<Plan>, cfg: &Config, arena: Arc<Arena>) -> Learning {
+        let mut l = Learning::new(arena, cfg, Box::new(Script { plans, episode: 0, failed: false }), 3);
+        l.run();
+        l
+    }
+
+    #[test]
+    fn the_ldi_rule_counts_ten_successes_in_a_row() {
+        let (arena, cfg) = open_world();
+        // Nine successes, one episode that reaches the goal after a failure, ten successes:
+        // the failure resets the streak, and learning ends at the tenth success after it.
+        let mut plans = vec![Plan::Reach; 9];
+        plans.push(Plan::FailThenReach);
+        plans.extend(vec![Plan::Reach; 15]);
+        let l = scripted(plans, &cfg, arena.clone());
+        let r = l.records();
+        assert_eq!(l.ldi(), 20, "{r:?} {:?}", l.stuck_error());
+        assert!(r[..9].iter().all(EpisodeRecord::success), "{r:?}");
+        assert!(r[9].reached && r[9].failures >= 1 && !r[9].success(), "{:?}", r[9]);
+        assert!(r[10..].iter().all(EpisodeRecord::success), "{r:?}");
+        assert_eq!((l.streak(), l.total_failures(), l.early_failures()), (10, r[9].failures, r[9].failures));
+        // Ten successes from the start: LDI 10, the least there is.
+        assert_eq!(scripted(vec![Plan::Reach; 12], &cfg, arena.clone()).ldi(), 10);
+        // Failures in episodes 1 and 11: only the first counts among the first ten's.
+        let mut plans = vec![Plan::FailThenReach];
+        plans.extend(vec![Plan::Reach; 9]);
+        plans.push(Plan::FailThenReach);
+        plans.extend(vec![Plan::Reach; 12]);
+        let l = scripted(plans, &cfg, arena);
+        let r = l.records();
+        assert_eq!(l.ldi(), 21, "{r:?}");
+        assert!(r[0].failures >= 1 && r[10].failures >= 1);
+        assert_eq!(l.early_failures(), r[0].failures);
+        assert_eq!(l.total_failures(), r[0].failures + r[10].failures);
+    }
+
+    #[test]
+    fn learning_stops_at_the_episode_limit() {
+        let (arena, mut cfg) = open_world();
+        // Episodes that never succeed run to the limit: 500 by default.
+        cfg.protocol.max_steps = 20;
+        let l = scripted(vec![Plan::Circle; 600], &cfg, arena.clone());
+        assert_eq!(l.ldi(), 500);
+        assert!(l.records().iter().all(|e| !e.reached && e.steps == 20 && e.failures == 0));
+        assert!(l.done() && l.streak() == 0);
+        // The configuration's limit, not a constant.
+        cfg.protocol.max_episodes = 37;
+        assert_eq!(scripted(vec![Plan::Circle; 600], &cfg, arena).ldi(), 37);
+    }
+
+    #[test]
+    fn the_tally_is_the_rule_by_itself() {
+        let p = ProtocolConfig { success_streak: 3, max_episodes: 8, early_episodes: 2, ..ProtocolConfig::default() };
+        let mut t = Tally::new(&p);
+        let ok = EpisodeRecord { steps: 50, failures: 0, reached: true };
+        let missed = EpisodeRecord { steps: 300, failures: 0, reached: false };
+        let hit = EpisodeRecord { steps: 80, failures: 2, reached: true };
+        assert!(!t.end_episode(ok) && !t.end_episode(ok) && t.streak() == 2);
+        t.failure();
+        t.failure();
+        assert!(!t.end_episode(hit), "a reach with failures is no success");
+        assert_eq!((t.streak(), t.total_failures(), t.early_failures()), (0, 2, 0));
+        t.failure();
+        assert!(!t.end_episode(missed) && t.streak() == 0);
+        assert_eq!((t.total_failures(), t.early_failures()), (3, 0), "episode 4 is past the first 2");
+        assert!(!t.end_episode(ok) && !t.end_episode(ok));
+        assert!(t.end_episode(ok), "three in a row");
+        assert_eq!(t.ldi(), 7);
+        let mut t = Tally::new(&p);
+        t.failure();
+        assert_eq!(t.early_failures(), 1);
+        for k in 1..=8 {
+            assert_eq!(t.end_episode(missed), k == 8, "episode {k}");
+        }
+        assert!(t.over() && t.ldi() == 8);
     }
 
     #[test]

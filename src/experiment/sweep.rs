@@ -175,10 +175,10 @@ impl SweepSpec<'_> {
                             path.display()
                         )));
                     }
-                    None if n > crate::demo::file::MAX_DEMO_ROWS => {
+                    None if n > crate::demo::MAX_DEMO_ROWS => {
                         return Err(param(format!(
                             "demos={v}: more pairs than the {} rows a demonstration may hold",
-                            crate::demo::file::MAX_DEMO_ROWS
+                            crate::demo::MAX_DEMO_ROWS
                         )));
                     }
                     _ => {}

@@ -249,7 +249,9 @@ mod tests {
         assert!((w.0[r2][12] - (0.4 - 0.4 * 1.21 * 0.5)).abs() < 1e-12);
         // Only the picked candidates move.
         assert_eq!(w.0[r1][1], 0.0);
-        assert!((greedy_value(&w, &f) - 0.5 * w.0[r2][12].max(0.0) - 0.5 * 0.0).abs() < 1e-12);
+        // FQL's bootstrap after the update: rule 1's best is an untouched 0 (its -45 is at
+        // -0.042), rule 2's its +45 at 0.158: 0.5 * 0 + 0.5 * 0.158.
+        assert!((greedy_value(&w, &f) - 0.079).abs() < 1e-12, "{}", greedy_value(&w, &f));
     }
 
     #[test]

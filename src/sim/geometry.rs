@@ -578,6 +578,14 @@ impl Geometry {
         self.clearance_among(p, self.candidates(p, 0.0)).min(self.reach)
     }
 
+    /// Whether `p` is at least `need` cm from every solid and wall: the grid's answer
+    /// when it is exact (below its reach), the whole arena's beyond (a start with 12 cm
+    /// to spare is farther than the grid looks).
+    pub fn has_clearance(&self, p: [f64; 2], need: f64) -> bool {
+        let near = self.clearance_near(p);
+        if near < self.reach { near >= need } else { self.clearance(p) >= need }
+    }
+
     fn clearance_among(&self, p: [f64; 2], ids: &[u32]) -> f64 {
         let mut best = f64::INFINITY;
         for &i in ids {

@@ -5,13 +5,13 @@
 //! robot's body and wheels, whether the sensors are noisy) and nothing of the task: the
 //! goal, the reward, failures and the recovery live in [`crate::task`].
 
-pub mod arena;
+pub(crate) mod arena;
 pub(crate) mod gaps;
 pub(crate) mod geometry;
 pub(crate) mod grid;
 pub mod ir;
 pub mod passages;
-pub mod robot;
+pub(crate) mod robot;
 
 use rand::Rng;
 use std::sync::Arc;
@@ -248,7 +248,7 @@ pub fn random_free_point<R: Rng + ?Sized>(arena: &Arena, need: f64, rng: &mut R)
     }
     for _ in 0..10_000 {
         let p = [rng.random_range(need..arena.width - need), rng.random_range(need..arena.height - need)];
-        if arena.geometry.clearance_near(p) >= need {
+        if arena.geometry.has_clearance(p, need) {
             return Some(p);
         }
     }

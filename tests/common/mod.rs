@@ -104,3 +104,70 @@ pub fn app_with(cfg: Config, writer: Option<DemoWriter>) -> App {
         existing_rows: Vec::new(),
     })
 }
+
+/// Whether the tests run under CI: `CI` set and not empty, `0` or `false` (`.ci/run`
+/// exports `CI=true`).
+pub fn under_ci() -> bool {
+    std::env::var("CI").is_ok_and(|v| !v.is_empty() && v != "0" && v != "false")
+}
+
+/// Whether a tool a test needs is here. When it is missing, a test under CI fails naming
+/// it (a gate that passes by skipping checks nothing), and elsewhere the test says it is
+/// skipped and why, and returns.
+pub fn have(tool: &str, present: bool) -> bool {
+    if present {
+        return true;
+    }
+    assert!(!under_ci(), "{tool} is missing: CI needs it (.ci/run installs it)");
+    // Written to the process's stderr, not through `eprintln!`, which the test harness
+    // captures and hides for a test that passes.
+    let _ = std::io::Write::write_all(
+        &mut std::io::stderr(),
+        format!("SKIPPED: {tool} is missing on this machine (under CI this test fails)\n").as_bytes(),
+    );
+    false
+}
+
+/// Runs `cmd` to its end, its output captured; a run that takes longer than `limit` is
+/// killed and the test fails saying so (a hang guard, never a measure of speed).
+pub fn run_within(cmd: &mut Command, limit: std::time::Duration) -> Output {
+    use std::process::Stdio;
+    let mut child = cmd.stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().expect("the binary starts");
+    // The pipes are drained on threads, so a chatty child never blocks on a full pipe.
+    let mut out = child.stdout.take().expect("stdout is piped");
+    let mut err = child.stderr.take().expect("stderr is piped");
+    let o = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut out, &mut v).map(|_| v)
+    });
+    let e = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut err, &mut v).map(|_| v)
+    });
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("the child can be waited for") {
+            break s;
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{cmd:?} ran longer than {limit:?}: killed (a hang, or work done before a check)");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    };
+    Output {
+        status,
+        stdout: o.join().expect("stdout reader").expect("stdout read"),
+        stderr: e.join().expect("stderr reader").expect("stderr read"),
+    }
+}
+
+/// Whether `SFSL_BLESS=1` asks a golden test to rewrite its files. Anything else (unset,
+/// `0`, `yes`) leaves them to be compared; blessing under CI is refused, since a run that
+/// rewrites what it checks passes whatever the code does.
+pub fn bless() -> bool {
+    let asked = std::env::var("SFSL_BLESS").is_ok_and(|v| v == "1");
+    assert!(!(asked && under_ci()), "SFSL_BLESS=1 under CI: golden files are blessed by hand, never by CI");
+    asked
+}

@@ -257,8 +257,19 @@ struct Evaluator<'a, 'b> {
     searched: usize,
     progress: &'a (dyn Fn(&Evaluation) + Sync),
     save: &'a mut dyn FnMut(&CalibrationState) -> Result<(), Error>,
-    /// The first error that stops the calibration (a state that diverged, a failed save).
-    stop: Option<Error>,
+    /// New evaluations to make before pausing (`--stop-after`), if any.
+    stop_after: Option<usize>,
+    /// New evaluations made and saved.
+    made: usize,
+    /// What stops the calibration: the first error (a state that diverged, a failed
+    /// save), or the pause.
+    stop: Option<Stop>,
+}
+
+/// Why a calibration stopped before its end.
+enum Stop {
+    Failed(Error),
+    Paused,
 }
 
 impl Evaluator<'_, '_> {
@@ -274,13 +285,13 @@ impl Evaluator<'_, '_> {
                 && old.asked.len() == asked.len()
                 && old.asked.iter().zip(asked).all(|(a, b)| a.to_bits() == b.to_bits());
             if !same {
-                self.stop = Some(
+                self.stop = Some(Stop::Failed(
                     InputError::invalid(
                         std::path::Path::new("--resume"),
                         format!("evaluation {index} of the saved state is not the one this calibration asks for: the state was made by another version or another input"),
                     )
                     .into(),
-                );
+                ));
                 return None;
             }
             old.clone()
@@ -290,11 +301,15 @@ impl Evaluator<'_, '_> {
         let score = e.score();
         (self.progress)(&e);
         self.state.evaluations.push(e);
-        if index >= self.replay.len()
-            && let Err(err) = (self.save)(&self.state)
-        {
-            self.stop = Some(err);
-            return None;
+        if index >= self.replay.len() {
+            if let Err(err) = (self.save)(&self.state) {
+                self.stop = Some(Stop::Failed(err));
+                return None;
+            }
+            self.made += 1;
+            if self.stop_after == Some(self.made) {
+                self.stop = Some(Stop::Paused);
+            }
         }
         Some(score)
     }
@@ -366,13 +381,17 @@ impl Evaluator<'_, '_> {
 }
 
 /// Runs (or resumes, from `resume`'s evaluations) the calibration of `spec`: `progress`
-/// is told of every evaluation, `save` is given the state after every new one.
+/// is told of every evaluation, `save` is given the state after every new one. With
+/// `stop_after`, it pauses once that many new evaluations are saved (`None` then: the
+/// state saved is what `--resume` goes on from); a calibration that ends first gives its
+/// outcome.
 pub fn calibrate(
     spec: &CalibrationSpec,
     resume: Option<CalibrationState>,
+    stop_after: Option<usize>,
     progress: &(dyn Fn(&Evaluation) + Sync),
     save: &mut dyn FnMut(&CalibrationState) -> Result<(), Error>,
-) -> Result<Outcome, Error> {
+) -> Result<Option<Outcome>, Error> {
     spec.check()?;
     let key = spec.key()?;
     let set = spec.settings;
@@ -394,6 +413,8 @@ pub fn calibrate(
         searched: 0,
         progress,
         save,
+        stop_after,
+        made: 0,
         stop: None,
     };
     let start = spec.space.unit_of(&spec.inputs.cfg);
@@ -405,8 +426,10 @@ pub fn calibrate(
         Optimiser::Cmaes => search_cmaes(&mut ev, &start, &mut opt_seed),
         Optimiser::NelderMead => search_nelder_mead(&mut ev, &start),
     }
-    if let Some(e) = ev.stop.take() {
-        return Err(e);
+    match ev.stop.take() {
+        Some(Stop::Failed(e)) => return Err(e),
+        Some(Stop::Paused) => return Ok(None),
+        None => {}
     }
     // The finalists: the best distinct points of the search, on fresh seeds.
     let mut finalists: Vec<Vec<f64>> = Vec::new();
@@ -423,8 +446,10 @@ pub fn calibrate(
     for f in &finalists {
         ev.evaluate(Phase::Reevaluate, f, spec.final_seed(), set.runs * set.final_factor);
     }
-    if let Some(e) = ev.stop.take() {
-        return Err(e);
+    match ev.stop.take() {
+        Some(Stop::Failed(e)) => return Err(e),
+        Some(Stop::Paused) => return Ok(None),
+        None => {}
     }
     let chosen = ev
         .state
@@ -435,7 +460,7 @@ pub fn calibrate(
         .map(|e| e.index)
         .unwrap_or(0);
     let config = spec.space.config(&spec.inputs.cfg, &ev.state.evaluations[chosen].unit)?;
-    Ok(Outcome { state: ev.state, chosen, config })
+    Ok(Some(Outcome { state: ev.state, chosen, config }))
 }
 
 /// CMA-ES from `start` (step size 0.3 of the cube), restarted from the best point with
@@ -554,7 +579,7 @@ mod tests {
         let (inputs, space) = (inputs(), space());
         for optimiser in [Optimiser::Cmaes, Optimiser::NelderMead] {
             let spec = spec(&inputs, &space, optimiser);
-            let whole = calibrate(&spec, None, &|_| {}, &mut |_| Ok(())).unwrap();
+            let whole = calibrate(&spec, None, None, &|_| {}, &mut |_| Ok(())).unwrap().unwrap();
             let n = whole.state.evaluations.len();
             assert_eq!(n, spec.total(), "{optimiser:?}: every phase ran");
             let phases: Vec<Phase> = whole.state.evaluations.iter().map(|e| e.phase).collect();
@@ -566,7 +591,7 @@ mod tests {
             for stop_after in [1, 4, n - 1] {
                 let mut last = None;
                 let mut made = 0;
-                let died = calibrate(&spec, None, &|_| {}, &mut |s| {
+                let died = calibrate(&spec, None, None, &|_| {}, &mut |s| {
                     made += 1;
                     last = Some(s.clone());
                     if made == stop_after {
@@ -576,12 +601,22 @@ mod tests {
                     }
                 });
                 assert!(died.is_err());
-                let resumed = calibrate(&spec, last, &|_| {}, &mut |_| Ok(())).unwrap();
+                let resumed = calibrate(&spec, last, None, &|_| {}, &mut |_| Ok(())).unwrap().unwrap();
                 assert_eq!(resumed, whole, "{optimiser:?} stopped after {stop_after}");
+                // Paused after as many (`--stop-after`), then resumed: the same end.
+                let mut kept = None;
+                let paused = calibrate(&spec, None, Some(stop_after), &|_| {}, &mut |s| {
+                    kept = Some(s.clone());
+                    Ok(())
+                });
+                assert_eq!(paused.unwrap(), None, "{optimiser:?} pauses after {stop_after}");
+                assert_eq!(kept.as_ref().map(|s| s.evaluations.len()), Some(stop_after));
+                let resumed = calibrate(&spec, kept, None, &|_| {}, &mut |_| Ok(())).unwrap().unwrap();
+                assert_eq!(resumed, whole, "{optimiser:?} paused after {stop_after}");
             }
             // Another key is refused.
             let other = CalibrationSpec { settings: CalibrationSettings { runs: 3, ..spec.settings }, ..spec };
-            let e = calibrate(&other, Some(whole.state.clone()), &|_| {}, &mut |_| Ok(())).unwrap_err();
+            let e = calibrate(&other, Some(whole.state.clone()), None, &|_| {}, &mut |_| Ok(())).unwrap_err();
             assert!(e.to_string().contains("another space"), "{e}");
         }
     }

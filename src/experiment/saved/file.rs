@@ -77,7 +77,7 @@ impl SavedController {
         }
         if let Some(d) = &self.demonstrations {
             // A demonstration file holds at most 500,000 rows; each counts once per rule.
-            let most = crate::demo::file::MAX_DEMO_ROWS as u64;
+            let most = crate::demo::MAX_DEMO_ROWS as u64;
             if d.pairs > most {
                 return Err(format!("demonstrations.pairs: {} is more than the {most} a file may hold", d.pairs).into());
             }
