@@ -41,17 +41,7 @@ fn batch_prints_table_and_writes_json() {
     assert_eq!(sfsl["runs"][0]["seed"], 3);
     assert_eq!(sfsl["runs"][1]["seed"], 4);
     // Each run is the library's run of its seed (the binary adds nothing of its own).
-    let inputs = sfsl::experiment::Inputs::load(
-        &sfsl::experiment::Sources {
-            train: common::root("arenas/training.toml"),
-            tests: vec![],
-            demos: None,
-            config: None,
-            no_noise: false,
-        },
-        true,
-    )
-    .unwrap();
+    let inputs = common::shipped_inputs();
     let exp = inputs.experiment(inputs.cfg.clone(), None);
     for (k, seed) in [3u64, 4].into_iter().enumerate() {
         let r = sfsl::experiment::run_one(&exp, sfsl::agent::Method::SFSL, seed, sfsl::experiment::Detail::SUMMARY)

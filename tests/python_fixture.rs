@@ -116,17 +116,7 @@ fn the_python_fixture_is_what_the_engine_produces() {
         })
         .collect();
     // A small batch, as `run_batch(runs=2, seed=5, methods=["fsl", "lse"])` returns it.
-    let inputs = sfsl::experiment::Inputs::load(
-        &sfsl::experiment::Sources {
-            train: "arenas/training.toml".into(),
-            tests: vec![],
-            demos: None,
-            config: None,
-            no_noise: false,
-        },
-        true,
-    )
-    .unwrap();
+    let inputs = common::shipped_inputs();
     let e2 = inputs.experiment(inputs.cfg.clone(), None);
     let methods = [Method::FSL, Method::LSE];
     let b2 = run_batch(&e2, &methods, 5, 0, 2, Keep::SUMMARY, &|| {}).unwrap();

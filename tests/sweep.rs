@@ -82,17 +82,7 @@ fn a_design_over_a_space_slices_merges_and_names_its_best_cell() {
     .unwrap();
     let space = space.display().to_string();
     let design = |out: &str, range: Option<&str>| {
-        let mut a = vec![
-            "sweep",
-            "--space",
-            &space,
-            "--design",
-            "8",
-            "--methods",
-            "fsl",
-            "--runs",
-            "2",
-        ];
+        let mut a = vec!["sweep", "--space", &space, "--design", "8", "--methods", "fsl", "--runs", "2"];
         if let Some(r) = range {
             a.extend(["--cell-range", r]);
         }

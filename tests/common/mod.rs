@@ -171,3 +171,16 @@ pub fn bless() -> bool {
     assert!(!(asked && under_ci()), "SFSL_BLESS=1 under CI: golden files are blessed by hand, never by CI");
     asked
 }
+
+/// The shipped inputs of `--batch` (the training arena, the default test arenas, each
+/// run's own demonstrations), loaded as the binary loads them.
+pub fn shipped_inputs() -> sfsl::experiment::Inputs {
+    let src = sfsl::experiment::Sources {
+        train: root("arenas/training.toml"),
+        tests: vec![],
+        demos: None,
+        config: None,
+        no_noise: false,
+    };
+    sfsl::experiment::Inputs::load(&src, true).unwrap()
+}
