@@ -31,8 +31,10 @@ pub struct Config {
     pub init: InitConfig,
     /// The least-squares baseline.
     pub lse: LseConfig,
-    /// The scripted supervisor.
+    /// The scripted supervisor, and the teacher that makes each run's demonstrations.
     pub supervisor: SupervisorConfig,
+    /// The methods that learn from demonstrations beyond Eq. 8 and SFSL-P.
+    pub teach: TeachConfig,
 }
 
 /// The e-puck (Section 3.1).
@@ -272,10 +274,79 @@ impl Default for LseConfig {
     }
 }
 
+/// Who makes a run's demonstrations where no file is given (`docs/model.md`,
+/// "Demonstration sources"): the scripted supervisor, a consistent one, or a model of a
+/// person at the workbench's keys in one of four styles.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Teacher {
+    /// The scripted supervisor: in front of an obstacle a random side per encounter.
+    Script,
+    /// The scripted supervisor turning to the open side (the goal's side when both are
+    /// as open) instead of a random one.
+    Consistent,
+    /// A person at the keys, careful: early, the open side, 15° presses, rarely straight on.
+    Careful,
+    /// A person at the keys, hasty: late, one 45° turn size, straight on a fifth of the time.
+    Hasty,
+    /// A person at the keys who mostly drives straight on in front of obstacles.
+    Straight,
+    /// A person at the keys who always turns left.
+    OneSided,
+}
+
+impl Teacher {
+    /// Every teacher, in the order of help and tables.
+    pub const ALL: [Teacher; 6] =
+        [Teacher::Script, Teacher::Consistent, Teacher::Careful, Teacher::Hasty, Teacher::Straight, Teacher::OneSided];
+
+    /// The name in files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Teacher::Script => "script",
+            Teacher::Consistent => "consistent",
+            Teacher::Careful => "careful",
+            Teacher::Hasty => "hasty",
+            Teacher::Straight => "straight",
+            Teacher::OneSided => "one-sided",
+        }
+    }
+
+    /// Whether it is a model of a person at the keys (short recordings, key presses).
+    pub fn person_like(self) -> bool {
+        !matches!(self, Teacher::Script | Teacher::Consistent)
+    }
+
+    /// The pairs (avoid rows) a run records from it by default: the paper's 1200 from a
+    /// script, a newcomer's few hundred from a person.
+    pub fn default_pairs(self) -> usize {
+        match self {
+            Teacher::Script | Teacher::Consistent => 1200,
+            Teacher::Careful => 300,
+            Teacher::Hasty => 250,
+            Teacher::Straight => 350,
+            Teacher::OneSided => 300,
+        }
+    }
+}
+
+impl std::str::FromStr for Teacher {
+    type Err = ValueError;
+    fn from_str(s: &str) -> Result<Teacher, ValueError> {
+        Teacher::ALL.into_iter().find(|t| t.name() == s.trim()).ok_or_else(|| {
+            ValueError(format!("unknown teacher `{s}`; expected one of {}", Teacher::ALL.map(Teacher::name).join(", ")))
+        })
+    }
+}
+
 /// The scripted supervisor that makes demonstrations where no person is at hand.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SupervisorConfig {
+    /// Who makes each run's demonstrations (no `--demos` file): `script` (this
+    /// supervisor), `consistent`, or a person-like teacher (`careful`, `hasty`,
+    /// `straight`, `one-sided`).
+    pub teacher: Teacher,
     /// Its largest turn toward the goal (degrees).
     pub seek_max_turn_deg: f64,
     /// Noise of its goal-seeking commands (sd, degrees).
@@ -293,12 +364,74 @@ pub struct SupervisorConfig {
 impl Default for SupervisorConfig {
     fn default() -> Self {
         Self {
+            teacher: Teacher::Script,
             seek_max_turn_deg: 20.0,
             seek_noise_deg: 2.0,
             avoid_turn_deg: 45.0,
             avoid_noise_deg: 5.0,
             side_gain_deg: 80.0,
             encounter_release_steps: 5,
+        }
+    }
+}
+
+/// The parameters of the methods that learn from demonstrations beyond Eq. 8 and SFSL-P
+/// (`docs/model.md`, "Learning from demonstrations"). Each method reads its own keys;
+/// FSL and the paper's methods read none.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TeachConfig {
+    /// `sfsl-bias`: β of the fixed bias, Eq. 8's worths times β added to the learned
+    /// worths wherever a candidate is picked (1: the paper's worths as they are).
+    pub bias_scale: f64,
+    /// `sfsl-pass`: the reward of an avoidance step whose next state is goal seeking with
+    /// no failure (the obstacle passed), added to Eq. 10's.
+    pub pass_bonus: f64,
+    /// `sfsl-guide`: the guide drives the avoidance steps of the first `guide_steps`
+    /// steps of an episode, ...
+    pub guide_steps: u32,
+    /// ... fewer as the learner's own streak of successful episodes grows: none after
+    /// this many in a row, ...
+    pub guide_streak: u32,
+    /// ... and fewer episode by episode: none after this episode (a poor guide, whose
+    /// episodes never succeed, hands over by then).
+    pub guide_episodes: u32,
+    /// `sfsl-margin`: the margin by which the demonstrated candidate is kept above the
+    /// rule's others, ...
+    pub margin: f64,
+    /// ... halved after this many updates of the rule, ...
+    pub margin_tau: f64,
+    /// ... pulled with this weight of the learning rate (DQfD's λ).
+    pub margin_weight: f64,
+    /// `sfsl-outcome`: the temperature of the advantage weights exp(A / β) of the pairs
+    /// (A: a pair's return less the recording's mean, in Eq. 10's units).
+    pub outcome_beta: f64,
+    /// `sfsl-outcome`: the pairs at which a rule's confidence is half.
+    pub outcome_n0: f64,
+    /// `sfsl-return`: the pairs of no evidence (return 0) each demonstrated candidate's
+    /// start is shrunk by: w = Σ μ G / (Σ μ + n0).
+    pub return_n0: f64,
+    /// `sfsl-return`: where a rule's best demonstrated candidate earned a positive return,
+    /// its never-demonstrated candidates start this far below 0 (0: FSL's untried worth;
+    /// elsewhere they stay at 0).
+    pub return_untried: f64,
+}
+
+impl Default for TeachConfig {
+    fn default() -> Self {
+        Self {
+            bias_scale: 1.0,
+            pass_bonus: 0.5,
+            guide_steps: 30,
+            guide_streak: 3,
+            guide_episodes: 5,
+            margin: 0.05,
+            margin_tau: 3.0,
+            margin_weight: 1.0,
+            outcome_beta: 1.0,
+            outcome_n0: 20.0,
+            return_n0: 5.0,
+            return_untried: 0.0,
         }
     }
 }
@@ -315,6 +448,19 @@ impl Config {
     /// (a controller file's `config_hash`, a calibration state's key).
     pub fn hash(&self) -> Result<String, ValueError> {
         Ok(format!("{:016x}", crate::files::fnv1a(toml_text(self)?.as_bytes())))
+    }
+
+    /// FNV-1a of the robot's and the sensors' sections alone: what decides the readings
+    /// and the motion a recording holds (a demonstration file's stamp), whatever the
+    /// learners' keys. Two configurations of one world give one hash.
+    pub fn world_hash(&self) -> Result<String, ValueError> {
+        #[derive(Serialize)]
+        struct World<'a> {
+            robot: &'a RobotConfig,
+            sensors: &'a SensorConfig,
+        }
+        let text = toml_text(&World { robot: &self.robot, sensors: &self.sensors })?;
+        Ok(format!("{:016x}", crate::files::fnv1a(text.as_bytes())))
     }
 
     /// Reads a configuration file; every key optional, unknown keys rejected.
@@ -399,6 +545,18 @@ impl Config {
             r("supervisor.encounter_release_steps", 0.0, false, 1e6, |c| {
                 f64::from(c.supervisor.encounter_release_steps)
             }),
+            r("teach.bias_scale", 0.0, false, 1e6, |c| c.teach.bias_scale),
+            r("teach.pass_bonus", -1e6, false, 1e6, |c| c.teach.pass_bonus),
+            r("teach.guide_steps", 0.0, false, 1e6, |c| f64::from(c.teach.guide_steps)),
+            r("teach.guide_streak", 1.0, false, 1e6, |c| f64::from(c.teach.guide_streak)),
+            r("teach.guide_episodes", 1.0, false, 1e6, |c| f64::from(c.teach.guide_episodes)),
+            r("teach.margin", 0.0, false, 1e6, |c| c.teach.margin),
+            r("teach.margin_tau", 0.0, true, 1e12, |c| c.teach.margin_tau),
+            r("teach.margin_weight", 0.0, false, 1e3, |c| c.teach.margin_weight),
+            r("teach.outcome_beta", 0.0, true, 1e6, |c| c.teach.outcome_beta),
+            r("teach.outcome_n0", 0.0, false, 1e6, |c| c.teach.outcome_n0),
+            r("teach.return_n0", 0.0, false, 1e6, |c| c.teach.return_n0),
+            r("teach.return_untried", 0.0, false, 1e6, |c| c.teach.return_untried),
         ]
     }
 }

@@ -116,9 +116,79 @@ pub fn mann_whitney(a: &[f64], b: &[f64]) -> Option<Significance> {
     Some(Significance { statistic: u, p: p.clamp(0.0, 1.0) })
 }
 
+/// A paired one-sided test: the chance of differences at least this far above 0 (and
+/// below it) if the paired medians were equal.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Paired {
+    /// Pairs compared (pairs that differ, for the signed-rank test).
+    pub n: usize,
+    /// The one-sided p of "a is larger than b" (a's values above b's).
+    pub p_greater: f64,
+    /// The one-sided p of "a is smaller than b".
+    pub p_less: f64,
+}
+
+/// The Wilcoxon signed-rank test of the differences a_i - b_i (paired by index: the same
+/// run seed), with the normal approximation, a continuity correction of 1/2 and the
+/// tie correction; zero differences are dropped (Wilcoxon's convention). None with fewer
+/// than two pairs or different lengths; with no difference at all both p are 1.
+pub fn wilcoxon_signed_rank(a: &[f64], b: &[f64]) -> Option<Paired> {
+    if a.len() != b.len() || a.len() < 2 {
+        return None;
+    }
+    let mut d: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).filter(|v| *v != 0.0 && v.is_finite()).collect();
+    let n = d.len();
+    if n == 0 {
+        return Some(Paired { n, p_greater: 1.0, p_less: 1.0 });
+    }
+    d.sort_by(|x, y| x.abs().total_cmp(&y.abs()));
+    let (mut w_plus, mut tie_term, mut i) = (0.0, 0.0, 0);
+    while i < n {
+        let mut j = i;
+        while j + 1 < n && d[j + 1].abs() == d[i].abs() {
+            j += 1;
+        }
+        let r = (i + j) as f64 / 2.0 + 1.0;
+        w_plus += d[i..=j].iter().filter(|v| **v > 0.0).count() as f64 * r;
+        let t = (j - i + 1) as f64;
+        tie_term += t * t * t - t;
+        i = j + 1;
+    }
+    let nf = n as f64;
+    let mu = nf * (nf + 1.0) / 4.0;
+    let var = nf * (nf + 1.0) * (2.0 * nf + 1.0) / 24.0 - tie_term / 48.0;
+    if var <= 0.0 {
+        return Some(Paired { n, p_greater: 1.0, p_less: 1.0 });
+    }
+    let upper = |z: f64| Normal::new(0.0, 1.0).map_or(f64::NAN, |d| 1.0 - d.cdf(z));
+    let sd = var.sqrt();
+    Some(Paired {
+        n,
+        p_greater: upper((w_plus - mu - 0.5) / sd).clamp(0.0, 1.0),
+        p_less: upper((mu - w_plus - 0.5) / sd).clamp(0.0, 1.0),
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Ten pairs worked by hand: differences 1..10, all positive but the one of 3.
+    /// W+ = 55 - 3 = 52, mu = 27.5, var = 96.25: z = (52 - 27.5 - 0.5) / 9.811 = 2.446,
+    /// p(greater) = 0.0072; and the other way, z = (27.5 - 52 - 0.5) / 9.811 = -2.548: p = 0.9946.
+    #[test]
+    fn signed_rank_hand_worked() {
+        let a: Vec<f64> = (1..=10).map(f64::from).collect();
+        let mut b = vec![0.0; 10];
+        b[2] = 6.0; // a - b = -3 for the third pair
+        let p = wilcoxon_signed_rank(&a, &b).unwrap();
+        assert_eq!(p.n, 10);
+        assert!((p.p_greater - 0.00722).abs() < 2e-5, "{p:?}");
+        assert!((p.p_less - 0.99459).abs() < 2e-5, "{p:?}");
+        // Equal samples: no evidence either way.
+        assert_eq!(wilcoxon_signed_rank(&a, &a).unwrap().p_greater, 1.0);
+        assert!(wilcoxon_signed_rank(&a[..1], &b[..1]).is_none());
+    }
 
     #[test]
     fn summary_hand_computed() {

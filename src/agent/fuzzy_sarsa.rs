@@ -63,6 +63,11 @@ impl SoftmaxPolicy {
         c.action
     }
 
+    /// Makes `c` the pick of this act (a guide's, taken instead of the softmax's).
+    pub(super) fn set_current(&mut self, c: Choice) {
+        self.current = Some(c);
+    }
+
     /// The pick of the last act, if it was an avoidance step (a learning step).
     pub(super) fn take_current(&mut self) -> Option<Choice> {
         self.current.take()
@@ -77,11 +82,23 @@ impl SoftmaxPolicy {
     /// Sarsa's Q(s', a'): a' drawn at the next state and kept for the next act, unless
     /// the robot is moved before it acts again (a failure, the step limit, goal seeking).
     pub(super) fn sarsa_next(&mut self, w: &Worths, t: &Transition, rng: &mut SimRng) -> f64 {
+        self.sarsa_next_choice(w, t, rng).q
+    }
+
+    /// Sarsa's a' itself (picked over `w`), kept for the next act as
+    /// [`SoftmaxPolicy::sarsa_next`] keeps it: for a learner that picks over other worths
+    /// than it learns (a bias, a margin), whose Q' is then its learned worths' at a'.
+    pub(super) fn sarsa_next_choice(&mut self, w: &Worths, t: &Transition, rng: &mut SimRng) -> Choice {
         let c2 = fsl::choose(w, &self.ctl.firing(&t.obs), self.fsl.temperature, rng);
+        self.keep_next(c2, t);
+        c2
+    }
+
+    /// Keeps `c2` as the next act's pick, unless the robot is moved before it acts again.
+    pub(super) fn keep_next(&mut self, c2: Choice, t: &Transition) {
         if t.obs.behaviour == Behaviour::Avoid && !t.failure && !t.truncated {
             self.pending = Some(c2);
         }
-        c2.q
     }
 
     pub(super) fn clear(&mut self) {
@@ -154,7 +171,7 @@ impl Agent for FuzzySarsa {
     }
 }
 
-const RESUME_SARSA: fn(&Consequents, u64, &Config) -> Option<Box<dyn Agent>> = |c, steps, cfg| match c {
+pub(super) const RESUME_SARSA: fn(&Consequents, u64, &Config) -> Option<Box<dyn Agent>> = |c, steps, cfg| match c {
     Consequents::Worths(w) => Some(Box::new(FuzzySarsa::resumed(w.clone(), Bootstrap::Sarsa, cfg, steps))),
     Consequents::Fixed(_) => None,
 };

@@ -45,6 +45,12 @@ impl Method {
     /// SFSL with the pessimistic start (beyond the paper).
     pub const SFSL_P: Method = Method(&super::fuzzy_sarsa::SFSL_P);
 
+    /// The demonstrations' controller tested as it is (no learning).
+    pub const INIT: Method = Method(&super::greedy::INIT);
+    /// SFSL-R: each demonstrated candidate starts at the return it earned, with the
+    /// passing bonus (the method of the teaching round, `docs/model.md`).
+    pub const SFSL_RETURN: Method = Method(&super::shaped::SFSL_RETURN);
+
     /// The default methods of `--batch`: the paper's three and SFSL-P beside them.
     pub const DEFAULT: [Method; 4] = [Method::SFSL, Method::FSL, Method::LSE, Method::SFSL_P];
 

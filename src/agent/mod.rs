@@ -21,17 +21,26 @@
 //! Every one of them shares the architecture of Section 3.2 ([`Controller`]): goal seeking
 //! when nothing is sensed, the fuzzy module otherwise; only avoidance steps are learned.
 
+mod biased;
 mod fuzzy_sarsa;
 mod greedy;
+mod guided;
 mod least_squares;
+mod margin;
 mod method;
+mod outcome;
 mod sarsa_lambda;
+mod shaped;
 
+pub use biased::Biased;
 pub use fuzzy_sarsa::{Bootstrap, FuzzySarsa};
 pub use greedy::Greedy;
+pub use guided::Guided;
 pub use least_squares::LeastSquares;
+pub use margin::Margin;
 pub use method::{Method, MethodInfo, parse_list};
 pub use sarsa_lambda::SarsaLambda;
+pub use shaped::Shaped;
 
 use crate::config::Config;
 use crate::control::behaviour::seek_command;
@@ -114,6 +123,13 @@ pub(crate) const REGISTRY: &[MethodInfo] = &[
     greedy::INIT,
     sarsa_lambda::FSL_LAMBDA,
     sarsa_lambda::SFSL_LAMBDA,
+    biased::SFSL_BIAS,
+    shaped::SFSL_PASS,
+    shaped::FSL_PASS,
+    shaped::SFSL_RETURN,
+    guided::SFSL_GUIDE,
+    margin::SFSL_MARGIN,
+    outcome::SFSL_OUTCOME,
 ];
 
 /// The architecture every fuzzy agent shares (Section 3.2): goal seeking rotates by

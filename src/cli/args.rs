@@ -7,6 +7,7 @@ use clap::Args;
 use std::path::PathBuf;
 
 use sfsl::agent::{Method, parse_list};
+use sfsl::config::Teacher;
 use sfsl::error::{Error, ValueError};
 use sfsl::experiment::{DEFAULT_TRAIN, Inputs, Sources};
 use sfsl::files::{IoPath, Role};
@@ -112,6 +113,10 @@ pub struct ExpArgs {
     /// run records its own 1200 pairs from the scripted supervisor, with the run's seed.
     #[arg(long, value_name = "PATH")]
     pub demos: Option<PathBuf>,
+    /// Who makes each run's demonstrations without --demos (`supervisor.teacher`):
+    /// script, consistent, or a person-like careful, hasty, straight, one-sided.
+    #[arg(long, value_name = "NAME", conflicts_with = "demos")]
+    pub teacher: Option<Teacher>,
     /// Seed of the first run (run i uses seed + i).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -127,7 +132,11 @@ impl ExpArgs {
 
     /// Loads and checks the inputs (the demonstrations when a method needs them).
     pub fn load(&self, methods: &[Method]) -> Result<Inputs, Error> {
-        Ok(Inputs::load(&self.setup.sources(self.demos.clone()), methods.iter().any(|m| m.supervised()))?)
+        let mut inputs = Inputs::load(&self.setup.sources(self.demos.clone()), methods.iter().any(|m| m.supervised()))?;
+        if let Some(t) = self.teacher {
+            inputs.cfg.supervisor.teacher = t;
+        }
+        Ok(inputs)
     }
 
     /// The inputs of an experiment, read.

@@ -55,6 +55,28 @@ impl Run for Args {
     }
 }
 
+/// The line on the demonstrations as a controller on their own: from the batch's `init`
+/// and `lse` rows when it ran them, else from a run of both (tests only, no learning).
+fn teacher_quality(
+    a: &Args,
+    exp: &sfsl::experiment::Experiment,
+    report: &Report,
+    inputs: &sfsl::experiment::Inputs,
+    first: u32,
+    runs: u32,
+) -> Result<String, CliError> {
+    let source = match &inputs.labels.demos {
+        Some(d) => d.clone(),
+        None => format!("each run's own, from the {} teacher", inputs.cfg.supervisor.teacher.name()),
+    };
+    if report.method(Method::INIT).is_some() && report.method(Method::LSE).is_some() {
+        return Ok(report::teacher_line(report, &source).unwrap_or_default());
+    }
+    let both = [Method::INIT, Method::LSE];
+    let b = run_batch(exp, &both, a.exp.seed, first, runs, Keep::SUMMARY, &|| {})?;
+    Ok(report::teacher_line(&Report::new(exp, &b, &inputs.labels), &source).unwrap_or_default())
+}
+
 fn batch(a: Args) -> Result<(), CliError> {
     if let Some(p) = &a.json {
         sfsl::files::check_file_target(p)?;
@@ -89,6 +111,9 @@ fn batch(a: Args) -> Result<(), CliError> {
         note(&format!("wrote {} in {}", report::listing(&files), dir.display()));
     }
     out(&report::table(&report))?;
+    if methods.iter().any(|m| m.supervised()) {
+        out(&teacher_quality(&a, &exp, &report, &inputs, first, runs)?)?;
+    }
     if a.routes {
         out(&report::route_table(&result))?;
     }

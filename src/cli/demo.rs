@@ -16,8 +16,13 @@ pub struct Args {
     #[command(flatten)]
     train: TrainArena,
     /// Avoid rows (the paper's pairs) to record; seek rows between them are kept too.
-    #[arg(long, default_value_t = 1200, value_parser = clap::value_parser!(u64).range(1..=400_000))]
-    samples: u64,
+    /// Default: the teacher's (1200 from a script, a few hundred from a person).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..=400_000))]
+    samples: Option<u64>,
+    /// Who drives (`supervisor.teacher`): script, consistent, or a person-like careful,
+    /// hasty, straight, one-sided.
+    #[arg(long, value_name = "NAME")]
+    teacher: Option<sfsl::config::Teacher>,
     #[arg(long, default_value_t = 1)]
     seed: u64,
     #[arg(long, value_name = "PATH")]
@@ -39,10 +44,14 @@ impl Run for Args {
 
     fn run(self, _: &Invocation) -> Result<(), CliError> {
         sfsl::files::check_file_target(&self.out)?;
-        let cfg = self.common.load()?;
+        let mut cfg = self.common.load()?;
+        if let Some(t) = self.teacher {
+            cfg.supervisor.teacher = t;
+        }
+        let samples = self.samples.map_or(cfg.supervisor.teacher.default_pairs(), |n| n as usize);
         let arena = sfsl::experiment::load_arena(&self.train.arena, &cfg)?;
         let t = Instant::now();
-        let s = sfsl::demo::write_demo(arena, &cfg, self.samples as usize, self.seed, &self.out, self.force)?;
+        let s = sfsl::demo::write_demo(arena, &cfg, samples, self.seed, &self.out, self.force)?;
         note(&format!(
             "wrote {}: {} ({} avoid, {} seek), {} reached, {}, in {:.2} s",
             self.out.display(),

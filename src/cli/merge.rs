@@ -33,7 +33,7 @@ impl Run for Args {
         if dirs.first().is_some_and(|d| report::is_sweep_slice(d)) {
             let s = report::merge_sweeps(dirs, dest)?;
             note(&format!("merged {} sweep slices ({} cells) in {}", dirs.len(), s.cells.len(), dest.display()));
-            out(&report::sweep_table(&s.params(), &s.cells, s.runs))?;
+            out(&report::sweep_report_table(&s.params(), &s.cells, s.runs))?;
             return out(&report::best_cell(&s)?.map_or(String::new(), |(line, _)| line));
         }
         let (report, files) = report::merge_into(dirs, dest)?;

@@ -193,9 +193,10 @@ pub fn note(text: &str) {
     let _ = writeln!(std::io::stderr(), "{text}");
 }
 
-/// Prints the arenas' passage warnings of an experiment's inputs.
+/// Prints the warnings of an experiment's inputs: the arenas' narrow passages, a
+/// demonstration file recorded in another configuration.
 pub fn warn_arenas(inputs: &sfsl::experiment::Inputs) {
-    for w in sfsl::report::arena_warnings(inputs) {
+    for w in sfsl::report::arena_warnings(inputs).into_iter().chain(sfsl::report::demo_warnings(inputs)) {
         note(&w);
     }
 }

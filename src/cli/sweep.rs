@@ -90,7 +90,7 @@ impl Run for Args {
             let files = report::write_sweep_dir(dir, &file)?;
             note(&format!("wrote {} in {}", report::listing(&files), dir.display()));
         }
-        out(&report::sweep_table(&params, &file.cells, self.runs))?;
+        out(&report::sweep_report_table(&params, &file.cells, self.runs))?;
         out(&best)?;
         note(&format!(
             "{cells} cells x {} methods x {} runs in {:.2} s",

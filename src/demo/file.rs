@@ -6,7 +6,15 @@
 //!
 //! `s_*` are the raw grouped IR values (Eq. 7), `theta_deg` the goal angle and
 //! `action_deg` the supervisor's rotation, both in the controller convention (positive
-//! clockwise); `mode` is `avoid` or `seek`. Writing appends and flushes each row as it
+//! clockwise); `mode` is `avoid` or `seek`. A file may start with a stamp, a comment line
+//! saying what it was recorded in ([`Stamp`]):
+//!
+//! ```text
+//! # sfsl 0.1.0 demonstrations; world 0123456789abcdef; arena training; teacher careful
+//! ```
+//!
+//! so that learning from it in another world (another sensor range, another step: the
+//! robot's and the sensors' keys) is said, not silent. Lines starting with `#` are comments. Writing appends and flushes each row as it
 //! is made, so a killed process loses no row it reported as written. Reading checks the
 //! header and every row and names the file and line of the first bad one.
 
@@ -137,15 +145,75 @@ fn lock(file: &File, path: &Path) -> Result<(), Error> {
     }
 }
 
+/// What a demonstration file says it was recorded in: the hash of its world (the robot
+/// and the sensors, [`crate::config::Config::world_hash`]), and the arena and teacher
+/// when given.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Stamp {
+    /// The world's hash (robot and sensors).
+    pub config: String,
+    /// The arena's name.
+    pub arena: Option<String>,
+    /// Who drove: a person at the keys (`teleop`), or a teacher's name.
+    pub teacher: Option<String>,
+}
+
+impl Stamp {
+    /// The stamp of a recording made under `cfg` in `arena` by `teacher`.
+    pub fn new(cfg: &crate::config::Config, arena: &str, teacher: &str) -> Result<Stamp, ValueError> {
+        Ok(Stamp { config: cfg.world_hash()?, arena: Some(arena.to_string()), teacher: Some(teacher.to_string()) })
+    }
+
+    /// The comment line (without its line end).
+    pub fn line(&self) -> String {
+        let mut l = format!("# sfsl {} demonstrations; world {}", env!("CARGO_PKG_VERSION"), self.config);
+        if let Some(a) = &self.arena {
+            l += &format!("; arena {}", crate::error::shown(a));
+        }
+        if let Some(t) = &self.teacher {
+            l += &format!("; teacher {}", crate::error::shown(t));
+        }
+        l
+    }
+
+    /// The stamp of a comment line, if it is one.
+    pub fn parse(line: &str) -> Option<Stamp> {
+        let rest = line.strip_prefix("# sfsl ")?;
+        let mut s = Stamp { config: String::new(), arena: None, teacher: None };
+        for part in rest.split("; ") {
+            match part.split_once(' ') {
+                Some(("world", v)) => s.config = v.trim().to_string(),
+                Some(("arena", v)) => s.arena = Some(v.trim().to_string()),
+                Some(("teacher", v)) => s.teacher = Some(v.trim().to_string()),
+                _ => {}
+            }
+        }
+        (!s.config.is_empty()).then_some(s)
+    }
+}
+
+/// The stamp of the file at `path` (its first line), None when it has none.
+pub fn stamp_of(path: &Path) -> Option<Stamp> {
+    let f = File::open(path).ok()?;
+    let mut first = String::new();
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(f.take(4096)), &mut first).ok()?;
+    Stamp::parse(first.trim_end())
+}
+
 impl DemoWriter {
     /// Creates the recording `path` (truncating), locks it and writes the header.
     pub fn create(path: &Path) -> Result<DemoWriter, Error> {
+        Self::create_stamped(path, None)
+    }
+
+    /// [`DemoWriter::create`] with a stamp line before the header.
+    pub fn create_stamped(path: &Path, stamp: Option<&Stamp>) -> Result<DemoWriter, Error> {
         create_parent(path)?;
         let file = OpenOptions::new().create(true).append(true).open(path).map_err(|e| Error::io(path, "create", e))?;
         lock(&file, path)?;
         file.set_len(0).map_err(|e| Error::io(path, "create", e))?;
         let mut w = DemoWriter { out: csv_writer(file), path: path.to_path_buf(), rows: 0, temp: None };
-        w.header()?;
+        w.header(stamp)?;
         Ok(w)
     }
 
@@ -178,7 +246,7 @@ impl DemoWriter {
 
     /// A new file for `path`, written beside it and renamed into place by
     /// [`DemoWriter::finish`]. An existing regular file is refused unless `force`.
-    pub fn replace(path: &Path, force: bool) -> Result<DemoWriter, Error> {
+    pub fn replace(path: &Path, force: bool, stamp: Option<&Stamp>) -> Result<DemoWriter, Error> {
         match std::fs::metadata(path) {
             Ok(m) if m.is_dir() => {
                 return Err(Error::io(
@@ -194,11 +262,17 @@ impl DemoWriter {
         }
         let (file, temp) = crate::files::temp_beside(path)?.into_parts();
         let mut w = DemoWriter { out: csv_writer(file), path: path.to_path_buf(), rows: 0, temp: Some(temp) };
-        w.header()?;
+        w.header(stamp)?;
         Ok(w)
     }
 
-    fn header(&mut self) -> Result<(), Error> {
+    fn header(&mut self, stamp: Option<&Stamp>) -> Result<(), Error> {
+        if let Some(s) = stamp {
+            self.out.flush().map_err(|e| Error::io(&self.path, "write", e))?;
+            let line = s.line() + "\n";
+            let mut f: &File = self.out.get_ref();
+            f.write_all(line.as_bytes()).map_err(|e| Error::io(&self.path, "write", e))?;
+        }
         self.out.write_record(HEADER.iter()).map_err(|e| csv_write(&self.path, e))?;
         self.out.flush().map_err(|e| Error::io(&self.path, "write", e))
     }
@@ -290,7 +364,12 @@ fn csv_io(path: &Path, e: csv::Error) -> InputError {
 
 /// Parses demonstration text from a reader; `path` names the source in messages.
 pub fn parse<R: Read>(path: &Path, reader: R) -> Result<Vec<DemoRow>, InputError> {
-    let mut rdr = csv::ReaderBuilder::new().has_headers(false).flexible(true).trim(csv::Trim::All).from_reader(reader);
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(reader);
     let mut record = csv::StringRecord::new();
     let mut rows = Vec::new();
     let mut header_seen = false;

@@ -3,7 +3,10 @@
 //!
 //! Like a person it is inconsistent in front of an obstacle: for each encounter it picks
 //! left or right at random and keeps that side until five steps pass with nothing
-//! detected (Fig. 1's inconsistency), and it adds noise to every command.
+//! detected (Fig. 1's inconsistency), and it adds noise to every command. The
+//! *consistent* supervisor (`supervisor.teacher = "consistent"`) turns to the open side
+//! instead: away from the side that reads more, or toward the goal's side when both read
+//! alike (within 50 of each other), so the same reading always gets the same side.
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -46,7 +49,18 @@ impl Supervisor {
             }
         }
         let cmd = if g.front >= th {
-            let side = *self.side.get_or_insert_with(|| if rng.random::<bool>() { 1.0 } else { -1.0 });
+            let side = *self.side.get_or_insert_with(|| {
+                if s.teacher != crate::config::Teacher::Consistent {
+                    if rng.random::<bool>() { 1.0 } else { -1.0 }
+                } else if (g.right - g.left).abs() > 50.0 {
+                    // The right reads more: turn left (controller sign negative).
+                    if g.right > g.left { -1.0 } else { 1.0 }
+                } else if theta_deg >= 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                }
+            });
             side * s.avoid_turn_deg + noise(s.avoid_noise_deg, rng)
         } else if detected {
             let x = Antecedents::new(cfg).inputs(g, theta_deg);
@@ -75,6 +89,24 @@ pub struct DemoSummary {
     pub goals: usize,
     /// Failures of the supervisor.
     pub failures: usize,
+}
+
+/// Drives the configuration's teacher (`supervisor.teacher`: the scripted supervisor, the
+/// consistent one, or a person-like model, [`super::Style`]) in `arena` until `samples`
+/// avoid rows are recorded, every row through `sink`.
+pub fn drive_teacher(
+    arena: Arc<Arena>,
+    cfg: &Config,
+    samples: usize,
+    seed: u64,
+    sink: impl FnMut(&DemoRow) -> Result<(), Error>,
+) -> Result<DemoSummary, Error> {
+    let t = cfg.supervisor.teacher;
+    if t.person_like() {
+        super::teacher::drive(arena, cfg, t, samples, seed, sink)
+    } else {
+        drive(arena, cfg, samples, seed, sink)
+    }
 }
 
 /// Drives the scripted supervisor in `arena` until `samples` avoid rows are recorded,
@@ -160,8 +192,10 @@ pub fn write_demo(
     force: bool,
 ) -> Result<DemoSummary, Error> {
     Env::new(arena.clone(), cfg).check_room()?;
-    let mut w = DemoWriter::replace(out, force)?;
-    let summary = drive(arena, cfg, samples, seed, |row| w.write(row))?;
+    let stamp = super::file::Stamp::new(cfg, &arena.name, cfg.supervisor.teacher.name())
+        .map_err(|e| InputError::invalid("--config".as_ref(), e.0))?;
+    let mut w = DemoWriter::replace(out, force, Some(&stamp))?;
+    let summary = drive_teacher(arena, cfg, samples, seed, |row| w.write(row))?;
     w.finish()?;
     Ok(summary)
 }

@@ -24,7 +24,8 @@ use crate::seeds::{rng_for, stream};
 use crate::sim::Arena;
 use crate::task::Env;
 
-/// Pairs the scripted supervisor records for each run by default: the paper's 1200.
+/// Pairs the scripted supervisor records for each run by default: the paper's 1200 (a
+/// person-like teacher records fewer: [`crate::config::Teacher::default_pairs`]).
 pub const PER_RUN_PAIRS: usize = 1200;
 
 /// Where each run's demonstrations come from.
@@ -55,7 +56,7 @@ impl Demos {
             Demos::File { supervision, .. } => Ok(Cow::Borrowed(supervision.as_ref())),
             Demos::PerRun { pairs } => {
                 let mut rows = Vec::new();
-                crate::demo::drive(train.clone(), cfg, *pairs, seed, |r| {
+                crate::demo::drive_teacher(train.clone(), cfg, *pairs, seed, |r| {
                     rows.push(*r);
                     Ok(())
                 })

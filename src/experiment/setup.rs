@@ -119,6 +119,8 @@ pub struct Inputs {
     pub demos: Option<(PathBuf, Vec<DemoRow>)>,
     /// How the inputs were named, for reports.
     pub labels: Labels,
+    /// What the demonstration file says it was recorded in (its first line), if it says.
+    pub demos_stamp: Option<crate::demo::Stamp>,
 }
 
 impl Inputs {
@@ -145,27 +147,34 @@ impl Inputs {
                 _ => None,
             },
         };
-        Ok(Inputs { cfg, train, tests, demos, labels })
+        let demos_stamp = demos.as_ref().and_then(|(p, _)| crate::demo::stamp_of(p));
+        Ok(Inputs { cfg, train, tests, demos, labels, demos_stamp })
     }
 
     /// The experiment of these inputs with configuration `cfg`, and, with `pairs`, only
     /// the first that many demonstration pairs of each run (a sweep's cell changes both).
     pub fn experiment(&self, cfg: Config, pairs: Option<usize>) -> Experiment {
         match &self.demos {
-            Some((path, rows)) => {
-                let rows = match pairs {
-                    Some(n) => demo::first_pairs(rows, n),
-                    None => rows.clone(),
-                };
-                Experiment::new(cfg, self.train.clone(), self.tests.clone(), path, &rows)
-            }
-            None => Experiment::per_run(
-                cfg,
-                self.train.clone(),
-                self.tests.clone(),
-                pairs.unwrap_or(super::batch::PER_RUN_PAIRS),
-            ),
+            Some((path, rows)) => self.experiment_on(cfg, pairs, path, rows),
+            None => self.experiment_per_run(cfg, pairs),
         }
+    }
+
+    /// The experiment on the demonstration file at `path` (its `rows`), whatever
+    /// `--demos` gave: a sweep's `source=FILE` cell.
+    pub fn experiment_on(&self, cfg: Config, pairs: Option<usize>, path: &Path, rows: &[DemoRow]) -> Experiment {
+        let rows = match pairs {
+            Some(n) => demo::first_pairs(rows, n),
+            None => rows.to_vec(),
+        };
+        Experiment::new(cfg, self.train.clone(), self.tests.clone(), path, &rows)
+    }
+
+    /// The experiment where each run records its own demonstrations from the
+    /// configuration's teacher (its default number of pairs unless `pairs`).
+    pub fn experiment_per_run(&self, cfg: Config, pairs: Option<usize>) -> Experiment {
+        let pairs = pairs.unwrap_or(cfg.supervisor.teacher.default_pairs());
+        Experiment::per_run(cfg, self.train.clone(), self.tests.clone(), pairs)
     }
 }
 

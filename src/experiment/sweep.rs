@@ -4,7 +4,10 @@
 //! A parameter is any key of the configuration (`fsl.temperature`, `init.pessimistic_b`,
 //! ...) or one of the short names below; `demos=N` takes the first N demonstration
 //! pairs (avoid rows) of each run's demonstrations (of the file with `--demos`): how
-//! much supervision the learners need.
+//! much supervision the learners need; `source=S1,S2,...` sets where each run's
+//! demonstrations come from, a teacher (`script`, `consistent`, `careful`, `hasty`,
+//! `straight`, `one-sided`: each run records its own) or a demonstration file (one
+//! recording for every run), so that every method can be judged on every source.
 
 use super::batch::{BatchResult, Experiment, run_batch};
 use super::setup::Inputs;
@@ -46,7 +49,18 @@ pub fn parse_param(s: &str) -> Result<Param, ValueError> {
     if values.is_empty() {
         return Err(format!("`{s}`: no values").into());
     }
-    let key = if name == "demos" {
+    let key = if name == "source" {
+        for v in &values {
+            if v.parse::<crate::config::Teacher>().is_err() && !v.ends_with(".csv") {
+                return Err(format!(
+                    "source={v}: a teacher ({}) or a demonstration file (.csv)",
+                    crate::config::Teacher::ALL.map(crate::config::Teacher::name).join(", ")
+                )
+                .into());
+            }
+        }
+        "source".to_string()
+    } else if name == "demos" {
         for v in &values {
             let n: usize = v.parse().map_err(|_| format!("demos={v}: not a whole number of pairs"))?;
             if n == 0 {
@@ -195,6 +209,8 @@ struct CellInputs {
     values: Vec<String>,
     cfg: Config,
     pairs: Option<usize>,
+    /// The demonstration file of a `source=FILE` cell.
+    file: Option<std::sync::Arc<(std::path::PathBuf, Vec<crate::demo::DemoRow>)>>,
     runnable: bool,
 }
 
@@ -222,12 +238,26 @@ impl SweepSpec<'_> {
             ));
         }
         let mut cells = Vec::new();
+        let mut files = std::collections::HashMap::new();
         for values in (a..b).map(|i| self.cell(i)) {
             let mut cfg = self.inputs.cfg.clone();
             let mut pairs = None;
+            let mut file = None;
             for (p, v) in self.params.iter().zip(&values) {
                 if p.key == "demos" {
                     pairs = Some(v.parse().unwrap_or(usize::MAX));
+                } else if p.key == "source" {
+                    match v.parse::<crate::config::Teacher>() {
+                        Ok(t) => cfg.supervisor.teacher = t,
+                        Err(_) => {
+                            if !files.contains_key(v) {
+                                let path = super::setup::resolve(Path::new(v));
+                                let rows = super::setup::load_demos(&path)?;
+                                files.insert(v.clone(), std::sync::Arc::new((path, rows)));
+                            }
+                            file = files.get(v).cloned();
+                        }
+                    }
                 } else {
                     cfg = set_param(&cfg, &p.key, v).map_err(param_error)?;
                 }
@@ -241,7 +271,7 @@ impl SweepSpec<'_> {
                     return Err(InputError { message: format!("with {}: {}", named.join(" "), e.message), ..e });
                 }
             };
-            cells.push(CellInputs { values, cfg, pairs, runnable });
+            cells.push(CellInputs { values, cfg, pairs, file, runnable });
         }
         Ok(cells)
     }
@@ -271,7 +301,11 @@ pub fn run_sweep(
             cell(&c.values, CellRun::CannotStart);
             continue;
         }
-        let exp = spec.inputs.experiment(c.cfg, c.pairs);
+        let exp = match &c.file {
+            Some(f) => spec.inputs.experiment_on(c.cfg, c.pairs, &f.0, &f.1),
+            None if spec.params.iter().any(|p| p.key == "source") => spec.inputs.experiment_per_run(c.cfg, c.pairs),
+            None => spec.inputs.experiment(c.cfg, c.pairs),
+        };
         let b = run_batch(&exp, spec.methods, spec.seed, 0, spec.runs, super::Keep::SUMMARY, progress)?;
         cell(&c.values, CellRun::Ran(&exp, &b));
     }

@@ -164,6 +164,17 @@ pub fn greedy<R: Rng + ?Sized>(w: &Worths, firing: &Firing, rng: &mut R) -> Choi
     Choice::build(*firing, picks, w)
 }
 
+/// Eq. 4 of a choice's picks over worths `w` (which may be other worths than those the
+/// picks were made over): sum_i mu_i w_i,picked.
+pub fn q_of(w: &Worths, c: &Choice) -> f64 {
+    c.firing.iter().enumerate().map(|(k, (rule, mu))| mu * w.0[rule][c.picks[k] as usize]).sum()
+}
+
+/// The choice of given picks (one per firing rule) over `w`: Eq. 3's action, Eq. 4's Q.
+pub fn choice_of(w: &Worths, firing: &Firing, picks: [u8; MAX_FIRING]) -> Choice {
+    Choice::build(*firing, picks, w)
+}
+
 /// FQL's bootstrap: sum_i mu_i max_j w_ij.
 pub fn greedy_value(w: &Worths, firing: &Firing) -> f64 {
     firing.iter().map(|(rule, mu)| mu * w.0[rule].iter().copied().fold(f64::NEG_INFINITY, f64::max)).sum()

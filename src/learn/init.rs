@@ -100,6 +100,131 @@ pub fn shuffled<R: Rng + ?Sized>(w: &Worths, rng: &mut R) -> Worths {
     out
 }
 
+/// The weight of each pair by what followed it in the recording (AWR's advantage weights,
+/// with a failure counting against): a pair whose manoeuvre failed weighs -1; one that
+/// did not, exp(min(A, 0) / β) with A its return less the recording's mean return (a
+/// better than average pair weighs 1, a worse one less); a pair whose outcome the
+/// recording does not tell weighs 1 (Eq. 8's trust).
+pub fn outcome_weights(s: &super::Supervision, beta: f64) -> Vec<f64> {
+    let known: Vec<f64> = s.followed.iter().flatten().map(|f| f.ret).collect();
+    let mean = if known.is_empty() { 0.0 } else { known.iter().sum::<f64>() / known.len() as f64 };
+    (0..s.pairs.len())
+        .map(|p| match s.followed.get(p).copied().flatten() {
+            Some(f) if f.failed_after => -1.0,
+            Some(f) => ((f.ret - mean).min(0.0) / beta).max(-50.0).exp(),
+            None => 1.0,
+        })
+        .collect()
+}
+
+/// Fig. 5's counting with a weight per pair: each pair adds its weight (negative for a
+/// pair that counts against its candidate) where Fig. 5 adds 1.
+pub fn weighted_count(
+    pairs: &[Pair],
+    weights: &[f64],
+    antecedents: &Antecedents,
+    top: usize,
+) -> [[f64; N_CAND]; N_RULES] {
+    let mut v = [[0.0; N_CAND]; N_RULES];
+    for (p, &wt) in pairs.iter().zip(weights) {
+        let f = antecedents.firing(&p.groups, p.theta_deg);
+        let mut one = Counts::default();
+        count_pair(&mut one, &f, p.action_deg, top);
+        for (i, row) in one.0.iter().enumerate() {
+            for (j, &c) in row.iter().enumerate() {
+                if c > 0 {
+                    v[i][j] += wt * f64::from(c);
+                }
+            }
+        }
+    }
+    v
+}
+
+/// `sfsl-outcome`'s start: SFSL-P's form over the outcome-weighted counts `v`, scaled by
+/// each rule's confidence. With P_ij = max(v_ij, 0) (the evidence for a candidate), the
+/// rule's confidence is ΣP / (Σ|v| + n0): many pairs that went well, few that failed
+/// (n0 pairs give half the confidence of an unlimited record). A candidate with evidence
+/// for it starts at conf (k P/ΣP - b (1 - P/max P)), one never demonstrated at -b conf,
+/// and one counted against (v < 0: its demonstrations failed) at
+/// -b (conf + |v| / (Σ|v| + n0)), below the untried. A rule with no evidence for any
+/// candidate starts at 0 (FSL), its failed candidates below.
+pub fn outcome_worths(v: &[[f64; N_CAND]; N_RULES], k: f64, b: f64, n0: f64) -> Worths {
+    let mut w = Worths::default();
+    for (i, row) in v.iter().enumerate() {
+        let total: f64 = row.iter().map(|x| x.abs()).sum();
+        if total == 0.0 {
+            continue;
+        }
+        let pos: f64 = row.iter().map(|x| x.max(0.0)).sum();
+        let max = row.iter().copied().fold(0.0, f64::max);
+        let conf = pos / (total + n0);
+        for (j, &vij) in row.iter().enumerate() {
+            w.0[i][j] = if vij < 0.0 {
+                -b * (conf + vij.abs() / (total + n0))
+            } else if pos > 0.0 {
+                conf * (k * vij / pos - b * (1.0 - vij / max))
+            } else {
+                0.0
+            };
+        }
+    }
+    w
+}
+
+/// `sfsl-return`'s start: each demonstrated candidate at the return its demonstrations
+/// earned in the recording, on the learner's own scale (the manoeuvre's discounted
+/// Eq. 10 return read with the passing bonus, [`super::Followed::return_with`]), averaged
+/// over the pairs Fig. 5 credits to it, weighted by the rule's strength in each, and
+/// shrunk toward 0 by `n0` pairs of no evidence: w_ij = Σ μ G / (Σ μ + n0). A candidate
+/// whose demonstrations got past their obstacle starts above the untried ones (0), one
+/// whose demonstrations failed below them; the never-demonstrated stay at 0, as in FSL.
+/// Pairs whose outcome the recording does not tell are left out.
+pub fn return_worths(
+    s: &super::Supervision,
+    antecedents: &Antecedents,
+    top: usize,
+    bonus: f64,
+    gamma: f64,
+    n0: f64,
+    untried: f64,
+) -> Worths {
+    let mut sum = [[0.0; N_CAND]; N_RULES];
+    let mut weight = [[0.0; N_CAND]; N_RULES];
+    for (p, pair) in s.pairs.iter().enumerate() {
+        let Some(f) = s.followed.get(p).copied().flatten() else { continue };
+        let g = f.return_with(bonus, gamma);
+        let firing = antecedents.firing(&pair.groups, pair.theta_deg);
+        let mut order: Vec<(usize, f64)> = firing.iter().filter(|&(_, m)| m > 0.0).collect();
+        order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+        let mut rest = pair.action_deg;
+        for &(rule, mu) in order.iter().take(top) {
+            let k = nearest_candidate(rest / mu);
+            sum[rule][k] += mu * g;
+            weight[rule][k] += mu;
+            rest -= mu * CANDIDATES[k];
+        }
+    }
+    let mut w = Worths::default();
+    for i in 0..N_RULES {
+        for j in 0..N_CAND {
+            if weight[i][j] > 0.0 {
+                w.0[i][j] = sum[i][j] / (weight[i][j] + n0);
+            }
+        }
+        // Where the teacher's best candidate got past its obstacles, the untried start
+        // below the untried elsewhere (`untried` > 0).
+        if untried > 0.0 && w.0[i].iter().any(|&v| v > 0.0) {
+            for (cell, &wt) in w.0[i].iter_mut().zip(&weight[i]) {
+                if wt == 0.0 {
+                    *cell = -untried;
+                }
+            }
+        }
+    }
+    w
+}
+
 fn map_rules(c: &Counts, f: impl Fn(f64, f64, f64) -> f64) -> Worths {
     let mut w = Worths::default();
     for i in 0..N_RULES {

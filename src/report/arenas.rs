@@ -85,6 +85,21 @@ pub fn passage_warning(c: &Check, label: &str) -> Option<String> {
     ))
 }
 
+/// A warning when the demonstration file was recorded in another configuration than the
+/// run's (its stamp's hash is not this configuration's): its readings are another
+/// sensor's, its steps another robot's.
+pub fn demo_warnings(inputs: &Inputs) -> Vec<String> {
+    let (Some(stamp), Some(label)) = (&inputs.demos_stamp, &inputs.labels.demos) else { return Vec::new() };
+    match inputs.cfg.world_hash() {
+        Ok(h) if h == stamp.config => Vec::new(),
+        _ => vec![format!(
+            "warning: {label} was recorded in another world (robot and sensors, hash {}{}) than this run's: its readings and steps are another model's",
+            stamp.config,
+            stamp.teacher.as_ref().map_or(String::new(), |t| format!(", by {t}"))
+        )],
+    }
+}
+
 /// The most shapes an arena may have for the batch and the sweep to check its passages
 /// before running (the check of 800 tiny cylinders takes about 0.2 s).
 pub const MAX_WARNING_SHAPES: usize = 1000;

@@ -64,9 +64,10 @@ pub fn write_sweep_dir(dir: &Path, sweep: &SweepFile) -> Result<Vec<String>, Rep
     check_dir_target(dir)?;
     let params = sweep.params();
     let mut files = Vec::new();
-    let table = super::sweep::sweep_table(&params, &sweep.cells, sweep.runs);
+    let table = super::sweep::sweep_report_table(&params, &sweep.cells, sweep.runs);
     let mut md = format!("# sfsl sweep\n\n{table}\n");
-    if params.len() <= 2 && sweep.design.is_none() && sweep.cells.len() == sweep.grid_cells {
+    let numeric = params.iter().all(|p| p.key != "source");
+    if numeric && params.len() <= 2 && sweep.design.is_none() && sweep.cells.len() == sweep.grid_cells {
         for m in Metric::ALL {
             let name = format!("heat-{}.svg", m.key());
             md.push_str(&format!("![{}]({name})\n\n", m.title()));

@@ -21,7 +21,7 @@ pub(crate) mod results;
 pub(crate) mod sweep;
 pub(crate) mod table;
 
-pub use arenas::{MAX_WARNING_SHAPES, arena_check, arena_warnings, check_text, passage_warning};
+pub use arenas::{MAX_WARNING_SHAPES, arena_check, arena_warnings, check_text, demo_warnings, passage_warning};
 #[cfg(all(feature = "figures", feature = "calibrate"))]
 pub use calibration::sensitivity_files;
 #[cfg(feature = "calibrate")]
@@ -36,11 +36,13 @@ pub use figures::{DrawError, Figure, FigureError, heat_map};
 pub use manifest::{MANIFEST, MAX_MANIFEST_BYTES, verify_dir};
 pub use output::{CONTROLLERS, controller_files, json_bytes, listed_controllers, listing, write_dir, write_json};
 pub use results::{ArenaInfo, DemoInfo, LseInfo, MethodRecord, PathRecord, Report, RunRecord, Series, Trace};
-pub use sweep::{ParamRecord, SweepCell, SweepFile, is_sweep_slice, sweep_table};
+pub use sweep::{
+    ParamRecord, SweepCell, SweepFile, VsFsl, is_sweep_slice, sweep_methods_table, sweep_report_table, sweep_table,
+};
 #[cfg(feature = "calibrate")]
 pub use sweep::{best_by_objective, best_cell};
 
-pub use table::{Metric, markdown, route_table, table};
+pub use table::{Metric, markdown, route_table, table, teacher_line};
 
 /// What writing a report directory can fail with: an output that could not be written
 /// (or bad input found on the way), or a figure that could not be drawn. The binary maps

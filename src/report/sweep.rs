@@ -23,6 +23,21 @@ pub struct SweepCell {
     pub p_ldi: Option<f64>,
     /// Welch's p of Failure Rate 1 against FSL.
     pub p_fr1: Option<f64>,
+    /// Each other method against FSL on the same run seeds (when FSL ran): paired
+    /// one-sided tests of LDI and Failure Rate 1.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub vs_fsl: Vec<(String, VsFsl)>,
+}
+
+/// A method against FSL on the same run seeds: the Wilcoxon signed-rank test of its LDI
+/// and Failure Rate 1 less FSL's, run by run.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VsFsl {
+    /// LDI: the one-sided p of "larger than FSL's" (worse) and of "smaller" (better).
+    pub ldi: Option<crate::stats::Paired>,
+    /// Failure Rate 1, the same.
+    pub fr1: Option<crate::stats::Paired>,
 }
 
 impl SweepCell {
@@ -37,13 +52,23 @@ impl SweepCell {
             let (a, f) = (r.method(Method::SFSL)?, r.method(Method::FSL)?);
             welch(&metric.values(a), &metric.values(f)).map(|t| t.p)
         };
-        SweepCell { values: values.to_vec(), means, p_ldi: p(Metric::Ldi), p_fr1: p(Metric::TrainFailures) }
+        let fsl = r.method(Method::FSL);
+        let vs_fsl = r
+            .iter()
+            .filter(|(m, _)| *m != Method::FSL && m.learns())
+            .filter_map(|(m, mr)| {
+                let f = fsl?;
+                let paired = |x: Metric| crate::stats::wilcoxon_signed_rank(&x.values(mr), &x.values(f));
+                Some((m.name().to_string(), VsFsl { ldi: paired(Metric::Ldi), fr1: paired(Metric::TrainFailures) }))
+            })
+            .collect();
+        SweepCell { values: values.to_vec(), means, p_ldi: p(Metric::Ldi), p_fr1: p(Metric::TrainFailures), vs_fsl }
     }
 
     /// A design's point that was not run (its episodes cannot start): every mean absent.
     pub fn cannot_start(values: &[String], methods: &[Method]) -> SweepCell {
         let means = methods.iter().map(|m| (m.name().to_string(), vec![None; Metric::ALL.len()])).collect();
-        SweepCell { values: values.to_vec(), means, p_ldi: None, p_fr1: None }
+        SweepCell { values: values.to_vec(), means, p_ldi: None, p_fr1: None, vs_fsl: Vec::new() }
     }
 }
 
@@ -210,6 +235,70 @@ impl SweepFile {
 
 fn mean_opt(v: &[f64]) -> Option<f64> {
     if v.is_empty() { None } else { Some(mean(v)) }
+}
+
+/// The grid as a table of one row per cell and method (text, also valid Markdown): the
+/// means of Table 1's columns, and against FSL (when it ran) the change of the mean LDI
+/// and Failure Rate 1 with the paired one-sided p of "worse" and of "better".
+pub fn sweep_methods_table(params: &[Param], cells: &[SweepCell], runs: u32) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Sweep: {runs} runs per method and cell; means; against FSL on the same run seeds: the change of the mean, and the Wilcoxon signed-rank one-sided p of worse / better\n"
+    );
+    let _ = write!(o, "|");
+    for p in params {
+        let _ = write!(o, " {} |", p.name);
+    }
+    let _ = writeln!(
+        o,
+        " method | LDI | Failure Rate 1 | first 10 ep. | Failure Rate 2 | routes reached | LDI vs FSL (p worse / better) | FR1 vs FSL (p worse / better) |"
+    );
+    let _ = writeln!(o, "|{}", "---|".repeat(params.len() + 8));
+    let at = |means: &[Option<f64>], x: Metric| means[Metric::ALL.iter().position(|m| *m == x).unwrap_or(0)];
+    for c in cells {
+        let fsl = c.means.iter().find(|(m, _)| m == "fsl").map(|(_, v)| v.clone());
+        for (name, means) in &c.means {
+            let _ = write!(o, "|");
+            for v in &c.values {
+                let _ = write!(o, " {v} |");
+            }
+            let num = |x: Metric, d: usize| at(means, x).map_or("-".into(), |v| format!("{v:.d$}"));
+            let _ = write!(
+                o,
+                " {name} | {} | {} | {} | {} | {} |",
+                num(Metric::Ldi, 1),
+                num(Metric::TrainFailures, 1),
+                num(Metric::EarlyFailures, 1),
+                num(Metric::TestFailures, 1),
+                num(Metric::TestReached, 2)
+            );
+            let vs = c.vs_fsl.iter().find(|(m, _)| m == name).map(|(_, v)| *v);
+            for (x, p) in [(Metric::Ldi, vs.and_then(|v| v.ldi)), (Metric::TrainFailures, vs.and_then(|v| v.fr1))] {
+                let change = match (at(means, x), fsl.as_ref().and_then(|f| at(f, x))) {
+                    (Some(m), Some(f)) if f != 0.0 && name != "fsl" => format!("{:+.0}%", 100.0 * (m - f) / f),
+                    _ => "-".into(),
+                };
+                match p {
+                    Some(p) => {
+                        let _ = write!(o, " {change} ({} / {}) |", fmt_p(p.p_greater), fmt_p(p.p_less));
+                    }
+                    None => {
+                        let _ = write!(o, " {change} |");
+                    }
+                }
+            }
+            o.push('\n');
+        }
+    }
+    o
+}
+
+/// The sweep's table: a row per cell with every method's columns for one or two
+/// methods, a row per cell and method (with the paired tests against FSL) for more.
+pub fn sweep_report_table(params: &[Param], cells: &[SweepCell], runs: u32) -> String {
+    let methods = cells.first().map_or(0, |c| c.means.len());
+    if methods > 2 { sweep_methods_table(params, cells, runs) } else { sweep_table(params, cells, runs) }
 }
 
 /// The grid as a table (text, also valid Markdown).

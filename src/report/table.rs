@@ -10,6 +10,22 @@ use crate::stats::{Summary, mann_whitney, mean, summarize, welch};
 
 use crate::experiment::paper::PAPER;
 
+/// The demonstrations' quality as a controller on their own, from a report that holds
+/// the `init` and `lse` methods (each run tests its own demonstrations greedily, no
+/// learning): routes reached and Failure Rate 2 of each. None when neither ran.
+pub fn teacher_line(r: &Report, source: &str) -> Option<String> {
+    let routes = r.test_routes();
+    let part = |m: Method| {
+        let mr = r.method(m)?;
+        let reached = mean(&Metric::TestReached.values(mr));
+        let fr2 = mean(&Metric::TestFailures.values(mr));
+        Some(format!("{} reaches {reached:.2} / {routes} routes with Failure Rate 2 {fr2:.1}", m.label()))
+    };
+    let parts: Vec<String> = [Method::INIT, Method::LSE].into_iter().filter_map(part).collect();
+    (!parts.is_empty())
+        .then(|| format!("The demonstrations ({source}) as a controller on their own: {}\n", parts.join("; ")))
+}
+
 /// The metrics of Table 1, in column order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Metric {

@@ -129,7 +129,8 @@ impl App {
     /// The workbench in teleop.
     pub fn new(s: Setup) -> App {
         let env = Env::new(s.ws.arena.clone(), &s.ws.cfg).sliding();
-        let teleop = Teleop::new(env, s.ws.seed, s.recording, s.record_label, s.existing_rows);
+        let stamp = crate::demo::Stamp::new(&s.ws.cfg, &s.ws.arena.name, "teleop").ok();
+        let teleop = Teleop::new(env, s.ws.seed, s.recording, s.record_label, s.existing_rows).with_stamp(stamp);
         App {
             ws: s.ws,
             method: s.method,
@@ -322,6 +323,16 @@ impl App {
             Source::File => match demo::read(&self.ws.demos_path) {
                 Ok(r) => {
                     loaded = r;
+                    // Learning from a recording made in another configuration is said.
+                    let here = self.ws.cfg.world_hash().ok();
+                    if let Some(st) = demo::stamp_of(&self.ws.demos_path)
+                        && here.as_deref() != Some(st.config.as_str())
+                    {
+                        self.status = format!(
+                            "{} was recorded in another world (robot and sensors, hash {}): its readings are another model's",
+                            self.ws.demos_label, st.config
+                        );
+                    }
                     (&loaded, self.ws.demos_label.clone())
                 }
                 Err(e) => {

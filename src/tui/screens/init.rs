@@ -366,13 +366,15 @@ impl Init {
     }
 }
 
-/// `m` cycles the methods worth watching side by side.
+/// What `m` goes through, in order: the paper's SFSL and FSL, SFSL-P, then the methods
+/// of the teaching round (SFSL-R first, `docs/model.md`); a method not in the list goes
+/// to SFSL.
+pub const METHOD_CYCLE: [&str; 9] =
+    ["sfsl", "fsl", "sfsl-p", "sfsl-return", "sfsl-pass", "sfsl-outcome", "sfsl-margin", "sfsl-guide", "sfsl-bias"];
+
+/// The method after `m` in [`METHOD_CYCLE`].
 pub fn next_method(m: Method) -> Method {
-    if m == Method::SFSL {
-        Method::FSL
-    } else if m == Method::FSL {
-        Method::SFSL_P
-    } else {
-        Method::SFSL
-    }
+    let at = METHOD_CYCLE.iter().position(|n| *n == m.name());
+    let next = at.map_or(METHOD_CYCLE[0], |k| METHOD_CYCLE[(k + 1) % METHOD_CYCLE.len()]);
+    next.parse().unwrap_or(Method::SFSL)
 }

@@ -89,6 +89,8 @@ pub struct Teleop {
     /// Fig. 5's counts of the rows recorded so far, and how many rows they cover (made
     /// as rows arrive, at drawing time).
     counts: std::cell::RefCell<(usize, Counts)>,
+    /// The stamp of a new recording (made at its first row).
+    stamp: Option<crate::demo::Stamp>,
 }
 
 /// Where teleop records.
@@ -142,7 +144,14 @@ impl Teleop {
             flash: 0,
             stalled: false,
             counts: std::cell::RefCell::new((0, Counts::default())),
+            stamp: None,
         }
+    }
+
+    /// The stamp a new recording starts with: the configuration and arena it is made in.
+    pub fn with_stamp(mut self, stamp: Option<crate::demo::Stamp>) -> Teleop {
+        self.stamp = stamp;
+        self
     }
 
     /// Fig. 5's counts of the recorded rows, brought up to date.
@@ -238,7 +247,7 @@ impl Teleop {
         if self.recording
             && let Some(p) = self.pending.take()
         {
-            match DemoWriter::create(&p) {
+            match DemoWriter::create_stamped(&p, self.stamp.as_ref()) {
                 Ok(w) => self.writer = Some(w),
                 Err(e) => {
                     self.recording = false;
