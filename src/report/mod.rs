@@ -37,7 +37,8 @@ pub use manifest::{MANIFEST, MAX_MANIFEST_BYTES, verify_dir};
 pub use output::{CONTROLLERS, controller_files, json_bytes, listed_controllers, listing, write_dir, write_json};
 pub use results::{ArenaInfo, DemoInfo, LseInfo, MethodRecord, PathRecord, Report, RunRecord, Series, Trace};
 pub use sweep::{
-    ParamRecord, SweepCell, SweepFile, VsFsl, is_sweep_slice, sweep_methods_table, sweep_report_table, sweep_table,
+    ParamRecord, SweepCell, SweepFile, VsFsl, is_sweep_slice, sweep_methods_table, sweep_report_table,
+    sweep_source_matrix, sweep_table,
 };
 #[cfg(feature = "calibrate")]
 pub use sweep::{best_by_objective, best_cell};

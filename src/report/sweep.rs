@@ -294,11 +294,83 @@ pub fn sweep_methods_table(params: &[Param], cells: &[SweepCell], runs: u32) -> 
     o
 }
 
+/// The methods against FSL over the sources of a sweep whose only parameter is
+/// `source`: a row per method, a column per source, each cell the change of the mean
+/// LDI and Failure Rate 1 from FSL's on the same seeds, marked `-` where the paired
+/// one-sided test says worse (p < 0.05) and `+` where it says better; then a row per
+/// source of the demonstrations' quality as a controller (`init`'s and `lse`'s routes
+/// reached and Failure Rate 2), when they ran. None for any other sweep.
+pub fn sweep_source_matrix(params: &[Param], cells: &[SweepCell], runs: u32) -> Option<String> {
+    if params.len() != 1 || params[0].key != "source" || cells.is_empty() {
+        return None;
+    }
+    let at = |means: &[Option<f64>], x: Metric| means[Metric::ALL.iter().position(|m| *m == x).unwrap_or(0)];
+    let mut o = format!(
+        "Against FSL, {runs} runs a cell on the same seeds: the change of the mean LDI / Failure Rate 1 (a sign after a figure: the paired one-sided Wilcoxon test at p < 0.05, `+` better, `-` worse)\n\n| method |"
+    );
+    for c in cells {
+        let _ = write!(o, " {} |", c.values[0]);
+    }
+    let _ = writeln!(o, "\n|---|{}", "---:|".repeat(cells.len()));
+    let methods: Vec<String> = cells[0].means.iter().map(|(m, _)| m.clone()).collect();
+    for m in methods.iter().filter(|m| m.as_str() != "fsl" && m.as_str() != "init" && m.as_str() != "lse") {
+        let _ = write!(o, "| {m} |");
+        for c in cells {
+            let fsl = c.means.iter().find(|(n, _)| n == "fsl").map(|(_, v)| v);
+            let mine = c.means.iter().find(|(n, _)| n == m).map(|(_, v)| v);
+            let vs = c.vs_fsl.iter().find(|(n, _)| n == m).map(|(_, v)| *v);
+            let cell = |x: Metric, p: Option<crate::stats::Paired>| {
+                let change = match (mine.and_then(|v| at(v, x)), fsl.and_then(|v| at(v, x))) {
+                    (Some(a), Some(f)) if f != 0.0 => format!("{:+.0}%", 100.0 * (a - f) / f),
+                    _ => "-".into(),
+                };
+                let mark = match p {
+                    Some(p) if p.p_greater < 0.05 => "-",
+                    Some(p) if p.p_less < 0.05 => "+",
+                    _ => "",
+                };
+                format!("{change}{mark}")
+            };
+            let _ = write!(
+                o,
+                " {} / {} |",
+                cell(Metric::Ldi, vs.and_then(|v| v.ldi)),
+                cell(Metric::TrainFailures, vs.and_then(|v| v.fr1))
+            );
+        }
+        o.push('\n');
+    }
+    let _ = write!(o, "| FSL itself (LDI / FR1) |");
+    for c in cells {
+        let f = c.means.iter().find(|(n, _)| n == "fsl").map(|(_, v)| v);
+        let v = |x: Metric| f.and_then(|v| at(v, x)).map_or("-".into(), |v| format!("{v:.1}"));
+        let _ = write!(o, " {} / {} |", v(Metric::Ldi), v(Metric::TrainFailures));
+    }
+    o.push('\n');
+    for q in ["init", "lse"] {
+        if !methods.iter().any(|m| m == q) {
+            continue;
+        }
+        let _ = write!(o, "| {q} as a controller (routes / FR2) |");
+        for c in cells {
+            let f = c.means.iter().find(|(n, _)| n == q).map(|(_, v)| v);
+            let v = |x: Metric, d: usize| f.and_then(|v| at(v, x)).map_or("-".into(), |v| format!("{v:.d$}"));
+            let _ = write!(o, " {} / {} |", v(Metric::TestReached, 2), v(Metric::TestFailures, 1));
+        }
+        o.push('\n');
+    }
+    Some(o)
+}
+
 /// The sweep's table: a row per cell with every method's columns for one or two
 /// methods, a row per cell and method (with the paired tests against FSL) for more.
 pub fn sweep_report_table(params: &[Param], cells: &[SweepCell], runs: u32) -> String {
     let methods = cells.first().map_or(0, |c| c.means.len());
-    if methods > 2 { sweep_methods_table(params, cells, runs) } else { sweep_table(params, cells, runs) }
+    let table = if methods > 2 { sweep_methods_table(params, cells, runs) } else { sweep_table(params, cells, runs) };
+    match sweep_source_matrix(params, cells, runs) {
+        Some(matrix) => format!("{matrix}\n{table}"),
+        None => table,
+    }
 }
 
 /// The grid as a table (text, also valid Markdown).
