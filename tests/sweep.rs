@@ -182,3 +182,77 @@ fn a_sweep_refuses_what_would_mislabel_or_exhaust() {
         assert!(o.stdout.is_empty(), "nothing runs: {}", String::from_utf8_lossy(&o.stdout));
     }
 }
+
+/// A sweep over demonstration sources writes the source matrix: a column per source, each
+/// method against FSL and `sfsl-return` against its control `fsl-pass`, every figure the
+/// change of the two means in `sweep.json` and every mark its paired test's verdict; and
+/// the quality rows tell a good teacher (the scripted supervisor) from a poor one (the
+/// person who drives straight on).
+#[test]
+fn a_source_sweep_writes_the_matrix_against_fsl_and_against_the_control() {
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("s");
+    let o = run(&[
+        "sweep",
+        "--param",
+        "source=script,straight",
+        "--methods",
+        "fsl,sfsl-return,fsl-pass,init",
+        "--runs",
+        "6",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    let row = |label: &str| -> Vec<String> {
+        let line = md
+            .lines()
+            .find(|l| l.starts_with(&format!("| {label} |")))
+            .unwrap_or_else(|| panic!("no row {label}:\n{md}"));
+        line.split('|').skip(2).map(|c| c.trim().to_string()).filter(|c| !c.is_empty()).collect()
+    };
+    assert!(md.contains("| method | script | straight |"), "{md}");
+    let cells = json["cells"].as_array().unwrap();
+    let mean = |cell: &serde_json::Value, m: &str, k: usize| -> f64 {
+        let means = cell["means"].as_array().unwrap();
+        means.iter().find(|x| x[0] == m).unwrap()[1][k].as_f64().unwrap()
+    };
+    // LDI and Failure Rate 1 are the first two metrics of a cell's means.
+    let expect = |cell: &serde_json::Value, m: &str, base: &str, tests: &serde_json::Value| -> String {
+        let one = |k: usize, key: &str| {
+            let (a, b) = (mean(cell, m, k), mean(cell, base, k));
+            let mark = match &tests[key] {
+                p if p["p_greater"].as_f64().unwrap() < 0.05 => "-",
+                p if p["p_less"].as_f64().unwrap() < 0.05 => "+",
+                _ => "",
+            };
+            format!("{:+.0}%{mark}", 100.0 * (a - b) / b)
+        };
+        format!("{} / {}", one(0, "ldi"), one(1, "fr1"))
+    };
+    for (label, m, base) in
+        [("sfsl-return", "sfsl-return", "fsl"), ("sfsl-return against fsl-pass", "sfsl-return", "fsl-pass")]
+    {
+        let got = row(label);
+        assert_eq!(got.len(), 2, "{md}");
+        for (c, g) in cells.iter().zip(&got) {
+            let tests = if base == "fsl" {
+                &c["vs_fsl"].as_array().unwrap().iter().find(|x| x[0] == m).unwrap()[1]
+            } else {
+                &c["vs_control"].as_array().unwrap().iter().find(|x| x[0] == m && x[1] == base).unwrap()[2]
+            };
+            assert_eq!(g, &expect(c, m, base, tests), "{label}:\n{md}");
+        }
+    }
+    // fsl-pass learns without demonstrations: the same figure whatever the source.
+    let control = row("fsl-pass");
+    assert_eq!(control[0], control[1], "{md}");
+    // Routes reached by the demonstrations as a controller: the script's, not the
+    // straight-on driver's.
+    let quality = row("init as a controller (routes / FR2)");
+    let routes = |c: &str| c.split(" / ").next().unwrap().parse::<f64>().unwrap();
+    assert!(routes(&quality[0]) > 2.0 && routes(&quality[1]) < 1.0, "{md}");
+}

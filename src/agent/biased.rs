@@ -105,6 +105,7 @@ pub(super) const SFSL_BIAS: MethodInfo = MethodInfo {
     },
     // A saved file keeps what acted (w + β e); it goes on as FSL from those worths.
     resume: super::fuzzy_sarsa::RESUME_SARSA,
+    control: None,
 };
 
 #[cfg(test)]

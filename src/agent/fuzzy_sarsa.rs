@@ -193,6 +193,7 @@ pub(super) const SFSL: MethodInfo = MethodInfo {
     supervised: true,
     build: |s, cfg, _| sarsa(init::paper_worths(&s.counts), cfg),
     resume: RESUME_SARSA,
+    control: None,
 };
 
 pub(super) const FSL: MethodInfo = MethodInfo {
@@ -203,6 +204,7 @@ pub(super) const FSL: MethodInfo = MethodInfo {
     supervised: false,
     build: |_, cfg, _| sarsa(Worths::default(), cfg),
     resume: RESUME_SARSA,
+    control: None,
 };
 
 pub(super) const SFSL_P: MethodInfo = MethodInfo {
@@ -213,6 +215,7 @@ pub(super) const SFSL_P: MethodInfo = MethodInfo {
     supervised: true,
     build: |s, cfg, _| sarsa(init::pessimistic_worths(&s.counts, cfg.init.pessimistic_k, cfg.init.pessimistic_b), cfg),
     resume: RESUME_SARSA,
+    control: None,
 };
 
 pub(super) const SFSL_SCALED: MethodInfo = MethodInfo {
@@ -223,6 +226,7 @@ pub(super) const SFSL_SCALED: MethodInfo = MethodInfo {
     supervised: true,
     build: |s, cfg, _| sarsa(init::scaled_worths(&s.counts, cfg.init.scaled_k), cfg),
     resume: RESUME_SARSA,
+    control: None,
 };
 
 pub(super) const FSL_P: MethodInfo = MethodInfo {
@@ -233,6 +237,7 @@ pub(super) const FSL_P: MethodInfo = MethodInfo {
     supervised: true,
     build: |s, cfg, _| sarsa(init::flat_pessimistic_worths(&s.counts, cfg.init.pessimistic_b), cfg),
     resume: RESUME_SARSA,
+    control: None,
 };
 
 pub(super) const SFSL_P_SHUFFLED: MethodInfo = MethodInfo {
@@ -246,6 +251,7 @@ pub(super) const SFSL_P_SHUFFLED: MethodInfo = MethodInfo {
         sarsa(init::shuffled(&w, rng), cfg)
     },
     resume: RESUME_SARSA,
+    control: None,
 };
 
 pub(super) const FQL: MethodInfo = MethodInfo {
@@ -256,6 +262,7 @@ pub(super) const FQL: MethodInfo = MethodInfo {
     supervised: false,
     build: |_, cfg, _| Box::new(FuzzySarsa::new(Worths::default(), Bootstrap::QLearning, cfg)),
     resume: RESUME_Q,
+    control: None,
 };
 
 pub(super) const SFQL: MethodInfo = MethodInfo {
@@ -266,6 +273,7 @@ pub(super) const SFQL: MethodInfo = MethodInfo {
     supervised: true,
     build: |s, cfg, _| Box::new(FuzzySarsa::new(init::paper_worths(&s.counts), Bootstrap::QLearning, cfg)),
     resume: RESUME_Q,
+    control: Some("fql"),
 };
 
 #[cfg(test)]

@@ -49,4 +49,5 @@ pub(super) const INIT: MethodInfo = MethodInfo {
         Consequents::Worths(w) => Some(Box::new(Greedy::new(w.clone(), Controller::new(cfg)))),
         Consequents::Fixed(_) => None,
     },
+    control: None,
 };

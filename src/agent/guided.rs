@@ -165,6 +165,7 @@ pub(super) const SFSL_GUIDE: MethodInfo = MethodInfo {
     build: |s, cfg, _| Box::new(Guided::new(&s.counts, cfg)),
     // A saved file keeps the learner's worths; it goes on as FSL from them.
     resume: super::fuzzy_sarsa::RESUME_SARSA,
+    control: None,
 };
 
 #[cfg(test)]

@@ -54,4 +54,5 @@ pub(super) const LSE: MethodInfo = MethodInfo {
         Consequents::Fixed(q) => Some(Box::new(LeastSquares::from_consequents(*q, Controller::new(cfg)))),
         Consequents::Worths(_) => None,
     },
+    control: None,
 };

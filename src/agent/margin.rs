@@ -128,6 +128,7 @@ pub(super) const SFSL_MARGIN: MethodInfo = MethodInfo {
     build: |s, cfg, _| Box::new(Margin::new(&s.counts, cfg)),
     // A saved file keeps the worths, not the rules' update counts: it goes on as FSL.
     resume: super::fuzzy_sarsa::RESUME_SARSA,
+    control: None,
 };
 
 #[cfg(test)]

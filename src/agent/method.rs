@@ -29,6 +29,9 @@ pub struct MethodInfo {
     /// The agent that goes on learning from saved consequents after `steps` learning
     /// steps (a resumed run); `None` when the consequents are not this method's kind.
     pub resume: fn(&Consequents, u64, &Config) -> Option<Box<dyn Agent>>,
+    /// The same learner without the demonstrations, when that is not FSL (the registry
+    /// name): what the demonstrations' own part of the method is tested against.
+    pub control: Option<&'static str>,
 }
 
 /// A method of the registry.
@@ -92,6 +95,11 @@ impl Method {
     /// This method's agent going on from saved consequents after `steps` learning steps.
     pub fn resume(self, c: &Consequents, steps: u64, cfg: &Config) -> Option<Box<dyn Agent>> {
         (self.0.resume)(c, steps, cfg)
+    }
+
+    /// The same learner without the demonstrations, when that is not FSL.
+    pub fn control(self) -> Option<Method> {
+        self.0.control.and_then(|n| n.parse().ok())
     }
 
     /// The position in the registry (a stable colour index for figures).
@@ -167,6 +175,11 @@ mod tests {
             assert_eq!(m.index(), i);
             assert!(!names[i + 1..].contains(&m.name()), "{m} is registered twice");
             assert_eq!(m.name(), m.name().to_ascii_lowercase());
+            // A control is a registered method that needs no demonstrations.
+            if let Some(c) = m.0.control {
+                let c: Method = c.parse().unwrap();
+                assert!(!c.supervised() && c.learns(), "{m}'s control {c}");
+            }
         }
         assert!("sarsa".parse::<Method>().is_err());
         assert_eq!(parse_list("sfsl,fsl,lse").unwrap(), vec![Method::SFSL, Method::FSL, Method::LSE]);

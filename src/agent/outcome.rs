@@ -25,4 +25,5 @@ pub(super) const SFSL_OUTCOME: MethodInfo = MethodInfo {
         Box::new(FuzzySarsa::new(w, Bootstrap::Sarsa, cfg))
     },
     resume: super::fuzzy_sarsa::RESUME_SARSA,
+    control: None,
 };

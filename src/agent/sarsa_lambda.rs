@@ -141,6 +141,7 @@ pub(super) const FSL_LAMBDA: MethodInfo = MethodInfo {
     supervised: false,
     build: |_, cfg, _| Box::new(SarsaLambda::new(Worths::default(), cfg)),
     resume: RESUME,
+    control: None,
 };
 
 pub(super) const SFSL_LAMBDA: MethodInfo = MethodInfo {
@@ -151,6 +152,7 @@ pub(super) const SFSL_LAMBDA: MethodInfo = MethodInfo {
     supervised: true,
     build: |s, cfg, _| Box::new(SarsaLambda::new(init::paper_worths(&s.counts), cfg)),
     resume: RESUME,
+    control: Some("fsl-lambda"),
 };
 
 #[cfg(test)]

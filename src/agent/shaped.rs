@@ -81,6 +81,7 @@ pub(super) const SFSL_PASS: MethodInfo = MethodInfo {
         }
         super::Consequents::Fixed(_) => None,
     },
+    control: Some("fsl-pass"),
 };
 
 pub(super) const SFSL_RETURN: MethodInfo = MethodInfo {
@@ -97,6 +98,7 @@ pub(super) const SFSL_RETURN: MethodInfo = MethodInfo {
         Box::new(Shaped::new(w, b, cfg))
     },
     resume: SFSL_PASS.resume,
+    control: Some("fsl-pass"),
 };
 
 pub(super) const FSL_PASS: MethodInfo = MethodInfo {
@@ -107,6 +109,7 @@ pub(super) const FSL_PASS: MethodInfo = MethodInfo {
     supervised: false,
     build: |_, cfg, _| Box::new(Shaped::new(Worths::default(), cfg.teach.pass_bonus, cfg)),
     resume: SFSL_PASS.resume,
+    control: None,
 };
 
 #[cfg(test)]

@@ -27,6 +27,10 @@ pub struct SweepCell {
     /// one-sided tests of LDI and Failure Rate 1.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub vs_fsl: Vec<(String, VsFsl)>,
+    /// Each method whose control (the same learner without demonstrations, when it is
+    /// not FSL) also ran, against it on the same seeds: (method, control, the tests).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub vs_control: Vec<(String, String, VsFsl)>,
 }
 
 /// A method against FSL on the same run seeds: the Wilcoxon signed-rank test of its LDI
@@ -62,13 +66,37 @@ impl SweepCell {
                 Some((m.name().to_string(), VsFsl { ldi: paired(Metric::Ldi), fr1: paired(Metric::TrainFailures) }))
             })
             .collect();
-        SweepCell { values: values.to_vec(), means, p_ldi: p(Metric::Ldi), p_fr1: p(Metric::TrainFailures), vs_fsl }
+        let vs_control = r
+            .iter()
+            .filter_map(|(m, mr)| {
+                let c = m.control()?;
+                let cr = r.method(c)?;
+                let paired = |x: Metric| crate::stats::wilcoxon_signed_rank(&x.values(mr), &x.values(cr));
+                let v = VsFsl { ldi: paired(Metric::Ldi), fr1: paired(Metric::TrainFailures) };
+                Some((m.name().to_string(), c.name().to_string(), v))
+            })
+            .collect();
+        SweepCell {
+            values: values.to_vec(),
+            means,
+            p_ldi: p(Metric::Ldi),
+            p_fr1: p(Metric::TrainFailures),
+            vs_fsl,
+            vs_control,
+        }
     }
 
     /// A design's point that was not run (its episodes cannot start): every mean absent.
     pub fn cannot_start(values: &[String], methods: &[Method]) -> SweepCell {
         let means = methods.iter().map(|m| (m.name().to_string(), vec![None; Metric::ALL.len()])).collect();
-        SweepCell { values: values.to_vec(), means, p_ldi: None, p_fr1: None, vs_fsl: Vec::new() }
+        SweepCell {
+            values: values.to_vec(),
+            means,
+            p_ldi: None,
+            p_fr1: None,
+            vs_fsl: Vec::new(),
+            vs_control: Vec::new(),
+        }
     }
 }
 
@@ -294,6 +322,28 @@ pub fn sweep_methods_table(params: &[Param], cells: &[SweepCell], runs: u32) -> 
     o
 }
 
+/// One matrix cell: the change of a mean from the reference's (`-` when either is
+/// absent or the reference is 0), marked `-` where the paired test says worse at
+/// p < 0.05 and `+` where it says better.
+fn change_cell(
+    mine: Option<&[Option<f64>]>,
+    base: Option<&[Option<f64>]>,
+    x: Metric,
+    p: Option<crate::stats::Paired>,
+) -> String {
+    let at = |means: &[Option<f64>]| means[Metric::ALL.iter().position(|m| *m == x).unwrap_or(0)];
+    let change = match (mine.and_then(at), base.and_then(at)) {
+        (Some(a), Some(f)) if f != 0.0 => format!("{:+.0}%", 100.0 * (a - f) / f),
+        _ => "-".into(),
+    };
+    let mark = match p {
+        Some(p) if p.p_greater < 0.05 => "-",
+        Some(p) if p.p_less < 0.05 => "+",
+        _ => "",
+    };
+    format!("{change}{mark}")
+}
+
 /// The methods against FSL over the sources of a sweep whose only parameter is
 /// `source`: a row per method, a column per source, each cell the change of the mean
 /// LDI and Failure Rate 1 from FSL's on the same seeds, marked `-` where the paired
@@ -306,39 +356,37 @@ pub fn sweep_source_matrix(params: &[Param], cells: &[SweepCell], runs: u32) -> 
     }
     let at = |means: &[Option<f64>], x: Metric| means[Metric::ALL.iter().position(|m| *m == x).unwrap_or(0)];
     let mut o = format!(
-        "Against FSL, {runs} runs a cell on the same seeds: the change of the mean LDI / Failure Rate 1 (a sign after a figure: the paired one-sided Wilcoxon test at p < 0.05, `+` better, `-` worse)\n\n| method |"
+        "Against FSL (a row `A against B`: against its control B, the same learner without demonstrations), {runs} runs a cell on the same seeds: the change of the mean LDI / Failure Rate 1 (a sign after a figure: the paired one-sided Wilcoxon test at p < 0.05, `+` better, `-` worse)\n\n| method |"
     );
     for c in cells {
         let _ = write!(o, " {} |", c.values[0]);
     }
     let _ = writeln!(o, "\n|---|{}", "---:|".repeat(cells.len()));
     let methods: Vec<String> = cells[0].means.iter().map(|(m, _)| m.clone()).collect();
-    for m in methods.iter().filter(|m| m.as_str() != "fsl" && m.as_str() != "init" && m.as_str() != "lse") {
-        let _ = write!(o, "| {m} |");
+    let mean_of = |c: &SweepCell, n: &str| c.means.iter().find(|(x, _)| x == n).map(|(_, v)| v.clone());
+    // A method's row against a reference (FSL, or its control) with that cell's tests.
+    let row = |o: &mut String, label: &str, m: &str, reference: &str, tests: &dyn Fn(&SweepCell) -> Option<VsFsl>| {
+        let _ = write!(o, "| {label} |");
         for c in cells {
-            let fsl = c.means.iter().find(|(n, _)| n == "fsl").map(|(_, v)| v);
-            let mine = c.means.iter().find(|(n, _)| n == m).map(|(_, v)| v);
-            let vs = c.vs_fsl.iter().find(|(n, _)| n == m).map(|(_, v)| *v);
-            let cell = |x: Metric, p: Option<crate::stats::Paired>| {
-                let change = match (mine.and_then(|v| at(v, x)), fsl.and_then(|v| at(v, x))) {
-                    (Some(a), Some(f)) if f != 0.0 => format!("{:+.0}%", 100.0 * (a - f) / f),
-                    _ => "-".into(),
-                };
-                let mark = match p {
-                    Some(p) if p.p_greater < 0.05 => "-",
-                    Some(p) if p.p_less < 0.05 => "+",
-                    _ => "",
-                };
-                format!("{change}{mark}")
-            };
+            let (mine, base) = (mean_of(c, m), mean_of(c, reference));
+            let vs = tests(c);
             let _ = write!(
                 o,
                 " {} / {} |",
-                cell(Metric::Ldi, vs.and_then(|v| v.ldi)),
-                cell(Metric::TrainFailures, vs.and_then(|v| v.fr1))
+                change_cell(mine.as_deref(), base.as_deref(), Metric::Ldi, vs.and_then(|v| v.ldi)),
+                change_cell(mine.as_deref(), base.as_deref(), Metric::TrainFailures, vs.and_then(|v| v.fr1))
             );
         }
         o.push('\n');
+    };
+    for m in methods.iter().filter(|m| m.as_str() != "fsl" && m.as_str() != "init" && m.as_str() != "lse") {
+        row(&mut o, m, m, "fsl", &|c| c.vs_fsl.iter().find(|(n, _)| n == m).map(|(_, v)| *v));
+    }
+    // The demonstrations' own part: a method against its control (the same learner
+    // without demonstrations), where both ran.
+    for (m, ctl, _) in &cells[0].vs_control {
+        let label = format!("{m} against {ctl}");
+        row(&mut o, &label, m, ctl, &|c| c.vs_control.iter().find(|(x, y, _)| x == m && y == ctl).map(|(_, _, v)| *v));
     }
     let _ = write!(o, "| FSL itself (LDI / FR1) |");
     for c in cells {
