@@ -8,8 +8,8 @@ pub(crate) mod teacher;
 pub use file::{
     DemoRow, DemoWriter, HEADER, MAX_DEMO_BYTES, MAX_DEMO_ROWS, Stamp, new_recording_path, pairs, parse, read, stamp_of,
 };
-pub use supervisor::{DemoSummary, Supervisor, drive, drive_teacher, write_demo};
-pub use teacher::{SideHabit, Style};
+pub use supervisor::{DemoSummary, Supervisor, drive};
+pub use teacher::{SideHabit, Style, drive_teacher, write_demo};
 
 use crate::config::Config;
 use crate::control::behaviour::Behaviour;

@@ -10,10 +10,9 @@
 
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
-use std::path::Path;
 use std::sync::Arc;
 
-use super::file::{DemoRow, DemoWriter, MAX_DEMO_ROWS};
+use super::file::{DemoRow, MAX_DEMO_ROWS};
 use crate::config::Config;
 use crate::control::clamp_rotation;
 use crate::control::fuzzy::{Antecedents, LEFT, RIGHT};
@@ -91,24 +90,6 @@ pub struct DemoSummary {
     pub failures: usize,
 }
 
-/// Drives the configuration's teacher (`supervisor.teacher`: the scripted supervisor, the
-/// consistent one, or a person-like model, [`super::Style`]) in `arena` until `samples`
-/// avoid rows are recorded, every row through `sink`.
-pub fn drive_teacher(
-    arena: Arc<Arena>,
-    cfg: &Config,
-    samples: usize,
-    seed: u64,
-    sink: impl FnMut(&DemoRow) -> Result<(), Error>,
-) -> Result<DemoSummary, Error> {
-    let t = cfg.supervisor.teacher;
-    if t.person_like() {
-        super::teacher::drive(arena, cfg, t, samples, seed, sink)
-    } else {
-        drive(arena, cfg, samples, seed, sink)
-    }
-}
-
 /// Drives the scripted supervisor in `arena` until `samples` avoid rows are recorded,
 /// writing every row (seek rows too) through `sink`. It stops with an error when the
 /// pairs cannot be collected within [`MAX_DEMO_ROWS`] rows, the most a demonstration file
@@ -178,26 +159,6 @@ pub fn drive(
         }
     }
     Ok(sum)
-}
-
-/// `sfsl demo`: drives and writes a demonstration file, through a temporary file renamed
-/// into place at the end (a failed run leaves `out` as it was). An existing `out` is
-/// refused unless `force`. A bad arena is bad input; a file that cannot be written is not.
-pub fn write_demo(
-    arena: Arc<Arena>,
-    cfg: &Config,
-    samples: usize,
-    seed: u64,
-    out: &Path,
-    force: bool,
-) -> Result<DemoSummary, Error> {
-    Env::new(arena.clone(), cfg).check_room()?;
-    let stamp = super::file::Stamp::new(cfg, &arena.name, cfg.supervisor.teacher.name())
-        .map_err(|e| InputError::invalid("--config".as_ref(), e.0))?;
-    let mut w = DemoWriter::replace(out, force, Some(&stamp))?;
-    let summary = drive_teacher(arena, cfg, samples, seed, |row| w.write(row))?;
-    w.finish()?;
-    Ok(summary)
 }
 
 #[cfg(test)]

@@ -1,6 +1,8 @@
 //! A person at the workbench's keys, as a model (`docs/model.md`, "Demonstration
 //! sources"): what a newcomer's recording looks like, made without a person, so that a
 //! method's robustness to a poor teacher can be tuned and tested on generated sources.
+//! Here too, the one entry to every teacher ([`drive_teacher`]: the scripted ones are
+//! `supervisor.rs`'s) and `sfsl demo`'s stamped writer ([`write_demo`]).
 //!
 //! The model presses the keys teleop has: ↑ drives straight on (1 cm, 0°), ← and → turn
 //! by the turn size and drive on (`[` `]` choose the size), ↓ backs up 1 cm (not a
@@ -15,9 +17,10 @@
 //! - how close to the goal's direction they drive straight on in free space.
 
 use rand::Rng;
+use std::path::Path;
 use std::sync::Arc;
 
-use super::file::{DemoRow, MAX_DEMO_ROWS};
+use super::file::{DemoRow, DemoWriter, MAX_DEMO_ROWS};
 use super::supervisor::DemoSummary;
 use crate::config::{Config, Teacher};
 use crate::control::behaviour::Behaviour;
@@ -247,6 +250,44 @@ pub fn drive(
         }
     }
     Ok(sum)
+}
+
+/// Drives the configuration's teacher (`supervisor.teacher`: the scripted supervisor, the
+/// consistent one, or a person-like model, [`super::Style`]) in `arena` until `samples`
+/// avoid rows are recorded, every row through `sink`.
+pub fn drive_teacher(
+    arena: Arc<Arena>,
+    cfg: &Config,
+    samples: usize,
+    seed: u64,
+    sink: impl FnMut(&DemoRow) -> Result<(), Error>,
+) -> Result<DemoSummary, Error> {
+    let t = cfg.supervisor.teacher;
+    if t.person_like() {
+        drive(arena, cfg, t, samples, seed, sink)
+    } else {
+        super::supervisor::drive(arena, cfg, samples, seed, sink)
+    }
+}
+
+/// `sfsl demo`: drives and writes a demonstration file, through a temporary file renamed
+/// into place at the end (a failed run leaves `out` as it was). An existing `out` is
+/// refused unless `force`. A bad arena is bad input; a file that cannot be written is not.
+pub fn write_demo(
+    arena: Arc<Arena>,
+    cfg: &Config,
+    samples: usize,
+    seed: u64,
+    out: &Path,
+    force: bool,
+) -> Result<DemoSummary, Error> {
+    Env::new(arena.clone(), cfg).check_room()?;
+    let stamp = super::file::Stamp::new(cfg, &arena.name, cfg.supervisor.teacher.name())
+        .map_err(|e| InputError::invalid("--config".as_ref(), e.0))?;
+    let mut w = DemoWriter::replace(out, force, Some(&stamp))?;
+    let summary = drive_teacher(arena, cfg, samples, seed, |row| w.write(row))?;
+    w.finish()?;
+    Ok(summary)
 }
 
 #[cfg(test)]
