@@ -380,8 +380,17 @@ fn merge_checks_the_structure_of_its_slices() {
     assert!(o.status.success(), "{}", stderr(&o));
     let good = Report::load(&d.join("results.json")).unwrap();
     good.check().unwrap();
+    assert!(good.teacher.contains_key("init"), "lse learns from demonstrations: init is tested beside it");
     type Tamper = fn(&mut Report);
-    let cases: [(Tamper, &str); 7] = [
+    let cases: [(Tamper, &str); 9] = [
+        (|r| r.teacher["init"].runs[1].summary.seed = 99, "teacher.init.runs[1].seed"),
+        (
+            |r| {
+                let m = r.teacher.shift_remove("init").unwrap();
+                r.teacher.insert("fsl".into(), m);
+            },
+            "teacher.fsl: only init and lse",
+        ),
         (|r| r.runs = 1000, "runs listed, the file says 1000"),
         (|r| r.methods["fsl"].runs[1].summary.seed = 99, "runs[1].seed"),
         (

@@ -109,11 +109,16 @@ fn thirty_runs_make_report_json_and_figures() {
 fn merged_slices_equal_one_run() {
     let dir = tempfile::tempdir().unwrap();
     let p = |n: &str| dir.path().join(n).to_str().unwrap().to_string();
-    sfsl(&["--batch", "--runs", "6", "--seed", "4", "--out", &p("whole")], "2");
+    let whole = sfsl(&["--batch", "--runs", "6", "--seed", "4", "--out", &p("whole")], "2");
     sfsl(&["--batch", "--seed", "4", "--run-range", "0..2", "--out", &p("a")], "2");
     sfsl(&["--batch", "--seed", "4", "--run-range", "2..6", "--out", &p("b")], "1");
     let o = sfsl(&["merge", &p("b"), &p("a"), "--out", &p("merged")], "2");
-    assert!(String::from_utf8_lossy(&o.stdout).contains("Table 1: 6 runs"));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("Table 1: 6 runs"));
+    // The table on stdout too, with the demonstrations' quality (init and lse tested
+    // over each slice's runs and kept in its results.json).
+    assert!(text.contains("as a controller on their own: init reaches"), "{text}");
+    assert_eq!(text, String::from_utf8_lossy(&whole.stdout));
     assert_eq!(files(&dir.path().join("whole")), files(&dir.path().join("merged")));
     // A gap is refused.
     let o = Command::new(env!("CARGO_BIN_EXE_sfsl"))

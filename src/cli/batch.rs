@@ -55,28 +55,6 @@ impl Run for Args {
     }
 }
 
-/// The line on the demonstrations as a controller on their own: from the batch's `init`
-/// and `lse` rows when it ran them, else from a run of both (tests only, no learning).
-fn teacher_quality(
-    a: &Args,
-    exp: &sfsl::experiment::Experiment,
-    report: &Report,
-    inputs: &sfsl::experiment::Inputs,
-    first: u32,
-    runs: u32,
-) -> Result<String, CliError> {
-    let source = match &inputs.labels.demos {
-        Some(d) => d.clone(),
-        None => format!("each run's own, from the {} teacher", inputs.cfg.supervisor.teacher.name()),
-    };
-    if report.method(Method::INIT).is_some() && report.method(Method::LSE).is_some() {
-        return Ok(report::teacher_line(report, &source).unwrap_or_default());
-    }
-    let both = [Method::INIT, Method::LSE];
-    let b = run_batch(exp, &both, a.exp.seed, first, runs, Keep::SUMMARY, &|| {})?;
-    Ok(report::teacher_line(&Report::new(exp, &b, &inputs.labels), &source).unwrap_or_default())
-}
-
 fn batch(a: Args) -> Result<(), CliError> {
     if let Some(p) = &a.json {
         sfsl::files::check_file_target(p)?;
@@ -101,7 +79,14 @@ fn batch(a: Args) -> Result<(), CliError> {
     let result = run_batch(&exp, &methods, a.exp.seed, first, runs, keep, &|| pb.inc(1))?;
     pb.finish_and_clear();
     let elapsed = t.elapsed().as_secs_f64();
-    let report = Report::new(&exp, &result, &inputs.labels);
+    let mut report = Report::new(&exp, &result, &inputs.labels);
+    // The demonstrations as a controller on their own, beside the learners: `init` and
+    // `lse` tested (no learning) over the same runs, unless the batch ran them itself.
+    let tested = |m: Method| methods.contains(&m);
+    if methods.iter().any(|m| m.supervised()) && !(tested(Method::INIT) && tested(Method::LSE)) {
+        let both = [Method::INIT, Method::LSE];
+        report.set_teacher(&run_batch(&exp, &both, a.exp.seed, first, runs, Keep::SUMMARY, &|| {})?);
+    }
     if let Some(path) = &a.json {
         report::write_json(path, &report.compact_json())?;
     }
@@ -111,9 +96,6 @@ fn batch(a: Args) -> Result<(), CliError> {
         note(&format!("wrote {} in {}", report::listing(&files), dir.display()));
     }
     out(&report::table(&report))?;
-    if methods.iter().any(|m| m.supervised()) {
-        out(&teacher_quality(&a, &exp, &report, &inputs, first, runs)?)?;
-    }
     if a.routes {
         out(&report::route_table(&result))?;
     }

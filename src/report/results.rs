@@ -158,6 +158,12 @@ pub struct Report {
     pub demos: Option<DemoInfo>,
     /// The least-squares fit of run 0's demonstrations (of the file's, for mode `file`).
     pub lse: Option<LseInfo>,
+    /// The demonstrations as a controller on their own, when a supervised method ran and
+    /// `init` or `lse` did not: both tested greedily each run, no learning
+    /// ([`Report::set_teacher`]). Kept here, not recomputed, so that merged slices
+    /// report what the whole batch does.
+    #[serde(default, skip_serializing_if = "IndexMap::is_empty")]
+    pub teacher: IndexMap<String, MethodRecord>,
 }
 
 fn arena_info(a: &crate::sim::Arena, label: &str) -> ArenaInfo {
@@ -252,9 +258,15 @@ impl Report {
                     hash: Some(format!("{:016x}", labels.demos_hash.unwrap_or(0))),
                     pairs: supervision.pairs.len(),
                 },
-                Demos::PerRun { pairs } => {
-                    DemoInfo { mode: "per-run".into(), path: "scripted supervisor".into(), hash: None, pairs: *pairs }
-                }
+                Demos::PerRun { pairs } => DemoInfo {
+                    mode: "per-run".into(),
+                    path: match exp.cfg.supervisor.teacher {
+                        crate::config::Teacher::Script => "scripted supervisor".into(),
+                        t => format!("{} teacher", t.name()),
+                    },
+                    hash: None,
+                    pairs: *pairs,
+                },
             }),
             lse: sup.map(|s| LseInfo {
                 rank: s.lse.rank,
@@ -262,7 +274,29 @@ impl Report {
                 rmse_deg: s.lse.rmse,
                 head_on: s.head_on(&exp.cfg),
             }),
+            teacher: IndexMap::new(),
         }
+    }
+
+    /// Keeps the test-only runs of `init` and `lse` over the same runs (`b`, run with
+    /// [`crate::experiment::Keep::SUMMARY`]) as the demonstrations' quality.
+    pub fn set_teacher(&mut self, b: &BatchResult) {
+        self.teacher = b
+            .methods
+            .iter()
+            .map(|mr| {
+                let runs: Vec<RunRecord> = mr.runs.iter().map(record).collect();
+                let rec =
+                    MethodRecord { mean: means(runs.iter().map(|r| &r.summary)), runs, rule23: None, test_paths: None };
+                (mr.method.name().to_string(), rec)
+            })
+            .collect();
+    }
+
+    /// The demonstrations' test-only record of `m` (`init` or `lse`): the batch's own
+    /// when it ran `m`, else the one kept by [`Report::set_teacher`].
+    pub fn teacher_record(&self, m: Method) -> Option<&MethodRecord> {
+        self.method(m).or_else(|| self.teacher.get(m.name()))
     }
 
     /// The method records in order, with their parsed method.
@@ -323,7 +357,8 @@ impl Report {
                 && r.train_arena == base.train_arena
                 && r.test_arenas == base.test_arenas
                 && r.demos == base.demos
-                && r.methods.keys().eq(base.methods.keys());
+                && r.methods.keys().eq(base.methods.keys())
+                && r.teacher.keys().eq(base.teacher.keys());
             if !same {
                 return Err(InputError::invalid(
                     path,
@@ -344,6 +379,10 @@ impl Report {
                     m.test_paths = r.methods[name].test_paths.clone();
                 }
             }
+            m.mean = means(m.runs.iter().map(|r| &r.summary));
+        }
+        for (name, m) in out.teacher.iter_mut() {
+            m.runs = parts.iter().flat_map(|(_, r)| r.teacher[name].runs.iter().cloned()).collect();
             m.mean = means(m.runs.iter().map(|r| &r.summary));
         }
         Ok(out)
@@ -384,15 +423,19 @@ impl Report {
         if self.runs == 0 {
             return Err("runs: a batch has at least one run".into());
         }
-        for (name, m) in &self.methods {
-            let method: Method = name.parse().map_err(|e| format!("methods.{name}: {e}"))?;
+        let teacher = self.teacher.iter().map(|(n, m)| ("teacher", n, m));
+        for (field, name, m) in self.methods.iter().map(|(n, m)| ("methods", n, m)).chain(teacher) {
+            let method: Method = name.parse().map_err(|e| format!("{field}.{name}: {e}"))?;
+            if field == "teacher" && method != Method::INIT && method != Method::LSE {
+                return Err(format!("teacher.{name}: only init and lse test the demonstrations on their own").into());
+            }
             if m.runs.len() != self.runs as usize {
                 return Err(
-                    format!("methods.{name}.runs: {} runs listed, the file says {}", m.runs.len(), self.runs).into()
+                    format!("{field}.{name}.runs: {} runs listed, the file says {}", m.runs.len(), self.runs).into()
                 );
             }
             for (i, r) in m.runs.iter().enumerate() {
-                let at = format!("methods.{name}.runs[{i}]");
+                let at = format!("{field}.{name}.runs[{i}]");
                 let s = &r.summary;
                 let seed = crate::experiment::run_seed(self.seed, first + i as u32);
                 if s.seed != seed {
@@ -477,25 +520,25 @@ impl Report {
             if let Some(t) = &m.rule23 {
                 if t.steps.is_empty() || t.steps.len() != t.worths.len() {
                     return Err(format!(
-                        "methods.{name}.rule23: {} steps and {} rows of worths",
+                        "{field}.{name}.rule23: {} steps and {} rows of worths",
                         t.steps.len(),
                         t.worths.len()
                     )
                     .into());
                 }
                 if t.steps.windows(2).any(|w| w[0] >= w[1]) {
-                    return Err(format!("methods.{name}.rule23.steps: not increasing").into());
+                    return Err(format!("{field}.{name}.rule23.steps: not increasing").into());
                 }
                 if t.worths.iter().flatten().any(|w| !(w.is_finite() && w.abs() <= 1e12)) {
                     return Err(
-                        format!("methods.{name}.rule23.worths: a worth is not a finite number within 1e12").into()
+                        format!("{field}.{name}.rule23.worths: a worth is not a finite number within 1e12").into()
                     );
                 }
             }
             for (k, path) in m.test_paths.iter().flatten().enumerate() {
                 if path.path.iter().flatten().any(|v| !v.is_finite()) || !path.distance_cm.is_finite() {
                     return Err(
-                        format!("methods.{name}.test_paths[{k}]: a coordinate or distance is not finite").into()
+                        format!("{field}.{name}.test_paths[{k}]: a coordinate or distance is not finite").into()
                     );
                 }
             }

@@ -10,13 +10,19 @@ use crate::stats::{Summary, mann_whitney, mean, summarize, welch};
 
 use crate::experiment::paper::PAPER;
 
-/// The demonstrations' quality as a controller on their own, from a report that holds
-/// the `init` and `lse` methods (each run tests its own demonstrations greedily, no
-/// learning): routes reached and Failure Rate 2 of each. None when neither ran.
-pub fn teacher_line(r: &Report, source: &str) -> Option<String> {
+/// The demonstrations' quality as a controller on their own: `init`'s and `lse`'s routes
+/// reached and Failure Rate 2 (each run tests its own demonstrations greedily, no
+/// learning), from the batch's rows or from [`Report::teacher`]. None when the batch
+/// learned from no demonstrations or neither was tested.
+pub fn teacher_line(r: &Report) -> Option<String> {
+    let d = r.demos.as_ref()?;
+    let source = match d.hash {
+        Some(_) => d.path.clone(),
+        None => format!("each run's own, from the {}", d.path),
+    };
     let routes = r.test_routes();
     let part = |m: Method| {
-        let mr = r.method(m)?;
+        let mr = r.teacher_record(m)?;
         let reached = mean(&Metric::TestReached.values(mr));
         let fr2 = mean(&Metric::TestFailures.values(mr));
         Some(format!("{} reaches {reached:.2} / {routes} routes with Failure Rate 2 {fr2:.1}", m.label()))
@@ -154,7 +160,7 @@ pub fn table(r: &Report) -> String {
         routes,
         r.demos.as_ref().map_or(String::new(), |d| match d.hash {
             Some(_) => format!(" | demonstrations: {} ({} pairs, every run)", d.path, d.pairs),
-            None => format!(" | demonstrations: per run ({} pairs from the scripted supervisor)", d.pairs),
+            None => format!(" | demonstrations: per run ({} pairs from the {})", d.pairs, d.path),
         })
     );
     let w = 18;
@@ -224,6 +230,7 @@ pub fn table(r: &Report) -> String {
     if let Some(text) = lse_summary(r) {
         let _ = writeln!(out, "{text}");
     }
+    out.push_str(&teacher_line(r).unwrap_or_default());
     out
 }
 
@@ -329,6 +336,9 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> Result<String, crat
     for (name, r) in PAPER {
         let (ldi, fr1, fr2, dist) = (r.ldi, r.failure_rate_1, r.failure_rate_2, r.distance_cm);
         let _ = writeln!(o, "| paper {name} (5 runs, real e-puck) | {ldi} | {fr1} | - | {fr2} | {dist} | all |");
+    }
+    if let Some(line) = teacher_line(r) {
+        let _ = write!(o, "\n{line}");
     }
     let _ = writeln!(o, "\n## Per metric: n, mean, sd, 95% interval\n");
     let _ = writeln!(o, "| metric | method | n | mean | sd | 95% interval |\n|---|---|---:|---:|---:|---:|");
