@@ -826,3 +826,69 @@ fn a_recording_of_straight_driving_near_obstacles_is_warned_of() {
     let scanned = scan.fold((0, 0), |(n, z), r| (n + 1, z + usize::from(r.action_deg == 0.0)));
     assert_eq!(a.teleop().avoid_and_straight(), scanned);
 }
+
+/// What the workbench learns from is what it saved: a person's drive, recorded to a file
+/// and learned from in compare mode without leaving the workbench, gives Fig. 5's counts
+/// and the compare rows that the batch gives on the saved file (a recording that rounded
+/// what the learner used once moved pairs between rules and changed SFSL's LDI).
+#[test]
+fn compare_on_a_fresh_recording_gives_the_batch_rows_on_its_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("drive.csv");
+    let mut a = app_with(Config::default(), Some(DemoWriter::create(&path).unwrap()));
+    // Straight bursts, turns of 5° now and then, backing up from a wall.
+    let mut state: u64 = 11;
+    let mut next = |n: u64| {
+        state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (state >> 33) % n
+    };
+    for _ in 0..120 {
+        for _ in 0..5 + next(20) {
+            key(&mut a, KeyCode::Up);
+        }
+        let turn = if next(2) == 0 { KeyCode::Left } else { KeyCode::Right };
+        for _ in 0..1 + next(4) {
+            key(&mut a, turn);
+        }
+        if next(6) == 0 {
+            for _ in 0..5 {
+                key(&mut a, KeyCode::Down);
+            }
+        }
+    }
+    let shown = a.teleop().rows().to_vec();
+    let cfg = Config::default();
+    let live = sfsl::demo::supervision(&shown, &cfg);
+    assert!(live.pairs.len() >= 30, "{} pairs", live.pairs.len());
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Char('c'));
+    assert_eq!(a.screen(), Screen::Compare);
+    let mut n = 0;
+    while a.comparison().unwrap().rows().is_none() {
+        a.advance_compare(20_000);
+        n += 1;
+        assert!(n < 500, "both learners should end");
+    }
+    let rows = a.comparison().unwrap().rows().unwrap().clone();
+    // The file, read back as the batch reads it.
+    let file = sfsl::demo::read(&path).unwrap();
+    let differ = file.iter().zip(&shown).filter(|(f, s)| f != s).count();
+    assert!(
+        file.len() == shown.len() && differ == 0,
+        "{differ} of {} rows differ from what the screen used",
+        shown.len()
+    );
+    let saved = sfsl::demo::supervision(&file, &cfg);
+    assert_eq!(saved.counts.0, live.counts.0, "Fig. 5's counts of the file are the recording's");
+    let ws = a.workspace();
+    let exp = sfsl::experiment::Experiment::new(cfg, ws.arena.clone(), ws.tests.clone(), &path, &file);
+    for r in &rows {
+        let s = sfsl::experiment::run_one(&exp, r.method, ws.seed, sfsl::experiment::Detail::SUMMARY).unwrap().summary;
+        assert_eq!(
+            (Some(r.ldi), Some(r.train_failures), r.test_failures, r.test_reached),
+            (s.ldi, s.train_failures, s.test_failures, s.test_reached),
+            "{} on the saved file",
+            r.method
+        );
+    }
+}

@@ -91,16 +91,13 @@ impl DemoRow {
         Pair { groups: self.groups, theta_deg: self.theta_deg, action_deg: self.action_deg }
     }
 
+    /// The row's columns, every number in the shortest form that reads back as the same
+    /// binary value (`{}` of an `f64`): a recording is what the learner used, not a
+    /// rounding of it (a θ of 1e-4 written as 0.000 moves a pair to another rule).
     fn fields(&self) -> Vec<String> {
-        let pose = [
-            format!("{}", self.t),
-            format!("{:.3}", self.x_cm),
-            format!("{:.3}", self.y_cm),
-            format!("{:.2}", self.heading_deg),
-        ];
-        let groups = self.groups.values().map(|v| format!("{v:.1}"));
-        let rest =
-            [format!("{:.3}", self.theta_deg), format!("{:.3}", self.action_deg), self.mode.as_str().to_string()];
+        let pose = [self.t, self.x_cm, self.y_cm, self.heading_deg].map(|v| v.to_string());
+        let groups = self.groups.values().map(|v| v.to_string());
+        let rest = [self.theta_deg.to_string(), self.action_deg.to_string(), self.mode.as_str().to_string()];
         pose.into_iter().chain(groups).chain(rest).collect()
     }
 }
@@ -554,5 +551,59 @@ mod tests {
         std::fs::write(&a, "").unwrap();
         let b = new_recording_path(dir.path());
         assert_ne!(a, b);
+    }
+}
+
+#[cfg(test)]
+mod round_trip {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A number of a column's range, or one a hair from zero (where rounding moved a θ
+    /// into another rule's membership).
+    fn near_zero_or(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
+        prop_oneof![lo..=hi, -1e-6..1e-6f64, Just(-0.0)]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 400, failure_persistence: None, ..ProptestConfig::default() })]
+
+        /// What a recording writes reads back as the same binary values, so learning from
+        /// the file is learning from what the workbench used.
+        #[test]
+        fn a_written_row_reads_back_bit_for_bit(
+            t in 0u32..1_000_000,
+            x in 0.0..=120.0f64,
+            y in 0.0..=80.0f64,
+            heading in -180.0..=180.0f64,
+            ir in [0.0..=IR_MAX, 0.0..=IR_MAX, 0.0..=IR_MAX],
+            theta in near_zero_or(-180.0, 180.0),
+            action in near_zero_or(-MAX_ROTATION_DEG, MAX_ROTATION_DEG),
+            avoid in any::<bool>(),
+        ) {
+            let row = DemoRow {
+                t: f64::from(t),
+                x_cm: x,
+                y_cm: y,
+                heading_deg: heading,
+                groups: Groups { left: ir[0], front: ir[1], right: ir[2] },
+                theta_deg: theta,
+                action_deg: action,
+                mode: if avoid { Behaviour::Avoid } else { Behaviour::Seek },
+            };
+            let dir = tempfile::tempdir().unwrap();
+            let path = dir.path().join("r.csv");
+            let mut w = DemoWriter::create(&path).unwrap();
+            w.write(&row).unwrap();
+            drop(w);
+            let back = read(&path).unwrap();
+            prop_assert_eq!(back.len(), 1);
+            let bits = |r: &DemoRow| {
+                let g = r.groups.values();
+                [r.t, r.x_cm, r.y_cm, r.heading_deg, g[0], g[1], g[2], r.theta_deg, r.action_deg].map(f64::to_bits)
+            };
+            prop_assert_eq!(bits(&back[0]), bits(&row));
+            prop_assert_eq!(back[0].mode, row.mode);
+        }
     }
 }
