@@ -329,11 +329,11 @@ fn a_new_recording_is_made_at_the_first_row() {
     assert_eq!(sfsl::demo::read(&path).unwrap().len(), 1);
 }
 
-#[test]
-fn compare_mode_gives_the_batch_rows_of_both_learners() {
-    let mut a = app();
-    key(&mut a, KeyCode::Char('l'));
-    key(&mut a, KeyCode::Char('c'));
+/// From teleop: `l`, then `c` (compare the method shown with FSL), run until both
+/// learners are done.
+fn compare_to_the_end(a: &mut App) {
+    key(a, KeyCode::Char('l'));
+    key(a, KeyCode::Char('c'));
     assert_eq!(a.screen(), Screen::Compare);
     let mut n = 0;
     while a.comparison().unwrap().rows().is_none() {
@@ -341,6 +341,12 @@ fn compare_mode_gives_the_batch_rows_of_both_learners() {
         n += 1;
         assert!(n < 500, "both learners should end");
     }
+}
+
+#[test]
+fn compare_mode_gives_the_batch_rows_of_both_learners() {
+    let mut a = app();
+    compare_to_the_end(&mut a);
     let rows = a.comparison().unwrap().rows().unwrap().clone();
     let ws = a.workspace();
     let demos = root("demos/training.csv");
@@ -860,15 +866,7 @@ fn compare_on_a_fresh_recording_gives_the_batch_rows_on_its_file() {
     let cfg = Config::default();
     let live = sfsl::demo::supervision(&shown, &cfg);
     assert!(live.pairs.len() >= 30, "{} pairs", live.pairs.len());
-    key(&mut a, KeyCode::Char('l'));
-    key(&mut a, KeyCode::Char('c'));
-    assert_eq!(a.screen(), Screen::Compare);
-    let mut n = 0;
-    while a.comparison().unwrap().rows().is_none() {
-        a.advance_compare(20_000);
-        n += 1;
-        assert!(n < 500, "both learners should end");
-    }
+    compare_to_the_end(&mut a);
     let rows = a.comparison().unwrap().rows().unwrap().clone();
     // The file, read back as the batch reads it.
     let file = sfsl::demo::read(&path).unwrap();
