@@ -138,3 +138,57 @@ fn bad_spaces_and_seeds_are_status_2_with_the_place_named() {
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("calibration.json") && !err.contains("panicked"), "{err}");
 }
+
+/// A space with its own `[target]` is reported against that target, never as the
+/// paper's: the printed line, paper-fsl.toml's header and report.md; the shipped space
+/// (the paper's row) is called the paper's.
+#[test]
+fn a_custom_target_is_named_as_the_spaces_not_the_papers() {
+    let tmp = tempfile::tempdir().unwrap();
+    let shipped = std::fs::read_to_string(common::root("configs/calibration-space.toml")).unwrap();
+    let custom = shipped.replace("ldi = 37.6\n", "ldi = 55.5\n");
+    assert_ne!(custom, shipped);
+    let space = tmp.path().join("space.toml");
+    std::fs::write(&space, &custom).unwrap();
+    let calibrate = |space: &str, out: &Path| {
+        let o = run(&[
+            "calibrate",
+            "--space",
+            space,
+            "--budget",
+            "3",
+            "--runs",
+            "1",
+            "--noise-blocks",
+            "2",
+            "--finalists",
+            "1",
+            "--final-factor",
+            "1",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let line = String::from_utf8_lossy(&o.stdout).into_owned();
+        let header = std::fs::read_to_string(out.join("paper-fsl.toml")).unwrap();
+        let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+        (line, header, report)
+    };
+    let (line, header, report) = calibrate(space.to_str().unwrap(), &tmp.path().join("custom"));
+    assert!(line.contains("(the space's target: 55.5, 87.3, 2, 124.0)") && !line.contains("the paper"), "{line}");
+    assert!(
+        header.starts_with("# The configuration that brings FSL's row nearest the space's target (LDI 55.5,"),
+        "{header}"
+    );
+    assert!(
+        report.contains("the space's target for FSL: 55.5, 87.3, 2, 124 cm") && !report.contains("the paper's FSL"),
+        "{report}"
+    );
+    let (line, header, report) = calibrate("configs/calibration-space.toml", &tmp.path().join("paper"));
+    assert!(line.contains("(the paper: 37.6, 87.3, 2, 124.0)"), "{line}");
+    assert!(
+        header.starts_with("# The configuration that brings FSL's row nearest the paper's (Table 1: LDI 37.6,"),
+        "{header}"
+    );
+    assert!(report.contains("the paper's FSL: 37.6, 87.3, 2, 124 cm"), "{report}");
+}

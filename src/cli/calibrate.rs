@@ -93,6 +93,6 @@ impl Run for Args {
             outcome.state.evaluations.len(),
             t.elapsed().as_secs_f64()
         ));
-        out(&report::chosen_line(&outcome))
+        out(&report::chosen_line(&space, &outcome))
     }
 }

@@ -7,7 +7,6 @@
 use std::fmt::Write as _;
 
 use crate::config::Config;
-use crate::experiment::paper::PAPER_FSL;
 use crate::experiment::{Evaluation, Outcome, Phase, Space};
 
 /// The state file of a calibration directory (what `--resume` reads).
@@ -77,9 +76,10 @@ pub fn trace_csv(space: &Space, evals: &[Evaluation]) -> String {
 pub fn calibration_config(space: &Space, o: &Outcome, command: &str) -> Result<String, crate::error::ValueError> {
     let e = &o.state.evaluations[o.chosen];
     let mut h = String::new();
-    let words = PAPER_FSL.words();
+    let words = space.target.words();
     let (first, rest) = words.split_once(", ").unwrap_or((&words, ""));
-    let _ = writeln!(h, "# The configuration that brings FSL's row nearest the paper's (Table 1: {first},");
+    let whose = if space.targets_the_paper() { "the paper's (Table 1: " } else { "the space's target (" };
+    let _ = writeln!(h, "# The configuration that brings FSL's row nearest {whose}{first},");
     let _ = writeln!(h, "# {rest}), found by");
     let _ = writeln!(h, "#     {command}");
     let _ = writeln!(
@@ -119,13 +119,14 @@ pub fn calibration_config(space: &Space, o: &Outcome, command: &str) -> Result<S
 }
 
 /// The line `sfsl calibrate` prints: the chosen evaluation, FSL's means there and the
-/// paper's row.
-pub fn chosen_line(o: &Outcome) -> String {
+/// target's row (the paper's, unless the space gives another).
+pub fn chosen_line(space: &Space, o: &Outcome) -> String {
     let chosen = &o.state.evaluations[o.chosen];
     let m = chosen.measured.as_ref();
-    let p = PAPER_FSL;
+    let p = space.target;
+    let whose = if space.targets_the_paper() { "the paper" } else { "the space's target" };
     format!(
-        "chosen: evaluation {} (J {:.3} on {} runs): FSL LDI {}, Failure Rate 1 {}, Failure Rate 2 {}, distance {} cm (the paper: {:.1}, {:.1}, {}, {:.1})\n",
+        "chosen: evaluation {} (J {:.3} on {} runs): FSL LDI {}, Failure Rate 1 {}, Failure Rate 2 {}, distance {} cm ({whose}: {:.1}, {:.1}, {}, {:.1})\n",
         chosen.index,
         chosen.terms.total,
         chosen.runs,
@@ -229,13 +230,14 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
     if let Some(mm) = &chosen.measured {
         let _ = writeln!(
             s,
-            "\n## The chosen point\n\nFSL there: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}, distance {} cm, first ten episodes {:.1} failures, {:.2} routes reached; the paper's FSL: {}, {}, {}, {} cm. Its configuration is `paper-fsl.toml`; reports of it use seeds from 1001.",
+            "\n## The chosen point\n\nFSL there: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}, distance {} cm, first ten episodes {:.1} failures, {:.2} routes reached; {} FSL: {}, {}, {}, {} cm. Its configuration is `paper-fsl.toml`; reports of it use seeds from 1001.",
             mm.ldi,
             mm.failure_rate_1,
             mm.failure_rate_2,
             opt(mm.distance_cm),
             mm.early_failures,
             mm.reached,
+            if space.targets_the_paper() { "the paper's" } else { "the space's target for" },
             space.target.ldi,
             space.target.failure_rate_1,
             space.target.failure_rate_2,

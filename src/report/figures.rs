@@ -606,8 +606,12 @@ pub fn convergence(evals: &[crate::experiment::Evaluation]) -> Result<String, Fi
             .filter(|(_, e)| e.terms.total < FAILED)
             .map(|(k, e)| (k as f64 + 1.0, e.terms.total))
             .collect();
-        let noise: Vec<f64> = evals.iter().filter(|e| e.phase == Phase::Noise).map(|e| e.terms.total).collect();
-        let finals: Vec<f64> = evals.iter().filter(|e| e.phase == Phase::Reevaluate).map(|e| e.terms.total).collect();
+        // Only finite objectives below the failure mark are drawn: an infinite one on the
+        // axis once made plotters' key points never end.
+        let of = |p: Phase| -> Vec<f64> {
+            evals.iter().filter(|e| e.phase == p && e.terms.total < FAILED).map(|e| e.terms.total).collect()
+        };
+        let (noise, finals) = (of(Phase::Noise), of(Phase::Reevaluate));
         let n = searched.len().max(1) as f64;
         // Room at the right for the finalists' marks.
         let pad = (n * 0.05).max(2.0);

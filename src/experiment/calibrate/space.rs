@@ -22,8 +22,8 @@
 //!
 //! Every check names the file, line and column: an unknown field, a key that is not a
 //! numeric key of the configuration or is listed twice, a range that is empty, outside
-//! the key's valid range, or not positive on a log scale, a weight or target that is not
-//! a finite non-negative number.
+//! the key's valid range, or not positive on a log scale, a weight outside [0, 1000] or a
+//! target outside [1e-3, 1e9] (Failure Rate 2's from 0), so that the objective is finite.
 
 use serde::Deserialize;
 use std::path::Path;
@@ -78,6 +78,14 @@ impl SpaceParam {
     }
 }
 
+/// The largest weight a space may give a figure: with the targets' bounds J stays below
+/// 4 x 1000 x ln(1e12), far under [`super::FAILED`], the mark of an evaluation that failed.
+pub const MAX_WEIGHT: f64 = 1e3;
+/// The smallest target of LDI, Failure Rate 1 and distance (Failure Rate 2's may be 0).
+pub const MIN_TARGET: f64 = 1e-3;
+/// The largest target of any figure.
+pub const MAX_TARGET: f64 = 1e9;
+
 /// The default weights of the objective: LDI and Failure Rate 1 first, the test's two
 /// figures a quarter.
 pub const DEFAULT_WEIGHTS: Row = Row { ldi: 1.0, failure_rate_1: 1.0, failure_rate_2: 0.25, distance_cm: 0.25 };
@@ -127,6 +135,13 @@ struct ParamFile {
 pub const MAX_PARAMS: usize = 64;
 
 impl Space {
+    /// Whether the target is the paper's FSL row (the default) to its printed precision
+    /// (the shipped space writes its 124.001 cm as 124.0): what the reports call it.
+    pub fn targets_the_paper(&self) -> bool {
+        let (t, p) = (row_values(&self.target), row_values(&PAPER_FSL));
+        t.iter().zip(&p).all(|((_, a), (_, b))| (a - b).abs() < 0.01)
+    }
+
     /// Reads and checks a space file.
     pub fn load(path: &Path) -> Result<Space, InputError> {
         let text = read_text_limited(path)?;
@@ -141,11 +156,17 @@ impl Space {
         for (k, (given, what)) in [(&f.target, "target"), (&f.weights, "weights")].into_iter().enumerate() {
             if let Some(r) = given {
                 for (name, v) in row_values(r.get_ref()) {
-                    let ok = v.is_finite() && v >= 0.0 && (what == "weights" || v > 0.0 || name == "failure_rate_2");
-                    if !ok {
+                    // Bounded so that every term of J, and J, stays finite: a target of
+                    // 1e-320 or a weight of 1e308 made J infinite.
+                    let (lo, hi) = match (what, name) {
+                        ("weights", _) => (0.0, MAX_WEIGHT),
+                        (_, "failure_rate_2") => (0.0, MAX_TARGET),
+                        _ => (MIN_TARGET, MAX_TARGET),
+                    };
+                    if !(v.is_finite() && (lo..=hi).contains(&v)) {
                         return Err(at(
                             r.span().start,
-                            format!("{what}.{name} must be a finite number above 0, got {v}"),
+                            format!("{what}.{name} must be within [{lo}, {hi}], got {v:?}"),
                         ));
                     }
                 }
@@ -367,6 +388,19 @@ mod tests {
                 1,
                 1,
                 "target.ldi",
+            ),
+            // What once made J infinite, and drawing its convergence hang.
+            (
+                &format!("[weights]\nldi = 1e308\nfailure_rate_1 = 1\nfailure_rate_2 = 1\ndistance_cm = 1\n{GOOD}"),
+                1,
+                1,
+                "weights.ldi must be within [0, 1000], got 1e308",
+            ),
+            (
+                &format!("[target]\nldi = 1e-320\nfailure_rate_1 = 1\nfailure_rate_2 = 1\ndistance_cm = 1\n{GOOD}"),
+                1,
+                1,
+                "target.ldi must be within [0.001, 1000000000]",
             ),
         ] {
             let e = parse(text).unwrap_err();
