@@ -151,23 +151,10 @@ fn a_custom_target_is_named_as_the_spaces_not_the_papers() {
     let space = tmp.path().join("space.toml");
     std::fs::write(&space, &custom).unwrap();
     let calibrate = |space: &str, out: &Path| {
-        let o = run(&[
-            "calibrate",
-            "--space",
-            space,
-            "--budget",
-            "3",
-            "--runs",
-            "1",
-            "--noise-blocks",
-            "2",
-            "--finalists",
-            "1",
-            "--final-factor",
-            "1",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let mut a = vec!["calibrate", "--space", space];
+        a.extend(common::TINY_CALIBRATION);
+        a.extend(["--out", out.to_str().unwrap()]);
+        let o = run(&a);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let line = String::from_utf8_lossy(&o.stdout).into_owned();
         let header = std::fs::read_to_string(out.join("paper-fsl.toml")).unwrap();

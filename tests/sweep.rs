@@ -116,25 +116,12 @@ fn a_design_over_a_space_slices_merges_and_names_its_best_cell() {
     let table: toml::Table = best.parse().unwrap();
     let temperature = table["fsl"]["temperature"].as_float().unwrap();
     assert_eq!(temperature, first_value.parse::<f64>().unwrap(), "{best}");
-    let o = run(&[
-        "calibrate",
-        "--space",
-        "configs/calibration-space.toml",
-        "--config",
-        &format!("{}/best.toml", d("whole")),
-        "--budget",
-        "3",
-        "--runs",
-        "1",
-        "--noise-blocks",
-        "2",
-        "--finalists",
-        "1",
-        "--final-factor",
-        "1",
-        "--out",
-        &d("cal"),
-    ]);
+    let best = format!("{}/best.toml", d("whole"));
+    let mut a = vec!["calibrate", "--space", "configs/calibration-space.toml", "--config", &best];
+    let cal = d("cal");
+    a.extend(common::TINY_CALIBRATION);
+    a.extend(["--out", &cal]);
+    let o = run(&a);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let report = std::fs::read_to_string(t.path().join("cal/report.md")).unwrap();
     let row = report.lines().find(|l| l.starts_with("| `fsl.temperature` |")).unwrap();

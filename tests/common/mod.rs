@@ -184,3 +184,8 @@ pub fn shipped_inputs() -> sfsl::experiment::Inputs {
     };
     sfsl::experiment::Inputs::load(&src, true).unwrap()
 }
+
+/// The smallest calibration that runs every phase (3 search evaluations of 1 run, 2 noise
+/// blocks, 1 finalist re-evaluated once): flags after `calibrate --space S`.
+pub const TINY_CALIBRATION: [&str; 10] =
+    ["--budget", "3", "--runs", "1", "--noise-blocks", "2", "--finalists", "1", "--final-factor", "1"];
