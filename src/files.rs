@@ -192,17 +192,29 @@ pub struct IoPath<'a> {
     pub role: Role,
 }
 
-/// Where a path leads: itself when it exists (links followed), else its existing parent's
-/// canonical form joined with its name.
+/// Where a path leads: its longest existing prefix in canonical form (links followed),
+/// then the rest of its components with `.` dropped and `..` taking one back, so that
+/// `D/new/..`, `./D` and a link to D all resolve to D.
 fn resolved(p: &Path) -> PathBuf {
-    if let Ok(c) = std::fs::canonicalize(p) {
-        return c;
+    use std::path::Component;
+    let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let parts: Vec<Component> = abs.components().collect();
+    for k in (1..=parts.len()).rev() {
+        let prefix: PathBuf = parts[..k].iter().collect();
+        if let Ok(mut out) = std::fs::canonicalize(&prefix) {
+            for c in &parts[k..] {
+                match c {
+                    Component::ParentDir => {
+                        out.pop();
+                    }
+                    Component::CurDir => {}
+                    other => out.push(other),
+                }
+            }
+            return out;
+        }
     }
-    let parent = p.parent().filter(|q| !q.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    match (std::fs::canonicalize(parent), p.file_name()) {
-        (Ok(c), Some(name)) => c.join(name),
-        _ => p.to_path_buf(),
-    }
+    abs
 }
 
 /// Whether two existing paths are one file (the same device and inode, links followed),
@@ -224,7 +236,10 @@ fn same_inode(_: &Path, _: &Path) -> bool {
 /// Refuses, before any work, a command whose outputs clash with its inputs or with each
 /// other: an output file that is an input (the same file, through links too: the same
 /// device and inode), two outputs that are one path, an output file inside an output
-/// directory (which sfsl owns and may rewrite), and an output directory that is an input.
+/// directory (which sfsl owns and may rewrite), and an output directory that is an input
+/// or holds one at any depth (`--config D/paper-fsl.toml --out D` once replaced or
+/// deleted its own input). Paths are compared as they resolve: links followed, `..` and
+/// `.` gone.
 pub fn check_io(paths: &[IoPath]) -> Result<(), InputError> {
     let clash = |o: &IoPath, i: &IoPath, why: &str| {
         InputError::invalid(o.path, format!("{} {why} {} {}", o.flag, i.flag, i.path.display()))
@@ -245,8 +260,12 @@ pub fn check_io(paths: &[IoPath]) -> Result<(), InputError> {
                 (_, Role::OutFile | Role::OutDir) if same && j < k => {
                     return Err(clash(o, i, "is the same path as"));
                 }
-                (Role::OutFile, Role::OutDir) if resolved(o.path).parent() == Some(resolved(i.path).as_path()) => {
+                (Role::OutFile, Role::OutDir) if !same && resolved(o.path).starts_with(resolved(i.path)) => {
                     return Err(clash(o, i, "is inside the output directory of"));
+                }
+                (Role::OutDir, Role::Input) if resolved(i.path).starts_with(resolved(o.path)) => {
+                    let why = "is a directory sfsl owns and may rewrite, and it holds the input";
+                    return Err(clash(o, i, why));
                 }
                 _ => {}
             }
@@ -283,6 +302,21 @@ mod io_tests {
         assert!(e.message.contains("is the same path as"), "{e}");
         let e = check_io(&[io("DIR", &dir, Role::Input), io("--out", &dir, Role::OutDir)]).unwrap_err();
         assert!(e.message.contains("would overwrite an input"), "{e}");
+        // An input anywhere below an output directory, however the paths are spelt.
+        let deep = dir.join("sub/paper-fsl.toml");
+        std::fs::create_dir_all(deep.parent().unwrap()).unwrap();
+        std::fs::write(&deep, "x").unwrap();
+        let link = t.path().join("link");
+        #[cfg(unix)]
+        std::os::unix::fs::symlink(&dir, &link).unwrap();
+        let dotted = t.path().join("out/new/..");
+        for out in [&dir, &link, &dotted] {
+            let e = check_io(&[io("--config", &deep, Role::Input), io("--out", out, Role::OutDir)]).unwrap_err();
+            assert!(e.message.contains("holds the input --config"), "{}: {e}", out.display());
+            let e = check_io(&[io("--json", &deep, Role::OutFile), io("--out", out, Role::OutDir)]).unwrap_err();
+            assert!(e.message.contains("inside the output directory"), "{}: {e}", out.display());
+        }
+        assert_eq!(resolved(&dotted), resolved(&dir));
         // Different files are fine, existing or not.
         let other = t.path().join("other.c");
         check_io(&[input, io("--out", &other, Role::OutFile)]).unwrap();

@@ -398,3 +398,49 @@ fn the_batch_leaves_huge_arenas_to_the_arena_check() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("(many, 120 x 80 cm, 0 boxes, 1500 cylinders"), "{out}{}", stderr(&o));
 }
+
+/// No input of a run may lie inside its `--out`, however the paths are spelt (`..`, a
+/// link): the natural next steps after a calibration (`--config D/paper-fsl.toml --out D`
+/// for calibrate, the batch and a sweep; `--space D/report.md`; `--config O/results.json`)
+/// once replaced or deleted their own inputs with status 0. Each is status 2 naming the
+/// flag, and the directory is left as it was.
+#[test]
+fn an_input_inside_the_output_directory_is_refused_and_kept() {
+    let t = tempfile::tempdir().unwrap();
+    let d = t.path().join("D");
+    let mut a = vec!["calibrate", "--space", "configs/calibration-space.toml"];
+    a.extend(common::TINY_CALIBRATION);
+    a.extend(["--out", s(&d)]);
+    let o = common::run(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let before = common::files(&d);
+    let config = d.join("paper-fsl.toml");
+    let link = t.path().join("L");
+    #[cfg(unix)]
+    std::os::unix::fs::symlink(&d, &link).unwrap();
+    let dotted = d.join("new/..");
+    let (c, r) = (s(&config).to_string(), d.join("report.md"));
+    let mut cases: Vec<Vec<&str>> = vec![
+        vec!["--batch", "--runs", "1", "--config", &c, "--out", s(&d)],
+        vec!["--batch", "--runs", "1", "--config", &c, "--out", s(&dotted)],
+        vec!["sweep", "--param", "alpha0=0.2", "--runs", "1", "--config", &c, "--out", s(&d)],
+        vec!["calibrate", "--space", "configs/calibration-space.toml", "--budget", "3", "--config", &c, "--out", s(&d)],
+        vec!["calibrate", "--space", s(&r), "--budget", "3", "--out", s(&d)],
+    ];
+    #[cfg(unix)]
+    cases.push(vec!["--batch", "--runs", "1", "--config", &c, "--out", s(&link)]);
+    for args in &cases {
+        let o = common::run(args);
+        refused(&o, 2, "is a directory sfsl owns and may rewrite, and it holds the input");
+        assert_eq!(common::files(&d), before, "{args:?} changed the directory");
+    }
+    // A batch's own results.json given back to it as a configuration.
+    let out = t.path().join("O");
+    let o = common::run(&["--batch", "--runs", "1", "--methods", "fsl", "--out", s(&out)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let kept = common::files(&out);
+    let results = out.join("results.json");
+    let o = common::run(&["--batch", "--runs", "1", "--config", s(&results), "--out", s(&out)]);
+    refused(&o, 2, "holds the input --config");
+    assert_eq!(common::files(&out), kept);
+}
