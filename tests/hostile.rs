@@ -319,10 +319,10 @@ fn fnv1a(b: &[u8]) -> u64 {
     b.iter().fold(0xcbf2_9ce4_8422_2325, |h, &x| (h ^ u64::from(x)).wrapping_mul(0x100_0000_01b3))
 }
 
-/// Rewrites `dir`'s results.json through `edit` and its manifest to match, as a forger
-/// who recomputes the hash would.
-fn forge(dir: &Path, edit: &dyn Fn(&mut serde_json::Value), version: Option<&str>) {
-    let p = dir.join("results.json");
+/// Rewrites `dir`'s `file` (results.json, sweep.json) through `edit` and its manifest to
+/// match, as a forger who recomputes the hash would.
+fn forge(dir: &Path, file: &str, edit: &dyn Fn(&mut serde_json::Value), version: Option<&str>) {
+    let p = dir.join(file);
     let mut r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
     edit(&mut r);
     let bytes = serde_json::to_vec_pretty(&r).unwrap();
@@ -330,7 +330,7 @@ fn forge(dir: &Path, edit: &dyn Fn(&mut serde_json::Value), version: Option<&str
     let mp = dir.join("manifest.json");
     let mut m: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&mp).unwrap()).unwrap();
     for f in m["files"].as_array_mut().unwrap() {
-        if f["name"] == "results.json" {
+        if f["name"] == file {
             f["bytes"] = bytes.len().into();
             f["fnv1a"] = format!("{:016x}", fnv1a(&bytes)).into();
         }
@@ -363,7 +363,7 @@ fn merge_checks_what_a_slice_claims() {
         let dir = d(&format!("bad{k}"));
         let o = bin().args(["--batch", "--runs", "2", "--methods", "fsl", "--out", s(&dir)]).output().unwrap();
         assert!(o.status.success());
-        forge(&dir, &*edit, version);
+        forge(&dir, "results.json", &*edit, version);
         let o = bin().args(["merge", s(&dir), "--out", s(&d(&format!("m{k}")))]).output().unwrap();
         refused(&o, 2, what);
     }
@@ -376,6 +376,108 @@ fn merge_checks_what_a_slice_claims() {
     for line in table.lines().filter(|l| l.starts_with("FSL ")) {
         let cells: Vec<&str> = line.split("  ").filter(|c| !c.trim().is_empty()).collect();
         assert!(cells.len() >= 6, "columns ran together: {line}");
+    }
+}
+
+/// Sweep slices merge only when they are one experiment's: a slice trained on another
+/// arena, tested on other arenas or taught by another recording is refused, as is a
+/// slice of another version. A sweep.json edited with its manifest recomputed is checked
+/// before anything is drawn from it (an index past the grid, a parameter without values
+/// once panicked; negative or huge means were merged; a `|` and a line break in a value
+/// wrote rows into sweep.md): status 2, the field named, nothing written.
+#[test]
+fn merge_refuses_sweep_slices_of_other_inputs_or_forged_contents() {
+    let t = tempfile::tempdir().unwrap();
+    let d = |n: &str| t.path().join(n);
+    let slice = |name: &str, range: &str, extra: &[&str]| {
+        let mut a = vec!["sweep", "--param", "alpha0=0.2,0.8", "--methods", "sfsl", "--runs", "1"];
+        a.extend(["--cell-range", range]);
+        a.extend(extra);
+        let out = d(name);
+        a.extend(["--out", s(&out)]);
+        let o = common::run(&a);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    slice("a", "0..1", &[]);
+    slice("b", "1..2", &[]);
+    let merge = |dirs: &[&str], out: &str| {
+        let mut a = vec!["merge".to_string()];
+        a.extend(dirs.iter().map(|x| d(x).display().to_string()));
+        a.extend(["--out".to_string(), d(out).display().to_string()]);
+        common::run(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    };
+    let o = merge(&["a", "b"], "m");
+    assert!(o.status.success(), "the slices of one sweep merge: {}", stderr(&o));
+    let other = [
+        ("train", vec!["--arena", "arenas/narrow/training.toml"]),
+        ("tests", vec!["--test-arena", "arenas/paper-length/test-1.toml"]),
+        ("demos", vec!["--demos", "demos/people/hasty.csv"]),
+    ];
+    for (name, extra) in &other {
+        slice(name, "1..2", extra);
+        let o = merge(&["a", name], &format!("m-{name}"));
+        refused(&o, 2, "ran on other inputs than");
+        assert!(!d(&format!("m-{name}")).exists(), "{name}: a refused merge wrote");
+    }
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let set = |path: &'static [&'static str], v: serde_json::Value| -> Edit {
+        Box::new(move |j: &mut serde_json::Value| {
+            let mut at = &mut *j;
+            for k in path {
+                at = match k.parse::<usize>() {
+                    Ok(i) => &mut at[i],
+                    Err(_) => &mut at[*k],
+                };
+            }
+            *at = v.clone();
+        })
+    };
+    let cases: Vec<(Edit, Option<&str>, &str)> = vec![
+        (set(&["first_cell"], 7.into()), None, "cells: 1 cells from cell 7 pass the grid's 2"),
+        (set(&["grid_cells"], 9.into()), None, "grid_cells: 9 is not the grid's or design's size"),
+        (
+            set(&["params", "0", "values"], serde_json::json!([])),
+            None,
+            "params[0].values: a parameter has at least one value",
+        ),
+        (
+            set(&["cells", "0", "values"], serde_json::json!(["0.5"])),
+            None,
+            "cells[0].values: `0.5` is not a value of alpha0",
+        ),
+        (
+            set(&["cells", "0", "means", "0", "1", "0"], (-3.0).into()),
+            None,
+            "cells[0].means.sfsl: a mean is not a finite",
+        ),
+        (
+            set(&["cells", "0", "means", "0", "1", "1"], 1e308.into()),
+            None,
+            "cells[0].means.sfsl: a mean is not a finite",
+        ),
+        (set(&["cells", "0", "means", "0", "1"], serde_json::json!([1.0])), None, "cells[0].means.sfsl: 1 figures"),
+        (set(&["methods"], serde_json::json!(["sfsl-x"])), None, "methods: "),
+        (
+            set(&["params", "0", "values", "0"], "0.2|\n| forged | row".into()),
+            None,
+            "params[0]: a `|`, line break or control character",
+        ),
+        (Box::new(|_: &mut serde_json::Value| {}), Some("9.9.9"), "written by sfsl 9.9.9, this is sfsl"),
+    ];
+    for (k, (edit, version, what)) in cases.into_iter().enumerate() {
+        let dir = d(&format!("forged{k}"));
+        std::fs::create_dir(&dir).unwrap();
+        for (name, bytes) in common::files(&d("a")) {
+            std::fs::write(dir.join(name), bytes).unwrap();
+        }
+        forge(&dir, "sweep.json", &*edit, version);
+        let o = common::run_within(
+            bin().args(["merge", s(&dir), s(&d("b")), "--out", s(&d(&format!("fm{k}")))]),
+            std::time::Duration::from_secs(60),
+        );
+        refused(&o, 2, what);
+        assert!(stderr(&o).contains("sweep.json") || version.is_some(), "the file is named: {}", stderr(&o));
+        assert!(!d(&format!("fm{k}")).exists(), "{what}: a refused merge wrote");
     }
 }
 

@@ -91,11 +91,12 @@ pub fn merge_sweeps(dirs: &[PathBuf], dest: &Path) -> Result<SweepFile, ReportEr
     check_dir_target(dest)?;
     let mut parts = Vec::new();
     for d in dirs {
-        super::manifest::verify_dir(d, "sweep.json")?;
+        super::manifest::verify_slice(d, "sweep.json")?;
         let p = d.join("sweep.json");
         let text = crate::files::read_text_with_limit(&p, crate::files::MAX_RESULTS_BYTES)?;
         let s: SweepFile = serde_json::from_str(&text)
             .map_err(|e| crate::error::InputError::at_line(&p, e.line(), format!("not a sweep's sweep.json: {e}")))?;
+        s.check().map_err(|m| crate::error::InputError::invalid(&p, m))?;
         parts.push((p, s));
     }
     let merged = SweepFile::merge(parts)?;

@@ -66,6 +66,23 @@ pub fn verify_dir(dir: &Path, name: &str) -> Result<Manifest, InputError> {
     Ok(m)
 }
 
+/// [`verify_dir`] for a slice that `sfsl merge` joins: also written by this version of
+/// sfsl (slices merge only within one version, whose model they all ran).
+pub fn verify_slice(dir: &Path, name: &str) -> Result<Manifest, InputError> {
+    let manifest = verify_dir(dir, name)?;
+    if manifest.sfsl != env!("CARGO_PKG_VERSION") {
+        return Err(InputError::invalid(
+            &dir.join(MANIFEST),
+            format!(
+                "written by sfsl {}, this is sfsl {}: slices merge only within one version",
+                crate::error::shown(&manifest.sfsl),
+                env!("CARGO_PKG_VERSION")
+            ),
+        ));
+    }
+    Ok(manifest)
+}
+
 /// The bytes of one entry of `dir`'s manifest (already read), checked against its size
 /// and hash: many files of one directory are verified with one reading of the manifest.
 pub fn verified_bytes(dir: &Path, f: &ManifestFile) -> Result<Vec<u8>, InputError> {

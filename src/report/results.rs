@@ -394,17 +394,7 @@ impl Report {
         let mut parts = Vec::new();
         for d in dirs {
             let p = d.join("results.json");
-            let manifest = super::manifest::verify_dir(d, "results.json")?;
-            if manifest.sfsl != env!("CARGO_PKG_VERSION") {
-                return Err(InputError::invalid(
-                    &d.join(super::manifest::MANIFEST),
-                    format!(
-                        "written by sfsl {}, this is sfsl {}: slices merge only within one version",
-                        crate::error::shown(&manifest.sfsl),
-                        env!("CARGO_PKG_VERSION")
-                    ),
-                ));
-            }
+            super::manifest::verify_slice(d, "results.json")?;
             let r = Report::load(&p)?;
             r.check().map_err(|m| InputError::invalid(&p, m))?;
             parts.push((p, r));

@@ -123,10 +123,55 @@ pub struct SweepFile {
     pub cells: Vec<SweepCell>,
     /// The configuration the cells' values change.
     pub config: crate::config::Config,
+    /// What the cells ran on, by content: `sfsl merge` joins only slices of the same
+    /// inputs (absent in files of earlier versions, which merge refuses by version).
+    #[serde(default)]
+    pub inputs: SweepInputs,
     /// The calibration space given (`--space`): its target names the nearest cell.
     #[cfg(feature = "calibrate")]
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub space: Option<crate::experiment::Space>,
+}
+
+/// A sweep's inputs by content (FNV-1a, 16 hex digits): the arenas, the demonstration
+/// file and each `source=` file, so that slices run on other inputs do not merge.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepInputs {
+    /// The training arena's.
+    pub train: String,
+    /// Each test arena's.
+    pub tests: Vec<String>,
+    /// The `--demos` file's, when a method learned from it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub demos: Option<String>,
+    /// Each demonstration file a `source=` value names: (the value, its hash).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub sources: Vec<(String, String)>,
+}
+
+impl SweepInputs {
+    /// The inputs of `spec`, its `source=` files read for their hash.
+    pub fn of(spec: &crate::experiment::SweepSpec) -> SweepInputs {
+        let hex = |h: u64| format!("{h:016x}");
+        let sources = spec
+            .params
+            .iter()
+            .filter(|p| p.key == "source")
+            .flat_map(|p| p.values.iter())
+            .filter(|v| v.parse::<crate::config::Teacher>().is_err())
+            .map(|v| {
+                let path = crate::experiment::setup::resolve(std::path::Path::new(v));
+                (v.clone(), crate::experiment::setup::file_hash(&path).map_or_else(|| "-".into(), hex))
+            })
+            .collect();
+        SweepInputs {
+            train: hex(spec.inputs.train.content_hash),
+            tests: spec.inputs.tests.iter().map(|a| hex(a.content_hash)).collect(),
+            demos: spec.inputs.labels.demos_hash.map(hex),
+            sources,
+        }
+    }
 }
 
 /// Whether `dir` is a sweep's output (a `sweep.json`, no `results.json`): what `sfsl
@@ -179,6 +224,7 @@ impl SweepFile {
             first_cell,
             cells,
             config,
+            inputs: SweepInputs::default(),
             #[cfg(feature = "calibrate")]
             space: None,
         }
@@ -207,11 +253,114 @@ impl SweepFile {
             file.grid_cells = d.len();
             file.design = Some(format!("sobol {} seed {}", d.len(), spec.seed));
         }
+        file.inputs = SweepInputs::of(spec);
         #[cfg(feature = "calibrate")]
         {
             file.space = space;
         }
         Ok(file)
+    }
+
+    /// Checks that the file is what a sweep writes, before anything is drawn from it:
+    /// every parameter of a grid with values, known methods, a grid of the parameters' size (a
+    /// design within the limit), the cells inside it, each with a value per parameter
+    /// (a grid's from its parameter), a finite non-negative mean or none per method and
+    /// metric, p within [0, 1], and no text that would break a table (`|`, a line break,
+    /// a control character). The message names the field.
+    pub fn check(&self) -> Result<(), crate::error::ValueError> {
+        let bad_text = |t: &str| t.chars().any(|c| c == '|' || c.is_control());
+        if self.params.is_empty() {
+            return Err("params: a sweep has at least one parameter".into());
+        }
+        for (i, p) in self.params.iter().enumerate() {
+            // A design's values are its cells' own; a grid's are listed with the parameter.
+            if p.values.is_empty() && self.design.is_none() {
+                return Err(format!("params[{i}].values: a parameter has at least one value").into());
+            }
+            if [&p.name, &p.key].into_iter().chain(&p.values).any(|t| bad_text(t)) {
+                return Err(format!("params[{i}]: a `|`, line break or control character in a name or value").into());
+            }
+        }
+        if self.methods.is_empty() {
+            return Err("methods: a sweep runs at least one method".into());
+        }
+        for m in &self.methods {
+            m.parse::<Method>().map_err(|e| format!("methods: {e}"))?;
+        }
+        if self.runs == 0 {
+            return Err("runs: a sweep has at least one run a cell".into());
+        }
+        let grid = self.params.iter().try_fold(1usize, |n, p| n.checked_mul(p.values.len()));
+        let expected = match &self.design {
+            None => grid.filter(|&n| n <= crate::experiment::MAX_CELLS),
+            Some(_) => (1..=crate::experiment::MAX_CELLS).contains(&self.grid_cells).then_some(self.grid_cells),
+        };
+        if expected != Some(self.grid_cells) {
+            return Err(format!("grid_cells: {} is not the grid's or design's size", self.grid_cells).into());
+        }
+        if self.first_cell.checked_add(self.cells.len()).is_none_or(|end| end > self.grid_cells) {
+            return Err(format!(
+                "cells: {} cells from cell {} pass the grid's {}",
+                self.cells.len(),
+                self.first_cell,
+                self.grid_cells
+            )
+            .into());
+        }
+        for (k, c) in self.cells.iter().enumerate() {
+            let at = format!("cells[{k}]");
+            if c.values.len() != self.params.len() {
+                return Err(
+                    format!("{at}.values: {} values for {} parameters", c.values.len(), self.params.len()).into()
+                );
+            }
+            for (v, p) in c.values.iter().zip(&self.params) {
+                let known = if self.design.is_some() {
+                    v.parse::<f64>().is_ok_and(f64::is_finite)
+                } else {
+                    p.values.contains(v)
+                };
+                if !known || bad_text(v) {
+                    return Err(
+                        format!("{at}.values: `{}` is not a value of {}", crate::error::shown(v), p.name).into()
+                    );
+                }
+            }
+            let names: Vec<&str> = c.means.iter().map(|(n, _)| n.as_str()).collect();
+            if names != self.methods.iter().map(String::as_str).collect::<Vec<_>>() {
+                return Err(format!("{at}.means: the methods are not the sweep's").into());
+            }
+            for (n, v) in &c.means {
+                if v.len() != Metric::ALL.len() {
+                    return Err(
+                        format!("{at}.means.{n}: {} figures, Table 1 has {}", v.len(), Metric::ALL.len()).into()
+                    );
+                }
+                if v.iter().flatten().any(|x| !(x.is_finite() && (0.0..=1e12).contains(x))) {
+                    return Err(format!("{at}.means.{n}: a mean is not a finite number within [0, 1e12]").into());
+                }
+            }
+            let probability = |p: &Option<f64>| p.is_some_and(|p| !(0.0..=1.0).contains(&p));
+            let paired = |t: &VsFsl| {
+                [t.ldi, t.fr1]
+                    .iter()
+                    .flatten()
+                    .any(|p| !((0.0..=1.0).contains(&p.p_less) && (0.0..=1.0).contains(&p.p_greater)))
+            };
+            if probability(&c.p_ldi)
+                || probability(&c.p_fr1)
+                || c.vs_fsl.iter().any(|(_, t)| paired(t))
+                || c.vs_control.iter().any(|(_, _, t)| paired(t))
+            {
+                return Err(format!("{at}: a p outside [0, 1]").into());
+            }
+            let unknown = |n: &String| !self.methods.contains(n);
+            if c.vs_fsl.iter().any(|(n, _)| unknown(n)) || c.vs_control.iter().any(|(n, b, _)| unknown(n) || unknown(b))
+            {
+                return Err(format!("{at}: a test of a method the sweep did not run").into());
+            }
+        }
+        Ok(())
     }
 
     /// The sweep of slices (their `sweep.json`, each checked): the same grid, methods,
@@ -235,6 +384,19 @@ impl SweepFile {
                     path,
                     format!(
                         "is a slice of another sweep than {} (parameters, methods, runs or seed differ)",
+                        first_path.display()
+                    ),
+                ));
+            }
+            #[cfg(feature = "calibrate")]
+            let same_space = s.space == first.space;
+            #[cfg(not(feature = "calibrate"))]
+            let same_space = true;
+            if s.inputs != first.inputs || !same_space {
+                return Err(InputError::invalid(
+                    path,
+                    format!(
+                        "ran on other inputs than {} (the arenas, the demonstrations or the space differ)",
                         first_path.display()
                     ),
                 ));
