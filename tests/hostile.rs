@@ -481,6 +481,33 @@ fn merge_refuses_sweep_slices_of_other_inputs_or_forged_contents() {
     }
 }
 
+/// A design stays within the Sobol generator's 2^16 points (past them points repeat
+/// earlier ones), and a slice of the largest builds only its own cells (a one-cell slice
+/// of a 1,000,000-point design once built all of them: 32 s and 3.9 GB).
+#[test]
+fn designs_stay_within_the_generator_and_a_slice_builds_only_its_cells() {
+    let space = "configs/calibration-space.toml";
+    let o = common::run(&["sweep", "--space", space, "--design", "65537", "--runs", "1"]);
+    refused(&o, 2, "65537 is not in 1..=65536");
+    let o = common::run_within(
+        bin().args(["sweep", "--space", space, "--design", "65536", "--cell-range", "65535..65536"]).args([
+            "--methods",
+            "fsl",
+            "--runs",
+            "1",
+        ]),
+        std::time::Duration::from_secs(60),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        table.lines().filter(|l| l.starts_with("| ") && !l.starts_with("| fsl.temperature")).count(),
+        1,
+        "{table}"
+    );
+    assert!(table.contains("nearest the space's target: cell 65535"), "{table}");
+}
+
 /// The batch leaves an arena of thousands of shapes to `sfsl arena check`, with a note
 /// (its warning must not cost more than the runs); the check itself measures it.
 #[test]

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use sfsl::agent::Method;
-use sfsl::experiment::{Param, Space, SweepSpec, parse_param};
+use sfsl::experiment::{MAX_DESIGN, Param, Space, SweepSpec, parse_param};
 use sfsl::files::{IoPath, Role};
 use sfsl::report::{self, SweepFile};
 
@@ -37,8 +37,9 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     space: Option<PathBuf>,
     /// N points of a scrambled Sobol design over --space's keys instead of a grid
-    /// (seeded by --seed), e.g. a calibration's first look, sliced over a cluster.
-    #[arg(long, value_name = "N", requires = "space", conflicts_with = "params", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    /// (seeded by --seed), e.g. a calibration's first look, sliced over a cluster; at most
+    /// 65536 (the generator's sequence length).
+    #[arg(long, value_name = "N", requires = "space", conflicts_with = "params", value_parser = clap::value_parser!(u32).range(1..=i64::from(MAX_DESIGN)))]
     design: Option<u32>,
 }
 

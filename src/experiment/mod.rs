@@ -45,4 +45,4 @@ pub use setup::{
     DEFAULT_DEMOS, DEFAULT_TESTS, DEFAULT_TRAIN, Inputs, Labels, Sources, load_arena, load_config, load_demos,
     load_tests, resolve, test_paths,
 };
-pub use sweep::{ALIASES, CellRun, MAX_CELLS, Param, SweepSpec, parse_param, run_sweep, set_param};
+pub use sweep::{ALIASES, CellRun, Design, MAX_CELLS, MAX_DESIGN, Param, SweepSpec, parse_param, run_sweep, set_param};

@@ -124,18 +124,31 @@ pub struct SweepSpec<'a> {
     pub cell_range: Option<(usize, usize)>,
     /// The cells given one by one (a design over a space: each cell one value of every
     /// parameter) instead of the grid of the parameters' values.
-    pub design: Option<Vec<Vec<String>>>,
+    pub design: Option<Design<'a>>,
+}
+
+/// A design's points, made as they are asked for (a slice of a large design builds only
+/// its own cells).
+pub struct Design<'a> {
+    /// How many points the design has.
+    pub points: usize,
+    /// Point `i` (below `points`): one value of every parameter.
+    pub point: Box<dyn Fn(usize) -> Vec<String> + Send + Sync + 'a>,
 }
 
 /// The most cells a sweep may have (a grid's product of its parameters' value counts, or
 /// a design's points): a larger grid is refused before anything runs, naming its count.
 pub const MAX_CELLS: usize = 1_000_000;
 
+/// The most points a design may have (`--design`): the Sobol generator's sequence
+/// length, 2^16; past it the points would repeat earlier ones.
+pub const MAX_DESIGN: u32 = 1 << 16;
+
 impl SweepSpec<'_> {
     /// How many cells the grid (or design) has, saturating at `usize::MAX`.
     pub fn cell_count(&self) -> usize {
         match &self.design {
-            Some(d) => d.len(),
+            Some(d) => d.points,
             None => self.params.iter().fold(1usize, |n, p| n.saturating_mul(p.values.len())),
         }
     }
@@ -144,7 +157,7 @@ impl SweepSpec<'_> {
     /// is never materialised whole).
     pub fn cell(&self, i: usize) -> Vec<String> {
         if let Some(d) = &self.design {
-            return d[i].clone();
+            return (d.point)(i);
         }
         let mut rest = i;
         let mut values = vec![String::new(); self.params.len()];

@@ -250,8 +250,8 @@ impl SweepFile {
         let mut file =
             SweepFile::new(spec.params, spec.methods, spec.runs, spec.seed, first, cells, spec.inputs.cfg.clone());
         if let Some(d) = &spec.design {
-            file.grid_cells = d.len();
-            file.design = Some(format!("sobol {} seed {}", d.len(), spec.seed));
+            file.grid_cells = d.points;
+            file.design = Some(format!("sobol {} seed {}", d.points, spec.seed));
         }
         file.inputs = SweepInputs::of(spec);
         #[cfg(feature = "calibrate")]
@@ -293,7 +293,9 @@ impl SweepFile {
         let grid = self.params.iter().try_fold(1usize, |n, p| n.checked_mul(p.values.len()));
         let expected = match &self.design {
             None => grid.filter(|&n| n <= crate::experiment::MAX_CELLS),
-            Some(_) => (1..=crate::experiment::MAX_CELLS).contains(&self.grid_cells).then_some(self.grid_cells),
+            Some(_) => {
+                (1..=crate::experiment::MAX_DESIGN as usize).contains(&self.grid_cells).then_some(self.grid_cells)
+            }
         };
         if expected != Some(self.grid_cells) {
             return Err(format!("grid_cells: {} is not the grid's or design's size", self.grid_cells).into());

@@ -29,7 +29,7 @@ use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
 
-use super::super::sweep::set_param;
+use super::super::sweep::{MAX_DESIGN, set_param};
 use crate::config::Config;
 use crate::error::InputError;
 use crate::experiment::paper::{PAPER_FSL, Row};
@@ -223,37 +223,79 @@ impl Space {
         Ok(cfg)
     }
 
-    /// `n` points of an Owen-scrambled Sobol sequence over the space (the `sobol_burley`
-    /// crate, scrambled by `seed`): each key's values, in the space's order, as the
-    /// configuration writes them. A low-discrepancy design covers the cube more evenly
-    /// than as many random points (`sfsl sweep --space FILE --design N`).
-    pub fn sobol(&self, n: u32, seed: u64) -> Vec<Vec<f64>> {
+    /// Point `i` of an Owen-scrambled Sobol sequence over the space (the `sobol_burley`
+    /// crate, scrambled by `seed`): each key's value, in the space's order. Points are
+    /// made one by one, so a slice of a large design costs only its own points.
+    pub fn sobol_point(&self, i: u32, seed: u64) -> Vec<f64> {
         let scramble = (crate::seeds::mix(seed) >> 32) as u32;
-        (0..n)
-            .map(|i| {
-                self.params
-                    .iter()
-                    .enumerate()
-                    .map(|(d, p)| p.value(f64::from(sobol_burley::sample(i, d as u32, scramble))))
-                    .collect()
+        self.params
+            .iter()
+            .enumerate()
+            .map(|(d, p)| p.value(f64::from(sobol_burley::sample(i, d as u32, scramble))))
+            .collect()
+    }
+
+    /// The first `n` points of [`Space::sobol_point`] (`n` at most [`MAX_DESIGN`]). A
+    /// low-discrepancy design covers the cube more evenly than as many random points
+    /// (`sfsl sweep --space FILE --design N`).
+    pub fn sobol(&self, n: u32, seed: u64) -> Vec<Vec<f64>> {
+        (0..n.min(MAX_DESIGN)).map(|i| self.sobol_point(i, seed)).collect()
+    }
+
+    /// The significant digits each key's values are written with in a design of `n`
+    /// points: four, or as many as `n` points spread over the key's range need to stay
+    /// apart (a narrow range once collapsed a design to one point), at most nine (the
+    /// generator's coordinates are single precision).
+    pub fn design_digits(&self, n: u32) -> Vec<usize> {
+        let n = f64::from(n.max(1));
+        self.params
+            .iter()
+            .map(|p| {
+                // The ratio of a value to the spacing of n points around it.
+                let ratio = match p.scale {
+                    Scale::Linear => p.min.abs().max(p.max.abs()) * n / (p.max - p.min),
+                    Scale::Log => n / (p.max / p.min).ln(),
+                };
+                let need = ratio.log10().ceil() + 1.0;
+                if need.is_finite() { (need as usize).clamp(4, 9) } else { 4 }
             })
             .collect()
     }
 
-    /// [`Space::sobol`]'s points written as a sweep's cells (four significant digits).
+    /// Point `i` of a design of `n` points, written as a sweep's cell (each key with
+    /// [`Space::design_digits`]).
+    pub fn design_point(&self, n: u32, seed: u64, i: u32) -> Vec<String> {
+        let digits = self.design_digits(n);
+        self.sobol_point(i, seed).into_iter().zip(digits).map(|(v, d)| significant(v, d)).collect()
+    }
+
+    /// [`Space::design_point`] for every point of a design of `n`.
     pub fn design(&self, n: u32, seed: u64) -> Vec<Vec<String>> {
-        self.sobol(n, seed).into_iter().map(|v| v.into_iter().map(four_digits).collect()).collect()
+        (0..n.min(MAX_DESIGN)).map(|i| self.design_point(n, seed, i)).collect()
     }
 
     /// A sweep over `n` points of [`Space::design`]: one parameter per key (its values
-    /// are the design's cells, given one by one) and the cells.
-    pub fn design_params(&self, n: u32, seed: u64) -> (Vec<crate::experiment::Param>, Vec<Vec<String>>) {
+    /// are the design's cells, given one by one) and the design, whose points are made
+    /// as the sweep asks for them.
+    pub fn design_params(
+        &self,
+        n: u32,
+        seed: u64,
+    ) -> (Vec<crate::experiment::Param>, crate::experiment::Design<'static>) {
         let params = self
             .params
             .iter()
             .map(|p| crate::experiment::Param { name: p.key.clone(), key: p.key.clone(), values: Vec::new() })
             .collect();
-        (params, self.design(n, seed))
+        let n = n.min(MAX_DESIGN);
+        let design = crate::experiment::Design {
+            points: n as usize,
+            point: Box::new({
+                let space = self.clone();
+                move |i| space.design_point(n, seed, i as u32)
+            }),
+        };
+        (params, design)
     }
 
     /// Where `cfg`'s values lie in the space (clamped into it).
@@ -272,13 +314,20 @@ impl Space {
 /// A key's value to four significant digits (trailing zeros dropped), in exponent form
 /// when tiny or huge.
 pub(crate) fn four_digits(v: f64) -> String {
+    significant(v, 4)
+}
+
+/// `v` to `digits` significant digits (at least 1; trailing zeros dropped), in exponent
+/// form when tiny or huge.
+pub(crate) fn significant(v: f64, digits: usize) -> String {
+    let digits = digits.max(1);
     if v == 0.0 {
         return "0".into();
     }
     if v.abs() < 0.01 || v.abs() >= 1e5 {
-        return format!("{v:.3e}");
+        return format!("{v:.prec$e}", prec = digits - 1);
     }
-    let decimals = (3 - v.abs().log10().floor() as i32).max(0) as usize;
+    let decimals = (digits as i32 - 1 - v.abs().log10().floor() as i32).max(0) as usize;
     let s = format!("{v:.decimals$}");
     if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
 }
@@ -356,6 +405,28 @@ mod tests {
         assert_eq!(four_digits(0.963_04), "0.963");
         assert_eq!(four_digits(27632.4), "27632");
         assert_eq!(s.design(2, 7)[0][1], four_digits(d[0][1]));
+    }
+
+    /// A narrow range keeps its points apart (four digits once wrote sixteen points of a
+    /// range 1e-6 wide as one value), and a point made alone is the design's.
+    #[test]
+    fn a_design_of_a_narrow_space_keeps_its_points_apart() {
+        let narrow = GOOD
+            .replace("max = 2.5", "max = 0.50001")
+            .replace("min = 1e-5\nmax = 0.1", "min = 3.1e-4\nmax = 3.1001e-4");
+        let s = parse(&narrow).unwrap();
+        let d = s.design(16, 3);
+        for k in 0..2 {
+            let mut values: Vec<&String> = d.iter().map(|c| &c[k]).collect();
+            values.sort();
+            values.dedup();
+            assert_eq!(values.len(), 16, "key {k}: {d:?}");
+        }
+        assert_eq!(s.design_point(16, 3, 11), d[11]);
+        assert_eq!(s.design_digits(16).len(), 2);
+        assert!(parse(GOOD).unwrap().design_digits(16).iter().all(|&n| n == 4), "a wide range keeps four digits");
+        assert_eq!(significant(0.123_456_78, 6), "0.123457");
+        assert_eq!(significant(3.1000012e-4, 8), "3.1000012e-4");
     }
 
     #[test]
