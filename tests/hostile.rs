@@ -508,6 +508,89 @@ fn designs_stay_within_the_generator_and_a_slice_builds_only_its_cells() {
     assert!(table.contains("nearest the space's target: cell 65535"), "{table}");
 }
 
+/// What a calibration or sensitivity run cannot stand behind is refused, not written:
+/// a base configuration outside the space (sensitivity once moved it in and reported it
+/// as the file's), a calibration none of whose finalists could run (it once wrote a
+/// paper-fsl.toml the batch then refused), seeds past the largest; and no path, however
+/// named, writes lines into a generated file.
+#[test]
+fn calibrations_refuse_what_they_cannot_stand_behind_and_paths_stay_on_their_line() {
+    let t = tempfile::tempdir().unwrap();
+    let one_key =
+        write(t.path(), "one.toml", "[[param]]\nkey = \"robot.step_cm\"\nmin = 0.5\nmax = 2.0\nscale = \"linear\"\n");
+    let outside = write(t.path(), "outside.toml", "[robot]\nstep_cm = 3.0\n");
+    let sens = t.path().join("sens");
+    let o = common::run(&[
+        "sensitivity",
+        "--space",
+        s(&one_key),
+        "--config",
+        s(&outside),
+        "--runs",
+        "2",
+        "--out",
+        s(&sens),
+    ]);
+    refused(&o, 2, "--config: the base configuration's robot.step_cm = 3.0 lies outside the space's range 0.5..2");
+    assert!(!sens.exists());
+    let mut a = vec!["calibrate", "--space", s(&one_key), "--config", s(&outside)];
+    a.extend(common::TINY_CALIBRATION);
+    let cal = t.path().join("cal");
+    a.extend(["--out", s(&cal)]);
+    refused(&common::run(&a), 2, "lies outside the space's range");
+    // No start and goal fit anywhere in the space: nothing can run.
+    let far = write(t.path(), "far.toml", "[protocol]\nmin_start_goal_cm = 5000.0\n");
+    let nofit = write(
+        t.path(),
+        "nofit.toml",
+        "[[param]]\nkey = \"protocol.min_start_goal_cm\"\nmin = 5000.0\nmax = 6000.0\nscale = \"linear\"\n",
+    );
+    let mut a = vec!["calibrate", "--space", s(&nofit), "--config", s(&far)];
+    a.extend(common::TINY_CALIBRATION);
+    a.extend(["--out", s(&cal)]);
+    refused(
+        &common::run(&a),
+        2,
+        "--space: no finalist could run (0 of the 6 evaluations did; the chosen one: no start and goal 5000 cm apart",
+    );
+    assert!(!cal.join("paper-fsl.toml").exists(), "a calibration that ran nothing wrote a configuration");
+    // Seeds past the largest.
+    let top = u64::MAX.to_string();
+    for args in [
+        vec!["--batch", "--runs", "2", "--methods", "fsl", "--seed", &top],
+        vec!["sweep", "--param", "alpha0=0.2", "--runs", "2", "--seed", &top],
+        vec!["sensitivity", "--space", s(&one_key), "--runs", "2", "--seed", &top],
+    ] {
+        refused(&common::run(&args), 2, "--seed: 18446744073709551615 with 2 runs passes the largest seed");
+    }
+    // A space and a configuration whose names hold line breaks and TOML or Markdown.
+    let space = t.path().join("s\n[robot]\nstep_cm = 9.0\n# x.toml");
+    std::fs::copy(&one_key, &space).unwrap();
+    let mut a = vec!["calibrate", "--space", s(&space)];
+    a.extend(common::TINY_CALIBRATION);
+    let cal = t.path().join("cal2");
+    a.extend(["--out", s(&cal)]);
+    let o = common::run(&a);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let toml_text = std::fs::read_to_string(cal.join("paper-fsl.toml")).unwrap();
+    let header: Vec<&str> = toml_text.lines().take_while(|l| !l.is_empty()).collect();
+    assert!(header.iter().all(|l| l.starts_with('#')), "{toml_text}");
+    assert!(toml_text.contains("$'"), "the path is quoted as one shell word: {toml_text}");
+    sfsl::config::Config::load(&cal.join("paper-fsl.toml")).unwrap();
+    let report = std::fs::read_to_string(cal.join("report.md")).unwrap();
+    assert!(!report.lines().any(|l| l.starts_with("[robot]") || l.starts_with("# x.toml")), "{report}");
+    let config = t.path().join("c\n# injected.toml");
+    std::fs::write(&config, "[robot]\nstep_cm = 1.0\n").unwrap();
+    let o =
+        common::run(&["sensitivity", "--space", s(&one_key), "--config", s(&config), "--runs", "2", "--out", s(&sens)]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let md = std::fs::read_to_string(sens.join("sensitivity.md")).unwrap();
+    assert!(!md.lines().any(|l| l.starts_with("# injected")), "{md}");
+    assert!(md.contains("c\\n# injected.toml"), "{md}");
+    let o = common::run(&["sweep", "--param", "source=a|b.csv", "--runs", "1"]);
+    refused(&o, 2, "a `|` or a control character would break sweep.md's table");
+}
+
 /// The batch leaves an arena of thousands of shapes to `sfsl arena check`, with a note
 /// (its warning must not cost more than the runs); the check itself measures it.
 #[test]

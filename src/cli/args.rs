@@ -12,7 +12,7 @@ use sfsl::error::{Error, ValueError};
 use sfsl::experiment::{DEFAULT_TRAIN, Inputs, Sources};
 use sfsl::files::{IoPath, Role};
 
-use super::{inputs, io};
+use super::{CliError, inputs, io};
 
 /// The model's settings: `--config` and `--no-noise`.
 #[derive(Args, Debug, Clone)]
@@ -139,12 +139,30 @@ impl ExpArgs {
         Ok(inputs)
     }
 
+    /// Refuses a `--seed` whose runs (`runs` after it) would pass the largest seed
+    /// (they once wrapped round to 0 without a word).
+    pub fn check_seeds(&self, runs: u32) -> Result<(), CliError> {
+        seeds_fit(self.seed, runs)
+    }
+
     /// The inputs of an experiment, read.
     pub fn paths(&self) -> Vec<IoPath<'_>> {
         let mut v = self.setup.paths();
         v.extend(inputs("--demos", &self.demos));
         v
     }
+}
+
+/// Refuses a first seed `seed` whose `runs` runs (seeds `seed..seed + runs`) would pass
+/// the largest seed.
+pub fn seeds_fit(seed: u64, runs: u32) -> Result<(), CliError> {
+    if seed.checked_add(u64::from(runs)).is_none() {
+        return Err(super::bad_flag(
+            "--seed",
+            format!("{seed} with {runs} runs passes the largest seed, {}: choose a smaller first seed", u64::MAX),
+        ));
+    }
+    Ok(())
 }
 
 /// `A..B` (end excluded, not empty) of `what`s, at most `most` of them.

@@ -70,6 +70,7 @@ fn batch(a: Args) -> Result<(), CliError> {
         Some((s, e)) => (s, e - s),
         None => (0, a.runs),
     };
+    a.exp.check_seeds(first + runs)?;
     let t = Instant::now();
     let pb = progress_bar(u64::from(runs) * methods.len() as u64, "batch", "runs");
     let keep = Keep {

@@ -127,11 +127,32 @@ impl Invocation<'_> {
     }
 }
 
-/// `s` as one word of a POSIX shell: as it is when it needs no quoting, else in single
-/// quotes.
-fn shell_word(s: &str) -> String {
+/// `s` as one word of a shell, on one line: as it is when it needs no quoting, in single
+/// quotes, or, when it holds a line break or another control character, in bash's
+/// `$'...'` with the character escaped (a path with a newline once wrote TOML lines into
+/// the header of paper-fsl.toml).
+pub(crate) fn shell_word(s: &str) -> String {
     let plain = !s.is_empty() && s.chars().all(|c| c.is_ascii_alphanumeric() || "-_./=,:+@%".contains(c));
-    if plain { s.to_string() } else { format!("'{}'", s.replace('\'', "'\\''")) }
+    if plain {
+        return s.to_string();
+    }
+    if !s.chars().any(char::is_control) {
+        return format!("'{}'", s.replace('\'', "'\\''"));
+    }
+    let mut out = String::from("$'");
+    for c in s.chars() {
+        match c {
+            '\\' => out.push_str("\\\\"),
+            '\'' => out.push_str("\\'"),
+            '\n' => out.push_str("\\n"),
+            '\t' => out.push_str("\\t"),
+            '\r' => out.push_str("\\r"),
+            c if c.is_control() => out.push_str(&format!("\\u{:04x}", u32::from(c))),
+            c => out.push(c),
+        }
+    }
+    out.push('\'');
+    out
 }
 
 /// A command of the binary: the paths it reads and writes, and what it does.

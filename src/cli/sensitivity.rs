@@ -45,6 +45,7 @@ impl Run for Args {
         if !(self.step > 0.0 && self.step <= 0.5) {
             return Err(bad_flag("--step", format!("must be within (0, 0.5], got {}", self.step)));
         }
+        super::args::seeds_fit(self.seed, self.runs)?;
         if let Some(d) = &self.out {
             sfsl::files::check_dir_target(d)?;
         }
@@ -56,7 +57,7 @@ impl Run for Args {
         let s = sfsl::experiment::sensitivity(&inputs, &space, self.runs, self.seed, self.step, &|| pb.inc(1))?;
         pb.finish_and_clear();
         let title = match &self.setup.common.config {
-            Some(c) => format!("Around `{}`", c.display()),
+            Some(c) => format!("Around {}", report::code_span(&c.display().to_string())),
             None => "Around the defaults".to_string(),
         };
         if let Some(d) = &self.out {

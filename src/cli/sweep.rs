@@ -55,6 +55,7 @@ impl Run for Args {
         if let Some(d) = &self.out {
             super::check_out_dir(d)?;
         }
+        self.exp.check_seeds(self.runs)?;
         let methods = self.exp.methods_or(&[Method::SFSL, Method::FSL]);
         let inputs = self.exp.load(&methods)?;
         super::warn_arenas(&inputs);

@@ -49,6 +49,15 @@ pub fn parse_param(s: &str) -> Result<Param, ValueError> {
     if values.is_empty() {
         return Err(format!("`{s}`: no values").into());
     }
+    // A name or value is a cell of sweep.md's table and a word of its heading.
+    if let Some(v) = std::iter::once(name)
+        .chain(values.iter().map(String::as_str))
+        .find(|v| v.chars().any(|c| c == '|' || c.is_control()))
+    {
+        return Err(
+            format!("`{}`: a `|` or a control character would break sweep.md's table", crate::error::shown(v)).into()
+        );
+    }
     let key = if name == "source" {
         for v in &values {
             if v.parse::<crate::config::Teacher>().is_err() && !v.ends_with(".csv") {

@@ -94,7 +94,7 @@ pub fn calibration_config(space: &Space, o: &Outcome, command: &str) -> Result<S
     let _ = writeln!(
         h,
         "# of {} finalists re-evaluated on {} runs (seeds {}..{}).",
-        o.state.key.settings.finalists,
+        o.state.evaluations.iter().filter(|e| e.phase == crate::experiment::Phase::Reevaluate).count(),
         e.runs,
         e.first_seed,
         e.first_seed + u64::from(e.runs) - 1

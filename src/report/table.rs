@@ -498,3 +498,26 @@ pub fn route_table(b: &crate::experiment::BatchResult) -> String {
     }
     o
 }
+
+/// `s` as a Markdown code span on one line: control characters escaped (a path with a
+/// line break once wrote a heading into sensitivity.md), fenced with one backtick more
+/// than the longest run of them inside.
+pub fn code_span(s: &str) -> String {
+    let s: String =
+        s.chars().flat_map(|c| if c.is_control() { c.escape_default().collect() } else { vec![c] }).collect();
+    let longest = s.split(|c| c != '`').map(str::len).max().unwrap_or(0);
+    let fence = "`".repeat(longest + 1);
+    let pad = if s.starts_with('`') || s.ends_with('`') { " " } else { "" };
+    format!("{fence}{pad}{s}{pad}{fence}")
+}
+
+#[cfg(test)]
+mod code_span_tests {
+    #[test]
+    fn a_code_span_is_one_line_and_holds_its_backticks() {
+        assert_eq!(super::code_span("a.toml"), "`a.toml`");
+        assert_eq!(super::code_span("a\n# b.toml"), "`a\\n# b.toml`");
+        assert_eq!(super::code_span("x``y"), "```x``y```");
+        assert_eq!(super::code_span("`x"), "`` `x ``");
+    }
+}

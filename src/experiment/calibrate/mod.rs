@@ -417,7 +417,7 @@ pub fn calibrate(
         made: 0,
         stop: None,
     };
-    let start = spec.space.unit_of(&spec.inputs.cfg);
+    let start = spec.space.base_unit(&spec.inputs.cfg, "--config")?;
     for b in 0..set.noise_blocks {
         ev.evaluate(Phase::Noise, &start, set.seed + u64::from(b) * u64::from(set.runs), set.runs);
     }
@@ -459,6 +459,20 @@ pub fn calibrate(
         .min_by(|a, b| a.terms.total.total_cmp(&b.terms.total).then(a.index.cmp(&b.index)))
         .map(|e| e.index)
         .unwrap_or(0);
+    // No configuration is written from a point whose batch could not run: it would be
+    // "the configuration nearest the target" that the batch then refuses.
+    if let Some(e) = ev.state.evaluations.get(chosen).filter(|e| e.measured.is_none()) {
+        let ran = ev.state.evaluations.iter().filter(|e| e.measured.is_some()).count();
+        let why = e.error.as_deref().unwrap_or("it could not run");
+        return Err(InputError::invalid(
+            std::path::Path::new("--space"),
+            format!(
+                "no finalist could run ({ran} of the {} evaluations did; the chosen one: {why}): no configuration is written; choose ranges where episodes can start",
+                ev.state.evaluations.len()
+            ),
+        )
+        .into());
+    }
     let config = spec.space.config(&spec.inputs.cfg, &ev.state.evaluations[chosen].unit)?;
     Ok(Some(Outcome { state: ev.state, chosen, config }))
 }

@@ -127,7 +127,7 @@ pub fn sensitivity(
     step: f64,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Sensitivity, InputError> {
-    let u0 = space.unit_of(&inputs.cfg);
+    let u0 = space.base_unit(&inputs.cfg, "--config")?;
     let base = point(inputs, space.config(&inputs.cfg, &u0)?, runs, seed, 0)?;
     progress();
     let mut keys = Vec::new();

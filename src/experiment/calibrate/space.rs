@@ -187,6 +187,14 @@ impl Space {
         for p in &f.param {
             let key = p.key.get_ref().trim().to_string();
             let key_at = p.key.span().start;
+            if whole_number_keys().contains(&key) {
+                return Err(at(
+                    key_at,
+                    format!(
+                        "`{key}` takes whole numbers: a space searches keys with fractional values only (sweep it with `sfsl sweep --param {key}=...`)"
+                    ),
+                ));
+            }
             if !numeric.contains(&key) {
                 return Err(at(
                     key_at,
@@ -298,6 +306,29 @@ impl Space {
         (params, design)
     }
 
+    /// Where `cfg`'s values lie in the space, each checked to lie within its key's range:
+    /// a base point outside would be moved into the space and reported as `cfg`'s
+    /// (`sfsl sensitivity` once did, with a blank base value). `what` names the
+    /// configuration (`--config`, or the defaults).
+    pub fn base_unit(&self, cfg: &Config, what: &str) -> Result<Vec<f64>, InputError> {
+        let table = toml::Value::try_from(cfg).map_err(|e| InputError::invalid(Path::new(what), e.to_string()))?;
+        for p in &self.params {
+            let Some(v) = value_at(&table, &p.key) else { continue };
+            if !(p.min..=p.max).contains(&v) {
+                return Err(InputError::invalid(
+                    Path::new(what),
+                    format!(
+                        "the base configuration's {} = {v:?} lies outside the space's range {}..{}: widen the space or start inside it",
+                        p.key,
+                        four_digits(p.min),
+                        four_digits(p.max)
+                    ),
+                ));
+            }
+        }
+        Ok(self.unit_of(cfg))
+    }
+
     /// Where `cfg`'s values lie in the space (clamped into it).
     pub fn unit_of(&self, cfg: &Config) -> Vec<f64> {
         let table = toml::Value::try_from(cfg).ok();
@@ -341,12 +372,21 @@ fn value_at(t: &toml::Value, key: &str) -> Option<f64> {
 /// The configuration's float keys, `section.name` (a space searches no integer or
 /// boolean key).
 fn numeric_keys() -> Vec<String> {
+    keys_where(toml::Value::is_float)
+}
+
+/// The configuration's integer keys (a space refuses them by name).
+fn whole_number_keys() -> Vec<String> {
+    keys_where(toml::Value::is_integer)
+}
+
+fn keys_where(kind: fn(&toml::Value) -> bool) -> Vec<String> {
     let mut keys = Vec::new();
     if let Ok(toml::Value::Table(t)) = toml::Value::try_from(Config::default()) {
         for (section, v) in t {
             if let toml::Value::Table(inner) = v {
                 for (k, x) in inner {
-                    if x.is_float() {
+                    if kind(&x) {
                         keys.push(format!("{section}.{k}"));
                     }
                 }
@@ -433,6 +473,12 @@ mod tests {
     fn bad_spaces_name_the_line_and_column() {
         for (text, line, col, what) in [
             ("[[param]]\nkey = \"fsl.warmth\"\nmin = 1\nmax = 2\nscale = \"log\"\n", 2, 7, "not a numeric key"),
+            (
+                "[[param]]\nkey = \"protocol.max_steps\"\nmin = 100\nmax = 500\nscale = \"linear\"\n",
+                2,
+                7,
+                "`protocol.max_steps` takes whole numbers: a space searches keys with fractional values only",
+            ),
             ("[[param]]\nkey = \"fsl.gamma\"\nmin = 0.9\nmax = 0.5\nscale = \"linear\"\n", 3, 7, "empty"),
             ("[[param]]\nkey = \"fsl.gamma\"\nmin = 0.0\nmax = 0.5\nscale = \"log\"\n", 3, 7, "log scale"),
             (

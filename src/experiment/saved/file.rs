@@ -147,13 +147,21 @@ impl SavedController {
     }
 }
 
-/// 24 rows of 13 counts, each at most `most`.
+/// 24 rows of 13 counts, each row adding up to at most `most`: a rule is counted at most
+/// once a pair (Fig. 5 gives each of a pair's strongest rules one count) and tries one
+/// candidate a learning step (a file whose every count equalled its pairs, 312 times
+/// the pairs in all, was once accepted).
 fn counts_grid(c: &[Vec<u32>], what: &str, most: u64) -> Result<(), ValueError> {
     if c.len() != N_RULES || c.iter().any(|r| r.len() != N_CAND) {
         return Err(format!("{what}: {N_RULES} rows of {N_CAND} counts are needed").into());
     }
     if let Some(v) = c.iter().flatten().find(|&&v| u64::from(v) > most) {
         return Err(format!("{what}: a count of {v} is more than the {most} possible").into());
+    }
+    if let Some((i, sum)) =
+        c.iter().map(|r| r.iter().map(|&v| u64::from(v)).sum::<u64>()).enumerate().find(|&(_, sum)| sum > most)
+    {
+        return Err(format!("{what}: rule {}'s counts add up to {sum}, more than the {most} possible", i + 1).into());
     }
     Ok(())
 }
@@ -231,6 +239,14 @@ mod tests {
             assert!(e.contains(want), "{e}");
         };
         refused(&|b| b.demonstrations.as_mut().unwrap().counts[3][0] = 5_000, "demonstrations.counts: a count of 5000");
+        refused(
+            &|b| {
+                let d = b.demonstrations.as_mut().unwrap();
+                let pairs = d.pairs as u32;
+                d.counts.iter_mut().flatten().for_each(|c| *c = pairs);
+            },
+            "demonstrations.counts: rule 1's counts add up to",
+        );
         refused(&|b| b.demonstrations.as_mut().unwrap().pairs = 600_000, "demonstrations.pairs: 600000");
         refused(&|b| b.demonstrations.as_mut().unwrap().counts.pop().map_or((), drop), "24 rows of 13 counts");
         refused(&|b| b.tries.as_mut().unwrap()[0][0] = u32::MAX, "tries: a count of 4294967295");
