@@ -30,7 +30,12 @@ fn args(out: &Path) -> Vec<String> {
     a
 }
 
+/// The evaluations saved in `dir`: the journal's whole lines after its header while a
+/// calibration runs, calibration.json's once it has ended.
 fn evaluations(dir: &Path) -> usize {
+    if let Ok(t) = std::fs::read_to_string(dir.join("calibration.jsonl")) {
+        return t.matches('\n').count().saturating_sub(1);
+    }
     std::fs::read_to_string(dir.join("calibration.json"))
         .ok()
         .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
@@ -65,9 +70,17 @@ fn killed_and_resumed_it_ends_where_an_uninterrupted_calibration_ends() {
         assert!(String::from_utf8_lossy(&o.stderr).contains("paused after 8 new evaluations"));
         assert_eq!(evaluations(&out), 8);
         assert!(!out.join("paper-fsl.toml").exists(), "a paused calibration writes only its state");
-        // Resumed, then killed with SIGKILL at whatever point it reached: the state on disk
-        // is always a whole one (written atomically), and resuming from it ends where the
-        // uninterrupted calibration ends, wherever the kill fell.
+        // Run again without --resume, it is not replaced.
+        let o = bin().args(&a).output().unwrap();
+        assert_eq!(o.status.code(), Some(2));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("holds an unfinished calibration: --resume goes on from it")
+        );
+        assert_eq!(evaluations(&out), 8);
+        // Resumed, then killed with SIGKILL at whatever point it reached: the journal's
+        // whole lines are a whole state (a line the kill cut short is dropped), and
+        // resuming from it ends where the uninterrupted calibration ends, wherever the
+        // kill fell.
         let mut resumed: Vec<&str> = a.clone();
         resumed.push("--resume");
         let mut child = bin()

@@ -591,6 +591,79 @@ fn calibrations_refuse_what_they_cannot_stand_behind_and_paths_stay_on_their_lin
     refused(&o, 2, "a `|` or a control character would break sweep.md's table");
 }
 
+/// `--resume` trusts nothing in its state: the format's version, every index, the values
+/// against their unit coordinates, the figures and their objective are checked (status 2
+/// naming the file and field), and the noise and the finalists are run again, so a
+/// made-up figure is never reported. A last line a kill cut short is dropped and the
+/// calibration ends as one never stopped.
+#[test]
+fn a_resumed_calibration_trusts_nothing_in_its_state() {
+    use sfsl::experiment::{Evaluation, Space, objective};
+    let t = tempfile::tempdir().unwrap();
+    let calibrate = |out: &Path, extra: &[&str]| {
+        let mut a = vec!["calibrate", "--space", "configs/calibration-space.toml"];
+        a.extend(common::TINY_CALIBRATION);
+        a.extend(extra);
+        a.extend(["--out", s(out)]);
+        common::run(&a)
+    };
+    let whole = t.path().join("whole");
+    assert!(calibrate(&whole, &[]).status.success());
+    let paused = t.path().join("paused");
+    let o = calibrate(&paused, &["--stop-after", "4"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let journal = std::fs::read_to_string(paused.join("calibration.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = journal.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    assert_eq!(lines.len(), 5, "a header and four evaluations");
+    type Edit = Box<dyn Fn(&mut Vec<serde_json::Value>)>;
+    let forged_noise: Edit = Box::new(|l| {
+        let mut e: Evaluation = serde_json::from_value(l[1].clone()).unwrap();
+        let m = e.measured.as_mut().unwrap();
+        m.ldi += 1.0;
+        let space = Space::load(Path::new("configs/calibration-space.toml")).unwrap();
+        e.terms = objective(m, &space.target, &space.weights);
+        l[1] = serde_json::to_value(&e).unwrap();
+    });
+    let cases: Vec<(Edit, &str)> = vec![
+        (Box::new(|l| l[0]["schema"] = 999.into()), "calibration.jsonl: schema: 999 is not this version's (2)"),
+        (Box::new(|l| l[1]["index"] = 999.into()), "evaluations[0].index: 999 is not its place, 0"),
+        (
+            Box::new(|l| l[3]["values"][0] = (l[3]["values"][0].as_f64().unwrap() * 2.0).into()),
+            "evaluations[2].values: not the space's values at the point's unit coordinates",
+        ),
+        (Box::new(|l| l[3]["measured"]["ldi"] = 1e300.into()), "evaluations[2].measured: a figure is not a finite"),
+        (Box::new(|l| l[3]["measured"]["ldi"] = 12.0.into()), "evaluations[2].terms: not the objective"),
+        (Box::new(|l| l[3]["unit"][0] = 7.0.into()), "evaluations[2].unit: not the point asked for"),
+        (forged_noise, "evaluation 0 of the saved state is not what running it again gives"),
+    ];
+    for (k, (edit, what)) in cases.into_iter().enumerate() {
+        let dir = t.path().join(format!("edited{k}"));
+        std::fs::create_dir(&dir).unwrap();
+        let mut l = lines.clone();
+        edit(&mut l);
+        let text: String = l.iter().map(|v| format!("{v}\n")).collect();
+        std::fs::write(dir.join("calibration.jsonl"), text).unwrap();
+        let o = calibrate(&dir, &["--resume"]);
+        refused(&o, 2, what);
+        assert!(!dir.join("paper-fsl.toml").exists(), "{what}: an edited state gave a configuration");
+    }
+    // A whole line that is not an evaluation, by its number.
+    let dir = t.path().join("garbled");
+    std::fs::create_dir(&dir).unwrap();
+    let mut text: Vec<&str> = journal.lines().collect();
+    text[2] = "{\"index\": oops}";
+    std::fs::write(dir.join("calibration.jsonl"), text.join("\n") + "\n").unwrap();
+    refused(&calibrate(&dir, &["--resume"]), 2, "calibration.jsonl:3: not an evaluation");
+    // A last line cut short by a kill is dropped; the calibration ends as the whole one.
+    let cut = t.path().join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    std::fs::write(cut.join("calibration.jsonl"), &journal[..journal.len() - 40]).unwrap();
+    let o = calibrate(&cut, &["--resume"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(common::files(&cut) == common::files(&whole), "resumed from a cut journal, the files differ");
+    assert!(!cut.join("calibration.jsonl").exists(), "a finished calibration leaves no journal");
+}
+
 /// The batch leaves an arena of thousands of shapes to `sfsl arena check`, with a note
 /// (its warning must not cost more than the runs); the check itself measures it.
 #[test]

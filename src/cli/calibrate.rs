@@ -7,12 +7,14 @@ use clap::Args as ClapArgs;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use sfsl::experiment::{CalibrationSettings, CalibrationSpec, CalibrationState, Evaluation, Inputs, Phase, Space};
+use sfsl::experiment::{
+    CalibrationSettings, CalibrationSpec, CalibrationState, Evaluation, Inputs, JOURNAL, Journal, Phase, Space,
+};
 use sfsl::files::{IoPath, Role};
 use sfsl::report;
 
 use super::args::Setup;
-use super::{CliError, Invocation, Run, io, note, out, progress_bar};
+use super::{CliError, Invocation, Run, bad_flag, io, note, out, progress_bar};
 
 /// `sfsl calibrate`'s flags.
 #[derive(ClapArgs, Debug)]
@@ -56,9 +58,29 @@ impl Run for Args {
         super::warn_arenas(&inputs);
         let spec = CalibrationSpec { inputs: &inputs, space: &space, settings: self.settings };
         spec.check()?;
-        let state_path = dir.join(report::CALIBRATION_STATE);
-        let saved = if self.resume { Some(CalibrationState::load(&state_path)?) } else { None };
+        let journal_path = dir.join(JOURNAL);
+        let saved = if self.resume {
+            let (state, path) = CalibrationState::load_from(dir, report::CALIBRATION_STATE)?;
+            // Another calibration's state is told as such by the search; this one's is
+            // checked here, where the file is known.
+            if state.key == spec.key()? {
+                state.check(&space).map_err(|m| sfsl::error::InputError::invalid(&path, m))?;
+            }
+            Some(state)
+        } else if journal_path.exists() {
+            // A paused or killed calibration is not replaced without a word.
+            return Err(bad_flag(
+                "--resume",
+                format!(
+                    "{} holds an unfinished calibration: --resume goes on from it; remove it to start over",
+                    journal_path.display()
+                ),
+            ));
+        } else {
+            None
+        };
         std::fs::create_dir_all(dir).map_err(|e| sfsl::error::Error::io(dir, "create", e))?;
+        let mut journal = Journal::new(&journal_path);
         let command = how.recorded(&["out", "resume", "stop_after"]);
         let pb = progress_bar(spec.total() as u64, "calibrate", "evaluations");
         let best = std::sync::Mutex::new(f64::INFINITY);
@@ -74,18 +96,22 @@ impl Run for Args {
         };
         let t = Instant::now();
         let stop_after = self.stop_after.map(|n| n as usize);
-        let outcome = sfsl::experiment::calibrate(&spec, saved, stop_after, &progress, &mut |s| s.save(&state_path))?;
+        let outcome = sfsl::experiment::calibrate(&spec, saved, stop_after, &progress, &mut |s| journal.save(s))?;
         pb.finish_and_clear();
         let Some(outcome) = outcome else {
             note(&format!(
                 "paused after {} new evaluations, saved in {}: `--resume` goes on",
                 self.stop_after.unwrap_or(0),
-                state_path.display()
+                journal_path.display()
             ));
             return Ok(());
         };
         let files = report::calibration_files(&space, &inputs.cfg, &outcome, &command)?;
         report::write_dir(dir, &files)?;
+        // The whole state is calibration.json now; the journal would look unfinished.
+        if journal_path.exists() {
+            std::fs::remove_file(&journal_path).map_err(|e| sfsl::error::Error::io(&journal_path, "remove", e))?;
+        }
         note(&format!(
             "wrote paper-fsl.toml, trace.csv, {}, convergence.svg and report.md in {} ({} evaluations in {:.1} s)",
             report::CALIBRATION_STATE,

@@ -22,6 +22,8 @@ pub use batch::{
     SaveControllers, TRACE_ROWS, initial_agent, means, run_agent, run_batch, run_one, run_seed,
 };
 #[cfg(feature = "calibrate")]
+pub use calibrate::journal::{JOURNAL, Journal};
+#[cfg(feature = "calibrate")]
 pub use calibrate::objective::{Measured, Terms, objective};
 #[cfg(feature = "calibrate")]
 pub use calibrate::sensitivity::{Estimate, KeyEffect, PointResult, Sensitivity, sensitivity};

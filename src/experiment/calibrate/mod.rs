@@ -24,6 +24,7 @@
 //! the batch is deterministic on any number of threads, so a calibration killed and
 //! resumed ends where one that never stopped ends, byte for byte.
 
+pub mod journal;
 pub mod objective;
 pub mod sensitivity;
 pub mod space;
@@ -122,8 +123,9 @@ pub struct CalibrationSettings {
     /// The first calibration seed (every seed stays below 1001, where reports start).
     #[cfg_attr(feature = "workbench", arg(long, default_value_t = 1))]
     pub seed: u64,
-    /// Evaluations of the search (each of --runs runs).
-    #[cfg_attr(feature = "workbench", arg(long, value_parser = clap::value_parser!(u32).range(1..=1_000_000)))]
+    /// Evaluations of the search (each of --runs runs; at most 100000, whose state
+    /// stays well within what --resume reads).
+    #[cfg_attr(feature = "workbench", arg(long, value_parser = clap::value_parser!(u32).range(1..=100_000)))]
     pub budget: u32,
     /// The optimiser of the search phase.
     #[cfg_attr(feature = "workbench", arg(long, value_enum, default_value = "cmaes"))]
@@ -165,17 +167,84 @@ pub struct CalibrationState {
 }
 
 impl CalibrationState {
-    /// The state an interrupted calibration saved at `path` (`--resume`).
-    pub fn load(path: &std::path::Path) -> Result<CalibrationState, InputError> {
-        let text = crate::files::read_text_with_limit(path, crate::files::MAX_RESULTS_BYTES)?;
-        serde_json::from_str(&text)
-            .map_err(|e| InputError::at_line(path, e.line(), format!("not a calibration state: {e}")))
+    /// The state saved in `dir` (`--resume`): the journal of an unfinished calibration
+    /// ([`journal::JOURNAL`]), else the whole state a finished one wrote (`name`).
+    /// The file read is returned with it, for messages.
+    pub fn load_from(dir: &std::path::Path, name: &str) -> Result<(CalibrationState, std::path::PathBuf), InputError> {
+        let j = dir.join(journal::JOURNAL);
+        if j.exists() {
+            return journal::load_journal(&j).map(|s| (s, j));
+        }
+        let path = dir.join(name);
+        if !path.exists() {
+            return Err(InputError::invalid(
+                &j,
+                format!("no saved calibration here (nor {name}): --resume goes on from one that was paused or killed"),
+            ));
+        }
+        let text = crate::files::read_text_with_limit(&path, crate::files::MAX_RESULTS_BYTES)?;
+        let state = serde_json::from_str(&text)
+            .map_err(|e| InputError::at_line(&path, e.line(), format!("not a calibration state: {e}")))?;
+        Ok((state, path))
     }
 
-    /// Saves the state at `path`, atomically (a kill leaves the last whole state).
-    pub fn save(&self, path: &std::path::Path) -> Result<(), Error> {
-        let bytes = serde_json::to_vec(self).map_err(|e| Error::io(path, "write", e.into()))?;
-        crate::files::write_atomic(path, &bytes)
+    /// Checks a saved state against what this calibration makes of it (`--resume`
+    /// trusted it: an edited index panicked, values that disagreed with their unit
+    /// coordinates were written as the chosen configuration): the format's version;
+    /// each evaluation's index its place; its point of the space's size, `unit` the
+    /// clamp of `asked` and `values` the space's values there, bit for bit; the penalty
+    /// and the objective's terms those of `asked` and the measured figures; the figures
+    /// finite and within [0, 1e12]; an error exactly when nothing was measured. The
+    /// message names the evaluation and the field.
+    pub fn check(&self, space: &Space) -> Result<(), String> {
+        if self.schema != journal::STATE_SCHEMA {
+            return Err(format!("schema: {} is not this version's ({})", self.schema, journal::STATE_SCHEMA));
+        }
+        let d = space.params.len();
+        for (i, e) in self.evaluations.iter().enumerate() {
+            let at = |f: &str, m: &str| format!("evaluations[{i}].{f}: {m}");
+            if e.index != i {
+                return Err(at("index", &format!("{} is not its place, {i}", e.index)));
+            }
+            if e.asked.len() != d || e.unit.len() != d || e.values.len() != d {
+                return Err(at("asked", &format!("a point of the space has {d} coordinates")));
+            }
+            if e.runs == 0 {
+                return Err(at("runs", "at least one"));
+            }
+            let bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
+            let unit: Vec<f64> = e.asked.iter().map(|x| x.clamp(0.0, 1.0)).collect();
+            if e.asked.iter().any(|x| !x.is_finite()) || !bits(&unit, &e.unit) {
+                return Err(at("unit", "not the point asked for, clamped into the cube"));
+            }
+            let values: Vec<f64> = space.params.iter().zip(&unit).map(|(p, &u)| p.value(u)).collect();
+            if !bits(&values, &e.values) {
+                return Err(at("values", "not the space's values at the point's unit coordinates"));
+            }
+            let penalty = 10.0 * e.asked.iter().zip(&unit).map(|(a, u)| (a - u) * (a - u)).sum::<f64>();
+            if penalty.to_bits() != e.penalty.to_bits() {
+                return Err(at("penalty", "not 10 times the squared distance outside the cube"));
+            }
+            match (&e.measured, &e.error) {
+                (Some(m), None) => {
+                    let figures = [m.ldi, m.failure_rate_1, m.failure_rate_2, m.early_failures, m.reached];
+                    let ok = |v: f64| v.is_finite() && (0.0..=1e12).contains(&v);
+                    if !figures.into_iter().chain(m.distance_cm).all(ok) {
+                        return Err(at("measured", "a figure is not a finite number within [0, 1e12]"));
+                    }
+                    if objective(m, &space.target, &space.weights) != e.terms {
+                        return Err(at("terms", "not the objective of the measured figures"));
+                    }
+                }
+                (None, Some(_)) => {
+                    if e.terms.total != FAILED {
+                        return Err(at("terms", &format!("an evaluation that could not run scores {FAILED}")));
+                    }
+                }
+                _ => return Err(at("error", "an evaluation has measured figures or an error, one of them")),
+            }
+        }
+        Ok(())
     }
 }
 
@@ -294,7 +363,24 @@ impl Evaluator<'_, '_> {
                 ));
                 return None;
             }
-            old.clone()
+            if phase == Phase::Search {
+                old.clone()
+            } else {
+                // What is reported (the noise, the finalists) is never taken from the file:
+                // it is run again, and a saved figure that differs stops the calibration.
+                let again = self.compute(index, phase, asked, first_seed, runs);
+                if &again != old {
+                    self.stop = Some(Stop::Failed(
+                        InputError::invalid(
+                            std::path::Path::new("--resume"),
+                            format!("evaluation {index} of the saved state is not what running it again gives: the state was edited or made by another version"),
+                        )
+                        .into(),
+                    ));
+                    return None;
+                }
+                again
+            }
         } else {
             self.compute(index, phase, asked, first_seed, runs)
         };
@@ -396,7 +482,10 @@ pub fn calibrate(
     let key = spec.key()?;
     let set = spec.settings;
     let replay = match resume {
-        Some(s) if s.key == key => s.evaluations,
+        Some(s) if s.key == key => {
+            s.check(spec.space).map_err(|m| InputError::invalid(std::path::Path::new("--resume"), m))?;
+            s.evaluations
+        }
         Some(_) => {
             return Err(InputError::invalid(
                 std::path::Path::new("--resume"),
@@ -409,7 +498,7 @@ pub fn calibrate(
     let mut ev = Evaluator {
         spec,
         replay,
-        state: CalibrationState { schema: 1, key, evaluations: Vec::new() },
+        state: CalibrationState { schema: journal::STATE_SCHEMA, key, evaluations: Vec::new() },
         searched: 0,
         progress,
         save,
