@@ -664,6 +664,22 @@ fn a_resumed_calibration_trusts_nothing_in_its_state() {
     assert!(!cut.join("calibration.jsonl").exists(), "a finished calibration leaves no journal");
 }
 
+/// A configuration whose values are each in range but whose runs may last hours (1e5
+/// episodes of 1e6 steps) is told before the work starts, with a time measured on it;
+/// the defaults are not.
+#[test]
+fn a_run_that_may_last_hours_is_announced_with_an_estimate() {
+    let t = tempfile::tempdir().unwrap();
+    let long = write(t.path(), "long.toml", "[protocol]\nmax_episodes = 100000\nmax_steps = 1000000\n");
+    let o = bin().args(["--batch", "--runs", "1", "--methods", "fsl", "--config", s(&long)]).output().unwrap();
+    let e = stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(e.contains("warning: a run may learn for up to 100000 episodes of 1000000 steps (100000000000 steps) if it never meets the streak: at the "), "{e}");
+    assert!(e.contains("M steps/s measured now, up to ") && e.contains("lower protocol.max_episodes"), "{e}");
+    let o = bin().args(["--batch", "--runs", "2", "--methods", "fsl"]).output().unwrap();
+    assert!(!stderr(&o).contains("warning: a run may learn"), "{}", stderr(&o));
+}
+
 /// The batch leaves an arena of thousands of shapes to `sfsl arena check`, with a note
 /// (its warning must not cost more than the runs); the check itself measures it.
 #[test]

@@ -71,6 +71,7 @@ fn batch(a: Args) -> Result<(), CliError> {
         None => (0, a.runs),
     };
     a.exp.check_seeds(first + runs)?;
+    super::warn_long(&inputs, u64::from(runs) * methods.len() as u64);
     let t = Instant::now();
     let pb = progress_bar(u64::from(runs) * methods.len() as u64, "batch", "runs");
     let keep = Keep {

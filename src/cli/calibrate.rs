@@ -58,6 +58,10 @@ impl Run for Args {
         super::warn_arenas(&inputs);
         let spec = CalibrationSpec { inputs: &inputs, space: &space, settings: self.settings };
         spec.check()?;
+        let s = &self.settings;
+        let runs = u64::from(s.runs)
+            * (u64::from(s.budget) + u64::from(s.noise_blocks) + u64::from(s.finalists * s.final_factor));
+        super::warn_long(&inputs, runs);
         let journal_path = dir.join(JOURNAL);
         let saved = if self.resume {
             let (state, path) = CalibrationState::load_from(dir, report::CALIBRATION_STATE)?;

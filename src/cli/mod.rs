@@ -222,6 +222,45 @@ pub fn warn_arenas(inputs: &sfsl::experiment::Inputs) {
     }
 }
 
+/// One run's learning steps at most (`protocol.max_episodes` episodes of
+/// `protocol.max_steps`, when the streak never comes) past which a run is timed before
+/// it starts: 100 times the defaults' 150,000.
+const LONG_RUN_STEPS: u64 = 15_000_000;
+
+/// Warns before a run that may be long: when one run's learning may take more than a
+/// minute if it never meets the streak (a configuration whose values are each in range,
+/// a 1e-9 cm step and 1e5 episodes of 1e6 steps, once started about 11 hours a run with
+/// a bar saying `eta 0s`). The time is estimated at the rate measured now, 2,000 FSL
+/// control steps on this configuration and arena; `runs` runs are counted on one thread.
+pub fn warn_long(inputs: &sfsl::experiment::Inputs, runs: u64) {
+    let p = &inputs.cfg.protocol;
+    let per_run = u64::from(p.max_episodes) * u64::from(p.max_steps);
+    if per_run <= LONG_RUN_STEPS {
+        return;
+    }
+    let n = 2000;
+    let t = std::time::Instant::now();
+    std::hint::black_box(sfsl::bench::learn_steps(&inputs.train, &inputs.cfg, n, 1));
+    let rate = n as f64 / t.elapsed().as_secs_f64().max(1e-9);
+    let run_s = per_run as f64 / rate;
+    if run_s < 60.0 {
+        return;
+    }
+    let time = |s: f64| humantime::format_duration(std::time::Duration::from_secs(s.min(1e15) as u64)).to_string();
+    note(&format!(
+        "warning: a run may learn for up to {} episodes of {} steps ({per_run} steps) if it never meets the streak: at the {:.2} M steps/s measured now, up to {} a run{}; lower protocol.max_episodes or protocol.max_steps to bound it",
+        p.max_episodes,
+        p.max_steps,
+        rate / 1e6,
+        time(run_s),
+        if runs > 1 {
+            format!(" and {} for its {runs} runs on one thread", time(run_s * runs as f64))
+        } else {
+            String::new()
+        }
+    ));
+}
+
 /// Checks an output directory before any work, and says on stderr when it holds an
 /// earlier output of sfsl, which this run replaces (files sfsl did not write stay).
 pub fn check_out_dir(dir: &Path) -> Result<(), CliError> {

@@ -84,6 +84,7 @@ impl Run for Args {
                 cells + cannot
             ));
         }
+        super::warn_long(&inputs, (cells * methods.len()) as u64 * u64::from(self.runs));
         let pb = progress_bar((cells * methods.len()) as u64 * u64::from(self.runs), "sweep", "runs");
         let file = SweepFile::run(&spec, space, &|| pb.inc(1))?;
         pb.finish_and_clear();
