@@ -890,3 +890,78 @@ fn compare_on_a_fresh_recording_gives_the_batch_rows_on_its_file() {
         );
     }
 }
+
+/// The recording is judged as teaching over all its rows, not only the first five (issue
+/// 31): a drive of mostly straight-on avoid rows, with a turn now and then, is warned of
+/// on the status line once and in the panel while it holds, after 50 avoid rows and
+/// after 500, and the judgement is the whole recording's (the batch's on the file).
+#[test]
+fn a_poor_recording_is_warned_of_at_any_length() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rec.csv");
+    let writer = DemoWriter::create(&path).unwrap();
+    let mut a = app_with(Config::default(), Some(writer));
+    let mut told = Vec::new();
+    let mut seen_at = Vec::new();
+    for k in 0..60_000 {
+        // Mostly ↑, a turn one press in five: a newcomer's driving.
+        key(&mut a, if k % 5 == 4 { KeyCode::Left } else { KeyCode::Up });
+        if a.status().starts_with("teaching: ") && !told.contains(&a.status().to_string()) {
+            told.push(a.status().to_string());
+        }
+        let avoid = a.teleop().avoid_rows();
+        if (avoid == 50 || avoid == 500) && !seen_at.contains(&avoid) {
+            seen_at.push(avoid);
+            let t = format!("{}", draw(&a, 120, 40).backend());
+            assert!(
+                t.contains("⚠ ") && t.contains(&format!("of the {avoid} avoid pairs")),
+                "after {avoid} avoid rows: {t}"
+            );
+        }
+        if avoid >= 500 {
+            break;
+        }
+    }
+    assert_eq!(seen_at, [50, 500], "the drive did not reach 500 avoid rows");
+    assert!(told.iter().any(|s| s.contains("of avoid pairs go straight on: turn away")), "{told:?}");
+    assert!(told.iter().all(|s| s.chars().count() <= 60), "a status line fits 60 columns: {told:?}");
+    assert_eq!(told.len(), told.iter().collect::<std::collections::HashSet<_>>().len(), "each fault told once");
+    let q = a.teleop().quality().clone();
+    let rows = sfsl::demo::read(&path).unwrap();
+    let cfg = Config::default();
+    assert_eq!(q.faults(), sfsl::demo::quality::Quality::of(&rows, &cfg).faults(), "the file is judged as the screen");
+    assert_eq!(q.pairs, rows.iter().filter(|r| r.mode == sfsl::control::behaviour::Behaviour::Avoid).count());
+}
+
+/// `c` in teleop judges the recording as a controller on its own (issue 31): the routes
+/// and Failure Rate 2 it prints are the batch's on the saved file
+/// (`sfsl --batch --demos FILE`, whose line "as a controller on their own" tests `init`
+/// over the same 30 runs), and the panel keeps the verdict, saying when rows came after.
+#[test]
+fn c_judges_the_recording_as_the_batch_judges_its_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rec.csv");
+    let mut a = app_with(Config::default(), Some(DemoWriter::create(&path).unwrap()));
+    key(&mut a, KeyCode::Char('c'));
+    assert!(a.status().starts_with("no avoid rows yet"), "{}", a.status());
+    // A drive that turns away from what it meets: ↑ in the open, ← near obstacles.
+    for _ in 0..1500 {
+        let near = a.teleop().env().observation().behaviour == sfsl::control::behaviour::Behaviour::Avoid;
+        key(&mut a, if near { KeyCode::Left } else { KeyCode::Up });
+    }
+    assert!(a.teleop().avoid_rows() >= 20, "{} avoid rows", a.teleop().avoid_rows());
+    key(&mut a, KeyCode::Char('c'));
+    let said = a.status().to_string();
+    let words = said.strip_prefix("as a controller: ").unwrap_or_else(|| panic!("{said}"));
+    assert!(words.starts_with("Eq. 8 init reaches ") || words.contains(" reaches "), "{said}");
+    let o = common::run(&["--batch", "--demos", path.to_str().unwrap(), "--methods", "sfsl", "--runs", "30"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let line = out.lines().find(|l| l.contains("as a controller on their own")).unwrap_or_else(|| panic!("{out}"));
+    assert!(line.contains(words), "the screen: {words}\nthe batch: {line}");
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains("as a controller:"), "{t}");
+    key(&mut a, KeyCode::Up);
+    let t = format!("{}", draw(&a, 200, 60).backend());
+    assert!(t.contains("ago: c again)") && t.contains("(1 row"), "{t}");
+}

@@ -2,6 +2,7 @@
 //! supervisor, and what demonstrations give the learners.
 
 pub(crate) mod file;
+pub mod quality;
 pub(crate) mod supervisor;
 pub(crate) mod teacher;
 
@@ -28,17 +29,17 @@ pub fn supervision(rows: &[DemoRow], cfg: &Config) -> Supervision {
 
 /// Whether row `b` is the step after row `a` in one drive: the next index, and a move of
 /// at most a few centimetres (a new leg or a new start is a jump).
-fn continues(a: &DemoRow, b: &DemoRow) -> bool {
+pub(crate) fn continues(a: &DemoRow, b: &DemoRow) -> bool {
     b.t == a.t + 1.0 && (b.x_cm - a.x_cm).hypot(b.y_cm - a.y_cm) <= 12.0
 }
 
 /// What the step from row `a` to row `b` earned (Eqs. 10-11 on the recorded readings)
 /// and whether it failed: a reading at the failure threshold, or a move backward (the
 /// recovery after a failure, or a person backing up after a contact).
-fn judged(a: &DemoRow, b: &DemoRow, cfg: &Config) -> (f64, bool) {
+pub(crate) fn judged(a: &DemoRow, b: &DemoRow, reward: &crate::config::RewardConfig) -> (f64, bool) {
     let h = a.heading_deg.to_radians();
     let along = (b.x_cm - a.x_cm) * h.cos() + (b.y_cm - a.y_cm) * h.sin();
-    let r = crate::control::reward::reward(&cfg.reward, a.theta_deg, b.theta_deg, &b.groups, false, along < -0.3);
+    let r = crate::control::reward::reward(reward, a.theta_deg, b.theta_deg, &b.groups, false, along < -0.3);
     (r.value, r.failure)
 }
 
@@ -56,7 +57,7 @@ fn followed(rows: &[DemoRow], picked: &[usize], cfg: &Config) -> Vec<Option<crat
         if a.mode != Behaviour::Avoid || !continues(a, b) {
             continue;
         }
-        let (r, fail) = judged(a, b, cfg);
+        let (r, fail) = judged(a, b, &cfg.reward);
         let goes_on = !fail && b.mode == Behaviour::Avoid;
         ret[i] = r + if goes_on { gamma * ret[i + 1] } else { 0.0 };
         failed[i] = fail || (goes_on && failed[i + 1]);
@@ -70,7 +71,7 @@ fn followed(rows: &[DemoRow], picked: &[usize], cfg: &Config) -> Vec<Option<crat
             if rows[i].mode != Behaviour::Avoid {
                 return None;
             }
-            let (reward, failure) = judged(&rows[i], b, cfg);
+            let (reward, failure) = judged(&rows[i], b, &cfg.reward);
             let next = if failure || b.mode != Behaviour::Avoid { None } else { pair_of.get(&(i + 1)).copied() };
             Some(crate::learn::Followed {
                 reward,

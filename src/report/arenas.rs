@@ -89,15 +89,23 @@ pub fn passage_warning(c: &Check, label: &str) -> Option<String> {
 /// run's (its stamp's hash is not this configuration's): its readings are another
 /// sensor's, its steps another robot's.
 pub fn demo_warnings(inputs: &Inputs) -> Vec<String> {
-    let (Some(stamp), Some(label)) = (&inputs.demos_stamp, &inputs.labels.demos) else { return Vec::new() };
-    match inputs.cfg.world_hash() {
-        Ok(h) if h == stamp.config => Vec::new(),
-        _ => vec![format!(
+    let Some(label) = &inputs.labels.demos else { return Vec::new() };
+    let mut out = Vec::new();
+    if let Some(stamp) = &inputs.demos_stamp
+        && inputs.cfg.world_hash().ok().as_deref() != Some(stamp.config.as_str())
+    {
+        out.push(format!(
             "warning: {label} was recorded in another world (robot and sensors, hash {}{}) than this run's: its readings and steps are another model's",
             stamp.config,
             stamp.teacher.as_ref().map_or(String::new(), |t| format!(", by {t}"))
-        )],
+        ));
     }
+    // How good the recording is as teaching, judged as the workbench judges it.
+    if let Some((_, rows)) = &inputs.demos {
+        let q = crate::demo::quality::Quality::of(rows, &inputs.cfg);
+        out.extend(q.faults().into_iter().map(|(_, why)| format!("warning: {label} as teaching: {why}")));
+    }
+    out
 }
 
 /// The most shapes an arena may have for the batch and the sweep to check its passages

@@ -43,7 +43,7 @@ pub use sweep::{
 #[cfg(feature = "calibrate")]
 pub use sweep::{best_by_objective, best_cell};
 
-pub use table::{Metric, code_span, markdown, route_table, table, teacher_line};
+pub use table::{Metric, as_controller, code_span, markdown, route_table, table, teacher_line};
 
 /// What writing a report directory can fail with: an output that could not be written
 /// (or bad input found on the way), or a figure that could not be drawn. The binary maps

@@ -25,11 +25,18 @@ pub fn teacher_line(r: &Report) -> Option<String> {
         let mr = r.teacher_record(m)?;
         let reached = mean(&Metric::TestReached.values(mr));
         let fr2 = mean(&Metric::TestFailures.values(mr));
-        Some(format!("{} reaches {reached:.2} / {routes} routes with Failure Rate 2 {fr2:.1}", m.label()))
+        Some(as_controller(m, reached, routes, fr2))
     };
     let parts: Vec<String> = [Method::INIT, Method::LSE].into_iter().filter_map(part).collect();
     (!parts.is_empty())
         .then(|| format!("The demonstrations ({source}) as a controller on their own: {}\n", parts.join("; ")))
+}
+
+/// How a controller made of demonstrations alone did on the test routes: `m` (`init` or
+/// `lse`) reached `reached` of `routes` routes on average with Failure Rate 2 `fr2`. The
+/// batch's line and the workbench's `c` in teleop say it in these words.
+pub fn as_controller(m: Method, reached: f64, routes: usize, fr2: f64) -> String {
+    format!("{} reaches {reached:.2} / {routes} routes with Failure Rate 2 {fr2:.1}", m.label())
 }
 
 /// The metrics of Table 1, in column order.

@@ -409,6 +409,11 @@ impl Env {
         self.goal
     }
 
+    /// Eq. 10-11's settings the task judges its steps by.
+    pub fn reward_config(&self) -> &RewardConfig {
+        &self.reward
+    }
+
     /// The simulated robot: its pose, arena, last percept (the rays), and the encoders'
     /// distance of the episode (Section 5).
     pub fn world(&self) -> &World {

@@ -24,6 +24,9 @@ use super::screens::{Action, Component, EventCtx, RenderCtx, Workspace};
 use super::widgets::{DIM, KEY, fit_line, keys_line, wrap};
 use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
+
+/// The runs `c` in teleop tests the recording on: the batch's default `--runs`.
+pub const JUDGE_RUNS: u32 = 30;
 use crate::demo::{self, DemoRow};
 use crate::draw::RasterCache;
 use crate::error::ValueError;
@@ -278,6 +281,7 @@ impl App {
             Action::SaveController => self.save_controller(),
             Action::OpenPicker => self.picker = Some(Picker::open(&self.ws.controllers)),
             Action::OpenInit => self.open_init(),
+            Action::JudgeRecording => self.judge_recording(),
             Action::Init { method, source } => {
                 self.method = method;
                 self.build_init(source);
@@ -312,6 +316,42 @@ impl App {
             self.source_choice.unwrap_or(if self.s.teleop.avoid_rows() > 0 { Source::Recording } else { Source::File });
         if self.build_init(src) {
             self.screen = Screen::Init;
+        }
+    }
+
+    /// `c` in teleop: the recording as a controller on its own, with no learning (the
+    /// `init` method: Eq. 8's worths of its pairs, tested greedily on the test arenas),
+    /// over the batch's 30 runs from the workbench's seed: what `sfsl --batch --demos
+    /// FILE --seed S` says of the saved file on its line "as a controller on their own".
+    pub fn judge_recording(&mut self) {
+        let rows = self.s.teleop.rows();
+        if self.s.teleop.avoid_rows() == 0 {
+            self.status = "no avoid rows yet: drive near obstacles and turn away, then `c`".into();
+            return;
+        }
+        let ws = &self.ws;
+        let exp = crate::experiment::Experiment::new(
+            ws.cfg.clone(),
+            ws.arena.clone(),
+            ws.tests.clone(),
+            std::path::Path::new(self.s.teleop.label()),
+            rows,
+        );
+        let routes: usize = ws.tests.iter().map(|a| a.routes.len()).sum();
+        let keep = crate::experiment::Keep::SUMMARY;
+        match crate::experiment::run_batch(&exp, &[Method::INIT], ws.seed, 0, JUDGE_RUNS, keep, &|| {}) {
+            Ok(b) => {
+                let m = crate::experiment::means(b.methods[0].runs.iter().map(|r| &r.summary));
+                let words = crate::report::as_controller(
+                    Method::INIT,
+                    m.test_reached.unwrap_or(0.0),
+                    routes,
+                    m.test_failures.unwrap_or(0.0),
+                );
+                self.status = format!("as a controller: {words}");
+                self.s.teleop.set_verdict(words);
+            }
+            Err(e) => self.status = format!("cannot test the recording: {e}"),
         }
     }
 

@@ -106,6 +106,8 @@ pub enum Action {
     Learn,
     /// The worth initialisation of the recording (if it has avoid rows) or the file.
     OpenInit,
+    /// The recording as a controller on its own (`init`), tested as the batch tests it.
+    JudgeRecording,
     /// The worth initialisation of `method` from `source`.
     Init { method: Method, source: Source },
     /// The person chose `source` (`d`): the worth initialisation from it, and the choice

@@ -14,6 +14,7 @@ use std::time::{Duration, Instant};
 use super::{Action, Component, EventCtx, FLASH_FRAMES, RenderCtx};
 use crate::control::fuzzy::{Antecedents, N_RULES, short_rule};
 use crate::demo::MAX_DEMO_ROWS;
+use crate::demo::quality::{Fault, Quality};
 use crate::demo::{DemoRow, DemoWriter};
 use crate::learn::fsl::CANDIDATES;
 use crate::learn::init::{Counts, count_pair};
@@ -91,6 +92,12 @@ pub struct Teleop {
     counts: std::cell::RefCell<(usize, Counts)>,
     /// The stamp of a new recording (made at its first row).
     stamp: Option<crate::demo::Stamp>,
+    /// The recording judged as teaching, row by row, and the faults already told on the
+    /// status line (each is told once; the panel shows them while they hold).
+    quality: Quality,
+    told: Vec<Fault>,
+    /// The last `c`: the recording as a controller, and the rows it was made of.
+    verdict: Option<(usize, String)>,
 }
 
 /// Where teleop records.
@@ -124,6 +131,11 @@ impl Teleop {
         let start = env.start();
         let mut trail = Bounded::new(TRAIL_POINTS);
         trail.push(start.pos());
+        let mut quality = Quality::default();
+        for r in &rows {
+            quality.push(r, env.reward_config());
+        }
+        let told = quality.faults().into_iter().map(|(f, _)| f).collect();
         Teleop {
             env,
             rng,
@@ -145,6 +157,9 @@ impl Teleop {
             stalled: false,
             counts: std::cell::RefCell::new((0, Counts::default())),
             stamp: None,
+            quality,
+            told,
+            verdict: None,
         }
     }
 
@@ -264,6 +279,7 @@ impl Teleop {
                         let (a, z) = avoid_tally(&row);
                         self.avoid = (self.avoid.0 + a, self.avoid.1 + z);
                         self.rows.push(row);
+                        self.quality.push(&row, self.env.reward_config());
                         // Driving ↑ past obstacles records pairs that all say 0°: said
                         // once, when it becomes true of the first STRAIGHT_WARNING avoid rows.
                         warn = a == 1 && self.avoid == (STRAIGHT_WARNING, STRAIGHT_WARNING);
@@ -281,6 +297,21 @@ impl Teleop {
         if warn {
             *status = format!("{STRAIGHT_WARNING} avoid rows, all 0° (↑): steer ← → near obstacles");
         }
+        // A fault of the whole recording so far, the first time it holds.
+        if let Some((f, _)) = self.quality.faults().into_iter().find(|(f, _)| !self.told.contains(f)) {
+            self.told.push(f);
+            *status = format!("teaching: {}", self.quality.brief(f));
+        }
+    }
+
+    /// Keeps what `c` found of the recording as it is now.
+    pub fn set_verdict(&mut self, words: String) {
+        self.verdict = Some((self.rows.len(), words));
+    }
+
+    /// The recording judged as teaching so far (every row, not only the first).
+    pub fn quality(&self) -> &Quality {
+        &self.quality
     }
 
     fn after_move(&mut self, contact: bool, moved: f64, reached: bool, status: &mut String) {
@@ -329,7 +360,7 @@ impl Teleop {
         false
     }
 
-    pub(crate) const KEYS: [(&'static str, &'static str); 10] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 11] = [
         ("↑", "straight"),
         ("← →", "turn"),
         ("↓", "back up"),
@@ -338,11 +369,12 @@ impl Teleop {
         ("t", "real-time"),
         ("r", "reset"),
         ("l", "learn"),
+        ("c", "judge"),
         ("?", "keys"),
         ("q", "quit"),
     ];
 
-    pub(crate) const HELP: [&'static str; 8] = [
+    pub(crate) const HELP: [&'static str; 10] = [
         "",
         "Step mode: every arrow press is one control step (1 cm) and,",
         "while recording, one demonstration row. Hold an arrow to drive:",
@@ -351,6 +383,8 @@ impl Teleop {
         "Near obstacles steer with ← →: those rows are the pairs SFSL learns avoiding from, and ↑ records 0°.",
         "Real-time (t): the robot moves at 10 Hz, held arrows steer.",
         "Rows are flushed to the file as they are made.",
+        "The panel warns (⚠) when the whole recording teaches poorly: mostly straight on, one side, or into failures.",
+        "c judges the recording as a controller on its own (no learning): the batch's routes and Failure Rate 2.",
     ];
 }
 
@@ -401,6 +435,7 @@ impl Component for Teleop {
             }
             KeyCode::Char('r') => self.reset(status),
             KeyCode::Char('l') => return Some(Action::OpenInit),
+            KeyCode::Char('c') => return Some(Action::JudgeRecording),
             _ => {}
         }
         None
@@ -501,6 +536,21 @@ impl Component for Teleop {
         ];
         let width = usize::from(inner.width).saturating_sub(1);
         let mut lines: Vec<Line<'static>> = lines.into_iter().map(|l| fit_line(l, width)).collect();
+        // What is wrong with the recording as teaching, while it holds, and what `c`
+        // found of it as a controller, before the hint.
+        let faults = self.quality.faults();
+        if !faults.is_empty() || self.verdict.is_some() {
+            lines.pop();
+            for (_, why) in &faults {
+                lines.extend(wrap(&format!("⚠ {why}"), " ", WARN, width));
+            }
+            if let Some((at, words)) = &self.verdict {
+                let since = self.rows.len() - at;
+                let when = if since == 0 { String::new() } else { format!(" ({} ago: c again)", crate::error::count(since as u64, "row")) };
+                lines.extend(wrap(&format!("as a controller: {words}{when}"), " ", Style::new(), width));
+            }
+            lines.push(Line::raw(""));
+        }
         lines.extend(wrap(
             "Drive to the goal G; in front of an obstacle, turn away. `l` learns from the rows recorded (or the demos file).",
             " ",
