@@ -238,7 +238,10 @@ fn every_screen_keeps_its_essentials_at_80_by_24() {
     // The initialisation screen names rule 23 too: wait for what only learning shows.
     let t = s.wait_for("learning", |t| t.contains("rule 23") && t.contains("total"));
     assert!(t.contains("q quit"), "{t}");
+    // Esc goes back to teleop (it never quits a working screen); q quits.
     s.keys(&["Escape"]);
+    s.wait_for("teleop again", |t| t.contains("↑ straight") && t.contains("rows 2"));
+    s.keys(&["q"]);
     s.wait_exit();
     assert_eq!(sfsl::demo::read(&out).unwrap().len(), 2);
 }

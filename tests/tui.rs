@@ -131,11 +131,23 @@ fn switching_method_starts_a_fresh_run() {
 
 #[test]
 fn keys_quit() {
-    for code in [KeyCode::Char('q'), KeyCode::Esc] {
-        let mut a = app();
-        key(&mut a, code);
-        assert!(a.quitting());
-    }
+    let mut a = app();
+    key(&mut a, KeyCode::Char('q'));
+    assert!(a.quitting());
+    // Esc never quits (issue 31): in teleop it says how to, elsewhere it goes back.
+    let mut a = app();
+    key(&mut a, KeyCode::Esc);
+    assert!(!a.quitting() && a.status().starts_with("q quits (every recorded row is kept)"), "{}", a.status());
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.screen(), Screen::Learn);
+    key(&mut a, KeyCode::Char('e'));
+    assert_eq!(a.screen(), Screen::Test);
+    key(&mut a, KeyCode::Esc);
+    assert_eq!(a.screen(), Screen::Learn, "Esc on the test screen goes back to learning");
+    key(&mut a, KeyCode::Esc);
+    assert!(a.screen() == Screen::Teleop && !a.quitting(), "Esc on learning goes back to teleop");
+    assert!(a.learning().is_some(), "the learning run is kept");
     let mut a = app();
     a.on_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL), Instant::now());
     assert!(a.quitting());
@@ -964,4 +976,27 @@ fn c_judges_the_recording_as_the_batch_judges_its_file() {
     key(&mut a, KeyCode::Up);
     let t = format!("{}", draw(&a, 200, 60).backend());
     assert!(t.contains("ago: c again)") && t.contains("(1 row"), "{t}");
+}
+
+/// A learning run in progress is not discarded by one key (issue 31): `b`, `l`, Enter
+/// asks first; any other key keeps the run, a second Enter starts afresh.
+#[test]
+fn enter_asks_before_discarding_a_run_in_progress() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    a.advance_learning(3000);
+    let episode = a.learning().unwrap().learning().episode_number();
+    assert!(episode > 1, "the run went on: episode {episode}");
+    key(&mut a, KeyCode::Char('b'));
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    assert!(a.status().starts_with("Enter again discards the SFSL run at episode"), "{}", a.status());
+    assert_eq!(a.learning().unwrap().learning().episode_number(), episode, "kept");
+    key(&mut a, KeyCode::Char('>'));
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.learning().unwrap().learning().episode_number(), episode, "another key cancelled: Enter asks again");
+    key(&mut a, KeyCode::Enter);
+    assert_eq!(a.screen(), Screen::Learn);
+    assert_eq!(a.learning().unwrap().learning().episode_number(), 1, "the second Enter starts afresh");
 }

@@ -111,6 +111,9 @@ pub struct App {
     /// The help page's first line shown (↑ ↓ scroll it).
     help_scroll: std::cell::Cell<u16>,
     quit: bool,
+    /// Enter on the worth initialisation was pressed once with a run in progress: a
+    /// second Enter discards it (any other key keeps it).
+    confirm_restart: bool,
     /// The screens: teleop always, the others once opened.
     s: Screens,
     /// The controller picker, when open.
@@ -142,6 +145,7 @@ impl App {
             source_choice: None,
             help_scroll: std::cell::Cell::new(0),
             quit: false,
+            confirm_restart: false,
             s: Screens { teleop, init: None, learn: None, test: None, compare: None },
             picker: None,
             status: String::new(),
@@ -219,14 +223,21 @@ impl App {
             self.quit = true;
             return;
         }
-        if k.code == KeyCode::Esc && self.picker.is_none() {
+        // Esc closes what is open and otherwise goes back (the screen's `b`); it never
+        // quits from a working screen, where it once threw a learning run away.
+        let k = if k.code == KeyCode::Esc && self.picker.is_none() {
             if self.help {
-                self.help = false
-            } else {
-                self.quit = true
+                self.help = false;
+                return;
             }
-            return;
-        }
+            if self.screen == Screen::Teleop {
+                self.status = "q quits (every recorded row is kept); Esc goes back from the other screens".into();
+                return;
+            }
+            KeyEvent::new_with_kind(KeyCode::Char('b'), KeyModifiers::NONE, k.kind)
+        } else {
+            k
+        };
         if let Some(p) = &mut self.picker {
             if k.kind == KeyEventKind::Press {
                 match p.on_key(k) {
@@ -266,9 +277,27 @@ impl App {
         }
         let mut cx = EventCtx { ctx: RenderCtx { ws: &self.ws, raster: &self.raster }, now, status: &mut self.status };
         let action = self.s.get_mut(self.screen).and_then(|v| v.on_key(k, &mut cx));
-        if let Some(a) = action {
-            self.act(a);
+        let confirming = std::mem::take(&mut self.confirm_restart);
+        match action {
+            // A run in progress is not thrown away by one key: the first Enter asks.
+            Some(Action::StartLearning) if !confirming && self.run_in_progress() => {
+                if let Some(l) = &self.s.learn {
+                    self.status = format!(
+                        "Enter again discards the {} run at episode {} and starts afresh; any other key keeps it",
+                        l.method().label(),
+                        l.learning().episode_number()
+                    );
+                }
+                self.confirm_restart = true;
+            }
+            Some(a) => self.act(a),
+            None => {}
         }
+    }
+
+    /// Whether a learning run has learned and is not done: what a fresh start would discard.
+    fn run_in_progress(&self) -> bool {
+        self.s.learn.as_ref().is_some_and(|l| !l.learning().done() && l.learning().agent().learning_steps() > 0)
     }
 
     fn act(&mut self, a: Action) {

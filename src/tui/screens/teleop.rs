@@ -546,7 +546,11 @@ impl Component for Teleop {
             }
             if let Some((at, words)) = &self.verdict {
                 let since = self.rows.len() - at;
-                let when = if since == 0 { String::new() } else { format!(" ({} ago: c again)", crate::error::count(since as u64, "row")) };
+                let when = if since == 0 {
+                    String::new()
+                } else {
+                    format!(" ({} ago: c again)", crate::error::count(since as u64, "row"))
+                };
                 lines.extend(wrap(&format!("as a controller: {words}{when}"), " ", Style::new(), width));
             }
             lines.push(Line::raw(""));
