@@ -282,7 +282,7 @@ fn two_minutes_of_teaching_then_learning_from_the_recording() {
     }
     s.keys(&burst);
     let screen = s.wait_for("every arrow press recorded", |t| rows_shown(t) == Some(arrows));
-    assert!(screen.contains("failures (collisions)"), "{screen}");
+    assert!(screen.contains("failures (Eq. 11)") && screen.contains("contacts"), "{screen}");
     // Learn from this recording.
     s.keys(&["l"]);
     let init = s.wait_for("the initialisation of the recording", |t| t.contains("(this recording)"));

@@ -1000,3 +1000,37 @@ fn enter_asks_before_discarding_a_run_in_progress() {
     assert_eq!(a.screen(), Screen::Learn);
     assert_eq!(a.learning().unwrap().learning().episode_number(), 1, "the second Enter starts afresh");
 }
+
+/// Teleop counts failures by learning's rule (issue 31): a contact, or Eq. 11's N at the
+/// threshold. A careful driver once saw "failures 0" beside side readings that learning
+/// counts as failures; now the panel's count is at least the readings' in the recorded
+/// rows (each row holds what the step before it led to), and at most those plus the
+/// contacts, and the panel shows N against the threshold.
+#[test]
+fn teleop_counts_failures_as_learning_does() {
+    use sfsl::control::reward::closeness;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("rec.csv");
+    let mut a = app_with(Config::default(), Some(DemoWriter::create(&path).unwrap()));
+    for k in 0..1200 {
+        key(&mut a, if k % 7 == 6 { KeyCode::Right } else { KeyCode::Up });
+    }
+    let (failures, contacts) = a.teleop().failures_and_contacts();
+    let rows = sfsl::demo::read(&path).unwrap();
+    let threshold = Config::default().reward.failure_n;
+    let by_reading = rows.windows(2).filter(|w| closeness(&w[1].groups) >= threshold).count() as u32;
+    assert!(by_reading > 0, "the drive never came near a solid");
+    assert!(
+        failures >= by_reading && failures <= by_reading + 1 + contacts,
+        "{failures} failures, {by_reading} by the readings, {contacts} contacts"
+    );
+    assert!(
+        failures > contacts,
+        "readings past the threshold without a contact count too: {failures} against {contacts}"
+    );
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(
+        t.contains("N (Eq. 11, sides x4) ") && t.contains(&format!("failures (Eq. 11) {failures}")),
+        "{t}"
+    );
+}

@@ -731,7 +731,7 @@ pub const GLOSSARY: [(&str, &str); 10] = [
     ("LDI", "Learning Duration Index: the learning episodes until ten in a row reach the goal without a failure."),
     (
         "failure (collision)",
-        "a contact with a solid, or a side or front reading past the paper's threshold (2500): the robot backs up and turns away.",
+        "a contact with a solid, or Eq. 11's N = max(4 S_left, 4 S_right, S_front) at the paper's threshold (2500); while learning the robot then backs up and turns away (teleop leaves that to you).",
     ),
     ("Failure Rate 1", "the failures while learning, all episodes together."),
     ("Failure Rate 2", "the failures of the greedy test runs on the test arenas (no learning, no exploration)."),

@@ -13,6 +13,7 @@ use std::time::{Duration, Instant};
 
 use super::{Action, Component, EventCtx, FLASH_FRAMES, RenderCtx};
 use crate::control::fuzzy::{Antecedents, N_RULES, short_rule};
+use crate::control::reward::closeness;
 use crate::demo::MAX_DEMO_ROWS;
 use crate::demo::quality::{Fault, Quality};
 use crate::demo::{DemoRow, DemoWriter};
@@ -81,7 +82,12 @@ pub struct Teleop {
     /// The direction held in real-time mode and when it was last reported.
     held: Option<(Dir, Instant)>,
     last_tick: Option<Instant>,
+    /// Contacts with a solid (a move blocked or sliding; backing up into one too).
     collisions: u32,
+    /// Control steps that learning counts as a failure (Eq. 11: a contact, or N =
+    /// max(4 S_left, 4 S_right, S_front) at the threshold): what the recording's rows
+    /// hold, where the contacts alone once said 0 for a careful driver.
+    failures: u32,
     goals: u32,
     trail: Bounded<[f64; 2]>,
     flash: u32,
@@ -151,6 +157,7 @@ impl Teleop {
             held: None,
             last_tick: None,
             collisions: 0,
+            failures: 0,
             goals: 0,
             trail,
             flash: 0,
@@ -293,6 +300,8 @@ impl Teleop {
             }
         }
         let t = self.env.step(cmd, &mut self.rng);
+        let failed = t.contact || closeness(&self.env.observation().groups) >= self.env.reward_config().failure_n;
+        self.failures += u32::from(failed);
         self.after_move(t.contact, t.moved_cm, t.reached, status);
         if warn {
             *status = format!("{STRAIGHT_WARNING} avoid rows, all 0° (↑): steer ← → near obstacles");
@@ -307,6 +316,11 @@ impl Teleop {
     /// Keeps what `c` found of the recording as it is now.
     pub fn set_verdict(&mut self, words: String) {
         self.verdict = Some((self.rows.len(), words));
+    }
+
+    /// Control steps learning counts as failures (Eq. 11), and contacts.
+    pub fn failures_and_contacts(&self) -> (u32, u32) {
+        (self.failures, self.collisions)
     }
 
     /// The recording judged as teaching so far (every row, not only the first).
@@ -374,13 +388,14 @@ impl Teleop {
         ("q", "quit"),
     ];
 
-    pub(crate) const HELP: [&'static str; 10] = [
+    pub(crate) const HELP: [&'static str; 11] = [
         "",
         "Step mode: every arrow press is one control step (1 cm) and,",
         "while recording, one demonstration row. Hold an arrow to drive:",
         "the terminal's key repeat (about 25 presses a second) drives 60 cm in a few seconds.",
         "Left turns negative (the controller convention), Right positive.",
         "Near obstacles steer with ← →: those rows are the pairs SFSL learns avoiding from, and ↑ records 0°.",
+        "A failure is learning's: a contact, or N = max(4 S_left, 4 S_right, S_front) at the threshold (the panel's N).",
         "Real-time (t): the robot moves at 10 Hz, held arrows steer.",
         "Rows are flushed to the file as they are made.",
         "The panel warns (⚠) when the whole recording teaches poorly: mostly straight on, one side, or into failures.",
@@ -495,8 +510,19 @@ impl Component for Teleop {
         block.render(right, buf);
         let narrow = inner.width < 40;
         let (l, f, r) = if narrow { ("L", "F", "R") } else { ("S_left", "S_front", "S_right") };
+        // Eq. 11's reading, warned of from Eq. 10's "near" on: a failure at the threshold.
+        let (n, rc) = (closeness(&g), self.env.reward_config());
+        let reading = {
+            let text = if narrow {
+                format!(" N {n:.0}/{:.0}", rc.failure_n)
+            } else {
+                format!(" N (Eq. 11, sides x4) {n:.0} of {:.0}", rc.failure_n)
+            };
+            Line::from(Span::styled(text, if n >= rc.near_n { WARN } else { Style::new() }))
+        };
         let lines = vec![
             kv(&[(l, format!("{:.0}", g.left)), (f, format!("{:.0}", g.front)), (r, format!("{:.0}", g.right))]),
+            reading,
             kv(&[
                 (if narrow { "θ" } else { "theta" }, signed_deg(obs.theta_deg)),
                 (if narrow { "" } else { "behaviour" }, obs.behaviour.as_str().to_string()),
@@ -506,8 +532,9 @@ impl Component for Teleop {
                 (if narrow { "" } else { "mode" }, if self.realtime { "real-time" } else { "step" }.to_string()),
             ]),
             kv(&[
-                (if narrow { "failures" } else { "failures (collisions)" }, self.collisions.to_string()),
-                (if narrow { "goals" } else { "goals reached" }, self.goals.to_string()),
+                (if narrow { "fail" } else { "failures (Eq. 11)" }, self.failures.to_string()),
+                (if narrow { "hits" } else { "contacts" }, self.collisions.to_string()),
+                ("goals", self.goals.to_string()),
             ]),
             {
                 let (avoid, straight) = self.avoid_and_straight();
