@@ -300,17 +300,40 @@ fn touching_a_wall_slides_along_it_and_backing_up_leaves_it() {
 
 #[test]
 fn real_time_teleop_stops_at_a_contact_until_the_next_arrow() {
-    let mut a = empty_arena_app();
+    let dir = tempfile::tempdir().unwrap();
+    let mut ws = common::workspace(Config::default());
+    let arena = sfsl::sim::Arena::parse(std::path::Path::new("box.toml"), "size_cm = [60.0, 40.0]\n", 3.5).unwrap();
+    ws.arena = std::sync::Arc::new(arena);
+    let mut a = App::new(sfsl::tui::Setup {
+        ws,
+        method: Method::SFSL,
+        recording: sfsl::tui::Recording::Open(Box::new(DemoWriter::create(&dir.path().join("rt.csv")).unwrap())),
+        record_label: "rt.csv".into(),
+        existing_rows: Vec::new(),
+    });
     let t0 = Instant::now();
     a.on_key(KeyEvent::new(KeyCode::Char('t'), KeyModifiers::NONE), t0);
     let ms = |n: u64| t0 + std::time::Duration::from_millis(n);
-    // No key held: real time drives straight at 10 Hz, into a wall sooner or later.
+    // No key held: real time drives straight at 10 Hz in the open and waits once near a
+    // wall, recording no pair it was not steered through (issue 31).
     let mut k = 1;
-    while a.teleop().env().world().gap() > 0.01 && k < 500 {
+    while !a.status().starts_with("near an obstacle real time waits") && k < 500 {
         a.tick(ms(100 * k));
         k += 1;
     }
-    assert!(k < 500, "never reached a wall");
+    assert!(k < 500, "never came near a wall");
+    let waiting = a.teleop().env().world().pose();
+    a.tick(ms(100 * k + 100));
+    assert_eq!(a.teleop().env().world().pose(), waiting, "it waits");
+    assert!(!a.teleop().rows().is_empty() && a.teleop().avoid_rows() == 0, "rows in the open, no avoid row unsteered");
+    // ↑ held (its repeats every 30 ms) drives on, into the wall.
+    k += 2;
+    while a.teleop().env().world().gap() > 0.01 && k < 2000 {
+        a.on_key(KeyEvent::new_with_kind(KeyCode::Up, KeyModifiers::NONE, KeyEventKind::Repeat), ms(100 * k));
+        a.tick(ms(100 * k + 1));
+        k += 1;
+    }
+    assert!(k < 2000, "never reached a wall");
     let at_wall = a.teleop().env().world().pose();
     for j in 0..20 {
         a.tick(ms(100 * (k + j)));

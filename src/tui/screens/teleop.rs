@@ -396,7 +396,7 @@ impl Teleop {
         "Left turns negative (the controller convention), Right positive.",
         "Near obstacles steer with ← →: those rows are the pairs SFSL learns avoiding from, and ↑ records 0°.",
         "A failure is learning's: a contact, or N = max(4 S_left, 4 S_right, S_front) at the threshold (the panel's N).",
-        "Real-time (t): the robot moves at 10 Hz, held arrows steer.",
+        "Real-time (t): the robot moves at 10 Hz, held arrows steer; with none held it drives on only in the open.",
         "Rows are flushed to the file as they are made.",
         "The panel warns (⚠) when the whole recording teaches poorly: mostly straight on, one side, or into failures.",
         "c judges the recording as a controller on its own (no learning): the batch's routes and Failure Rate 2.",
@@ -467,13 +467,21 @@ impl Component for Teleop {
         if self.realtime && !self.stalled && self.last_tick.is_none_or(|t| now.duration_since(t) >= REALTIME_TICK) {
             self.last_tick = Some(now);
             let d = match self.held {
-                Some((d, at)) if now.duration_since(at) <= HOLD_TIMEOUT => d,
+                Some((d, at)) if now.duration_since(at) <= HOLD_TIMEOUT => Some(d),
                 _ => {
                     self.held = None;
-                    Dir::Straight
+                    None
                 }
             };
-            self.step(d, status);
+            // With no arrow held, real time drives on only in the open: near an obstacle a
+            // row is a pair Fig. 5 learns from, and only the person makes pairs (real time
+            // once drove five 0° pairs into a box on its own).
+            if d.is_none() && self.env.observation().behaviour == crate::control::behaviour::Behaviour::Avoid {
+                self.stalled = true;
+                *status = "near an obstacle real time waits: steer ← → or hold ↑".into();
+                return true;
+            }
+            self.step(d.unwrap_or(Dir::Straight), status);
             changed = true;
         }
         changed
