@@ -633,11 +633,16 @@ fn learning_opens_paused_marks_the_lead_and_scrubs() {
     a.tick(Instant::now());
     assert_eq!(a.learning().unwrap().learning().agent().learning_steps(), 0, "paused: nothing learned");
     let t = format!("{}", draw(&a, 120, 40).backend());
-    assert!(t.contains("PAUSED · space starts"), "{t}");
-    // `f` while paused says what it did.
+    assert!(t.contains("PAUSED · ×1 · space starts"), "the speed is shown while paused: {t}");
+    // `f`, `+` and `-` while paused say what they did, and the badge shows it.
     key(&mut a, KeyCode::Char('f'));
-    assert!(a.status().contains("once space resumes") && a.status().contains("paused now"), "{}", a.status());
+    assert!(a.status().contains("once space runs") && a.status().contains("paused now"), "{}", a.status());
     key(&mut a, KeyCode::Char('f'));
+    key(&mut a, KeyCode::Char('+'));
+    assert_eq!(a.status(), "speed ×2 steps a frame, once space runs (paused now)");
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains("PAUSED · ×2 · space starts"), "{t}");
+    key(&mut a, KeyCode::Char('-'));
     key(&mut a, KeyCode::Char(' '));
     a.tick(Instant::now());
     assert_eq!(a.learning().unwrap().learning().env().episode().steps, 1, "one step a frame");

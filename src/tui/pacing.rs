@@ -77,6 +77,22 @@ impl Pacing {
         }
     }
 
+    /// What the speed keys set, for the status line: the speed, and while paused that it
+    /// applies once space runs again (`+` `-` `f` once said nothing while paused).
+    pub fn note(&self) -> String {
+        let speed = if self.fastest {
+            "fastest: as many steps as a frame's time allows".to_string()
+        } else {
+            format!("speed ×{} steps a frame", self.speed())
+        };
+        if self.paused { format!("{speed}, once space runs (paused now)") } else { speed }
+    }
+
+    /// "fastest" or "×N", paused or not.
+    pub fn speed_label(&self) -> String {
+        if self.fastest { "fastest".to_string() } else { format!("×{}", self.speed()) }
+    }
+
     /// "paused", "fastest" or "×N".
     pub fn label(&self) -> String {
         if self.paused {

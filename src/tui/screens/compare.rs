@@ -258,6 +258,10 @@ impl Compare {
 impl Component for Compare {
     fn on_key(&mut self, k: KeyEvent, _cx: &mut EventCtx) -> Option<Action> {
         match k.code {
+            KeyCode::Char('f') | KeyCode::Char('+') | KeyCode::Char('=') | KeyCode::Char('-') => {
+                self.pacing.on_key(k.code);
+                return Some(Action::Say(self.pacing.note()));
+            }
             c if self.pacing.on_key(c) => {}
             // ← → scrub both runs' rule histories back and forth; end: now.
             KeyCode::Left | KeyCode::Right => {

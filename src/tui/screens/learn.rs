@@ -290,16 +290,6 @@ impl Learn {
         }
     }
 
-    /// What `f` did, said on the status line (while paused it only sets the speed).
-    pub fn fastest_note(&self) -> String {
-        match (self.pacing.fastest, self.pacing.paused) {
-            (true, true) => "fastest: as fast as this machine goes once space resumes learning (paused now)".into(),
-            (true, false) => "fastest: as many steps as a frame's time allows".into(),
-            (false, true) => format!("speed ×{} steps a frame once space resumes learning (paused now)", self.speed()),
-            (false, false) => format!("speed ×{} steps a frame", self.speed()),
-        }
-    }
-
     /// The status badge: what the run is doing.
     pub fn badge(&self) -> (String, Style) {
         if self.learning.done() {
@@ -307,7 +297,8 @@ impl Learn {
         } else if self.pacing.paused {
             let fresh = self.learning.agent().learning_steps() == 0 && self.learning.records().is_empty();
             let what = if fresh { "space starts" } else { "space resumes" };
-            (format!(" PAUSED · {what} "), Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD))
+            let speed = self.pacing.speed_label();
+            (format!(" PAUSED · {speed} · {what} "), Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD))
         } else if self.pacing.fastest {
             (" LEARNING fastest ".into(), Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD))
         } else {
@@ -742,9 +733,9 @@ impl Component for Learn {
     fn on_key(&mut self, k: KeyEvent, _cx: &mut EventCtx) -> Option<Action> {
         let confirming = std::mem::take(&mut self.confirm_switch);
         match k.code {
-            KeyCode::Char('f') => {
+            KeyCode::Char('f') | KeyCode::Char('+') | KeyCode::Char('=') | KeyCode::Char('-') => {
                 self.pacing.on_key(k.code);
-                return Some(Action::Say(self.fastest_note()));
+                return Some(Action::Say(self.pacing.note()));
             }
             c if self.pacing.on_key(c) => {}
             KeyCode::Char('n') => {
