@@ -637,7 +637,11 @@ impl Learn {
             },
             DIM,
         )));
-        let (badge, style) = self.badge();
+        let (mut badge, style) = self.badge();
+        // A narrow panel keeps the badge whole by dropping the speed from it.
+        if badge.chars().count() + 2 > usize::from(area.width) {
+            badge = badge.replace(&format!(" · {}", self.pacing.speed_label()), "");
+        }
         let title = if usize::from(area.width) >= badge.chars().count() + 14 {
             Line::from(vec![Span::raw(" progress ·"), Span::styled(badge, style)])
         } else {
