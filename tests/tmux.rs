@@ -153,7 +153,10 @@ fn live_learning_shows_rule_23_and_counts_that_change() {
     };
     let a = steps(&first).expect("learning steps shown");
     // Learning opens paused, saying what to watch; space starts it.
-    assert!(first.contains("PAUSED · ×1 · space starts") && first.contains("watch whether it keeps the lead"), "{first}");
+    assert!(
+        first.contains("PAUSED · ×1 · space starts") && first.contains("watch whether it keeps the lead"),
+        "{first}"
+    );
     s.keys(&["Space"]);
     let later = s.wait_for("learning to advance", |t| steps(t).is_some_and(|b| b > a + 100));
     let total = |t: &str| -> Option<u64> {

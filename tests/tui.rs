@@ -1057,8 +1057,42 @@ fn teleop_counts_failures_as_learning_does() {
         "readings past the threshold without a contact count too: {failures} against {contacts}"
     );
     let t = format!("{}", draw(&a, 120, 40).backend());
-    assert!(
-        t.contains("N (Eq. 11, sides x4) ") && t.contains(&format!("failures (Eq. 11) {failures}")),
-        "{t}"
-    );
+    assert!(t.contains("N (Eq. 11, sides x4) ") && t.contains(&format!("failures (Eq. 11) {failures}")), "{t}");
+}
+
+/// Scrubbing reaches any moment in a few keys (issue 31): Home the first step kept,
+/// PgUp PgDn by episode, `[` `]` the lead changes, End now; the list's header names the
+/// step shown instead of "now".
+#[test]
+fn scrubbing_jumps_by_episode_and_lead_change() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    while a.learning().unwrap().lead_changes().is_empty() || a.learning().unwrap().learning().records().len() < 3 {
+        a.advance_learning(200);
+    }
+    a.advance_learning(500);
+    let l = a.learning().unwrap();
+    let now = l.learning().agent().learning_steps();
+    let change = l.lead_changes().last().unwrap().learning_step;
+    key(&mut a, KeyCode::Char('['));
+    assert_eq!(a.learning().unwrap().scrubbed(), Some(change), "[ jumps to the last lead change");
+    let t = format!("{}", draw(&a, 160, 50).backend());
+    assert!(t.contains(&format!("@{change}")) && t.contains(&format!("at learning step {change} of")), "{t}");
+    key(&mut a, KeyCode::End);
+    assert_eq!(a.learning().unwrap().scrubbed(), None);
+    key(&mut a, KeyCode::PageUp);
+    let first = a.learning().unwrap().scrubbed().expect("PgUp goes an episode back");
+    assert!(first < now);
+    key(&mut a, KeyCode::PageUp);
+    let second = a.learning().unwrap().scrubbed().unwrap();
+    assert!(second < first, "{second} then {first}");
+    key(&mut a, KeyCode::PageDown);
+    assert_eq!(a.learning().unwrap().scrubbed(), Some(first), "PgDn comes back an episode");
+    key(&mut a, KeyCode::Home);
+    let start = a.learning().unwrap().scrubbed().unwrap();
+    assert!(start <= second, "Home is the first step kept: {start}");
+    key(&mut a, KeyCode::End);
+    let t = format!("{}", draw(&a, 160, 50).backend());
+    assert!(!t.contains("at learning step"), "{t}");
 }

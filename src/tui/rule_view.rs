@@ -207,7 +207,8 @@ impl RuleView<'_> {
         let mut notes: Vec<Line<'static>> = Vec::new();
         let note_width = usize::from(area.width).saturating_sub(1);
         if let Some(t) = scrubbed {
-            let text = format!(" at learning step {t} of {} (← → scrub, end: now)", self.history.last_step);
+            let text =
+                format!(" at learning step {t} of {} (← → PgUp PgDn [ ] scrub, End: now)", self.history.last_step);
             notes.push(fit_line(Line::from(Span::styled(text, Style::new().fg(Color::White))), note_width));
         }
         if let Some(c) = self.last_change() {
@@ -228,7 +229,7 @@ impl RuleView<'_> {
         };
         let [list, hist] = Layout::vertical([Constraint::Min(3), Constraint::Length(history_rows)]).areas(area);
         let cols = Columns::for_width(usize::from(list.width), demo.is_some());
-        let mut lines = vec![Line::from(Span::styled(cols.header(), LABEL))];
+        let mut lines = vec![Line::from(Span::styled(cols.header(scrubbed), LABEL))];
         let room = usize::from(list.height).saturating_sub(1);
         let untried = (0..N_CAND).filter(|&j| tries[j] == 0).count();
         // ▶ and ★ are always listed; the other rows in rank order fill what is left.
@@ -486,8 +487,10 @@ impl Columns {
         Columns { bar: if room >= fixed + 4 { room - fixed - 1 } else { 0 }, short_worth: true, tried: false, demo }
     }
 
-    fn header(&self) -> String {
-        let mut h = format!(" {:<8}", "now");
+    /// The list's header: "now", or the step scrubbed back to (`@1234`) in its place.
+    fn header(&self, at: Option<u64>) -> String {
+        let when = at.map_or_else(|| "now".to_string(), |t| format!("@{t}"));
+        let mut h = format!(" {when:<8}");
         if self.bar > 0 {
             h += &format!(" {:<w$}", "", w = self.bar);
         }

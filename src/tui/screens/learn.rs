@@ -48,6 +48,8 @@ pub struct Learn {
     history: WorthHistory,
     rule: usize,
     episode_failures: Bounded<u32>,
+    /// The learning step at which each episode ended (PgUp PgDn scrub by episode).
+    episode_ends: Bounded<u64>,
     trail: Bounded<[f64; 2]>,
     pacing: Pacing,
     flash: u32,
@@ -103,6 +105,7 @@ impl Learn {
             history,
             rule: pace.rule,
             episode_failures: Bounded::new(EPISODE_POINTS),
+            episode_ends: Bounded::new(EPISODE_POINTS),
             trail,
             // Learning opens paused at episode 1, the line of what to watch on the status.
             pacing: Pacing { paused: true, ..pace.pacing },
@@ -151,6 +154,41 @@ impl Learn {
     /// Back to now from a scrubbed step.
     pub fn set_now(&mut self) {
         self.scrub = None;
+    }
+
+    /// Scrubs to the first kept step of the history (Home).
+    pub fn scrub_to_start(&mut self) {
+        self.scrub = self.history.neighbour(1, true).or_else(|| self.history.neighbour(0, false));
+        if self.scrub.is_some_and(|t| t >= self.history.last_step) {
+            self.scrub = None;
+        }
+    }
+
+    /// Scrubs to the nearest of `marks` (learning steps) before (`back`) or after the
+    /// step shown; past the last, now.
+    fn scrub_to(&mut self, marks: impl Iterator<Item = u64>, back: bool) {
+        let now = self.history.last_step;
+        let from = self.scrub.unwrap_or(now);
+        let mut marks: Vec<u64> = marks.filter(|&t| t < now).collect();
+        marks.sort_unstable();
+        let target = if back { marks.iter().rev().find(|&&t| t < from) } else { marks.iter().find(|&&t| t > from) };
+        match target {
+            Some(&t) => self.scrub = Some(t),
+            None if !back => self.scrub = None,
+            None => {}
+        }
+    }
+
+    /// PgUp / PgDn: to the end of the episode before or after the step shown.
+    pub fn scrub_episode(&mut self, back: bool) {
+        let ends: Vec<u64> = self.episode_ends.items.iter().copied().collect();
+        self.scrub_to(ends.into_iter(), back);
+    }
+
+    /// `[` / `]`: to the plotted rule's lead change before or after the step shown.
+    pub fn scrub_lead_change(&mut self, back: bool) {
+        let steps: Vec<u64> = self.changes[self.rule].iter().map(|c| c.learning_step).collect();
+        self.scrub_to(steps.into_iter(), back);
     }
 
     /// ← (back) or → through the plotted rule's history; past the last point is now.
@@ -284,6 +322,7 @@ impl Learn {
             }
             if let Some(rec) = o.ended {
                 self.episode_failures.push(rec.failures);
+                self.episode_ends.push(self.learning.agent().learning_steps());
                 self.trail.clear();
             }
             self.trail.push(self.learning.env().world().pose().pos());
@@ -327,12 +366,13 @@ impl Learn {
     }
 
     /// By priority: what does not fit the key bar is in `?`.
-    pub(crate) const KEYS: [(&'static str, &'static str); 14] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 15] = [
         ("space", "pause"),
         ("e", "test"),
         ("+/-", "speed"),
         ("f", "fastest"),
         ("← →", "scrub"),
+        ("[ ]", "leads"),
         ("< >", "rule"),
         ("v", "view"),
         ("s", "save"),
@@ -344,7 +384,7 @@ impl Learn {
         ("q", "quit"),
     ];
 
-    pub(crate) const HELP: [&'static str; 11] = [
+    pub(crate) const HELP: [&'static str; 13] = [
         "",
         "s saves the controller to controllers/ (exactly resumable when",
         "saved between episodes): sfsl train --controller FILE goes on,",
@@ -356,6 +396,8 @@ impl Learn {
         "< > picks the rule. ← → scrub back and forth through the rule's history (the worths",
         "at any past step, a white line on the chart), end returns to now. A yellow line marks",
         "where ★ lost the lead, a green one where it took it back.",
+        "Home goes to the first step kept, PgUp PgDn an episode back or on, [ ] to the lead change",
+        "before or after; the list's header names the step shown.",
     ];
 
     /// The arena panel's title for a panel `width` wide: the method always, the rest by
@@ -749,6 +791,11 @@ impl Component for Learn {
             KeyCode::Left => self.scrub(true),
             KeyCode::Right => self.scrub(false),
             KeyCode::End => self.set_now(),
+            KeyCode::Home => self.scrub_to_start(),
+            KeyCode::PageUp => self.scrub_episode(true),
+            KeyCode::PageDown => self.scrub_episode(false),
+            KeyCode::Char('[') => self.scrub_lead_change(true),
+            KeyCode::Char(']') => self.scrub_lead_change(false),
             KeyCode::Char('<') | KeyCode::Char(',') => self.rule = (self.rule + 23) % 24,
             KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
             KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
