@@ -1096,3 +1096,43 @@ fn scrubbing_jumps_by_episode_and_lead_change() {
     let t = format!("{}", draw(&a, 160, 50).backend());
     assert!(!t.contains("at learning step"), "{t}");
 }
+
+/// Learning shows whether it kept the teaching (issue 31): Table 1's panel has the
+/// demonstrations alone as a controller (the batch's `init`, tested on the same routes
+/// and seed as `e`), and after `e` the status line says whether the learned worths beat,
+/// match or fall short of it.
+#[test]
+fn learning_says_whether_it_kept_the_teaching() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    let teacher = a.learning().unwrap().teacher().cloned().expect("SFSL learns from demonstrations");
+    // The teacher row is the init method's greedy test with the workbench's seed.
+    let ws = common::workspace(Config::default());
+    let rows = sfsl::demo::read(&ws.demos_path).unwrap();
+    let sup = sfsl::demo::supervision(&rows, &ws.cfg);
+    let init = sfsl::experiment::initial_agent(Method::INIT, &sup, &ws.cfg, ws.seed);
+    let r = sfsl::experiment::run_tests(&ws.tests, &ws.cfg, init.as_ref(), ws.seed);
+    assert_eq!(teacher, sfsl::experiment::TestSummary::of(&r));
+    let t = format!("{}", draw(&a, 200, 60).backend());
+    assert!(t.contains(" teacher ") && t.contains(&format!("{}/{}", teacher.reached, teacher.routes)), "{t}");
+    a.advance_learning(20_000);
+    key(&mut a, KeyCode::Char('e'));
+    let said = a.status().to_string();
+    assert!(
+        ["learning beats the teacher", "learning matches the teacher", "learning falls short of the teacher"]
+            .iter()
+            .any(|v| said.starts_with(v)),
+        "{said}"
+    );
+    assert!(said.contains(&format!("against its {}/{} with {}", teacher.reached, teacher.routes, teacher.failures)));
+    // FSL learns from nothing: no teacher row.
+    let mut f = app();
+    key(&mut f, KeyCode::Char('l'));
+    while f.init().unwrap().method() != Method::FSL {
+        key(&mut f, KeyCode::Char('m'));
+    }
+    key(&mut f, KeyCode::Enter);
+    assert_eq!(f.learning().unwrap().method(), Method::FSL);
+    assert!(f.learning().unwrap().teacher().is_none());
+}

@@ -438,7 +438,14 @@ impl App {
         let learning = Learning::new(self.ws.arena.clone(), &self.ws.cfg, agent, self.ws.seed);
         // The rule plotted is the one the initialisation showed (< > there).
         let pace = Pace { rule: i.focus(), ..self.s.learn.as_ref().map_or(Pace::default(), Learn::pace) };
-        self.s.learn = Some(Learn::new(self.method, learning, i.label().to_string(), i.supervision(), pace));
+        let mut view = Learn::new(self.method, learning, i.label().to_string(), i.supervision(), pace);
+        if self.method.supervised() && self.ws.tests.iter().any(|a| !a.routes.is_empty()) {
+            // The demonstrations alone, tested as `e` tests: what learning keeps or beats.
+            let teacher = initial_agent(Method::INIT, i.supervision(), &self.ws.cfg, self.ws.seed);
+            let routes = run_tests(&self.ws.tests, &self.ws.cfg, teacher.as_ref(), self.ws.seed);
+            view.set_teacher(crate::experiment::TestSummary::of(&routes));
+        }
+        self.s.learn = Some(view);
         self.screen = Screen::Learn;
         if let Some(l) = &self.s.learn {
             let (long, short) = l.what_to_watch();
@@ -598,11 +605,29 @@ impl App {
         }
         let results = run_tests(&self.ws.tests, &self.ws.cfg, l.learning().agent(), self.ws.seed);
         let (method, done) = (l.method(), l.learning().done());
+        let summary = crate::experiment::TestSummary::of(&results);
+        let said = l.teacher().map(|t| {
+            let long = format!("learning {}", super::screens::learn::verdict(&summary, t));
+            let sign = match super::screens::learn::compared(&summary, t) {
+                std::cmp::Ordering::Greater => ">",
+                std::cmp::Ordering::Equal => "=",
+                std::cmp::Ordering::Less => "<",
+            };
+            let short = format!(
+                "learned {}/{} ({} fails) {sign} teacher {}/{} ({})",
+                summary.reached, summary.routes, summary.failures, t.reached, t.routes, t.failures
+            );
+            (long, short)
+        });
         if let Some(l) = &mut self.s.learn {
-            l.set_tested(crate::experiment::TestSummary::of(&results));
+            l.set_tested(summary);
         }
         self.s.test = Some(Test::new(method, results, done));
         self.screen = Screen::Test;
+        if let Some((long, short)) = said {
+            self.status = long.clone();
+            self.status_short = Some((long, short));
+        }
     }
 
     // ----- time -----

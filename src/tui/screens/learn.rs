@@ -76,6 +76,9 @@ pub struct Learn {
     confirm_switch: bool,
     /// The last greedy test of this run's worths (`e`) and the learning step it tested at.
     tested: Option<(u64, TestSummary)>,
+    /// The demonstrations alone as a controller (`init`: Eq. 8's worths, greedy), tested
+    /// on the same routes and seed as `e`: what learning has to keep or beat.
+    teacher: Option<TestSummary>,
 }
 
 /// Lead changes kept per rule.
@@ -123,6 +126,7 @@ impl Learn {
             scrub: None,
             confirm_switch: false,
             tested: None,
+            teacher: None,
         }
         .with_favourites()
     }
@@ -539,6 +543,19 @@ impl Learn {
                 Style::new().add_modifier(Modifier::BOLD),
             )),
         ];
+        if let Some(t) = &self.teacher {
+            lines.push(Line::from(line(
+                "teacher",
+                [
+                    dash(),
+                    dash(),
+                    dash(),
+                    t.failures.to_string(),
+                    t.mean_distance_cm.map_or_else(dash, |d| format!("{d:.1}")),
+                    format!("{}/{}", t.reached, t.routes),
+                ],
+            )));
+        }
         for (name, r) in PAPER {
             let (ldi, fr1, fr2, dist) = (r.ldi, r.failure_rate_1, r.failure_rate_2, r.distance_cm);
             lines.push(Line::from(Span::styled(
@@ -550,6 +567,10 @@ impl Learn {
             )));
         }
         let note = match (tested, lr.done()) {
+            (Some(t), _) if self.teacher.is_some() => format!(
+                "this run's test columns: the greedy test of these worths (e); teacher: the demonstrations alone. Learning {}",
+                self.teacher.as_ref().map_or(String::new(), |d| verdict(t, d))
+            ),
             (Some(_), _) => "this run's test columns: the greedy test of these worths (e); distance in cm".to_string(),
             (None, true) => "e runs the greedy test for FR2 and the distance (cm)".to_string(),
             (None, false) => "LDI once ten episodes in a row are failure-free; e tests for FR2".to_string(),
@@ -557,6 +578,17 @@ impl Learn {
         lines.push(Line::raw(""));
         lines.extend(wrap(&note, " ", DIM, usize::from(area.width).saturating_sub(3)));
         Paragraph::new(fit_panel(lines, area)).block(Block::bordered().title(" Table 1 ")).render(area, buf);
+    }
+
+    /// The demonstrations alone, tested as `e` tests (for Table 1's "teacher" row and
+    /// the verdict after `e`).
+    pub fn set_teacher(&mut self, summary: TestSummary) {
+        self.teacher = Some(summary);
+    }
+
+    /// The demonstrations alone as a controller, when the method learns from them.
+    pub fn teacher(&self) -> Option<&TestSummary> {
+        self.teacher.as_ref()
     }
 
     /// The greedy test of the current worths ran (`e`): its summary for Table 1's row.
@@ -888,4 +920,23 @@ fn track_leads(
         }
         leads[i] = Some(now);
     }
+}
+
+/// Whether the learned controller `learned` is better than the teacher's `teacher` on the
+/// same routes: more routes reached first, then fewer test failures.
+pub fn verdict(learned: &TestSummary, teacher: &TestSummary) -> String {
+    let how = match compared(learned, teacher) {
+        std::cmp::Ordering::Greater => "beats the teacher",
+        std::cmp::Ordering::Less => "falls short of the teacher",
+        std::cmp::Ordering::Equal => "matches the teacher",
+    };
+    format!(
+        "{how}: {}/{} routes with {} test failures against its {}/{} with {}",
+        learned.reached, learned.routes, learned.failures, teacher.reached, teacher.routes, teacher.failures
+    )
+}
+
+/// `learned` against `teacher`: more routes reached is better, then fewer test failures.
+pub fn compared(learned: &TestSummary, teacher: &TestSummary) -> std::cmp::Ordering {
+    learned.reached.cmp(&teacher.reached).then(teacher.failures.cmp(&learned.failures))
 }
