@@ -459,6 +459,12 @@ fn every_screen_at_common_sizes() {
             let text = format!("{}", frame.backend());
             // The essentials at every size: the way to the key help and out.
             assert!(text.contains("? keys") && text.contains("q quit"), "{screen} {w}x{h}:\n{text}");
+            if screen == "learn-chart" {
+                // Every candidate has its legend entry, 0° included, at every size.
+                for c in sfsl::learn::fsl::CANDIDATES {
+                    assert!(text.contains(&format!("{c:>3} ──")), "{screen} {w}x{h}: no legend for {c}°\n{text}");
+                }
+            }
             insta::assert_snapshot!(format!("{screen}_{w}x{h}"), frame.backend());
         }
     }

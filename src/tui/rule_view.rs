@@ -37,6 +37,12 @@ pub const CANDIDATE_COLORS: [Color; N_CAND] = [
     Color::Magenta,
 ];
 
+/// The colour of a lead change: ★ lost it (orange) or took it back (purple), colours no
+/// candidate's line uses (they were the yellow and green of the -20° and -10° lines).
+pub fn lead_color(lost: bool) -> Color {
+    if lost { Color::Indexed(208) } else { Color::Indexed(129) }
+}
+
 /// How often each candidate of each rule was updated: a worth that moved was tried.
 #[derive(Debug, Clone)]
 pub struct Tries {
@@ -212,7 +218,7 @@ impl RuleView<'_> {
             notes.push(fit_line(Line::from(Span::styled(text, Style::new().fg(Color::White))), note_width));
         }
         if let Some(c) = self.last_change() {
-            let st = Style::new().fg(if c.lost { Color::Yellow } else { Color::Green }).add_modifier(Modifier::BOLD);
+            let st = Style::new().fg(lead_color(c.lost)).add_modifier(Modifier::BOLD);
             let text = format!(" {}", c.text_in(note_width.saturating_sub(1)));
             notes.push(fit_line(Line::from(Span::styled(text, st)), note_width));
         }
@@ -323,12 +329,12 @@ impl RuleView<'_> {
         // Faint lines first, so the strong ones are drawn over them.
         let mut order: Vec<usize> = (0..N_CAND).collect();
         order.sort_by_key(|&j| strong(j));
-        // The lead changes as vertical lines (yellow lost, green taken back) and the
+        // The lead changes as vertical lines (orange lost, purple taken back) and the
         // scrubbed step in white, under the worth lines.
         let marks: Vec<([(f64, f64); 2], Color)> = self
             .changes
             .iter()
-            .map(|c| (c.learning_step as f64, if c.lost { Color::Yellow } else { Color::Green }))
+            .map(|c| (c.learning_step as f64, lead_color(c.lost)))
             .chain(self.row().1.map(|t| (t as f64, Color::White)))
             .map(|(x, c)| ([(x, lo), (x, hi)], c))
             .collect();
@@ -385,7 +391,10 @@ impl RuleView<'_> {
             Layout::horizontal([Constraint::Min(10), Constraint::Length(1), Constraint::Length(15)]).areas(area);
         let strong = |j: usize| j == greedy || Some(j) == fav;
         self.chart(plot, buf, &strong, true);
-        let mut lines = vec![Line::raw("")];
+        // Every candidate's entry first (0° once fell off a short panel), then what room
+        // is left: a blank line above, the marks below.
+        let rows = usize::from(legend.height);
+        let mut lines = if rows >= 9 { vec![Line::raw("")] } else { Vec::new() };
         for k in 0..7 {
             let mut spans = Vec::new();
             for j in [k, k + 7] {
@@ -401,6 +410,12 @@ impl RuleView<'_> {
             lines.push(Line::from(spans));
         }
         lines.push(Line::from(Span::styled(" reversed: ▶ ★", DIM)));
+        lines.push(Line::from(vec![
+            Span::styled(" │", Style::new().fg(lead_color(true))),
+            Span::styled("★ lost ", DIM),
+            Span::styled("│", Style::new().fg(lead_color(false))),
+            Span::styled("back", DIM),
+        ]));
         Paragraph::new(lines).render(legend, buf);
     }
 }
@@ -532,6 +547,15 @@ impl Widget for RuleView<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The lead-change marks are told apart from every candidate's line.
+    #[test]
+    fn lead_marks_use_no_line_colour() {
+        for lost in [true, false] {
+            assert!(!CANDIDATE_COLORS.contains(&lead_color(lost)));
+        }
+        assert_ne!(lead_color(true), lead_color(false));
+    }
 
     #[test]
     fn bars_grow_in_eighths() {
