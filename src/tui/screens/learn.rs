@@ -398,8 +398,8 @@ impl Learn {
         "tried: updates so far, demo: Fig. 5's counts. Below, the history",
         "with the greedy and demonstrated lines bold. v: the 13-line chart.",
         "< > picks the rule. ← → scrub back and forth through the rule's history (the worths",
-        "at any past step, a white line on the chart), end returns to now. A yellow line marks",
-        "where ★ lost the lead, a green one where it took it back.",
+        "at any past step, a white line on the chart), end returns to now. An orange line marks",
+        "where ★ lost the lead, a purple one where it took it back.",
         "Home goes to the first step kept, PgUp PgDn an episode back or on, [ ] to the lead change",
         "before or after; the list's header names the step shown.",
     ];
