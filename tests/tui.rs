@@ -541,6 +541,8 @@ fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
     assert_eq!(vb.demonstrations(), va.demonstrations());
     assert!(va.demonstrations().0 > 0);
     assert!(t.contains('★') && !t.contains("since the resume"), "{t}");
+    // The episodes before the resume keep their failure bars (issue 31).
+    assert_eq!(vb.episode_failures().items, va.episode_failures().items);
     a.advance_learning(3000);
     b.advance_learning(3000);
     let (la, lb) = (a.learning().unwrap().learning(), b.learning().unwrap().learning());

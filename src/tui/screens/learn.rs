@@ -232,6 +232,10 @@ impl Learn {
             (None, Some(w)) => l.tries = Tries::since_resume(w),
             _ => {}
         }
+        // The episodes before the resume keep their bars (the file has their failures).
+        for &f in saved.resume.iter().flat_map(|r| &r.episode_failures) {
+            l.episode_failures.push(f);
+        }
         l.start = saved.start();
         l.resumed = Some(label);
         l
