@@ -1144,3 +1144,27 @@ fn learning_says_whether_it_kept_the_teaching() {
     assert_eq!(f.learning().unwrap().method(), Method::FSL);
     assert!(f.learning().unwrap().teacher().is_none());
 }
+
+/// Compare at 120 x 40 (issue 31) draws the two live arenas and the chart's legend, and
+/// a badge says the race is running (it opens running, unlike learning) or paused.
+#[test]
+fn compare_at_120_by_40_has_its_arenas_legend_and_badge() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Char('c'));
+    a.advance_compare(3000);
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    let top: Vec<&str> = t.lines().take(12).collect();
+    assert!(top.iter().filter(|l| l.contains("####")).count() >= 2, "no live arena in the top panels:\n{t}");
+    assert!(t.contains("RUNNING ×1"), "{t}");
+    let chart_rows: Vec<&str> = t.lines().take(16).collect();
+    assert!(chart_rows.iter().any(|l| l.contains("SFSL")) && chart_rows.iter().any(|l| l.contains("FSL")), "{t}");
+    // The legend: a method's name inside the chart panel, the right third.
+    assert!(
+        chart_rows.iter().skip(1).any(|l| l.chars().skip(80).collect::<String>().contains("FSL")),
+        "no legend in the chart:\n{t}"
+    );
+    key(&mut a, KeyCode::Char(' '));
+    let t = format!("{}", draw(&a, 120, 40).backend());
+    assert!(t.contains("PAUSED · ×1 · space runs"), "{t}");
+}

@@ -186,13 +186,23 @@ impl Compare {
                     .data(s)
             })
             .collect();
-        let block = Block::bordered().title(if area.width >= 36 {
-            " cumulative failures by episode "
-        } else if area.width >= 22 {
-            " failures by episode "
+        // What the race is doing, as learning's badge says it: compare opens running.
+        let (badge, colour) = if self.rows.is_some() {
+            (" DONE ".to_string(), Color::Green)
+        } else if self.pacing.paused {
+            (format!(" PAUSED · {} · space runs ", self.pacing.speed_label()), Color::Yellow)
         } else {
-            " failures "
-        });
+            (format!(" RUNNING {} ", self.pacing.speed_label()), Color::Cyan)
+        };
+        let room = usize::from(area.width).saturating_sub(2 + badge.chars().count());
+        let name = [" cumulative failures by episode ", " failures by episode ", " failures "]
+            .into_iter()
+            .find(|n| n.chars().count() <= room)
+            .unwrap_or("");
+        let block = Block::bordered().title(Line::from(vec![
+            Span::raw(name),
+            Span::styled(badge, Style::new().fg(colour).add_modifier(Modifier::BOLD)),
+        ]));
         // The plot a column clear of the border, so the legend's box does not touch it.
         let inner = block.inner(area);
         block.render(area, buf);
@@ -201,6 +211,8 @@ impl Compare {
             .x_axis(Axis::default().bounds([0.0, xmax]).labels(vec![Line::raw("1"), Line::raw(format!("{xmax:.0} "))]))
             .y_axis(Axis::default().bounds([0.0, ymax]).labels(vec![Line::raw("0"), Line::raw(format!("{ymax:.0}"))]))
             .legend_position(Some(ratatui::widgets::LegendPosition::TopRight))
+            // The legend shown wherever it fits (ratatui hides it past a quarter of the plot).
+            .hidden_legend_constraints((Constraint::Ratio(2, 3), Constraint::Ratio(1, 1)))
             .render(plot, buf);
     }
 
@@ -304,7 +316,8 @@ impl Component for Compare {
     }
 
     fn render(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
-        let big = area.width >= 120 && area.height >= 40;
+        // A 120 x 40 terminal (a body of 38 rows) draws the two small live arenas.
+        let big = area.width >= 120 && area.height >= 36;
         let top_rows = if big { area.height * 2 / 5 } else { 7 };
         let table_rows = if self.rows.is_some() { 4 } else { 0 };
         let [top, table, bottom] =
