@@ -195,7 +195,7 @@ impl Compare {
             (format!(" RUNNING {} ", self.pacing.speed_label()), Color::Cyan)
         };
         let room = usize::from(area.width).saturating_sub(2 + badge.chars().count());
-        let name = [" cumulative failures by episode ", " failures by episode ", " failures "]
+        let name = [" cumulative failures by episode ", " total failures ", " failures "]
             .into_iter()
             .find(|n| n.chars().count() <= room)
             .unwrap_or("");
