@@ -1168,3 +1168,30 @@ fn compare_at_120_by_40_has_its_arenas_legend_and_badge() {
     let t = format!("{}", draw(&a, 120, 40).backend());
     assert!(t.contains("PAUSED · ×1 · space runs"), "{t}");
 }
+
+/// Guided demonstration (issue 31): `g` places the robot where a rule with no pair yet
+/// fires most, and one steer there gives that rule its first pair; the coverage fills.
+#[test]
+fn g_places_the_robot_where_an_uncovered_rule_fires() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = app_with(Config::default(), Some(DemoWriter::create(&dir.path().join("g.csv")).unwrap()));
+    let cfg = Config::default();
+    let mut filled = Vec::new();
+    for _ in 0..5 {
+        key(&mut a, KeyCode::Char('g'));
+        let said = a.status().to_string();
+        assert!(said.starts_with("g: rule ") && said.contains("no pair yet") && said.chars().count() <= 60, "{said}");
+        let rule: usize = said.split_whitespace().nth(2).unwrap().parse().unwrap();
+        let (firing, _, pairs) = a.teleop().firing_rule(&cfg).expect("placed where avoidance fires");
+        assert_eq!((firing + 1, pairs), (rule, 0), "{said}");
+        key(&mut a, KeyCode::Left);
+        filled.push(rule);
+    }
+    // Each g chose another rule: the one before got its pair.
+    let mut distinct = filled.clone();
+    distinct.sort_unstable();
+    distinct.dedup();
+    assert_eq!(distinct.len(), filled.len(), "{filled:?}");
+    let t = format!("{}", draw(&a, 200, 60).backend());
+    assert!(t.contains("g fill a gap"), "{t}");
+}

@@ -313,6 +313,68 @@ impl Teleop {
         }
     }
 
+    /// `g`: places the robot where a rule the recording has no pair for fires most (a pose
+    /// of the arena's free space, facing one of 16 headings, toward the current goal), so
+    /// a person fills the coverage map's gaps in a few presses. Says which rule, or that
+    /// the rules left cannot fire in this arena.
+    pub fn guide(&mut self, cfg: &crate::config::Config, status: &mut String) {
+        let counts = self.counts(cfg);
+        let uncovered: Vec<usize> = (0..N_RULES).filter(|&r| counts.0[r].iter().sum::<u32>() == 0).collect();
+        if uncovered.is_empty() {
+            *status = "every rule has pairs: g has no gap to fill".into();
+            return;
+        }
+        let a = Antecedents::new(cfg);
+        let goal = self.env.goal();
+        let (w, h) = (self.env.world().arena().width, self.env.world().arena().height);
+        let mut probe = self.env.clone();
+        let mut rng = rng_for(1, &[stream::TELEOP]);
+        // The best (μ, rule, pose) over a 3 cm grid and 16 headings: the highest firing of
+        // any uncovered rule, ties to the lower rule.
+        let mut best: Option<(f64, usize, Pose)> = None;
+        let step = 3.0;
+        let mut x = step;
+        while x < w {
+            let mut y = step;
+            while y < h {
+                for k in 0..16 {
+                    let heading = f64::from(k) * std::f64::consts::TAU / 16.0;
+                    let pose = Pose { x, y, heading };
+                    let Ok(obs) = probe.reset(Episode::At { pose, goal: Some(goal) }, &mut rng) else { continue };
+                    if probe.world().gap() < 0.5 || obs.behaviour != crate::control::behaviour::Behaviour::Avoid {
+                        continue;
+                    }
+                    for (rule, mu) in a.firing(&obs.groups, obs.theta_deg).iter() {
+                        if uncovered.contains(&rule)
+                            && best.is_none_or(|(m, r, _)| mu > m + 1e-12 || ((mu - m).abs() <= 1e-12 && rule < r))
+                        {
+                            best = Some((mu, rule, pose));
+                        }
+                    }
+                }
+                y += step;
+            }
+            x += step;
+        }
+        match best {
+            Some((mu, rule, pose)) => {
+                let _ = self.env.reset(Episode::At { pose, goal: Some(goal) }, &mut self.rng);
+                self.trail.clear();
+                self.trail.push(pose.pos());
+                // Within 60 columns: the rule, its firing here, what is left.
+                *status = format!(
+                    "g: rule {} ({}), μ {mu:.2}, no pair yet: steer ({} left)",
+                    rule + 1,
+                    short_rule(rule),
+                    uncovered.len()
+                );
+            }
+            None => {
+                *status = format!("the {} rules without pairs fire nowhere in this arena", uncovered.len());
+            }
+        }
+    }
+
     /// Keeps what `c` found of the recording as it is now.
     pub fn set_verdict(&mut self, words: String) {
         self.verdict = Some((self.rows.len(), words));
@@ -374,7 +436,7 @@ impl Teleop {
         false
     }
 
-    pub(crate) const KEYS: [(&'static str, &'static str); 11] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 12] = [
         ("↑", "straight"),
         ("← →", "turn"),
         ("↓", "back up"),
@@ -384,11 +446,12 @@ impl Teleop {
         ("r", "reset"),
         ("l", "learn"),
         ("c", "judge"),
+        ("g", "fill a gap"),
         ("?", "keys"),
         ("q", "quit"),
     ];
 
-    pub(crate) const HELP: [&'static str; 11] = [
+    pub(crate) const HELP: [&'static str; 12] = [
         "",
         "Step mode: every arrow press is one control step (1 cm) and,",
         "while recording, one demonstration row. Hold an arrow to drive:",
@@ -400,6 +463,7 @@ impl Teleop {
         "Rows are flushed to the file as they are made.",
         "The panel warns (⚠) when the whole recording teaches poorly: mostly straight on, one side, or into failures.",
         "c judges the recording as a controller on its own (no learning): the batch's routes and Failure Rate 2.",
+        "g places the robot where a rule the recording has no pair for fires most: steer there to fill the gap.",
     ];
 }
 
@@ -451,6 +515,7 @@ impl Component for Teleop {
             KeyCode::Char('r') => self.reset(status),
             KeyCode::Char('l') => return Some(Action::OpenInit),
             KeyCode::Char('c') => return Some(Action::JudgeRecording),
+            KeyCode::Char('g') => self.guide(&cx.ctx.ws.cfg, status),
             _ => {}
         }
         None
