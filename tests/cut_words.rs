@@ -180,6 +180,12 @@ fn no_text_is_cut_on_any_screen_at_any_accepted_size() {
             for c in cuts(&t) {
                 failures.push(format!("{name} at {w}x{h}, {c}"));
             }
+            // The status line is a message: it is never hidden behind an ellipsis.
+            let buf = t.backend().buffer();
+            let status: String = (0..w).map(|x| buf[(x, h - 2)].symbol().to_string()).collect();
+            if status.trim_end().ends_with('…') {
+                failures.push(format!("{name} at {w}x{h}, the status line cut: {}", status.trim_end()));
+            }
         }
     }
     assert!(failures.is_empty(), "{} cut texts:\n{}", failures.len(), failures.join("\n"));

@@ -557,15 +557,27 @@ impl App {
             .find(|p| !p.exists())
             .unwrap_or_else(|| dir.join(format!("{base}.toml")));
         let exact = saved.resume.as_ref().is_some_and(|r| r.at_boundary);
-        self.status = match saved.save(&path) {
-            Ok(()) if exact => format!("saved {} (between episodes: resuming goes on exactly)", path.display()),
-            Ok(()) => format!(
-                "saved {} (inside episode {}: resuming runs it again from its start)",
-                path.display(),
-                lr.episode_number()
+        let name = path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+        let (long, short) = match saved.save(&path) {
+            Ok(()) if exact => (
+                format!("saved {} (between episodes: resuming goes on exactly)", path.display()),
+                format!("saved {name} (resumes exactly)"),
             ),
-            Err(e) => format!("cannot save: {e}"),
+            Ok(()) => (
+                format!(
+                    "saved {} (inside episode {}: resuming runs it again from its start)",
+                    path.display(),
+                    lr.episode_number()
+                ),
+                format!("saved {name} (resumes from episode {})", lr.episode_number()),
+            ),
+            Err(e) => (format!("cannot save: {e}"), String::new()),
         };
+        self.status = long.clone();
+        // Where the whole message does not fit, its short form, never an ellipsis.
+        if !short.is_empty() {
+            self.status_short = Some((long, short));
+        }
     }
 
     /// The greedy test of a saved controller with its own seed and settings, on the test
