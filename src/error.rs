@@ -203,11 +203,7 @@ pub const SHOWN_CHARS: usize = 60;
 /// a 10 MB field makes a one-line message.
 pub fn shown(s: &str) -> String {
     let n = s.chars().count();
-    let mut out: String = s
-        .chars()
-        .take(SHOWN_CHARS)
-        .flat_map(|c| if c.is_control() { c.escape_default().collect::<Vec<char>>() } else { vec![c] })
-        .collect();
+    let mut out = printable(&s.chars().take(SHOWN_CHARS).collect::<String>());
     if n > SHOWN_CHARS {
         out.push_str(&format!("... ({n} characters)"));
     }

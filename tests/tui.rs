@@ -1001,7 +1001,7 @@ fn c_judges_the_recording_as_the_batch_judges_its_file() {
     key(&mut a, KeyCode::Char('c'));
     let said = a.status().to_string();
     let words = said.strip_prefix("as a controller: ").unwrap_or_else(|| panic!("{said}"));
-    assert!(words.starts_with("Eq. 8 init reaches ") || words.contains(" reaches "), "{said}");
+    assert!(words.starts_with("init reaches ") && words.contains(" / 4 routes with Failure Rate 2 "), "{said}");
     let o = common::run(&["--batch", "--demos", path.to_str().unwrap(), "--methods", "sfsl", "--runs", "30"]);
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", common::stderr(&o));

@@ -60,7 +60,7 @@ impl Agent for Biased {
             0.0
         };
         let f = *self.policy.fsl();
-        let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
+        let alpha = self.policy.alpha(self.learn_steps);
         fsl::td_update(&mut self.learned, &c, t.reward, q_next, f.gamma, alpha);
         for (k, (rule, _)) in c.firing.iter().enumerate() {
             let j = c.picks[k] as usize;
@@ -74,8 +74,7 @@ impl Agent for Biased {
     }
 
     fn learning_rate(&self) -> Option<f64> {
-        let f = self.policy.fsl();
-        Some(fsl::learning_rate(f.alpha0, f.tau, self.learn_steps))
+        Some(self.policy.alpha(self.learn_steps))
     }
 
     fn greedy(&self) -> Box<dyn Agent> {

@@ -45,6 +45,11 @@ impl SoftmaxPolicy {
         &self.fsl
     }
 
+    /// Eq. 6's learning rate after `steps` learning steps.
+    pub(super) fn alpha(&self, steps: u64) -> f64 {
+        fsl::learning_rate(self.fsl.alpha0, self.fsl.tau, steps)
+    }
+
     pub(super) fn controller(&self) -> Controller {
         self.ctl
     }
@@ -144,7 +149,7 @@ impl Agent for FuzzySarsa {
             }
         };
         let f = self.policy.fsl();
-        let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
+        let alpha = self.policy.alpha(self.learn_steps);
         fsl::td_update(&mut self.worths, &c, t.reward, q_next, f.gamma, alpha);
         self.learn_steps += 1;
     }
@@ -154,8 +159,7 @@ impl Agent for FuzzySarsa {
     }
 
     fn learning_rate(&self) -> Option<f64> {
-        let f = self.policy.fsl();
-        Some(fsl::learning_rate(f.alpha0, f.tau, self.learn_steps))
+        Some(self.policy.alpha(self.learn_steps))
     }
 
     fn greedy(&self) -> Box<dyn Agent> {

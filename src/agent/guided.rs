@@ -48,13 +48,7 @@ pub struct Guided {
 impl Guided {
     /// From w = 0, guided by the most demonstrated candidate of each rule of `counts`.
     pub fn new(counts: &Counts, cfg: &Config) -> Guided {
-        let mut guide = [None; N_RULES];
-        for (i, row) in counts.0.iter().enumerate() {
-            let (j, &c) = row.iter().enumerate().max_by_key(|&(j, &c)| (c, std::cmp::Reverse(j))).unwrap_or((0, &0));
-            if c > 0 {
-                guide[i] = Some(j as u8);
-            }
-        }
+        let guide = counts.favourites();
         Guided {
             worths: Worths::default(),
             guide,
@@ -126,7 +120,7 @@ impl Agent for Guided {
             self.policy.sarsa_next(&self.worths, t, rng)
         };
         let f = *self.policy.fsl();
-        let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
+        let alpha = self.policy.alpha(self.learn_steps);
         fsl::td_update(&mut self.worths, &c, t.reward, q_next, f.gamma, alpha);
         self.learn_steps += 1;
     }
@@ -139,8 +133,7 @@ impl Agent for Guided {
     }
 
     fn learning_rate(&self) -> Option<f64> {
-        let f = self.policy.fsl();
-        Some(fsl::learning_rate(f.alpha0, f.tau, self.learn_steps))
+        Some(self.policy.alpha(self.learn_steps))
     }
 
     fn greedy(&self) -> Box<dyn Agent> {

@@ -37,13 +37,7 @@ pub struct Margin {
 impl Margin {
     /// From w = 0, with the demonstrated candidate of each rule of `counts`.
     pub fn new(counts: &Counts, cfg: &Config) -> Margin {
-        let mut favourite = [None; N_RULES];
-        for (i, row) in counts.0.iter().enumerate() {
-            let (j, &c) = row.iter().enumerate().max_by_key(|&(j, &c)| (c, std::cmp::Reverse(j))).unwrap_or((0, &0));
-            if c > 0 {
-                favourite[i] = Some(j as u8);
-            }
-        }
+        let favourite = counts.favourites();
         Margin {
             worths: Worths::default(),
             favourite,
@@ -88,7 +82,7 @@ impl Agent for Margin {
         let Some(c) = self.policy.take_current() else { return };
         let q_next = if self.policy.bootstraps(t) { self.policy.sarsa_next(&self.worths, t, rng) } else { 0.0 };
         let f = *self.policy.fsl();
-        let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
+        let alpha = self.policy.alpha(self.learn_steps);
         fsl::td_update(&mut self.worths, &c, t.reward, q_next, f.gamma, alpha);
         for (rule, _) in c.firing.iter() {
             self.updates[rule] += 1;
@@ -102,8 +96,7 @@ impl Agent for Margin {
     }
 
     fn learning_rate(&self) -> Option<f64> {
-        let f = self.policy.fsl();
-        Some(fsl::learning_rate(f.alpha0, f.tau, self.learn_steps))
+        Some(self.policy.alpha(self.learn_steps))
     }
 
     fn greedy(&self) -> Box<dyn Agent> {

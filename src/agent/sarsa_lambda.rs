@@ -24,7 +24,7 @@ use super::{Agent, Consequents, MethodInfo, Observation, SimRng, Transition};
 use crate::config::Config;
 use crate::control::behaviour::Behaviour;
 use crate::control::fuzzy::N_RULES;
-use crate::learn::fsl::{self, Choice, N_CAND, Worths};
+use crate::learn::fsl::{Choice, N_CAND, Worths};
 use crate::learn::init;
 
 /// The eligibility traces e_ij of every rule and candidate.
@@ -100,14 +100,13 @@ impl Agent for SarsaLambda {
         let cut = !bootstraps || t.obs.behaviour != Behaviour::Avoid || t.failure || t.truncated;
         let f = self.policy.fsl();
         let decay = (!cut).then_some(f.gamma * f.lambda);
-        let alpha = fsl::learning_rate(f.alpha0, f.tau, self.learn_steps);
+        let alpha = self.policy.alpha(self.learn_steps);
         trace_update(&mut self.worths, &mut self.traces, &c, t.reward + f.gamma * q_next, alpha, decay);
         self.learn_steps += 1;
     }
 
     fn learning_rate(&self) -> Option<f64> {
-        let f = self.policy.fsl();
-        Some(fsl::learning_rate(f.alpha0, f.tau, self.learn_steps))
+        Some(self.policy.alpha(self.learn_steps))
     }
 
     fn reset(&mut self) {

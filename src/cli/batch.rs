@@ -23,7 +23,7 @@ pub struct Args {
     #[command(flatten)]
     pub exp: ExpArgs,
     /// Independent runs per method (30 take about half a second).
-    #[arg(long, default_value_t = 30, requires = "batch", value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    #[arg(long, default_value_t = sfsl::experiment::DEFAULT_RUNS, requires = "batch", value_parser = clap::value_parser!(u32).range(1..=100_000))]
     pub runs: u32,
     /// Write the results as JSON (runs and means).
     #[arg(long, value_name = "PATH", requires = "batch")]

@@ -222,10 +222,10 @@ pub fn warn_arenas(inputs: &sfsl::experiment::Inputs) {
     }
 }
 
-/// One run's learning steps at most (`protocol.max_episodes` episodes of
-/// `protocol.max_steps`, when the streak never comes) past which a run is timed before
-/// it starts: 100 times the defaults' 150,000.
-const LONG_RUN_STEPS: u64 = 15_000_000;
+/// How many times the defaults' most learning steps a run (`protocol.max_episodes`
+/// episodes of `protocol.max_steps`, when the streak never comes) a configuration may ask
+/// before its run is timed before it starts.
+const LONG_RUN_FACTOR: u64 = 100;
 
 /// Warns before a run that may be long: when one run's learning may take more than a
 /// minute if it never meets the streak (a configuration whose values are each in range,
@@ -234,8 +234,9 @@ const LONG_RUN_STEPS: u64 = 15_000_000;
 /// control steps on this configuration and arena; `runs` runs are counted on one thread.
 pub fn warn_long(inputs: &sfsl::experiment::Inputs, runs: u64) {
     let p = &inputs.cfg.protocol;
-    let per_run = u64::from(p.max_episodes) * u64::from(p.max_steps);
-    if per_run <= LONG_RUN_STEPS {
+    let most = |p: &sfsl::config::ProtocolConfig| u64::from(p.max_episodes) * u64::from(p.max_steps);
+    let per_run = most(p);
+    if per_run <= LONG_RUN_FACTOR * most(&sfsl::config::Config::default().protocol) {
         return;
     }
     let n = 2000;

@@ -8,6 +8,12 @@ pub fn closeness(g: &Groups) -> f64 {
     (4.0 * g.left).max(4.0 * g.right).max(g.front)
 }
 
+/// Whether a step into a state with groups `g` fails (Eq. 11): a contact with a solid, or
+/// N at or above the failure threshold. Learning and teleop's panel count by this.
+pub fn is_failure(cfg: &RewardConfig, g: &Groups, contact: bool) -> bool {
+    contact || closeness(g) >= cfg.failure_n
+}
+
 /// The reward of one transition and whether it was a failure.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reward {
@@ -28,14 +34,13 @@ pub fn reward(
     goal: bool,
     contact: bool,
 ) -> Reward {
-    let n = closeness(g);
-    if contact || n >= cfg.failure_n {
+    if is_failure(cfg, g, contact) {
         return Reward { value: cfg.failure_reward, failure: true };
     }
     if goal {
         return Reward { value: cfg.goal_reward, failure: false };
     }
-    if n >= cfg.near_n {
+    if closeness(g) >= cfg.near_n {
         return Reward { value: cfg.near_reward, failure: false };
     }
     let mut delta = prev_theta_deg.abs() - theta_deg.abs();

@@ -79,63 +79,71 @@ impl Quality {
         q
     }
 
+    /// The faults that hold so far (none before [`MIN_PAIRS`]), without their sentences:
+    /// what a step checks.
+    pub fn kinds(&self) -> Vec<Fault> {
+        let share = |k: usize, n: usize| k as f64 / n.max(1) as f64;
+        let turns = self.left + self.right;
+        let holds = [
+            (Fault::Straight, self.pairs >= MIN_PAIRS && share(self.straight, self.pairs) > MAX_STRAIGHT),
+            (
+                Fault::OneSided,
+                self.pairs >= MIN_PAIRS
+                    && turns >= MIN_PAIRS
+                    && share(self.left.max(self.right), turns) >= MAX_ONE_SIDE,
+            ),
+            (
+                Fault::IntoFailures,
+                self.pairs >= MIN_PAIRS && self.judged >= MIN_PAIRS && share(self.failed, self.judged) > MAX_FAILED,
+            ),
+        ];
+        holds.into_iter().filter(|&(_, h)| h).map(|(f, _)| f).collect()
+    }
+
+    /// The share behind `f` in percent, and the turns' side.
+    fn figures(&self, f: Fault) -> (f64, &'static str) {
+        let pct = |k: usize, n: usize| (100.0 * k as f64 / n.max(1) as f64).round();
+        let side = if self.left > self.right { "left" } else { "right" };
+        match f {
+            Fault::Straight => (pct(self.straight, self.pairs), side),
+            Fault::OneSided => (pct(self.left.max(self.right), self.left + self.right), side),
+            Fault::IntoFailures => (pct(self.failed, self.judged), side),
+        }
+    }
+
     /// `f` in a few words, for a status line of 60 columns.
     pub fn brief(&self, f: Fault) -> String {
-        let pct = |k: usize, n: usize| (100.0 * k as f64 / n.max(1) as f64).round();
+        let (p, side) = self.figures(f);
         match f {
-            Fault::Straight => format!("{}% of avoid pairs go straight on: turn away", pct(self.straight, self.pairs)),
-            Fault::OneSided => {
-                let side = if self.left > self.right { "left" } else { "right" };
+            Fault::Straight => format!("{p}% of avoid pairs go straight on: turn away"),
+            Fault::OneSided => format!("{p}% of turns go {side}: turn both ways"),
+            Fault::IntoFailures => format!("{p}% of avoid pairs led to a failure: turn earlier"),
+        }
+    }
+
+    /// `f` in a sentence, with its counts.
+    pub fn sentence(&self, f: Fault) -> String {
+        let (p, side) = self.figures(f);
+        match f {
+            Fault::Straight => {
                 format!(
-                    "{}% of turns go {side}: turn both ways",
-                    pct(self.left.max(self.right), self.left + self.right)
+                    "{p}% of the {} avoid pairs drive straight on (0°): turn away in front of obstacles",
+                    self.pairs
                 )
             }
-            Fault::IntoFailures => {
-                format!("{}% of avoid pairs led to a failure: turn earlier", pct(self.failed, self.judged))
-            }
+            Fault::OneSided => format!(
+                "{p}% of the {} turns go {side}: turn away from each obstacle, on either side",
+                self.left + self.right
+            ),
+            Fault::IntoFailures => format!(
+                "{p}% of the avoid pairs were followed by a failure (Eq. 11: a side reading x4 or the front at the threshold, or a contact): turn earlier"
+            ),
         }
     }
 
     /// The faults found so far, each with its sentence (empty before [`MIN_PAIRS`]).
     pub fn faults(&self) -> Vec<(Fault, String)> {
-        let share = |k: usize, n: usize| k as f64 / n.max(1) as f64;
-        let pct = |k: usize, n: usize| (100.0 * share(k, n)).round();
-        let mut out = Vec::new();
-        if self.pairs < MIN_PAIRS {
-            return out;
-        }
-        if share(self.straight, self.pairs) > MAX_STRAIGHT {
-            out.push((
-                Fault::Straight,
-                format!(
-                    "{}% of the {} avoid pairs drive straight on (0°): turn away in front of obstacles",
-                    pct(self.straight, self.pairs),
-                    self.pairs
-                ),
-            ));
-        }
-        let turns = self.left + self.right;
-        if turns >= MIN_PAIRS && share(self.left.max(self.right), turns) >= MAX_ONE_SIDE {
-            let side = if self.left > self.right { "left" } else { "right" };
-            out.push((
-                Fault::OneSided,
-                format!(
-                    "{}% of the {turns} turns go {side}: turn away from each obstacle, on either side",
-                    pct(self.left.max(self.right), turns)
-                ),
-            ));
-        }
-        if self.judged >= MIN_PAIRS && share(self.failed, self.judged) > MAX_FAILED {
-            out.push((
-                Fault::IntoFailures,
-                format!(
-                    "{}% of the avoid pairs were followed by a failure (Eq. 11: a side reading x4 or the front at the threshold, or a contact): turn earlier",
-                    pct(self.failed, self.judged)
-                ),
-            ));
-        }
-        out
+        self.kinds().into_iter().map(|f| (f, self.sentence(f))).collect()
     }
 }
 

@@ -28,6 +28,10 @@ use crate::task::Env;
 /// person-like teacher records fewer: [`crate::config::Teacher::default_pairs`]).
 pub const PER_RUN_PAIRS: usize = 1200;
 
+/// The batch's runs per method when `--runs` is not given (and what the workbench's `c`
+/// tests a recording on, so that it says what the batch says).
+pub const DEFAULT_RUNS: u32 = 30;
+
 /// Where each run's demonstrations come from.
 #[derive(Debug, Clone)]
 pub enum Demos {

@@ -18,8 +18,8 @@ pub(crate) mod setup;
 pub(crate) mod sweep;
 
 pub use batch::{
-    BatchResult, Demos, Detail, Experiment, Keep, MeanRecord, MethodResult, PER_RUN_PAIRS, RunResult, RunSummary,
-    SaveControllers, TRACE_ROWS, initial_agent, means, run_agent, run_batch, run_one, run_seed,
+    BatchResult, DEFAULT_RUNS, Demos, Detail, Experiment, Keep, MeanRecord, MethodResult, PER_RUN_PAIRS, RunResult,
+    RunSummary, SaveControllers, TRACE_ROWS, initial_agent, means, run_agent, run_batch, run_one, run_seed,
 };
 #[cfg(feature = "calibrate")]
 pub use calibrate::journal::{JOURNAL, Journal};

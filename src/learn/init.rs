@@ -26,10 +26,23 @@ impl Default for Counts {
 }
 
 impl Counts {
+    /// Each rule's most demonstrated candidate (ties to the smaller), None for a rule no
+    /// demonstration reached: the supervisor's favourite, ★.
+    pub fn favourites(&self) -> [Option<u8>; N_RULES] {
+        std::array::from_fn(|i| favourite(&self.0[i]).map(|j| j as u8))
+    }
+
     /// Every count added up.
     pub fn total(&self) -> u64 {
         self.0.iter().flatten().map(|&c| u64::from(c)).sum()
     }
+}
+
+/// The most counted candidate of one rule's counts (ties to the smaller), None when
+/// nothing was counted.
+pub fn favourite(counts: &[u32; N_CAND]) -> Option<usize> {
+    let (j, &n) = counts.iter().enumerate().max_by_key(|&(j, &n)| (n, std::cmp::Reverse(j)))?;
+    (n > 0).then_some(j)
 }
 
 /// The candidate nearest `v` (ties to the first, i.e. smaller, candidate).

@@ -510,8 +510,7 @@ pub fn route_table(b: &crate::experiment::BatchResult) -> String {
 /// line break once wrote a heading into sensitivity.md), fenced with one backtick more
 /// than the longest run of them inside.
 pub fn code_span(s: &str) -> String {
-    let s: String =
-        s.chars().flat_map(|c| if c.is_control() { c.escape_default().collect() } else { vec![c] }).collect();
+    let s = crate::error::printable(s);
     let longest = s.split(|c| c != '`').map(str::len).max().unwrap_or(0);
     let fence = "`".repeat(longest + 1);
     let pad = if s.starts_with('`') || s.ends_with('`') { " " } else { "" };

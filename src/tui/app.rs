@@ -26,7 +26,7 @@ use crate::agent::Method;
 use crate::control::fuzzy::RULE_23;
 
 /// The runs `c` in teleop tests the recording on: the batch's default `--runs`.
-pub const JUDGE_RUNS: u32 = 30;
+pub const JUDGE_RUNS: u32 = crate::experiment::DEFAULT_RUNS;
 use crate::demo::{self, DemoRow};
 use crate::draw::RasterCache;
 use crate::error::ValueError;

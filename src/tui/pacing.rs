@@ -95,12 +95,6 @@ impl Pacing {
 
     /// "paused", "fastest" or "×N".
     pub fn label(&self) -> String {
-        if self.paused {
-            "paused".to_string()
-        } else if self.fastest {
-            "fastest".to_string()
-        } else {
-            format!("×{}", self.speed())
-        }
+        if self.paused { "paused".to_string() } else { self.speed_label() }
     }
 }

@@ -141,8 +141,7 @@ impl LeadChange {
 
 /// The candidate demonstrated most in a rule's counts (the smaller on a tie), if any was.
 pub fn favourite_of(counts: &[u32; N_CAND]) -> Option<usize> {
-    let (j, &n) = counts.iter().enumerate().max_by_key(|&(j, &n)| (n, std::cmp::Reverse(j)))?;
-    (n > 0).then_some(j)
+    crate::learn::init::favourite(counts)
 }
 
 /// The plotted rule of one learning run.

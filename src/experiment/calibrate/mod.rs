@@ -213,15 +213,13 @@ impl CalibrationState {
                 return Err(at("runs", "at least one"));
             }
             let bits = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits());
-            let unit: Vec<f64> = e.asked.iter().map(|x| x.clamp(0.0, 1.0)).collect();
+            let (unit, values, penalty) = point(space, &e.asked);
             if e.asked.iter().any(|x| !x.is_finite()) || !bits(&unit, &e.unit) {
                 return Err(at("unit", "not the point asked for, clamped into the cube"));
             }
-            let values: Vec<f64> = space.params.iter().zip(&unit).map(|(p, &u)| p.value(u)).collect();
             if !bits(&values, &e.values) {
                 return Err(at("values", "not the space's values at the point's unit coordinates"));
             }
-            let penalty = 10.0 * e.asked.iter().zip(&unit).map(|(a, u)| (a - u) * (a - u)).sum::<f64>();
             if penalty.to_bits() != e.penalty.to_bits() {
                 return Err(at("penalty", "not 10 times the squared distance outside the cube"));
             }
@@ -246,6 +244,15 @@ impl CalibrationState {
         }
         Ok(())
     }
+}
+
+/// The point evaluated for `asked`: its unit coordinates (clamped into the cube), the
+/// keys' values there, and the penalty, 10 times the squared distance outside the cube.
+fn point(space: &Space, asked: &[f64]) -> (Vec<f64>, Vec<f64>, f64) {
+    let unit: Vec<f64> = asked.iter().map(|x| x.clamp(0.0, 1.0)).collect();
+    let values = space.params.iter().zip(&unit).map(|(p, &u)| p.value(u)).collect();
+    let penalty = 10.0 * asked.iter().zip(&unit).map(|(a, u)| (a - u) * (a - u)).sum::<f64>();
+    (unit, values, penalty)
 }
 
 /// What a calibration runs.
@@ -402,9 +409,7 @@ impl Evaluator<'_, '_> {
 
     fn compute(&self, index: usize, phase: Phase, asked: &[f64], first_seed: u64, runs: u32) -> Evaluation {
         let s = self.spec;
-        let unit: Vec<f64> = asked.iter().map(|x| x.clamp(0.0, 1.0)).collect();
-        let penalty = 10.0 * asked.iter().zip(&unit).map(|(a, u)| (a - u) * (a - u)).sum::<f64>();
-        let values: Vec<f64> = s.space.params.iter().zip(&unit).map(|(p, &u)| p.value(u)).collect();
+        let (unit, values, penalty) = point(s.space, asked);
         let failed = |error: String| Evaluation {
             index,
             phase,

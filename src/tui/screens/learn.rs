@@ -338,14 +338,15 @@ impl Learn {
     }
 
     /// The status badge: what the run is doing.
-    pub fn badge(&self) -> (String, Style) {
+    /// `speed`: with the speed while paused (a narrow panel drops it).
+    pub fn badge(&self, speed: bool) -> (String, Style) {
         if self.learning.done() {
             (" DONE: e test · s save ".into(), Style::new().fg(Color::Green).add_modifier(Modifier::BOLD))
         } else if self.pacing.paused {
             let fresh = self.learning.agent().learning_steps() == 0 && self.learning.records().is_empty();
             let what = if fresh { "space starts" } else { "space resumes" };
-            let speed = self.pacing.speed_label();
-            (format!(" PAUSED · {speed} · {what} "), Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD))
+            let speed = if speed { format!(" · {}", self.pacing.speed_label()) } else { String::new() };
+            (format!(" PAUSED{speed} · {what} "), Style::new().fg(Color::Yellow).add_modifier(Modifier::BOLD))
         } else if self.pacing.fastest {
             (" LEARNING fastest ".into(), Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD))
         } else {
@@ -715,10 +716,10 @@ impl Learn {
             },
             DIM,
         )));
-        let (mut badge, style) = self.badge();
         // A narrow panel keeps the badge whole by dropping the speed from it.
+        let (mut badge, mut style) = self.badge(true);
         if badge.chars().count() + 2 > usize::from(area.width) {
-            badge = badge.replace(&format!(" · {}", self.pacing.speed_label()), "");
+            (badge, style) = self.badge(false);
         }
         let title = if usize::from(area.width) >= badge.chars().count() + 14 {
             Line::from(vec![Span::raw(" progress ·"), Span::styled(badge, style)])
