@@ -13,7 +13,7 @@ use std::time::{Duration, Instant};
 
 use super::{Action, Component, EventCtx, FLASH_FRAMES, RenderCtx};
 use crate::control::fuzzy::{Antecedents, N_RULES, short_rule};
-use crate::control::reward::closeness;
+use crate::control::reward::{closeness, is_failure};
 use crate::demo::MAX_DEMO_ROWS;
 use crate::demo::quality::{Fault, Quality};
 use crate::demo::{DemoRow, DemoWriter};
@@ -141,7 +141,7 @@ impl Teleop {
         for r in &rows {
             quality.push(r, env.reward_config());
         }
-        let told = quality.faults().into_iter().map(|(f, _)| f).collect();
+        let told = quality.kinds();
         Teleop {
             env,
             rng,
@@ -300,14 +300,14 @@ impl Teleop {
             }
         }
         let t = self.env.step(cmd, &mut self.rng);
-        let failed = t.contact || closeness(&self.env.observation().groups) >= self.env.reward_config().failure_n;
+        let failed = is_failure(self.env.reward_config(), &self.env.observation().groups, t.contact);
         self.failures += u32::from(failed);
         self.after_move(t.contact, t.moved_cm, t.reached, status);
         if warn {
             *status = format!("{STRAIGHT_WARNING} avoid rows, all 0° (↑): steer ← → near obstacles");
         }
         // A fault of the whole recording so far, the first time it holds.
-        if let Some((f, _)) = self.quality.faults().into_iter().find(|(f, _)| !self.told.contains(f)) {
+        if let Some(f) = self.quality.kinds().into_iter().find(|f| !self.told.contains(f)) {
             self.told.push(f);
             *status = format!("teaching: {}", self.quality.brief(f));
         }
@@ -621,9 +621,7 @@ impl Component for Teleop {
                 line
             },
             match self.firing_rule(&ctx.ws.cfg) {
-                Some((rule, mu, pairs)) if narrow => {
-                    Line::raw(format!(" rule {} · μ {mu:.2} · {pairs} pairs", rule + 1))
-                }
+                Some((rule, mu, pairs)) if narrow => Line::raw(format!(" rule {}  μ {mu:.2}  {pairs} pairs", rule + 1)),
                 Some((rule, mu, pairs)) => kv(&[
                     ("rule", format!("{} ({})", rule + 1, short_rule(rule))),
                     ("μ", format!("{mu:.2}")),
