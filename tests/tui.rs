@@ -275,16 +275,20 @@ fn teleop_never_traps_the_robot_against_a_wall_or_in_a_corner() {
     panic!("the robot did not get away from {stuck:?}");
 }
 
-#[test]
-fn touching_a_wall_slides_along_it_and_backing_up_leaves_it() {
-    let mut a = empty_arena_app();
-    // Straight on until the first touch; the start faces the goal, not a wall squarely.
+/// Straight on until the first touch; the start faces the goal, not a wall squarely.
+fn drive_to_a_wall(a: &mut App) {
     let mut n = 0;
     while a.teleop().env().world().gap() > 0.01 {
-        key(&mut a, KeyCode::Up);
+        key(a, KeyCode::Up);
         n += 1;
         assert!(n < 200, "never touched a wall");
     }
+}
+
+#[test]
+fn touching_a_wall_slides_along_it_and_backing_up_leaves_it() {
+    let mut a = empty_arena_app();
+    drive_to_a_wall(&mut a);
     let touch = a.teleop().env().world().pose();
     for _ in 0..5 {
         key(&mut a, KeyCode::Up);
@@ -296,6 +300,36 @@ fn touching_a_wall_slides_along_it_and_backing_up_leaves_it() {
     key(&mut a, KeyCode::Down);
     let back = a.teleop().env().world().pose();
     assert!((back.x - slid.x).hypot(back.y - slid.y) > 1.5, "backing up moved {slid:?} -> {back:?}");
+}
+
+/// ↑ ↓ ↑ ↓ against a wall: straight back slides along it and ↑ brings the robot back,
+/// so ↓ at a failure (contact, or N at the threshold) also turns away from it, and a few
+/// pairs get the robot clear of the wall (N below the threshold again).
+#[test]
+fn down_turns_away_from_a_wall_it_touches() {
+    let mut a = empty_arena_app();
+    drive_to_a_wall(&mut a);
+    let before = a.teleop().env().world().pose().heading;
+    let rows = a.teleop().rows().len();
+    key(&mut a, KeyCode::Down);
+    let turned = (a.teleop().env().world().pose().heading - before).abs();
+    assert!((turned - 15f64.to_radians()).abs() < 1e-9, "↓ in contact turns 15°: {turned}");
+    assert_eq!(a.teleop().rows().len(), rows, "↓ records no row");
+    let cfg = a.workspace().cfg.reward;
+    for pair in 1..=8 {
+        key(&mut a, KeyCode::Up);
+        let g = a.teleop().env().observation().groups;
+        if !sfsl::control::reward::is_failure(&cfg, &g, false) {
+            assert!(pair <= 6, "off the wall only after {pair} pairs");
+            // Away from every solid, ↓ turns no more.
+            let h = a.teleop().env().world().pose().heading;
+            key(&mut a, KeyCode::Down);
+            assert_eq!(a.teleop().env().world().pose().heading, h, "↓ in the open backs straight");
+            return;
+        }
+        key(&mut a, KeyCode::Down);
+    }
+    panic!("↑ ↓ never left the wall: {:?}", a.teleop().env().observation().groups);
 }
 
 #[test]
@@ -378,10 +412,8 @@ fn compare_to_the_end(a: &mut App) {
     }
 }
 
-#[test]
-fn compare_mode_gives_the_batch_rows_of_both_learners() {
-    let mut a = app();
-    compare_to_the_end(&mut a);
+/// The compare screen's two rows against the batch's rows of the same seed and methods.
+fn assert_rows_are_the_batchs(a: &App) {
     let rows = a.comparison().unwrap().rows().unwrap().clone();
     let ws = a.workspace();
     let demos = root("demos/training.csv");
@@ -392,7 +424,6 @@ fn compare_mode_gives_the_batch_rows_of_both_learners() {
         &demos,
         &sfsl::demo::read(&demos).unwrap(),
     );
-    assert_eq!((rows[0].method, rows[1].method), (Method::SFSL, Method::FSL));
     for r in &rows {
         let s = sfsl::experiment::run_one(&exp, r.method, ws.seed, sfsl::experiment::Detail::SUMMARY).unwrap().summary;
         assert_eq!(
@@ -414,6 +445,46 @@ fn compare_mode_gives_the_batch_rows_of_both_learners() {
     let [x, y] = a.comparison().unwrap().runs();
     assert_eq!(x.learning().records().len() as u32, rows[0].ldi);
     assert_eq!(y.learning().records().len() as u32, rows[1].ldi);
+}
+
+#[test]
+fn compare_mode_gives_the_batch_rows_of_both_learners() {
+    let mut a = app();
+    compare_to_the_end(&mut a);
+    let rows = a.comparison().unwrap().rows().unwrap().clone();
+    assert_eq!((rows[0].method, rows[1].method), (Method::SFSL, Method::FSL));
+    assert_rows_are_the_batchs(&a);
+}
+
+/// `m` and `r` race any two methods: a race in progress is discarded only by the same key
+/// twice, a fresh one at once, and the new race's rows are the batch's.
+#[test]
+fn compare_races_any_two_methods() {
+    let mut a = app();
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Char('c'));
+    a.advance_compare(500);
+    let methods = |a: &App| a.comparison().map(|c| (c.runs()[0].method(), c.runs()[1].method()));
+    key(&mut a, KeyCode::Char('r'));
+    assert_eq!(methods(&a), Some((Method::SFSL, Method::FSL)), "one r keeps a race in progress");
+    assert!(a.status().contains("r again discards this race"), "{}", a.status());
+    key(&mut a, KeyCode::Char('r'));
+    let sfsl_p: Method = "sfsl-p".parse().unwrap();
+    assert_eq!(methods(&a), Some((Method::SFSL, sfsl_p)), "r twice races the next method");
+    // A fresh race changes at once; the left learner never races its rival's method.
+    key(&mut a, KeyCode::Char('m'));
+    assert_eq!(methods(&a), Some((Method::FSL, sfsl_p)));
+    key(&mut a, KeyCode::Char('m'));
+    let next = methods(&a).unwrap();
+    assert_eq!(next.1, sfsl_p);
+    assert_eq!(next.0, "sfsl-return".parse().unwrap(), "m skips the rival's own method");
+    let mut n = 0;
+    while a.comparison().unwrap().rows().is_none() {
+        a.advance_compare(20_000);
+        n += 1;
+        assert!(n < 500, "both learners should end");
+    }
+    assert_rows_are_the_batchs(&a);
 }
 
 /// The workbench on each screen, in the state a person meets it.
@@ -971,6 +1042,11 @@ fn a_poor_recording_is_warned_of_at_any_length() {
         }
     }
     assert_eq!(seen_at, [50, 500], "the drive did not reach 500 avoid rows");
+    // The poor recording's teleop as a person meets it: the warning at every size, the
+    // coverage map where it fits.
+    for (w, h) in [(60, 20), (80, 24), (120, 40), (200, 60)] {
+        insta::assert_snapshot!(format!("teleop-poor-recording_{w}x{h}"), draw(&a, w, h).backend());
+    }
     assert!(told.iter().any(|s| s.contains("of avoid pairs go straight on: turn away")), "{told:?}");
     assert!(told.iter().all(|s| s.chars().count() <= 60), "a status line fits 60 columns: {told:?}");
     assert_eq!(told.len(), told.iter().collect::<std::collections::HashSet<_>>().len(), "each fault told once");
@@ -1164,6 +1240,7 @@ fn compare_at_120_by_40_has_its_arenas_legend_and_badge() {
         chart_rows.iter().skip(1).any(|l| l.chars().skip(80).collect::<String>().contains("FSL")),
         "no legend in the chart:\n{t}"
     );
+    insta::assert_snapshot!("compare-running_120x40", draw(&a, 120, 40).backend());
     key(&mut a, KeyCode::Char(' '));
     let t = format!("{}", draw(&a, 120, 40).backend());
     assert!(t.contains("PAUSED · ×1 · space runs"), "{t}");

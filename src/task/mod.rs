@@ -306,6 +306,13 @@ impl Env {
         if self.sliding { self.world.translate_sliding(-cm).contact } else { self.world.translate(-cm).contact }
     }
 
+    /// Turns on the spot by `deg` (positive to the right, as an action) without a step or
+    /// a reading: a disk turning in place touches nothing new. Teleop's way out of a
+    /// contact at the robot's side.
+    pub fn turn(&mut self, deg: f64) {
+        self.world.rotate(-deg.to_radians());
+    }
+
     /// Reads the sensors afresh at the current pose (a new noisy reading).
     pub fn observe<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Observation {
         self.read(rng);

@@ -333,6 +333,7 @@ impl App {
                 let b = if a == Method::FSL { Method::SFSL } else { Method::FSL };
                 self.start_compare(a, b);
             }
+            Action::CompareWith(a, b) => self.start_compare(a, b),
         }
     }
 
@@ -705,6 +706,12 @@ impl App {
             let text = format!("{term}: {meaning}");
             lines.extend(wrap(&text, " ", Style::new(), width));
         }
+        lines.push(Line::raw(""));
+        lines.push(Line::from(Span::styled(" methods (m cycles them)", bold)));
+        for m in crate::tui::screens::init::METHOD_CYCLE.iter().filter_map(|n| n.parse::<Method>().ok()) {
+            let text = format!("{}: {}.", m.label(), m.about());
+            lines.extend(wrap(&text, " ", Style::new(), width));
+        }
         let room = area.height.saturating_sub(3);
         let most = (lines.len() as u16).saturating_sub(room);
         let top = self.help_scroll.get().min(most);
@@ -764,7 +771,15 @@ const STATUS_FRAMES: u32 = 600;
 
 /// The terms the screens use, for a newcomer (the help page; the README defines the
 /// same where it first uses them).
-pub const GLOSSARY: [(&str, &str); 10] = [
+pub const GLOSSARY: [(&str, &str); 15] = [
+    ("FSL", "Fuzzy Sarsa Learning: the fuzzy controller's worths start at zero and Sarsa learns them (Section 3)."),
+    ("SFSL", "Supervised FSL: the worths start from the demonstrations by Eq. 8, then FSL learns on (Section 4)."),
+    (
+        "rule code",
+        "θP NNF: the goal angle θ's term (N Neg, Z Zero, P Pos), then the front, right and left sensors' terms (N Near, F Far); rule = 1 + 8 θ + 4 front + 2 right + left, each term numbered from 0 in that order.",
+    ),
+    ("α", "the learning rate of Eq. 6, α0 τ / (τ + t) after t learning steps."),
+    ("streak", "the episodes in a row that reached the goal without a failure; ten end learning (the LDI)."),
     ("LDI", "Learning Duration Index: the learning episodes until ten in a row reach the goal without a failure."),
     (
         "failure (collision)",

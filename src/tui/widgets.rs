@@ -76,9 +76,29 @@ pub fn fit_title(parts: &[(u8, String)], shorten: usize, width: u16) -> String {
 /// left out visibly, not cut mid-word at a border.
 pub fn fit_line(line: Line<'static>, width: usize) -> Line<'static> {
     // Trailing spaces (a `kv` line's last separator) may run past the width unseen.
-    let text: String = line.spans.iter().map(|s| s.content.as_ref()).collect();
-    if unicode_width::UnicodeWidthStr::width(text.trim_end()) <= width {
+    let shown = |l: &Line<'static>| {
+        let text: String = l.spans.iter().map(|s| s.content.as_ref()).collect();
+        unicode_width::UnicodeWidthStr::width(text.trim_end())
+    };
+    if shown(&line) <= width {
         return line;
+    }
+    // A `kv` line tightens its separators (three spaces, then two, then one) before
+    // anything is cut.
+    let mut line = line;
+    for sep in ["  ", " "] {
+        let spans = line
+            .spans
+            .iter()
+            .map(|s| if s.content.len() > 1 && s.content.trim().is_empty() { Span::raw(sep) } else { s.clone() })
+            .collect();
+        let tighter = Line { spans, ..line.clone() };
+        if shown(&tighter) <= width {
+            return tighter;
+        }
+        if sep == " " {
+            line = tighter;
+        }
     }
     let style = line.spans.last().map(|s| s.style).unwrap_or_default();
     // The characters that fit with the ellipsis, and the last word boundary among them.

@@ -66,6 +66,8 @@ pub struct Compare {
     pacing: Pacing,
     /// Both rows, once both learners are done and tested.
     rows: Option<[Row; 2]>,
+    /// `m` or `r` was pressed once on a race in progress: the same key again discards it.
+    confirm: Option<KeyCode>,
 }
 
 impl Compare {
@@ -78,7 +80,39 @@ impl Compare {
             view: pace.view,
             pacing: Pacing { fastest: false, paused: false, ..pace.pacing },
             rows: None,
+            confirm: None,
         }
+    }
+
+    /// The two methods raced after `m` (the first learner's next method) or `r` (the
+    /// rival's), in [`super::init::METHOD_CYCLE`]'s order; a method never races itself.
+    fn next_pair(&self, key: KeyCode) -> (Method, Method) {
+        let (mut a, mut b) = (self.runs[0].method(), self.runs[1].method());
+        let which = if key == KeyCode::Char('m') { &mut a } else { &mut b };
+        *which = super::init::next_method(*which);
+        if a == b {
+            let which = if key == KeyCode::Char('m') { &mut a } else { &mut b };
+            *which = super::init::next_method(*which);
+        }
+        (a, b)
+    }
+
+    /// `m` / `r`: a fresh race with one learner's method changed; a race in progress is
+    /// discarded only by the same key twice.
+    fn switch(&mut self, key: KeyCode, confirming: Option<KeyCode>) -> Action {
+        let (a, b) = self.next_pair(key);
+        let started = self.runs.iter().any(|r| r.learning().agent().learning_steps() > 0);
+        if started && self.rows.is_none() && confirming != Some(key) {
+            self.confirm = Some(key);
+            let KeyCode::Char(c) = key else { unreachable!("m or r") };
+            return Action::Say(format!(
+                "{c} again discards this race (episode {}) and races {} against {}; any other key keeps it",
+                self.runs[0].learning().episode_number(),
+                a.label(),
+                b.label()
+            ));
+        }
+        Action::CompareWith(a, b)
     }
 
     /// Both learners.
@@ -105,23 +139,27 @@ impl Compare {
     }
 
     /// By priority: what does not fit the key bar is in `?`.
-    pub(crate) const KEYS: [(&'static str, &'static str); 9] = [
+    pub(crate) const KEYS: [(&'static str, &'static str); 11] = [
         ("space", "pause"),
+        ("m r", "methods"),
         ("+/-", "speed"),
         ("f", "fastest"),
         ("← →", "scrub"),
         ("< >", "rule"),
         ("v", "view"),
         ("b", "teleop"),
+        ("l", "learning"),
         ("?", "keys"),
         ("q", "quit"),
     ];
 
-    pub(crate) const HELP: [&'static str; 4] = [
+    pub(crate) const HELP: [&'static str; 6] = [
         "",
         "Two learners on the same episodes (same starts, goals, seeds),",
         "stepped together; the chart counts their failures episode by",
         "episode. When both are done: their rows of Table 1 for the seed.",
+        "m changes the left learner's method, r the right one's (any two",
+        "of the methods, a fresh race; twice to discard one in progress).",
     ];
 
     fn learner(&self, ctx: &RenderCtx, run: &Learn, area: Rect, buf: &mut Buffer, colour: Color, big: bool) {
@@ -269,12 +307,14 @@ impl Compare {
 
 impl Component for Compare {
     fn on_key(&mut self, k: KeyEvent, _cx: &mut EventCtx) -> Option<Action> {
+        let confirming = self.confirm.take();
         match k.code {
             KeyCode::Char('f') | KeyCode::Char('+') | KeyCode::Char('=') | KeyCode::Char('-') => {
                 self.pacing.on_key(k.code);
                 return Some(Action::Say(self.pacing.note()));
             }
             c if self.pacing.on_key(c) => {}
+            KeyCode::Char('m') | KeyCode::Char('r') => return Some(self.switch(k.code, confirming)),
             // ← → scrub both runs' rule histories back and forth; end: now.
             KeyCode::Left | KeyCode::Right => {
                 for r in &mut self.runs {
@@ -292,6 +332,7 @@ impl Component for Compare {
             KeyCode::Char('>') | KeyCode::Char('.') => self.rule = (self.rule + 1) % 24,
             KeyCode::Char('v') => self.view = if self.view == View::Ranked { View::Chart } else { View::Ranked },
             KeyCode::Char('b') | KeyCode::Backspace => return Some(Action::Teleop),
+            KeyCode::Char('l') => return Some(Action::Learn),
             _ => return None,
         }
         for r in &mut self.runs {

@@ -197,11 +197,17 @@ impl Component for Init {
                 spans.push(Span::styled(if v == 0 { format!("{:>col$}", "·") } else { format!("{v:>col$}") }, heat));
             }
             let (best, bw) = fsl::first_best(&w.0[rule]);
+            // Where every worth ties (FSL's zeros) there is no greedy candidate to name.
+            let pick = if w.0[rule].iter().all(|&x| x == bw) {
+                "tie".to_string()
+            } else {
+                format!("{:.0}{}", CANDIDATES[best], if wide { "°" } else { "" })
+            };
             if total > 0 || bw != 0.0 {
                 spans.push(Span::raw(if wide {
-                    format!("   {:>4.0}° {}", CANDIDATES[best], worth(bw))
+                    format!("   {pick:>5} {}", worth(bw))
                 } else {
-                    format!(" {:>3.0} {:>7}", CANDIDATES[best], worth_short(bw))
+                    format!(" {pick:>3} {:>7}", worth_short(bw))
                 }));
             }
             rows.push(Line::from(spans));

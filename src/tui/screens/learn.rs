@@ -699,15 +699,15 @@ impl Learn {
                 let long = format!(" demonstrations: {} pairs from {}", self.pairs, self.source_label);
                 let head = format!(" {} demonstration pairs from ", self.pairs);
                 let left = room.saturating_sub(head.chars().count());
+                let brief = format!(" {} pairs from ", self.pairs);
+                let brief_left = room.saturating_sub(brief.chars().count());
                 if long.chars().count() <= room {
                     long
                 } else if left >= file_name(&self.source_label).chars().count() {
                     format!("{head}{}", file_name(&self.source_label))
-                } else if left >= 8 {
+                } else if brief_left >= 8 {
                     // "12 pairs from …135835.csv": the count, then as much of the name as fits.
-                    let head = format!(" {} pairs from ", self.pairs);
-                    let left = room.saturating_sub(head.chars().count());
-                    format!("{head}{}", shorten_left(&file_name(&self.source_label), left))
+                    format!("{brief}{}", shorten_left(&file_name(&self.source_label), brief_left))
                 } else {
                     format!(" {} demonstration pairs", self.pairs)
                 }
@@ -757,8 +757,12 @@ impl Learn {
         let n = bars.width as usize;
         let data: Vec<u64> = self.episode_failures.items.iter().rev().take(n).rev().map(|&f| u64::from(f)).collect();
         let top = data.iter().copied().max().unwrap_or(0);
+        // Which episodes the bars are, when the panel holds only the latest.
+        let last = lr.ldi() as usize;
+        let first = (last + 1).saturating_sub(data.len()).max(1);
+        let which = if first <= 1 { " per episode".to_string() } else { format!(" ep {first}-{last}") };
         Paragraph::new(vec![
-            Line::from(Span::styled(" per episode", LABEL)),
+            Line::from(Span::styled(which, LABEL)),
             Line::from(Span::styled(format!(" (bar max {top})"), DIM)),
         ])
         .render(label, buf);

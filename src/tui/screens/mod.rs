@@ -121,6 +121,8 @@ pub enum Action {
     RunTests,
     /// Two learners side by side: the method shown and another.
     Compare,
+    /// A fresh race of these two methods (`m` and `r` on the compare screen).
+    CompareWith(Method, Method),
     /// Save the learning run's controller under `controllers/`.
     SaveController,
     /// Open the picker of saved controllers.

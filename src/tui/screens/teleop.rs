@@ -440,18 +440,18 @@ impl Teleop {
         ("↑", "straight"),
         ("← →", "turn"),
         ("↓", "back up"),
+        ("l", "learn"),
+        ("c", "judge"),
+        ("g", "fill a gap"),
         ("[ ]", "turn size"),
         ("space", "pause rec"),
         ("t", "real-time"),
         ("r", "reset"),
-        ("l", "learn"),
-        ("c", "judge"),
-        ("g", "fill a gap"),
         ("?", "keys"),
         ("q", "quit"),
     ];
 
-    pub(crate) const HELP: [&'static str; 12] = [
+    pub(crate) const HELP: [&'static str; 13] = [
         "",
         "Step mode: every arrow press is one control step (1 cm) and,",
         "while recording, one demonstration row. Hold an arrow to drive:",
@@ -460,12 +460,16 @@ impl Teleop {
         "Near obstacles steer with ← →: those rows are the pairs SFSL learns avoiding from, and ↑ records 0°.",
         "A failure is learning's: a contact, or N = max(4 S_left, 4 S_right, S_front) at the threshold (the panel's N).",
         "Real-time (t): the robot moves at 10 Hz, held arrows steer; with none held it drives on only in the open.",
+        "↓ backs up 1 cm (no row); at a failure (a contact, or N at the threshold) it also turns 15° away, so a wall at the side lets go.",
         "Rows are flushed to the file as they are made.",
         "The panel warns (⚠) when the whole recording teaches poorly: mostly straight on, one side, or into failures.",
         "c judges the recording as a controller on its own (no learning): the batch's routes and Failure Rate 2.",
         "g places the robot where a rule the recording has no pair for fires most: steer there to fill the gap.",
     ];
 }
+
+/// How far ↓ turns away from a solid it backs along (degrees).
+const BACK_OUT_DEG: f64 = 15.0;
 
 impl Component for Teleop {
     fn on_key(&mut self, k: KeyEvent, cx: &mut EventCtx) -> Option<Action> {
@@ -487,9 +491,19 @@ impl Component for Teleop {
         }
         match k.code {
             KeyCode::Down => {
-                // Backing up is no control step: it cannot reach the goal.
+                // Backing up is no control step: it cannot reach the goal. Straight back
+                // slides along a solid at the robot's side and never leaves it, so from a
+                // failure's state (learning's rule: a contact, or N at the threshold) ↓
+                // also turns away from the side that reads nearer, as learning's recovery
+                // backs up and turns away.
+                let touching = self.env.world().gap() < 0.05;
+                let failing = is_failure(self.env.reward_config(), &self.env.observation().groups, touching);
                 let contact = self.env.back_up(1.0);
-                self.env.observe(&mut self.rng);
+                let g = self.env.observe(&mut self.rng).groups;
+                if failing || contact {
+                    self.env.turn(if g.left >= g.right { BACK_OUT_DEG } else { -BACK_OUT_DEG });
+                    self.env.observe(&mut self.rng);
+                }
                 self.after_move(contact, 1.0, false, status);
             }
             KeyCode::Char('[') => self.turn_index = self.turn_index.saturating_sub(1),
@@ -554,19 +568,26 @@ impl Component for Teleop {
 
     fn render(&self, ctx: &RenderCtx, area: Rect, buf: &mut Buffer) {
         let (left, right) = split_side(area, 46);
-        let rec = match (self.records(), self.recording) {
-            (true, true) => format!("recording → {}", self.label),
-            (true, false) => format!("recording paused → {}", self.label),
-            (false, _) => "not recording".to_string(),
+        // The words in full where they fit, else short ("rec →"), and only then the
+        // file's name shortened from its left: never a cut word.
+        let rec = |short: bool| match (self.records(), self.recording, short) {
+            (true, true, false) => format!("recording → {}", self.label),
+            (true, false, false) => format!("recording paused → {}", self.label),
+            (true, true, true) => format!("rec → {}", self.label),
+            (true, false, true) => format!("paused → {}", self.label),
+            (false, _, _) => "not recording".to_string(),
         };
-        let parts = [
-            (3, "sfsl".to_string()),
-            (1, "teleop".to_string()),
-            (2, ctx.ws.arena_label.clone()),
-            (0, rec),
-            (0, crate::error::count(self.rows.len() as u64, "row")),
-        ];
-        let title = fit_title(&parts, 3, left.width);
+        let parts = |short: bool| {
+            [
+                (3, "sfsl".to_string()),
+                (1, "teleop".to_string()),
+                (2, ctx.ws.arena_label.clone()),
+                (0, rec(short)),
+                (0, crate::error::count(self.rows.len() as u64, "row")),
+            ]
+        };
+        let title = fit_title(&parts(false), 3, left.width);
+        let title = if title.contains('…') { fit_title(&parts(true), 3, left.width) } else { title };
         LiveArena {
             title,
             env: &self.env,
