@@ -314,3 +314,95 @@ fn two_minutes_of_teaching_then_learning_from_the_recording() {
     assert!(without == 0 || init.contains(&said), "{init}");
     assert!(learning.contains("taught.csv"), "{learning}");
 }
+
+/// The number after `label ` on the screen ("avoid rows 500").
+fn number_after(screen: &str, label: &str) -> Option<usize> {
+    let i = screen.find(label)? + label.len();
+    screen[i..].split_whitespace().next()?.parse().ok()
+}
+
+/// The right-hand panel's text, its lines joined (wrapped sentences whole again).
+fn right_panel(screen: &str) -> String {
+    let parts: Vec<&str> =
+        screen.lines().filter_map(|l| l.split_once("││").map(|(_, r)| r.trim_end_matches('│').trim())).collect();
+    parts.join(" ")
+}
+
+/// The words of `c`'s verdict on the screen: "reaches R / 4 routes with Failure Rate 2 F".
+fn verdict(screen: &str) -> Option<String> {
+    let line = screen.lines().find(|l| l.starts_with("as a controller: "))?;
+    let words = line.strip_prefix("as a controller: ")?.trim_end();
+    words.contains(" routes with Failure Rate 2 ").then(|| words.to_string())
+}
+
+/// A newcomer teaches badly (mostly ↑ in front of obstacles, turning one way), is warned
+/// after 50 avoid rows and still after 500, judges the recording with `c` (the batch's
+/// figures on the saved file), fills gaps with `g` and sees the verdict change.
+#[test]
+fn a_poor_teacher_is_warned_fills_gaps_and_sees_the_verdict_change() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("poor.csv");
+    let Some(s) = Session::sized("poor", &["teleop", "--out", out.to_str().unwrap()], 120, 40) else { return };
+    s.wait_for("the teleop screen", |t| t.contains("0 rows"));
+    let mut sent = 0;
+    let mut warned = Vec::new();
+    while warned.len() < 2 {
+        // Mostly ↑, a left turn one press in five.
+        let burst: Vec<&str> = (sent..sent + 10).map(|k| if k % 5 == 4 { "Left" } else { "Up" }).collect();
+        s.keys(&burst);
+        sent += burst.len();
+        let t = s.wait_for("the burst recorded", |t| rows_shown(t) == Some(sent));
+        let avoid = number_after(&t, "avoid rows ").unwrap_or_else(|| panic!("no avoid count:\n{t}"));
+        let panel = right_panel(&t);
+        for at in [50, 500] {
+            if avoid >= at && !warned.contains(&at) {
+                let said = format!("of the {avoid} avoid pairs drive straight on");
+                assert!(panel.contains("⚠ ") && panel.contains(&said), "after {avoid} avoid rows:\n{t}");
+                warned.push(at);
+            }
+        }
+        assert!(sent < 5000, "500 avoid rows never came:\n{t}");
+    }
+    s.keys(&["c"]);
+    let t = s.wait_for("c's verdict", |t| verdict(t).is_some());
+    let first = verdict(&t).unwrap();
+    // Guided demonstration: g places the robot where an uncovered rule fires; turning
+    // away there is that rule's first pair.
+    let judged_at = sent;
+    let mut filled = 0;
+    loop {
+        s.keys(&["g"]);
+        let t = s.wait_for("g's answer", |t| t.contains("no pair yet") || t.contains("no gap to fill"));
+        if t.contains("no gap to fill") {
+            break;
+        }
+        s.keys(&["Right", "Right", "Right"]);
+        sent += 3;
+        filled += 1;
+        s.wait_for("the pairs recorded", |t| rows_shown(t) == Some(sent) && !t.contains("no pair yet"));
+        assert!(filled <= 24, "g found more gaps than rules");
+    }
+    assert!(filled >= 1, "the poor recording had no gap for g");
+    s.keys(&["c"]);
+    let t = s.wait_for("c's new verdict", |t| right_panel(t).contains(&format!("at row {judged_at}: ")));
+    let second = verdict(&t).unwrap();
+    assert!(
+        right_panel(&t).contains(&format!("at row {judged_at}: {first}")),
+        "the earlier verdict beside the new:\n{t}"
+    );
+    assert_ne!(first, second, "filling gaps changed nothing:\n{t}");
+    s.keys(&["q"]);
+    s.wait_exit();
+    // The batch on the saved file: the same routes and Failure Rate 2, and the init row.
+    let o = common::run(&["--batch", "--demos", out.to_str().unwrap(), "--methods", "init"]);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let line =
+        stdout.lines().find(|l| l.contains("as a controller on their own")).unwrap_or_else(|| panic!("{stdout}"));
+    assert!(line.contains(&second), "the screen: {second}\nthe batch: {line}");
+    let words: Vec<&str> = second.split_whitespace().collect();
+    let (reached, fr2) = (words[2], words[words.len() - 1]);
+    let row = stdout.lines().find(|l| l.starts_with("init ")).unwrap_or_else(|| panic!("{stdout}"));
+    assert!(row.contains(&format!("{reached} / 4")) && row.contains(&format!(" {fr2} ±")), "{row}\n{second}");
+    eprintln!("{sent} rows, {filled} gaps filled; c: {first} -> {second}");
+}

@@ -104,6 +104,8 @@ pub struct Teleop {
     told: Vec<Fault>,
     /// The last `c`: the recording as a controller, and the rows it was made of.
     verdict: Option<(usize, String)>,
+    /// The verdict before the last `c` (at its row count), to see teaching change it.
+    earlier: Option<(usize, String)>,
 }
 
 /// Where teleop records.
@@ -167,6 +169,7 @@ impl Teleop {
             quality,
             told,
             verdict: None,
+            earlier: None,
         }
     }
 
@@ -377,7 +380,10 @@ impl Teleop {
 
     /// Keeps what `c` found of the recording as it is now.
     pub fn set_verdict(&mut self, words: String) {
-        self.verdict = Some((self.rows.len(), words));
+        let was = self.verdict.replace((self.rows.len(), words));
+        if let Some(w) = was.filter(|w| w.0 != self.rows.len()) {
+            self.earlier = Some(w);
+        }
     }
 
     /// Control steps learning counts as failures (Eq. 11), and contacts.
@@ -671,6 +677,9 @@ impl Component for Teleop {
                     format!(" ({} ago: c again)", crate::error::count(since as u64, "row"))
                 };
                 lines.extend(wrap(&format!("as a controller: {words}{when}"), " ", Style::new(), width));
+            }
+            if let Some((at, words)) = &self.earlier {
+                lines.extend(wrap(&format!("at row {at}: {words}"), " ", DIM, width));
             }
             lines.push(Line::raw(""));
         }
