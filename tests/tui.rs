@@ -614,6 +614,24 @@ fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
     assert!(t.contains('★') && !t.contains("since the resume"), "{t}");
     // The episodes before the resume keep their failure bars (issue 31).
     assert_eq!(vb.episode_failures().items, va.episode_failures().items);
+    // So do the chart, every rule's lead changes and the episodes' ends (PgUp PgDn), as the
+    // file kept them: the chart thinned to its points, to 4 significant digits.
+    let kept = saved.history.as_ref().expect("the workbench keeps the history");
+    let (ha, hb) = (va.history(), vb.history());
+    assert_eq!(hb.lines[22][0][0].0, 0.0, "the chart starts at step 0, not at the resume");
+    assert!(kept.steps.len() >= 32 && kept.steps.len() <= sfsl::experiment::HISTORY_SAVED, "{}", kept.steps.len());
+    for j in 0..13 {
+        for &(t, v) in &hb.lines[22][j][..kept.steps.len()] {
+            let (at, row) = ha.at(22, t as u64).unwrap();
+            assert_eq!(at as f64, t, "rule 23, step {t}");
+            assert!((row[j] - v).abs() <= 5e-4 * row[j].abs(), "rule 23, candidate {j}, step {t}: {} {v}", row[j]);
+        }
+    }
+    let (la, lb) = (va.saved_history(), vb.saved_history());
+    assert!(!la.leads.is_empty(), "no lead change in 3 episodes");
+    assert_eq!((lb.leads, lb.episode_ends), (la.leads, la.episode_ends));
+    assert_eq!(vb.lead_changes(), va.lead_changes());
+    assert_eq!(vb.history_from(), 0);
     a.advance_learning(3000);
     b.advance_learning(3000);
     let (la, lb) = (a.learning().unwrap().learning(), b.learning().unwrap().learning());
@@ -696,6 +714,23 @@ fn a_finished_batch_controller_resumes_at_a_valid_pose_with_its_favourite() {
     let t = format!("{}", draw(&a, 200, 60).backend());
     assert!(t.contains('★'), "{t}");
     assert!(t.contains("not tried since the resume"), "{t}");
+    // The batch keeps no chart history: the chart starts at the resume, and says so.
+    assert!(saved.history.is_none());
+    let v = a.learning().unwrap();
+    assert_eq!(v.history_from(), saved.learning_steps);
+    assert_eq!(v.history().lines[22][0][0].0, saved.learning_steps as f64);
+    assert!(t.contains(&format!("history from the resume at step {}", saved.learning_steps)), "{t}");
+    // The resume's message, whole or in a shorter form with the same facts, never cut.
+    let (e, n) = (saved.episodes, saved.learning_steps);
+    for (w, h, want) in [
+        (200, 60, format!("resumed from out/controllers/sfsl-seed1.toml: SFSL after {e} episodes, {n} learning steps")),
+        (120, 40, format!("resumed sfsl-seed1.toml: SFSL, {e} episodes, {n} steps, learning had ended (e tests it)")),
+        (60, 20, format!("resumed: {e} episodes, ended")),
+    ] {
+        let t = format!("{}", draw(&a, w, h).backend());
+        let status = t.lines().nth(usize::from(h) - 2).unwrap().trim_start_matches('"');
+        assert!(status.starts_with(&want) && !status.contains('…'), "{w}x{h}: {status}");
+    }
 }
 
 /// Learning opens paused at episode 1 with what to watch (issue 22); space starts it; ★'s

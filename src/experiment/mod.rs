@@ -40,8 +40,8 @@ pub use protocol::{
     run_route, run_tests,
 };
 pub use saved::{
-    ArenaRef, Demonstrations, MAX_SOURCE_DATE_EPOCH, ResumeState, SCHEMA, SavedController, Settings, best_candidates,
-    robot_pick, source_date_epoch,
+    ArenaRef, Demonstrations, HISTORY_SAVED, History, Lead, MAX_SOURCE_DATE_EPOCH, ResumeState, RuleHistory, SCHEMA,
+    SavedController, Settings, best_candidates, robot_pick, source_date_epoch,
 };
 pub use setup::{
     DEFAULT_DEMOS, DEFAULT_TESTS, DEFAULT_TRAIN, Inputs, Labels, Sources, load_arena, load_config, load_demos,

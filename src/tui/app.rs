@@ -120,9 +120,9 @@ pub struct App {
     picker: Option<Picker>,
     /// The latest message for the status line.
     status: String,
-    /// A short form of one status message, shown in its place where it does not fit: the
-    /// (long, short) pair.
-    status_short: Option<(String, String)>,
+    /// Shorter forms of one status message, longest first, shown in its place where it
+    /// does not fit: the (long, shorter forms) pair.
+    status_short: Option<(String, Vec<String>)>,
     /// The last messages, newest last (`?` lists them), and how many frames the one shown
     /// has stood.
     log: Bounded<String>,
@@ -451,7 +451,7 @@ impl App {
         if let Some(l) = &self.s.learn {
             let (long, short) = l.what_to_watch();
             self.status = long.to_string();
-            self.status_short = Some((long.to_string(), short.to_string()));
+            self.status_short = Some((long.to_string(), vec![short.to_string()]));
         }
     }
 
@@ -510,16 +510,30 @@ impl App {
             _ => " (saved inside an episode: that episode runs again from its start)",
         };
         let state = if done { ", where learning had ended (e tests it)".to_string() } else { String::new() };
-        self.status = format!(
-            "resumed from {label}: {} after {episodes} episodes, {steps} learning steps{state}{exact}",
-            method.label()
+        let m = method.label();
+        let mut long =
+            format!("resumed from {label}: {m} after {episodes} episodes, {steps} learning steps{state}{exact}");
+        // Shorter forms keep every fact, in fewer words.
+        let name = std::path::Path::new(label).file_name().map_or(label.into(), |n| n.to_string_lossy().into_owned());
+        let (state, exact) = (
+            if done { ", learning had ended (e tests it)" } else { "" },
+            if exact.is_empty() { "" } else { " (its last episode runs again)" },
         );
+        let mut short = format!("resumed {name}: {m}, {episodes} episodes, {steps} steps{state}{exact}");
+        let state = if done { ", ended" } else { "" };
+        let mut shortest = format!("resumed: {episodes} episodes{state}");
         if self.ws.cfg.hash().ok().as_deref() != Some(saved.config_hash.as_str()) {
-            self.status.push_str("; the configuration differs from the one it learned with");
+            long.push_str("; the configuration differs from the one it learned with");
+            short.push_str("; another configuration");
+            shortest.push_str("; other config");
         }
         if saved.train_arena.hash != format!("{:016x}", self.ws.arena.content_hash) {
-            self.status.push_str(&format!("; it learned in arena `{}`, a different file", saved.train_arena.name));
+            long.push_str(&format!("; it learned in arena `{}`, a different file", saved.train_arena.name));
+            short.push_str(&format!("; learned in arena `{}`", saved.train_arena.name));
+            shortest.push_str("; other arena");
         }
+        self.status = long.clone();
+        self.status_short = Some((long, vec![short, shortest]));
         Ok(())
     }
 
@@ -541,7 +555,7 @@ impl App {
         let saved = match made {
             Ok(Some(s)) => {
                 let (pairs, counts) = l.demonstrations();
-                s.with_demonstrations(pairs, counts).with_tries(l.tries().rows())
+                s.with_demonstrations(pairs, counts).with_tries(l.tries().rows()).with_history(l.saved_history())
             }
             Ok(None) => {
                 self.status = format!("{} has no controller to save", l.method().label());
@@ -577,7 +591,7 @@ impl App {
         self.status = long.clone();
         // Where the whole message does not fit, its short form, never an ellipsis.
         if !short.is_empty() {
-            self.status_short = Some((long, short));
+            self.status_short = Some((long, vec![short]));
         }
     }
 
@@ -639,7 +653,7 @@ impl App {
         self.screen = Screen::Test;
         if let Some((long, short)) = said {
             self.status = long.clone();
-            self.status_short = Some((long, short));
+            self.status_short = Some((long, vec![short]));
         }
     }
 
@@ -742,7 +756,9 @@ impl Widget for &App {
         }
         let room = usize::from(status.width).saturating_sub(1);
         let shown = match &self.status_short {
-            Some((long, short)) if *long == self.status && long.chars().count() > room => short,
+            Some((long, shorter)) if *long == self.status && long.chars().count() > room => {
+                shorter.iter().find(|s| s.chars().count() <= room).or(shorter.last()).unwrap_or(long)
+            }
             _ => &self.status,
         };
         fit_line(Line::from(Span::styled(shown.clone(), DIM)), room).render(status, buf);

@@ -3,6 +3,7 @@
 //! stays flat.
 
 use crate::control::fuzzy::N_RULES;
+use crate::experiment::{History, RuleHistory};
 use crate::learn::fsl::{N_CAND, Worths};
 
 /// The worths of every rule and candidate over learning steps, downsampled.
@@ -103,6 +104,65 @@ impl WorthHistory {
     pub fn cap(&self) -> usize {
         self.cap
     }
+
+    /// At most `n` of the points, evenly spread with the last always kept: their steps,
+    /// and the rows of each rule whose worths moved (a rule left out was flat).
+    pub fn thinned(&self, n: usize) -> (Vec<u64>, Vec<RuleHistory>) {
+        let len = self.len();
+        let n = n.max(2).min(len);
+        // Index k of n: evenly from the first to the last point.
+        let picks: Vec<usize> =
+            if n < 2 { (0..len).collect() } else { (0..n).map(|k| k * (len - 1) / (n - 1)).collect() };
+        let steps = picks.iter().map(|&k| self.lines[0][0][k].0 as u64).collect();
+        let rules = (0..N_RULES)
+            .filter(|&i| self.lines[i].iter().any(|l| l.iter().any(|&(_, v)| v != l[0].1)))
+            .map(|i| RuleHistory {
+                rule: i as u32 + 1,
+                points: picks
+                    .iter()
+                    .map(|&k| self.lines[i].iter().map(|l| chart_precision(l[k].1)).collect())
+                    .collect(),
+            })
+            .collect();
+        (steps, rules)
+    }
+
+    /// A history of at most `cap` rows holding a file's points (`now`'s worths for the
+    /// rules it left out, which never moved), at learning step `last`; points recorded
+    /// from then on come at about the file's spacing, so the chart's density stays even.
+    pub fn from_saved(cap: usize, h: &History, now: &Worths, last: u64) -> WorthHistory {
+        let mut out = WorthHistory::new(cap);
+        let keep = h.steps.len().min(out.cap / 2);
+        let steps = &h.steps[h.steps.len() - keep..];
+        for (i, rule) in out.lines.iter_mut().enumerate() {
+            let saved = h.rules.iter().find(|r| r.rule as usize == i + 1);
+            for (j, line) in rule.iter_mut().enumerate() {
+                for (k, &t) in steps.iter().enumerate() {
+                    let v = saved.map_or(now.0[i][j], |r| f64::from(r.points[h.steps.len() - keep + k][j]));
+                    line.push((t as f64, v));
+                }
+            }
+        }
+        if let (Some(&a), Some(&b)) = (steps.first(), steps.last())
+            && keep > 1
+        {
+            // The largest power of two within the file's mean spacing.
+            let gap = ((b - a) / (keep as u64 - 1)).max(1);
+            out.stride = 1 << gap.ilog2();
+        }
+        out.last_step = last;
+        out
+    }
+}
+
+/// `v` to 4 significant digits, in single precision: a chart's precision, and a third of
+/// a file's size at full precision.
+fn chart_precision(v: f64) -> f32 {
+    if v == 0.0 || !v.is_finite() {
+        return v as f32;
+    }
+    let scale = 10f64.powi(3 - v.abs().log10().floor() as i32);
+    ((v * scale).round() / scale) as f32
 }
 
 /// A FIFO of at most `cap` values (trails, per-episode series).
@@ -165,6 +225,49 @@ mod tests {
         assert_eq!(line[0].0, 0.0);
         assert!(line.last().unwrap().0 > 990_000.0);
         assert!(line.windows(2).all(|p| p[0].0 < p[1].0));
+    }
+
+    /// A file keeps at most `n` evenly spread points with the last, leaves out the rules
+    /// that never moved, and a history made from it holds the same points, the left-out
+    /// rules flat at now's worths, and goes on at the file's spacing.
+    #[test]
+    fn a_thinned_history_comes_back_with_its_points() {
+        let mut h = WorthHistory::new(1024);
+        let mut w = Worths::default();
+        w.0[3][5] = 7.0;
+        for t in 0..1000u64 {
+            w.0[22][2] = t as f64 / 10.0;
+            h.record(t, &w);
+        }
+        let (steps, rules) = h.thinned(64);
+        assert_eq!(steps.len(), 64);
+        assert_eq!((steps[0], steps[63]), (0, 999));
+        let gaps: Vec<u64> = steps.windows(2).map(|p| p[1] - p[0]).collect();
+        assert!(gaps.iter().all(|&g| (15..=16).contains(&g)), "{gaps:?}");
+        assert_eq!(rules.iter().map(|r| r.rule).collect::<Vec<_>>(), vec![23], "only rule 23 moved");
+        let saved = History { steps: steps.clone(), episode_ends: vec![], leads: vec![], rules };
+        let mut back = WorthHistory::from_saved(1024, &saved, &w, 999);
+        assert_eq!(back.len(), 64);
+        for (k, &t) in steps.iter().enumerate() {
+            let (x, v) = back.lines[22][2][k];
+            assert_eq!((x, v as f32), (t as f64, chart_precision(t as f64 / 10.0)), "4 significant digits");
+            assert!((v - t as f64 / 10.0).abs() <= 5e-4 * t as f64 / 10.0);
+            assert_eq!(back.lines[3][5][k], (t as f64, 7.0), "a rule left out is flat at now's worth");
+        }
+        // Points go on every 8 steps (the power of two within the spacing of 15.9).
+        for t in 1000..1100u64 {
+            back.record(t, &w);
+        }
+        let after: Vec<f64> = back.lines[0][0][64..].iter().map(|p| p.0).collect();
+        assert_eq!(after.first(), Some(&1000.0));
+        assert!(after.windows(2).all(|p| p[1] - p[0] == 8.0), "{after:?}");
+    }
+
+    #[test]
+    fn chart_precision_keeps_four_digits() {
+        assert_eq!(chart_precision(0.00036060254), 0.0003606);
+        assert_eq!(chart_precision(-123.456), -123.5);
+        assert_eq!(chart_precision(0.0), 0.0);
     }
 
     #[test]

@@ -324,7 +324,9 @@ impl RuleView<'_> {
         let (lo, hi) = self.history.range(rule);
         let span = (hi - lo).max(1e-3);
         let (lo, hi) = (lo - 0.1 * span, hi + 0.1 * span);
-        let xmax = self.history.last_step.max(1) as f64;
+        // From the first point kept: a run resumed from a file without history starts there.
+        let xmin = self.history.lines[0][0].first().map_or(0.0, |p| p.0);
+        let xmax = (self.history.last_step as f64).max(xmin + 1.0);
         // Faint lines first, so the strong ones are drawn over them.
         let mut order: Vec<usize> = (0..N_CAND).collect();
         order.sort_by_key(|&j| strong(j));
@@ -361,18 +363,23 @@ impl RuleView<'_> {
                 .style(st)
                 .data(&self.history.lines[rule][j])
         }));
-        let title = if area.width >= 62 {
-            " history: ▶ greedy and ★ demonstrated bold, the rest faint "
+        let title = if xmin > 0.0 {
+            // A run resumed from a file that kept no history (the batch's).
+            let long = format!(" history from the resume at step {xmin:.0} (the file kept none before) ");
+            let short = format!(" history from the resume at step {xmin:.0} ");
+            if long.chars().count() + 2 <= usize::from(area.width) { long } else { short }
+        } else if area.width >= 62 {
+            " history: ▶ greedy and ★ demonstrated bold, the rest faint ".to_string()
         } else if area.width >= 36 {
-            " history: ▶ and ★ bold, the rest faint "
+            " history: ▶ and ★ bold, the rest faint ".to_string()
         } else {
-            " history: ▶ ★ bold "
+            " history: ▶ ★ bold ".to_string()
         };
         let title = Line::from(Span::styled(title, DIM));
         Chart::new(datasets)
             .block(Block::new().title(title))
-            .x_axis(Axis::default().bounds([0.0, xmax]).labels(vec![
-                Line::raw("0"),
+            .x_axis(Axis::default().bounds([xmin, xmax]).labels(vec![
+                Line::raw(format!("{xmin:.0}")),
                 Line::raw("step"),
                 // A column clear of the panel's border.
                 Line::raw(format!("{xmax:.0} ")),

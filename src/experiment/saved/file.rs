@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::{SCHEMA, SavedController, Settings};
+use super::{History, SCHEMA, SavedController, Settings};
 use crate::config::Config;
 use crate::control::fuzzy::N_RULES;
 use crate::error::{Error, InputError, ValueError};
@@ -17,7 +17,8 @@ impl SavedController {
         let text = crate::config::toml_text(self)?;
         let mut out = String::with_capacity(text.len() + 256);
         for line in text.lines() {
-            if (line.starts_with("worths = [[") || line.starts_with("start_worths = [[")) && line.ends_with("]]") {
+            let grid_key = ["worths = [[", "start_worths = [[", "points = [["].iter().any(|k| line.starts_with(k));
+            if grid_key && line.ends_with("]]") {
                 // The serializer writes the grid on one line of numbers: one row a line.
                 let (key, grid) = line.split_once(" = ").unwrap_or((line, ""));
                 let inner = &grid[1..grid.len() - 1];
@@ -87,6 +88,9 @@ impl SavedController {
             // A candidate changes at most once a learning step.
             counts_grid(t, "tries", self.learning_steps)?;
         }
+        if let Some(h) = &self.history {
+            self.check_history(h)?;
+        }
         let c = &self.controller;
         // The controller's own settings, checked on their own: a base whose other keys
         // agree with them (a file saved under `[reward] failure_n = 1500, near_n = 1000`
@@ -146,6 +150,75 @@ impl SavedController {
         Ok(())
     }
 }
+
+impl SavedController {
+    /// `[history]` fits the run: increasing steps within its learning steps, one row of
+    /// 13 finite worths a step for each rule kept, rules and episodes that exist.
+    fn check_history(&self, h: &History) -> Result<(), ValueError> {
+        let steps = self.learning_steps;
+        if h.steps.len() > HISTORY_MOST {
+            return Err(format!(
+                "history.steps: {} points, more than the {HISTORY_MOST} a file may keep",
+                h.steps.len()
+            )
+            .into());
+        }
+        // An episode that never met an obstacle learns nothing: two ends can share a step.
+        for (what, s, strict) in [("history.steps", &h.steps, true), ("history.episode_ends", &h.episode_ends, false)] {
+            if s.windows(2).any(|p| p[0] > p[1] || (strict && p[0] == p[1])) {
+                let how = if strict { "increase" } else { "never go back" };
+                return Err(format!("{what}: the learning steps must {how}").into());
+            }
+            if let Some(t) = s.iter().find(|&&t| t > steps) {
+                return Err(format!("{what}: step {t} is past the file's {steps} learning steps").into());
+            }
+        }
+        if h.episode_ends.len() > self.episodes as usize {
+            return Err(format!(
+                "history.episode_ends: {} ends, more than the {} episodes learned",
+                h.episode_ends.len(),
+                self.episodes
+            )
+            .into());
+        }
+        let mut seen = [false; N_RULES];
+        for r in &h.rules {
+            let Some(i) = (r.rule as usize).checked_sub(1).filter(|&i| i < N_RULES) else {
+                return Err(format!("history.rule: rule {} is not one of 1 to {N_RULES}", r.rule).into());
+            };
+            if std::mem::replace(&mut seen[i], true) {
+                return Err(format!("history.rule: rule {} is there twice", r.rule).into());
+            }
+            if r.points.len() != h.steps.len() || r.points.iter().any(|p| p.len() != N_CAND) {
+                return Err(format!(
+                    "history.rule {}: one row of {N_CAND} worths for each of the {} steps is needed",
+                    r.rule,
+                    h.steps.len()
+                )
+                .into());
+            }
+            if r.points.iter().flatten().any(|v| !v.is_finite() || v.abs() > 1e12) {
+                return Err(format!("history.rule {}: every worth must be a finite number within 1e12", r.rule).into());
+            }
+        }
+        for l in &h.leads {
+            if l.rule == 0 || l.rule as usize > N_RULES {
+                return Err(format!("history.leads: rule {} is not one of 1 to {N_RULES}", l.rule).into());
+            }
+            if l.learning_step > steps || l.episode == 0 || l.episode > self.episodes + 1 {
+                return Err(format!(
+                    "history.leads: a lead change at episode {}, learning step {}, is not in this run",
+                    l.episode, l.learning_step
+                )
+                .into());
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The most history points a file may keep (it writes [`super::HISTORY_SAVED`]).
+const HISTORY_MOST: usize = 4096;
 
 /// 24 rows of 13 counts, each row adding up to at most `most`: a rule is counted at most
 /// once a pair (Fig. 5 gives each of a pair's strongest rules one count) and tries one
@@ -250,6 +323,53 @@ mod tests {
         refused(&|b| b.demonstrations.as_mut().unwrap().pairs = 600_000, "demonstrations.pairs: 600000");
         refused(&|b| b.demonstrations.as_mut().unwrap().counts.pop().map_or((), drop), "24 rows of 13 counts");
         refused(&|b| b.tries.as_mut().unwrap()[0][0] = u32::MAX, "tries: a count of 4294967295");
+    }
+
+    /// `[history]` round-trips (a rule's points one a line) and histories no run can have
+    /// are refused by what is wrong.
+    #[test]
+    fn a_history_round_trips_and_must_fit_the_run() {
+        let cfg = Config::default();
+        let arena = training();
+        let mut l =
+            Learning::new(arena.clone(), &cfg, initial_agent(Method::FSL, &Supervision::none(&cfg), &cfg, 4), 4);
+        while l.records().len() < 2 {
+            l.step();
+        }
+        let steps = l.agent().learning_steps();
+        let h = crate::experiment::History {
+            steps: vec![0, steps / 2, steps],
+            episode_ends: vec![steps / 3, steps / 3],
+            leads: vec![crate::experiment::Lead { rule: 23, learning_step: 5, episode: 1, step: 9, lost: true }],
+            rules: vec![crate::experiment::RuleHistory { rule: 23, points: vec![vec![0.5; N_CAND]; 3] }],
+        };
+        let s = SavedController::new(Method::FSL, l.agent(), None, Some(&l), &cfg, &arena, 4)
+            .unwrap()
+            .unwrap()
+            .with_history(h.clone());
+        let text = s.to_toml().unwrap();
+        assert!(text.contains("[[history.rule]]\nrule = 23\npoints = [\n    [0.5, "), "{text}");
+        let back = SavedController::parse(Path::new("c.toml"), &text).unwrap();
+        assert_eq!(back.history, Some(h));
+        let refused = |edit: &dyn Fn(&mut crate::experiment::History), want: &str| {
+            let mut bad = s.clone();
+            edit(bad.history.as_mut().unwrap());
+            let e = SavedController::parse(Path::new("c.toml"), &bad.to_toml().unwrap()).expect_err(want).to_string();
+            assert!(e.contains(want), "{e}");
+        };
+        refused(&|h| h.steps.swap(0, 1), "history.steps: the learning steps must increase");
+        refused(&|h| h.steps[2] = steps + 1, &format!("step {} is past the file's {steps} learning steps", steps + 1));
+        refused(&|h| h.episode_ends = vec![9, 3], "history.episode_ends: the learning steps must never go back");
+        refused(&|h| h.episode_ends = vec![1, 2, 3], "3 ends, more than the 2 episodes learned");
+        refused(&|h| h.rules[0].rule = 0, "history.rule: rule 0 is not one of 1 to 24");
+        refused(&|h| h.rules.push(h.rules[0].clone()), "history.rule: rule 23 is there twice");
+        refused(
+            &|h| h.rules[0].points.pop().map_or((), drop),
+            "history.rule 23: one row of 13 worths for each of the 3",
+        );
+        refused(&|h| h.rules[0].points[1][4] = f32::INFINITY, "history.rule 23: every worth must be a finite number");
+        refused(&|h| h.leads[0].rule = 25, "history.leads: rule 25 is not one of 1 to 24");
+        refused(&|h| h.leads[0].episode = 4, "a lead change at episode 4, learning step 5, is not in this run");
     }
 
     #[test]

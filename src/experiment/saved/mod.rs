@@ -32,7 +32,8 @@
 //! ```
 //!
 //! A file the workbench saves also has `tries` (24 rows of 13: how often each
-//! candidate's worth changed); the batch does not count them.
+//! candidate's worth changed) and `[history]` (the chart's worths, thinned to 64 points,
+//! the episodes' ends and ★'s lead changes); the batch keeps neither.
 //!
 //! Writing is atomic. Reading checks everything (the schema version, the method, the
 //! shapes, finite values, a consistent resume state) and names the file, and the line
@@ -110,6 +111,61 @@ pub struct SavedController {
     /// run a comparison of every worth at every step), so its files leave this out and a
     /// resumed run counts from the resume on, saying so.
     pub tries: Option<Vec<Vec<u32>>>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// The workbench's chart history (thinned) and ★'s lead changes, so a resumed run's
+    /// chart, notes and episode scrubbing go back before the resume. The batch keeps no
+    /// history; a run resumed from its file charts from the resume on, saying so.
+    pub history: Option<History>,
+}
+
+/// The points of worth history a controller file keeps at most (the workbench keeps
+/// 1,024 a line while it runs; a file thins them evenly, always keeping the last).
+pub const HISTORY_SAVED: usize = 64;
+
+/// A learning run's history as the workbench charts it (about 210 kB in a file of a
+/// run where every rule moved).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct History {
+    /// The learning steps of the points kept, increasing (at most [`HISTORY_SAVED`]).
+    pub steps: Vec<u64>,
+    /// The learning step at which each episode ended, increasing.
+    #[serde(default)]
+    pub episode_ends: Vec<u64>,
+    /// ★'s lead changes, oldest first.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub leads: Vec<Lead>,
+    /// The rules whose worths moved over the history, each with one row of 13 worths a
+    /// step (a rule left out kept its worths of now all along).
+    #[serde(default, rename = "rule", skip_serializing_if = "Vec::is_empty")]
+    pub rules: Vec<RuleHistory>,
+}
+
+/// One rule's worths over a [`History`]'s steps.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RuleHistory {
+    /// The rule, from 1.
+    pub rule: u32,
+    /// One row of 13 worths for each of the history's steps (4 significant digits: a
+    /// chart's precision).
+    pub points: Vec<Vec<f32>>,
+}
+
+/// A moment the supervisor's favourite (★) lost or took back a rule's greedy lead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lead {
+    /// The rule, from 1.
+    pub rule: u32,
+    /// The learning step it happened at.
+    pub learning_step: u64,
+    /// The episode, from 1.
+    pub episode: u32,
+    /// The step within the episode.
+    pub step: u32,
+    /// Lost (true) or taken back.
+    pub lost: bool,
 }
 
 /// The demonstrations a supervised run started from.
@@ -251,6 +307,7 @@ impl SavedController {
             resume,
             demonstrations: None,
             tries: None,
+            history: None,
         }))
     }
 
@@ -267,6 +324,12 @@ impl SavedController {
     /// The file with the tries the workbench counted (24 rows of 13).
     pub fn with_tries(mut self, tries: Vec<Vec<u32>>) -> SavedController {
         self.tries = Some(tries);
+        self
+    }
+
+    /// The file with the workbench's chart history.
+    pub fn with_history(mut self, history: History) -> SavedController {
+        self.history = Some(history);
         self
     }
 

@@ -15,7 +15,7 @@ use super::{Action, Component, EventCtx, FLASH_FRAMES, RenderCtx};
 use crate::agent::{Controller, Method};
 use crate::control::fuzzy::N_RULES;
 use crate::experiment::paper::PAPER;
-use crate::experiment::{Learning, SavedController, TestSummary};
+use crate::experiment::{History, Lead, Learning, SavedController, TestSummary};
 use crate::learn::fsl::Worths;
 use crate::learn::init::Counts;
 use crate::learn::{Supervision, fsl};
@@ -64,6 +64,8 @@ pub struct Learn {
     start: Option<Worths>,
     /// The controller file the run went on from.
     resumed: Option<String>,
+    /// The first learning step the chart has (a file without history resumes at its own).
+    history_from: u64,
     /// Each rule's supervisor's favourite (★), from the counts.
     favourites: [Option<usize>; N_RULES],
     /// Whether ★ holds each rule's greedy lead now.
@@ -120,6 +122,7 @@ impl Learn {
             view: pace.view,
             start,
             resumed: None,
+            history_from: 0,
             favourites: [None; N_RULES],
             leads: [None; N_RULES],
             changes: vec![Vec::new(); N_RULES],
@@ -218,10 +221,27 @@ impl Learn {
     ) -> Learn {
         let mut l = Learn::new(method, learning, label.clone(), &Supervision::none(cfg), pace);
         let (steps, w) = (l.learning.agent().learning_steps(), l.learning.agent().worths().cloned());
-        if let Some(w) = &w {
-            l.history = WorthHistory::new(HISTORY_POINTS);
-            l.history.record(steps, w);
+        match (&saved.history, &w) {
+            // The chart, the lead changes and the episodes' ends from before the resume.
+            (Some(h), Some(w)) => {
+                l.history = WorthHistory::from_saved(HISTORY_POINTS, h, w, steps);
+                l.history.record(steps, w);
+                for c in &h.leads {
+                    let at =
+                        LeadChange { learning_step: c.learning_step, episode: c.episode, step: c.step, lost: c.lost };
+                    l.changes[c.rule as usize - 1].push(at);
+                }
+                for &t in &h.episode_ends {
+                    l.episode_ends.push(t);
+                }
+            }
+            (None, Some(w)) => {
+                l.history = WorthHistory::new(HISTORY_POINTS);
+                l.history.record(steps, w);
+            }
+            _ => {}
         }
+        l.history_from = if saved.history.is_some() { 0 } else { steps };
         if let (Some(c), Some(d)) = (saved.counts(), &saved.demonstrations) {
             l.counts = c;
             l.pairs = usize::try_from(d.pairs).unwrap_or(usize::MAX);
@@ -239,6 +259,31 @@ impl Learn {
         l.start = saved.start();
         l.resumed = Some(label);
         l
+    }
+
+    /// The history a controller file keeps: the chart thinned to
+    /// [`HISTORY_SAVED`](crate::experiment::HISTORY_SAVED) points, the episodes' ends and
+    /// every rule's lead changes.
+    pub fn saved_history(&self) -> History {
+        let (steps, rules) = self.history.thinned(crate::experiment::HISTORY_SAVED);
+        let leads = (0..N_RULES)
+            .flat_map(|i| {
+                self.changes[i].iter().map(move |c| Lead {
+                    rule: i as u32 + 1,
+                    learning_step: c.learning_step,
+                    episode: c.episode,
+                    step: c.step,
+                    lost: c.lost,
+                })
+            })
+            .collect();
+        History { steps, episode_ends: self.episode_ends.items.iter().copied().collect(), leads, rules }
+    }
+
+    /// The first learning step the chart has: 0, or the resume of a file that kept no
+    /// history.
+    pub fn history_from(&self) -> u64 {
+        self.history_from
     }
 
     /// Where the run's demonstrations came from, for a title ("demos training.csv"), for
