@@ -91,7 +91,8 @@ def run_batch(
 
 gymnasium.register(
     id="sfsl/EPuckNavigation-v0",
-    entry_point="sfsl.env:EPuckNavigationEnv",
+    # A function that gives the env the step limit make() was given (sfsl.env._registered).
+    entry_point="sfsl.env:_registered",
     vector_entry_point="sfsl.env:EPuckNavigationVectorEnv",
     max_episode_steps=MAX_EPISODE_STEPS,
     # The env checks what these wrappers check, in Rust and at every step: actions (a

@@ -104,13 +104,84 @@ def _spaces(observation: str, action: str, normalize: bool) -> "tuple[spaces.Box
 
 
 def _arena_path(arena: "str | os.PathLike[str] | None") -> str:
-    """A shipped arena's name ("training", "paper-length/test-1") or a file path."""
+    """A shipped arena's name ("training", "paper-length/test-1") or a file path; neither
+    is ValueError listing the shipped names."""
     if arena is None:
         return str(_arenas.path("training"))
     text = os.fspath(arena)
     if text in _arenas.NAMES:
         return str(_arenas.path(text))
+    if not os.path.exists(text):
+        raise ValueError(
+            f"arena {text!r}: no such file, and not a shipped arena; the shipped arenas "
+            f"(sfsl.arenas.NAMES) are {', '.join(_arenas.NAMES)}"
+        )
     return text
+
+
+#: The most steps an episode may have (the configuration's bound on protocol.max_steps).
+MAX_STEPS_LIMIT = 1_000_000
+
+
+def check_max_episode_steps(n: Any) -> Optional[int]:
+    """``max_episode_steps`` as an int 1 .. 1,000,000, None for the configuration's (the
+    protocol's 300), or ValueError."""
+    if n is None:
+        return None
+    if isinstance(n, (bool, np.bool_)):
+        raise ValueError(f"max_episode_steps is an integer 1 .. {MAX_STEPS_LIMIT} (or None), got {n!r}")
+    try:
+        k = operator.index(n)
+    except TypeError:
+        raise ValueError(f"max_episode_steps is an integer 1 .. {MAX_STEPS_LIMIT} (or None), got {n!r}") from None
+    if not 1 <= k <= MAX_STEPS_LIMIT:
+        raise ValueError(f"max_episode_steps is an integer 1 .. {MAX_STEPS_LIMIT} (or None), got {n!r}")
+    return k
+
+
+def check_options(options: Optional[dict]) -> None:
+    """``reset``'s options: this env takes none, so any key is ValueError naming it."""
+    if options:
+        keys = ", ".join(repr(k) for k in options)
+        raise ValueError(f"reset(options=...): this env takes no options, got {keys}")
+
+
+def check_num_envs(num_envs: Any) -> int:
+    """``num_envs`` as an int 1 .. 1,000,000, or ValueError."""
+    if isinstance(num_envs, (bool, np.bool_)):
+        raise ValueError(f"num_envs is an integer 1 .. 1000000, got {num_envs!r}")
+    try:
+        n = operator.index(num_envs)
+    except TypeError:
+        raise ValueError(f"num_envs is an integer 1 .. 1000000, got {num_envs!r}") from None
+    if not 1 <= n <= 1_000_000:
+        raise ValueError(f"num_envs is an integer 1 .. 1000000, got {num_envs!r}")
+    return n
+
+
+def _registered(**kwargs: Any) -> "EPuckNavigationEnv":
+    """The registered id's entry point: the env with its own step limit set to the one
+    ``gymnasium.make`` was given (``max_episode_steps=N``), so that a limit above the
+    protocol's 300 is honoured and each ending carries its info. Gymnasium keeps that
+    argument for its ``TimeLimit`` wrapper and never passes it on, so it is read from
+    ``make``'s own frame (found by its code object, not its name); -1 (no TimeLimit)
+    keeps the protocol's limit. Called any other way, the env has the protocol's limit."""
+    import sys
+
+    from gymnasium.envs import registration
+
+    if "max_episode_steps" not in kwargs:
+        frame = sys._getframe(1)
+        for _ in range(4):
+            if frame is None:
+                break
+            if frame.f_code is registration.make.__code__:
+                n = frame.f_locals.get("max_episode_steps")
+                if isinstance(n, int) and not isinstance(n, bool) and n > 0:
+                    kwargs["max_episode_steps"] = n
+                break
+            frame = frame.f_back
+    return EPuckNavigationEnv(**kwargs)
 
 
 class EPuckNavigationEnv(gymnasium.Env):
@@ -126,19 +197,32 @@ class EPuckNavigationEnv(gymnasium.Env):
       step, in [-1, 1] (x 45°) normalized, in degrees (±45) raw; ``"discrete"``:
       ``Discrete(13)``, the paper's candidates -45, -30, -20, -15, -10, -5, 0, 5, 10, 15,
       20, 30, 45.
-    - reward: Eqs. 10-11 (1 at the goal, -1 at a failure, -0.5 near an obstacle, else
-      progress toward the goal).
-    - ``terminated`` at the goal (closer than 5 cm), ``truncated`` at the step limit
-      (``MAX_EPISODE_STEPS`` at the defaults, the configuration's ``protocol.max_steps``).
-    - ``info``: ``failure`` (a contact, or a sensor past the failure threshold),
-      ``contact``, ``behaviour`` ("avoid" or "seek", the subsumption's pick),
-      ``distance_cm`` (the encoders' distance this episode).
+    - reward: Eqs. 10-11: 1 at the goal, -1 at a failure, -0.5 near an obstacle, else the
+      change of the heading error, (|theta before| - |theta after|) / 180: turning toward
+      the goal earns, turning away costs, and driving straight at it earns nothing, so a
+      successful episode can have a negative return.
+    - ``terminated`` at the goal (closer than 5 cm): terminated means the goal was
+      reached. ``truncated`` at the step limit: ``max_episode_steps`` (the constructor's,
+      or ``gymnasium.make(..., max_episode_steps=N)``'s), by default the configuration's
+      ``protocol.max_steps`` (``MAX_EPISODE_STEPS``, the paper's 300). A failure never
+      ends an episode.
+    - ``info`` at every step: ``failure`` (a contact, or a sensor past the failure
+      threshold), ``contact``, ``behaviour`` ("avoid" or "seek", the subsumption's pick),
+      ``distance_cm`` (the encoders' distance this episode). At the step that ends an
+      episode also ``is_success`` (the goal reached with no failure on the way: what SB3's
+      ``Monitor`` and ``EvalCallback`` read), ``end`` ("goal" or "time limit") and
+      ``episode_failures``.
+    - ``reset`` info: ``seed`` (the run seed), ``episode_number`` (from 1; ``episode`` is the key of
+      Gymnasium's and SB3's episode statistics), ``start`` (x cm, y cm,
+      heading radians) and ``goal`` (x cm, y cm), as numpy arrays. ``options`` are
+      refused (the env takes none).
     - After a failure the robot backs up and turns at random (the paper's recovery); the
       observation returned is where the next action is taken.
     - ``reset(seed=s)`` starts episode 1 of run seed s, with the start and goal the batch
       draws for it; ``reset()`` the next episode of the same run.
     - ``render_mode="rgb_array"``: the arena as an image (2 pixels a cm, 240 x 160, drawn in
       Rust); ``"ansi"``: as text.
+    - ``state()``: the robot's pose (x cm, y cm, heading radians) and the goal (x cm, y cm).
     - ``arena``: a shipped arena's name (``sfsl.arenas.NAMES``; "training" by default) or
       a file.
     - ``seek_rule=True``: in the seek behaviour (no obstacle detected) the paper's fixed
@@ -158,12 +242,15 @@ class EPuckNavigationEnv(gymnasium.Env):
         noise: bool = True,
         normalize: bool = True,
         seek_rule: bool = False,
+        max_episode_steps: Optional[int] = None,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None, 'ansi' or 'rgb_array', got {render_mode!r}")
+        max_episode_steps = check_max_episode_steps(max_episode_steps)
         self._args = dict(
             arena=arena, observation=observation, action=action, render_mode=render_mode,
             config=config, noise=noise, normalize=normalize, seek_rule=seek_rule,
+            max_episode_steps=max_episode_steps,
         )
         self.observation_space, self.action_space = _spaces(observation, action, normalize)
         self._native = _sfsl.NativeEnv(
@@ -173,14 +260,18 @@ class EPuckNavigationEnv(gymnasium.Env):
             config=os.fspath(config) if config is not None else None,
             noise=noise,
             normalize=normalize,
-            seek_rule=seek_rule,
+            seek_rule=bool(seek_rule),
+            max_steps=max_episode_steps,
         )
+        #: The episode's step limit.
+        self.max_episode_steps = self._native.max_steps
         self.render_mode = render_mode
         self._seeded = False
         self._closed = False
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         seed = check_seed(seed)
+        check_options(options)
         if self._closed:
             raise ClosedEnvironmentError("reset() on a closed environment")
         super().reset(seed=seed)
@@ -190,7 +281,7 @@ class EPuckNavigationEnv(gymnasium.Env):
             seed = int(self.np_random.integers(0, 2**63 - 1))
         if seed is not None:
             self._seeded = True
-        return self._native.reset(seed), {}
+        return self._native.reset(seed)
 
     def step(self, action: Any):
         # The action's check, the step, the observation's scaling and the info are one
@@ -233,7 +324,14 @@ class EPuckNavigationEnv(gymnasium.Env):
             self._np_random.bit_generator.state = state["np_random"]
 
 
+_registered.metadata = EPuckNavigationEnv.metadata  # type: ignore[attr-defined]
+
+#: The info keys of every step.
 _INFO_KEYS = ("failure", "contact", "behaviour", "distance_cm")
+#: The info keys of an episode's last step.
+_END_KEYS = ("is_success", "end", "episode_failures")
+#: The info keys of a reset.
+_RESET_KEYS = ("seed", "episode_number", "start", "goal")
 
 
 class EPuckNavigationVectorEnv(VectorEnv):
@@ -248,7 +346,19 @@ class EPuckNavigationVectorEnv(VectorEnv):
     ``info["final_obs"]`` and ``info["final_info"]`` hold where and how it ended
     (``info["_final_obs"]`` which robots). The per-step ``info`` keys (``failure``,
     ``contact``, ``behaviour``, ``distance_cm``) come with their ``_key`` masks, as
-    ``SyncVectorEnv`` gives them. Every action is checked before any robot moves."""
+    ``SyncVectorEnv`` gives them; an ended episode's ``is_success``, ``end`` and
+    ``episode_failures`` and a started one's ``seed``, ``episode``, ``start`` and ``goal``
+    come where ``SyncVectorEnv`` puts them (``start`` and ``goal`` as (n, 3) and (n, 2)
+    arrays). Every action is checked before any robot moves.
+
+    Every option of the single env is an option here (``seek_rule``,
+    ``max_episode_steps``, ...), and a keyword the class does not take is TypeError naming
+    it. ``render_mode="rgb_array"``: ``render()`` draws the first 16 robots (each in its
+    own copy of the arena) as a grid of 4 columns; ``"ansi"``: the first robot's arena
+    in text."""
+
+    #: The most robots ``render`` draws.
+    RENDER_ROBOTS = 16
 
     def __init__(
         self,
@@ -261,18 +371,27 @@ class EPuckNavigationVectorEnv(VectorEnv):
         normalize: bool = True,
         autoreset_mode: Any = "next_step",
         render_mode: Optional[str] = None,
-        **kwargs: Any,
+        seek_rule: bool = False,
+        max_episode_steps: Optional[int] = None,
     ) -> None:
+        num_envs = check_num_envs(num_envs)
+        max_episode_steps = check_max_episode_steps(max_episode_steps)
+        if render_mode is not None and render_mode not in ("ansi", "rgb_array"):
+            raise ValueError(f"render_mode must be None, 'ansi' or 'rgb_array', got {render_mode!r}")
         mode = str(getattr(autoreset_mode, "value", autoreset_mode)).lower().replace("_", "").replace("-", "")
         if mode not in ("nextstep", "samestep"):
             raise ValueError(f"autoreset_mode must be 'next_step' or 'same_step', got {autoreset_mode!r}")
         self._same_step = mode == "samestep"
-        self.metadata = {"autoreset_mode": _SAME_STEP if self._same_step else _NEXT_STEP, "render_modes": []}
+        self.metadata = {
+            "autoreset_mode": _SAME_STEP if self._same_step else _NEXT_STEP,
+            "render_modes": ["ansi", "rgb_array"],
+        }
         self._args = dict(
             num_envs=num_envs, arena=arena, observation=observation, action=action, config=config,
             noise=noise, normalize=normalize, autoreset_mode="same_step" if self._same_step else "next_step",
+            render_mode=render_mode, seek_rule=seek_rule, max_episode_steps=max_episode_steps,
         )
-        self.num_envs = int(num_envs)
+        self.num_envs = num_envs
         self.single_observation_space, self.single_action_space = _spaces(observation, action, normalize)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -288,7 +407,11 @@ class EPuckNavigationVectorEnv(VectorEnv):
             noise=noise,
             same_step=self._same_step,
             normalize=normalize,
+            seek_rule=bool(seek_rule),
+            max_steps=max_episode_steps,
         )
+        #: The episode's step limit.
+        self.max_episode_steps = self._native.max_steps
         self._seeded = False
         self._started = False
         self._closed = False
@@ -297,6 +420,7 @@ class EPuckNavigationVectorEnv(VectorEnv):
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         seed = check_seed(seed)
+        check_options(options)
         if self._closed:
             raise ClosedEnvironmentError("reset() on a closed environment")
         if seed is None and not self._seeded:
@@ -308,9 +432,30 @@ class EPuckNavigationVectorEnv(VectorEnv):
             self._log_seed, self._log = seed, []
         else:
             self._log.append(None)
-        obs = self._native.reset(seed)
+        obs, info = self._native.reset(seed)
         self._started = True
-        return obs, {}
+        return obs, info
+
+    def render(self) -> "Optional[str | np.ndarray]":
+        """``"rgb_array"``: the first ``RENDER_ROBOTS`` robots as a grid of images (4
+        columns, 240 x 160 each, a 4-pixel gap); ``"ansi"``: the first robot in text."""
+        if self.render_mode == "ansi":
+            return self._native.render(0)
+        if self.render_mode != "rgb_array":
+            return None
+        shown = min(self.num_envs, self.RENDER_ROBOTS)
+        tiles = []
+        for i in range(shown):
+            h, w, data = self._native.render_rgb(i, 2)
+            tiles.append(np.frombuffer(data, dtype=np.uint8).reshape(h, w, 3))
+        cols = min(shown, 4)
+        rows = -(-shown // cols)
+        gap = 4
+        grid = np.full((rows * (h + gap) - gap, cols * (w + gap) - gap, 3), 255, dtype=np.uint8)
+        for i, t in enumerate(tiles):
+            r, c = divmod(i, cols)
+            grid[r * (h + gap) : r * (h + gap) + h, c * (w + gap) : c * (w + gap) + w] = t
+        return grid
 
     def _rotations(self, actions: Any) -> np.ndarray:
         """The whole batch's actions in native form, checked before any robot moves."""

@@ -27,7 +27,7 @@ except ImportError as e:  # pragma: no cover
         "sfsl.sb3 needs Stable-Baselines3: pip install stable-baselines3 (or ./python[sb3])"
     ) from e
 
-from .env import _INFO_KEYS, EPuckNavigationVectorEnv
+from .env import _END_KEYS, _INFO_KEYS, _RESET_KEYS, EPuckNavigationVectorEnv
 
 __all__ = ["SfslVecEnv", "make_vec"]
 
@@ -35,8 +35,11 @@ __all__ = ["SfslVecEnv", "make_vec"]
 class SfslVecEnv(VecEnv):
     """The native vector env as an SB3 ``VecEnv``: same-step autoreset, each ended robot's
     ``info["terminal_observation"]`` and ``info["TimeLimit.truncated"]`` as SB3 reads
-    them. Robot i of a reset with seed s is run seed s + i (SB3's ``seed()``
-    convention)."""
+    them, and its ``is_success`` (the goal with no failure: ``EvalCallback``'s success
+    rate), ``end`` and ``episode_failures``; ``reset_infos`` hold each robot's episode
+    start (``seed``, ``episode_number``, ``start``, ``goal``). Robot i of a reset with seed s is
+    run seed s + i (SB3's ``seed()`` convention). A keyword ``EPuckNavigationVectorEnv``
+    does not take is TypeError naming it."""
 
     def __init__(self, num_envs: int = 64, **kwargs: Any) -> None:
         self.venv = EPuckNavigationVectorEnv(num_envs, autoreset_mode="same_step", **kwargs)
@@ -45,9 +48,9 @@ class SfslVecEnv(VecEnv):
 
     def reset(self) -> np.ndarray:
         seed = self._seeds[0] if self._seeds and self._seeds[0] is not None else None
-        obs, _ = self.venv.reset(seed=seed)
+        obs, info = self.venv.reset(seed=seed)
         self._reset_seeds()
-        self.reset_infos = [{} for _ in range(self.num_envs)]
+        self.reset_infos = [{k: info[k][i] for k in _RESET_KEYS} for i in range(self.num_envs)]
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -64,8 +67,9 @@ class SfslVecEnv(VecEnv):
         if dones.any():
             final = info["final_info"]
             for i in np.flatnonzero(dones):
-                for k in _INFO_KEYS:
+                for k in _INFO_KEYS + _END_KEYS:
                     infos[i][k] = final[k][i]
+                self.reset_infos[i] = {k: info[k][i] for k in _RESET_KEYS}
                 infos[i]["terminal_observation"] = info["final_obs"][i]
                 infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
         return obs, rewards.astype(np.float32), dones, infos
@@ -93,7 +97,8 @@ class SfslVecEnv(VecEnv):
 def make_vec(num_envs: int = 64, seed: Optional[int] = None, monitor: bool = True, **kwargs: Any) -> VecEnv:
     """``num_envs`` robots as an SB3 ``VecEnv`` (inside ``VecMonitor`` unless
     ``monitor=False``), seeded with ``seed`` at the first reset if given; ``kwargs`` go to
-    ``EPuckNavigationVectorEnv`` (arena, observation, action, normalize, config, noise)."""
+    ``EPuckNavigationVectorEnv`` (arena, observation, action, normalize, config, noise,
+    seek_rule, max_episode_steps), and one it does not take is TypeError naming it."""
     env: VecEnv = SfslVecEnv(num_envs, **kwargs)
     if seed is not None:
         env.seed(seed)

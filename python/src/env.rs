@@ -7,7 +7,6 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use std::path::PathBuf;
 
-use sfsl::control::behaviour::Behaviour;
 use sfsl::draw::{RasterCache, Scene};
 use sfsl::learn::fsl::CANDIDATES;
 use sfsl::task::Observation;
@@ -31,8 +30,6 @@ pub(crate) struct NativeEnv {
     /// (NaN for a reset without a seed).
     log_seed: Option<u64>,
     log: Vec<f64>,
-    /// In the seek behaviour the fixed goal-seeking rule steers (the action is ignored).
-    seek_rule: Option<sfsl::agent::Controller>,
 }
 
 /// `gymnasium.error.ResetNeeded(msg)`.
@@ -117,23 +114,11 @@ pub(crate) fn obs_array<'py>(py: Python<'py>, o: &Observation, grouped: bool, no
     obs_row(py, row, normalize)
 }
 
-impl NativeEnv {
-    /// The rotation of an action's value (as given: an index, or a number in the form's
-    /// units), or the seek rule's in the seek behaviour.
-    fn rotation_of(&self, a: f64) -> PyResult<f64> {
-        match &self.seek_rule {
-            Some(ctl) if self.robot.env.observation().behaviour == Behaviour::Seek => {
-                Ok(ctl.seek(self.robot.env.observation()))
-            }
-            _ => decode_action(a, self.discrete, self.normalize),
-        }
-    }
-}
-
 #[pymethods]
 impl NativeEnv {
     #[new]
-    #[pyo3(signature = (arena, grouped=false, discrete=false, config=None, noise=true, normalize=false, seek_rule=false))]
+    #[pyo3(signature = (arena, grouped=false, discrete=false, config=None, noise=true, normalize=false, seek_rule=false, max_steps=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         arena: PathBuf,
         grouped: bool,
@@ -142,11 +127,12 @@ impl NativeEnv {
         noise: bool,
         normalize: bool,
         seek_rule: bool,
+        max_steps: Option<u32>,
     ) -> PyResult<Self> {
-        let cfg = load_config(config, noise)?;
+        let cfg = Options { config, noise, max_steps }.config()?;
         let arena = load_arena(&arena, &cfg)?;
         Ok(NativeEnv {
-            robot: Robot::new(arena, &cfg)?,
+            robot: Robot::new(arena, &cfg, seek_rule)?,
             grouped,
             discrete,
             normalize,
@@ -154,13 +140,14 @@ impl NativeEnv {
             needs_reset: true,
             log_seed: None,
             log: Vec::new(),
-            seek_rule: seek_rule.then(|| sfsl::agent::Controller::new(&cfg)),
         })
     }
 
-    /// Starts an episode (with `seed`, episode 1 of that run); returns the observation.
+    /// Starts an episode (with `seed`, episode 1 of that run); returns the observation and
+    /// the info: the run `seed`, the `episode_number` (from 1), its `start` (x cm, y cm, heading
+    /// radians) and `goal` (x cm, y cm).
     #[pyo3(signature = (seed=None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyAny>> {
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
         let o = self.robot.reset(seed)?;
         match seed {
             Some(s) => {
@@ -170,7 +157,7 @@ impl NativeEnv {
             None => self.log.push(f64::NAN),
         }
         self.needs_reset = false;
-        Ok(obs_array(py, &o, self.grouped, self.normalize))
+        Ok((obs_array(py, &o, self.grouped, self.normalize), self.robot.started().dict(py)?))
     }
 
     /// One step: (observation, reward, terminated, truncated, info).
@@ -184,7 +171,7 @@ impl NativeEnv {
             return Err(reset_needed(py, "call reset() before step(): no episode is running"));
         }
         let a = if self.discrete { discrete_action(action)? } else { continuous_action(action)? };
-        let t = self.robot.step(self.rotation_of(a)?);
+        let t = self.robot.step(decode_action(a, self.discrete, self.normalize)?);
         self.log.push(a);
         if t.done() {
             self.needs_reset = true;
@@ -194,6 +181,12 @@ impl NativeEnv {
         info.set_item("contact", t.contact)?;
         info.set_item("behaviour", behaviour_name(t.obs.behaviour))?;
         info.set_item("distance_cm", self.robot.env.world().distance_cm())?;
+        if t.done() {
+            // How the episode ended, for SB3's Monitor and EvalCallback (`is_success`).
+            info.set_item("is_success", self.robot.success(&t))?;
+            info.set_item("end", end_reason(&t))?;
+            info.set_item("episode_failures", self.robot.env.episode().failures)?;
+        }
         Ok((obs_array(py, &t.obs, self.grouped, self.normalize), t.reward, t.reached, t.truncated, info))
     }
 
@@ -212,7 +205,7 @@ impl NativeEnv {
                 if a.is_nan() {
                     self.robot.reset(None)?;
                 } else {
-                    let rot = self.rotation_of(a)?;
+                    let rot = decode_action(a, self.discrete, self.normalize)?;
                     self.robot.step(rot);
                 }
             }
@@ -245,17 +238,27 @@ impl NativeEnv {
     /// bytes of height x width x 3, row 0 at the top).
     #[pyo3(signature = (px_per_cm=2))]
     fn render_rgb<'py>(&mut self, py: Python<'py>, px_per_cm: u32) -> PyResult<(usize, usize, Bound<'py, PyBytes>)> {
-        if !(1..=16).contains(&px_per_cm) {
-            return Err(PyValueError::new_err(format!("px_per_cm must be 1..16, got {px_per_cm}")));
-        }
-        let (h, w, v) = self.image.draw(&self.robot.env, px_per_cm);
-        Ok((h, w, PyBytes::new(py, &v)))
+        rgb(py, &mut self.image, &self.robot.env, px_per_cm)
     }
+}
+
+/// `env` as an RGB image at `px_per_cm` (1..16): (height, width, bytes).
+pub(crate) fn rgb<'py>(
+    py: Python<'py>,
+    image: &mut Image,
+    env: &sfsl::task::Env,
+    px_per_cm: u32,
+) -> PyResult<(usize, usize, Bound<'py, PyBytes>)> {
+    if !(1..=16).contains(&px_per_cm) {
+        return Err(PyValueError::new_err(format!("px_per_cm must be 1..16, got {px_per_cm}")));
+    }
+    let (h, w, v) = image.draw(env, px_per_cm);
+    Ok((h, w, PyBytes::new(py, &v)))
 }
 
 /// The arena's solid pixels, made once per resolution, and the image drawn over them.
 #[derive(Default)]
-struct Image {
+pub(crate) struct Image {
     mask: Option<(u32, usize, usize, Vec<bool>)>,
 }
 
@@ -307,7 +310,7 @@ impl Image {
     }
 }
 
-fn render_text(env: &sfsl::task::Env, cols: u16, rows: u16) -> String {
+pub(crate) fn render_text(env: &sfsl::task::Env, cols: u16, rows: u16) -> String {
     let cache = RasterCache::default();
     let w = env.world();
     let mut trail = std::iter::empty();

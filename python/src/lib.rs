@@ -114,13 +114,76 @@ struct Robot {
     rng: SimRng,
     seed: u64,
     episode: u64,
+    /// In the seek behaviour the paper's fixed goal-seeking rule steers (the action is
+    /// ignored), so a learner acts only where the paper's does.
+    seek_rule: Option<sfsl::agent::Controller>,
+}
+
+/// The options both envs take besides their spaces: the configuration (a file or the
+/// defaults), the sensor noise and the step limit.
+#[derive(Clone)]
+struct Options {
+    config: Option<PathBuf>,
+    noise: bool,
+    /// The episode's step limit in place of the configuration's `protocol.max_steps`.
+    max_steps: Option<u32>,
+}
+
+impl Options {
+    /// The configuration these options make, checked.
+    fn config(&self) -> PyResult<Config> {
+        let mut cfg = load_config(self.config.clone(), self.noise)?;
+        if let Some(n) = self.max_steps {
+            cfg.protocol.max_steps = n;
+            cfg.validate().map_err(|e| PyValueError::new_err(format!("max_episode_steps: {e}")))?;
+        }
+        Ok(cfg)
+    }
+}
+
+/// Where and how an episode started: the reset's info.
+#[derive(Clone, Copy, Default)]
+struct Started {
+    /// The run seed and the episode (from 1).
+    seed: u64,
+    episode: u64,
+    /// The start pose (x cm, y cm, heading radians) and the goal (x cm, y cm).
+    start: [f64; 3],
+    goal: [f64; 2],
+}
+
+impl Started {
+    /// The info of a single env's reset.
+    fn dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        // numpy values, so SyncVectorEnv batches them as the vector env does: a uint64
+        // array of seeds (a seed may pass 2**63), (n, 3) starts and (n, 2) goals.
+        d.set_item("seed", py.import("numpy")?.getattr("uint64")?.call1((self.seed,))?)?;
+        d.set_item("episode_number", self.episode)?;
+        d.set_item("start", PyArray1::from_slice(py, &self.start))?;
+        d.set_item("goal", PyArray1::from_slice(py, &self.goal))?;
+        Ok(d)
+    }
+}
+
+/// An episode's end: `goal` (terminated) or `time limit` (truncated). A failure never ends
+/// an episode (the recovery backs up and turns), so it is no reason of an ending; success
+/// is the goal with no failure on the way.
+fn end_reason(t: &sfsl::task::Transition) -> &'static str {
+    if t.reached { "goal" } else { "time limit" }
 }
 
 impl Robot {
-    fn new(arena: Arc<Arena>, cfg: &Config) -> PyResult<Robot> {
+    fn new(arena: Arc<Arena>, cfg: &Config, seek_rule: bool) -> PyResult<Robot> {
         let env = sfsl::task::Env::new(arena, cfg).auto_recovering();
         env.check_room().map_err(input_err)?;
-        Ok(Robot { env, rng: rng_for(0, &[stream::POLICY]), seed: 0, episode: 0 })
+        Ok(Robot {
+            env,
+            rng: rng_for(0, &[stream::POLICY]),
+            seed: 0,
+            episode: 0,
+            seek_rule: seek_rule.then(|| sfsl::agent::Controller::new(cfg)),
+        })
     }
 
     /// A new episode: with `seed`, the first episode of that run seed; without, the next
@@ -136,9 +199,25 @@ impl Robot {
         self.env.reset(Episode::Drawn { run_seed: self.seed, k }, &mut self.rng).map_err(input_err)
     }
 
-    /// One control step (with the recovery after a failure).
+    /// The episode running: its seed, number, start and goal.
+    fn started(&self) -> Started {
+        let p = self.env.start();
+        Started { seed: self.seed, episode: self.episode, start: [p.x, p.y, p.heading], goal: self.env.goal() }
+    }
+
+    /// One control step (with the recovery after a failure) with `rotation_deg`, or the
+    /// seek rule's rotation where it steers.
     fn step(&mut self, rotation_deg: f64) -> sfsl::task::Transition {
-        self.env.step(rotation_deg, &mut self.rng)
+        let rotation = match &self.seek_rule {
+            Some(ctl) if self.env.observation().behaviour == Behaviour::Seek => ctl.seek(self.env.observation()),
+            _ => rotation_deg,
+        };
+        self.env.step(rotation, &mut self.rng)
+    }
+
+    /// Whether the episode that just ended (at `t`) was a success: the goal, no failure.
+    fn success(&self, t: &sfsl::task::Transition) -> bool {
+        t.reached && self.env.episode().failures == 0
     }
 }
 

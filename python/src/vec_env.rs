@@ -1,7 +1,7 @@
 //! `NativeVecEnv`: N robots stepped in one call, in parallel, with Gymnasium's vector info
 //! built in Rust.
 
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -26,12 +26,14 @@ pub(crate) struct NativeVecEnv {
     pending: Vec<bool>,
     /// Observations scaled to [0, 1] and [-1, 1] in float32.
     normalize: bool,
+    /// The pictures of `render_rgb`.
+    image: crate::env::Image,
 }
 
 #[pymethods]
 impl NativeVecEnv {
     #[new]
-    #[pyo3(signature = (arena, num_envs, grouped=false, discrete=false, config=None, noise=true, same_step=false, normalize=false))]
+    #[pyo3(signature = (arena, num_envs, grouped=false, discrete=false, config=None, noise=true, same_step=false, normalize=false, seek_rule=false, max_steps=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         arena: PathBuf,
@@ -42,19 +44,24 @@ impl NativeVecEnv {
         noise: bool,
         same_step: bool,
         normalize: bool,
+        seek_rule: bool,
+        max_steps: Option<u32>,
     ) -> PyResult<Self> {
         if num_envs == 0 || num_envs > 1_000_000 {
             return Err(PyValueError::new_err(format!("num_envs must be 1..1000000, got {num_envs}")));
         }
-        let cfg = load_config(config, noise)?;
+        let cfg = Options { config, noise, max_steps }.config()?;
         let arena = load_arena(&arena, &cfg)?;
-        let robots = (0..num_envs).map(|_| Robot::new(arena.clone(), &cfg)).collect::<PyResult<Vec<_>>>()?;
-        Ok(NativeVecEnv { robots, grouped, discrete, same_step, pending: vec![false; num_envs], normalize })
+        let robots = (0..num_envs).map(|_| Robot::new(arena.clone(), &cfg, seek_rule)).collect::<PyResult<Vec<_>>>()?;
+        let pending = vec![false; num_envs];
+        Ok(NativeVecEnv { robots, grouped, discrete, same_step, pending, normalize, image: Default::default() })
     }
 
-    /// Resets every robot; returns the observations, an (n, width) array.
+    /// Resets every robot; returns the observations, an (n, width) array, and the info as
+    /// SyncVectorEnv batches the single env's: `seed`, `episode_number`, `start` (n, 3) and
+    /// `goal` (n, 2), each with its `_key` mask.
     #[pyo3(signature = (seed=None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<Bound<'py, PyAny>> {
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<u64>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
         let width = obs_width(self.grouped);
         let mut v = vec![0.0; self.robots.len() * width];
         self.pending.fill(false);
@@ -62,7 +69,30 @@ impl NativeVecEnv {
             let o = r.reset(seed.map(|s| s.wrapping_add(i as u64)))?;
             obs_into(&o, self.grouped, row);
         }
-        obs_rows(py, v, width, self.normalize)
+        let started: Vec<Started> = self.robots.iter().map(Robot::started).collect();
+        let info = PyDict::new(py);
+        add_started(py, &info, &started, &vec![true; self.robots.len()])?;
+        Ok((obs_rows(py, v, width, self.normalize)?, info))
+    }
+
+    /// Draws robot `i` as the single env does: an RGB image at `px_per_cm`, (height,
+    /// width, bytes), or the arena in text with `text`.
+    #[pyo3(signature = (i, px_per_cm=2))]
+    fn render_rgb<'py>(
+        &mut self,
+        py: Python<'py>,
+        i: usize,
+        px_per_cm: u32,
+    ) -> PyResult<(usize, usize, Bound<'py, pyo3::types::PyBytes>)> {
+        let r = self.robots.get(i).ok_or_else(|| PyValueError::new_err(format!("no robot {i}")))?;
+        crate::env::rgb(py, &mut self.image, &r.env, px_per_cm)
+    }
+
+    /// Robot `i`'s arena in text (`cols` x `rows` characters).
+    #[pyo3(signature = (i, cols=122, rows=42))]
+    fn render(&self, i: usize, cols: u16, rows: u16) -> PyResult<String> {
+        let r = self.robots.get(i).ok_or_else(|| PyValueError::new_err(format!("no robot {i}")))?;
+        Ok(crate::env::render_text(&r.env, cols, rows))
     }
 
     /// Steps every robot with `actions` (the rotations in degrees, or the candidates'
@@ -97,13 +127,16 @@ impl NativeVecEnv {
         let mut distance = vec![0.0; n];
         // terminated, truncated, failure, contact, avoid, reset (next-step), ended (same-step).
         let mut flags = vec![[false; 7]; n];
+        // An ended episode's success and failures, a started one's seed, start and goal.
+        let mut metas = vec![Meta::default(); n];
         let one = |r: &mut Robot,
                    a: f64,
                    pending: &mut bool,
                    (obs, last): (&mut [f64], &mut [f64]),
                    reward: &mut f64,
                    distance: &mut f64,
-                   flags: &mut [bool; 7]|
+                   flags: &mut [bool; 7],
+                   meta: &mut Meta|
          -> PyResult<()> {
             if std::mem::take(pending) {
                 // Next-step autoreset: this call starts the robot's next episode.
@@ -111,12 +144,16 @@ impl NativeVecEnv {
                 obs_into(&next, grouped, obs);
                 *distance = r.env.world().distance_cm();
                 flags[5] = true;
+                meta.started = r.started();
                 return Ok(());
             }
             let t = r.step(a);
             *reward = t.reward;
             *flags = [t.reached, t.truncated, t.failure, t.contact, t.obs.behaviour == Behaviour::Avoid, false, false];
             *distance = r.env.world().distance_cm();
+            if t.done() {
+                (meta.success, meta.failures) = (r.success(&t), r.env.episode().failures);
+            }
             if t.done() && !same_step {
                 *pending = true;
                 obs_into(&t.obs, grouped, obs);
@@ -125,6 +162,7 @@ impl NativeVecEnv {
                 flags[6] = true;
                 let next = r.reset(None)?;
                 obs_into(&next, grouped, obs);
+                meta.started = r.started();
             } else {
                 obs_into(&t.obs, grouped, obs);
             }
@@ -136,8 +174,8 @@ impl NativeVecEnv {
                 let mut err = None;
                 for (i, r) in robots.iter_mut().enumerate() {
                     let (o, l) = (&mut obs[i * width..(i + 1) * width], &mut last[i * width..(i + 1) * width]);
-                    let (rw, d, f) = (&mut rewards[i], &mut distance[i], &mut flags[i]);
-                    if let Err(e) = one(r, rotations[i], &mut pending[i], (o, l), rw, d, f) {
+                    let (rw, d, f, m) = (&mut rewards[i], &mut distance[i], &mut flags[i], &mut metas[i]);
+                    if let Err(e) = one(r, rotations[i], &mut pending[i], (o, l), rw, d, f, m) {
                         err = Some(e);
                         break;
                     }
@@ -153,6 +191,7 @@ impl NativeVecEnv {
                 rewards.par_iter_mut(),
                 distance.par_iter_mut(),
                 flags.par_iter_mut(),
+                metas.par_iter_mut(),
             )
                 .into_par_iter()
                 // Eight pieces a thread: large enough that a robot's state stays in one
@@ -160,7 +199,7 @@ impl NativeVecEnv {
                 // recovery, a reset). At 1024 robots on 2 threads: 1.83x one thread's with
                 // eight, 1.61x with two, 1.57x with sixteen (medians of three runs).
                 .with_min_len(n.div_ceil(8 * rayon::current_num_threads()).max(32))
-                .map(|(r, &a, p, o, l, rw, d, f)| one(r, a, p, (o, l), rw, d, f))
+                .map(|(r, &a, p, o, l, rw, d, f, m)| one(r, a, p, (o, l), rw, d, f, m))
                 .find_any(|r| r.is_err())
                 .and_then(Result::err)
         });
@@ -174,6 +213,14 @@ impl NativeVecEnv {
         let done: Vec<bool> = flags.iter().map(|f| f[0] || f[1]).collect();
         let own: Vec<bool> = flags.iter().zip(&done).map(|(f, &d)| if same_step { !d } else { !f[5] }).collect();
         let info = info_dict(py, &flags, &distance, &own)?;
+        // The episodes that ended (with their own info: next-step) and those that started.
+        if !same_step {
+            let ended: Vec<bool> = own.iter().zip(&done).map(|(&o, &d)| o && d).collect();
+            add_ended(py, &info, &flags, &metas, &ended)?;
+        }
+        let started: Vec<bool> = if same_step { done.clone() } else { flags.iter().map(|f| f[5]).collect() };
+        let starts: Vec<Started> = metas.iter().map(|m| m.started).collect();
+        add_started(py, &info, &starts, &started)?;
         if same_step && done.iter().any(|&d| d) {
             let mut rows: Vec<Py<PyAny>> = Vec::with_capacity(n);
             for (i, &d) in done.iter().enumerate() {
@@ -185,7 +232,9 @@ impl NativeVecEnv {
             }
             info.set_item("final_obs", PyArray1::from_vec(py, rows))?;
             info.set_item("_final_obs", PyArray1::from_slice(py, &done))?;
-            info.set_item("final_info", info_dict(py, &flags, &distance, &done)?)?;
+            let final_info = info_dict(py, &flags, &distance, &done)?;
+            add_ended(py, &final_info, &flags, &metas, &done)?;
+            info.set_item("final_info", final_info)?;
             info.set_item("_final_info", PyArray1::from_slice(py, &done))?;
         }
         Ok(Stepped {
@@ -200,6 +249,12 @@ impl NativeVecEnv {
     #[getter]
     fn num_envs(&self) -> usize {
         self.robots.len()
+    }
+
+    /// The most steps of an episode.
+    #[getter]
+    fn max_steps(&self) -> u32 {
+        self.robots.first().map_or(0, |r| r.env.max_steps())
     }
 }
 
@@ -254,4 +309,70 @@ fn info_dict<'py>(
     d.set_item("distance_cm", PyArray1::from_vec(py, dist))?;
     d.set_item("_distance_cm", PyArray1::from_slice(py, mask))?;
     Ok(d)
+}
+
+/// What one robot's step tells of an episode's end or start.
+#[derive(Clone, Copy, Default)]
+struct Meta {
+    /// The ended episode: the goal with no failure; its failures.
+    success: bool,
+    failures: u32,
+    /// The started episode.
+    started: Started,
+}
+
+/// The end info of the robots where `mask` holds, as SyncVectorEnv batches the single
+/// env's: `is_success`, `end` ("goal" or "time limit") and `episode_failures`.
+fn add_ended<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    flags: &[[bool; 7]],
+    metas: &[Meta],
+    mask: &[bool],
+) -> PyResult<()> {
+    if !mask.iter().any(|&m| m) {
+        return Ok(());
+    }
+    let (goal, limit) = (pyo3::intern!(py, "goal"), pyo3::intern!(py, "time limit"));
+    let end: Vec<Py<PyAny>> = flags
+        .iter()
+        .zip(mask)
+        .map(|(f, &m)| match (m, f[0]) {
+            (false, _) => py.None(),
+            (true, true) => goal.clone().into_any().unbind(),
+            (true, false) => limit.clone().into_any().unbind(),
+        })
+        .collect();
+    let success: Vec<bool> = metas.iter().zip(mask).map(|(x, &m)| m && x.success).collect();
+    let failures: Vec<i64> = metas.iter().zip(mask).map(|(x, &m)| if m { i64::from(x.failures) } else { 0 }).collect();
+    d.set_item("is_success", PyArray1::from_vec(py, success))?;
+    d.set_item("_is_success", PyArray1::from_slice(py, mask))?;
+    d.set_item("end", PyArray1::from_vec(py, end))?;
+    d.set_item("_end", PyArray1::from_slice(py, mask))?;
+    d.set_item("episode_failures", PyArray1::from_vec(py, failures))?;
+    d.set_item("_episode_failures", PyArray1::from_slice(py, mask))?;
+    Ok(())
+}
+
+/// The reset info of the robots where `mask` holds: `seed` (uint64), `episode_number`, `start`
+/// (n, 3) and `goal` (n, 2), zeros elsewhere, with their masks.
+fn add_started<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, started: &[Started], mask: &[bool]) -> PyResult<()> {
+    if !mask.iter().any(|&m| m) {
+        return Ok(());
+    }
+    let n = started.len();
+    let pick = |s: &Started, m: bool| if m { *s } else { Started::default() };
+    let seed: Vec<u64> = started.iter().zip(mask).map(|(s, &m)| pick(s, m).seed).collect();
+    let episode: Vec<i64> = started.iter().zip(mask).map(|(s, &m)| pick(s, m).episode as i64).collect();
+    let start: Vec<f64> = started.iter().zip(mask).flat_map(|(s, &m)| pick(s, m).start).collect();
+    let goal: Vec<f64> = started.iter().zip(mask).flat_map(|(s, &m)| pick(s, m).goal).collect();
+    d.set_item("seed", PyArray1::from_vec(py, seed))?;
+    d.set_item("_seed", PyArray1::from_slice(py, mask))?;
+    d.set_item("episode_number", PyArray1::from_vec(py, episode))?;
+    d.set_item("_episode_number", PyArray1::from_slice(py, mask))?;
+    d.set_item("start", PyArray1::from_vec(py, start).reshape([n, 3])?)?;
+    d.set_item("_start", PyArray1::from_slice(py, mask))?;
+    d.set_item("goal", PyArray1::from_vec(py, goal).reshape([n, 2])?)?;
+    d.set_item("_goal", PyArray1::from_slice(py, mask))?;
+    Ok(())
 }

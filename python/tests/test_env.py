@@ -38,7 +38,7 @@ def test_gymnasium_checker_passes(observation, action):
 def test_registered_and_made_through_gymnasium():
     env = gymnasium.make("sfsl/EPuckNavigation-v0", arena=TRAINING)
     obs, info = env.reset(seed=3)
-    assert obs.shape == (9,) and info == {}
+    assert obs.shape == (9,) and set(info) == {"seed", "episode_number", "start", "goal"} and info["seed"] == 3
     obs, reward, terminated, truncated, info = env.step(env.action_space.sample())
     assert set(info) == {"failure", "contact", "behaviour", "distance_cm"}
     assert env.spec.max_episode_steps == 300  # as the env truncates itself
