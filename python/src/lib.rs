@@ -87,7 +87,11 @@ fn obs_row<'py>(py: Python<'py>, row: &[f64], normalize: bool) -> Bound<'py, PyA
 fn obs_rows<'py>(py: Python<'py>, v: Vec<f64>, width: usize, normalize: bool) -> PyResult<Bound<'py, PyAny>> {
     let rows = v.len() / width;
     if normalize {
-        let s: Vec<f32> = v.chunks_exact(width).flat_map(scaled).collect();
+        // Row by row into a buffer of the right size (a flat_map's collect grows it).
+        let mut s: Vec<f32> = Vec::with_capacity(v.len());
+        for row in v.chunks_exact(width) {
+            s.extend(scaled(row));
+        }
         Ok(PyArray1::from_vec(py, s).reshape([rows, width])?.into_any())
     } else {
         Ok(PyArray1::from_vec(py, v).reshape([rows, width])?.into_any())

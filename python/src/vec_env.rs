@@ -6,6 +6,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
+use std::sync::atomic::Ordering;
 
 use sfsl::control::behaviour::Behaviour;
 
@@ -109,19 +110,20 @@ impl NativeVecEnv {
         // Checked (finite; a candidate's index 0..12) and, for the continuous form, clipped
         // to the Box and scaled from [-1, 1] when normalized.
         let (discrete, normalize) = (self.discrete, self.normalize);
-        let rotations: Vec<f64> = actions
-            .iter()
-            .enumerate()
-            .map(|(i, &a)| {
-                decode_action(a, discrete, normalize).map_err(|e| PyValueError::new_err(format!("robot {i}: {e}")))
-            })
-            .collect::<PyResult<_>>()?;
+        let mut rotations: Vec<f64> = Vec::with_capacity(n);
+        for (i, &a) in actions.iter().enumerate() {
+            let r =
+                decode_action(a, discrete, normalize).map_err(|e| PyValueError::new_err(format!("robot {i}: {e}")))?;
+            rotations.push(r);
+        }
         let (grouped, same_step) = (self.grouped, self.same_step);
         let width = obs_width(grouped);
         let robots = &mut self.robots;
         let pending = &mut self.pending;
         // Each robot writes its own slots of the outputs: no serial assembly afterwards.
         let mut obs = vec![0.0; n * width];
+        // The normalized observations, scaled by each robot's thread (none when raw).
+        let mut obs32: Vec<f32> = vec![0.0; if self.normalize { n * width } else { 0 }];
         let mut last = vec![0.0; n * width];
         let mut rewards = vec![0.0; n];
         let mut distance = vec![0.0; n];
@@ -168,41 +170,49 @@ impl NativeVecEnv {
             }
             Ok(())
         };
-        let failed: Option<PyErr> = py.allow_threads(|| {
-            use rayon::prelude::*;
-            if n < PARALLEL_FROM {
-                let mut err = None;
-                for (i, r) in robots.iter_mut().enumerate() {
-                    let (o, l) = (&mut obs[i * width..(i + 1) * width], &mut last[i * width..(i + 1) * width]);
-                    let (rw, d, f, m) = (&mut rewards[i], &mut distance[i], &mut flags[i], &mut metas[i]);
-                    if let Err(e) = one(r, rotations[i], &mut pending[i], (o, l), rw, d, f, m) {
-                        err = Some(e);
-                        break;
-                    }
-                }
-                return err;
+        // Pieces of the robots and of their outputs, stepped by the calling thread and the
+        // pool's workers (see `share`); a few robots, on the calling thread alone.
+        let piece = if n < PARALLEL_FROM {
+            n
+        } else {
+            n.div_ceil(PIECES_PER_THREAD * rayon::current_num_threads()).max(MIN_PIECE)
+        };
+        let pieces: Vec<Piece<'_>> =
+            robots
+                .chunks_mut(piece)
+                .zip(rotations.chunks(piece))
+                .zip(pending.chunks_mut(piece))
+                .zip(obs.chunks_mut(piece * width).zip(last.chunks_mut(piece * width)))
+                .zip(chunks_or_empty(&mut obs32, piece * width))
+                .zip(rewards.chunks_mut(piece).zip(distance.chunks_mut(piece)))
+                .zip(flags.chunks_mut(piece).zip(metas.chunks_mut(piece)))
+                .map(|((((((robots, rot), pending), (obs, last)), obs32), (rewards, distance)), (flags, metas))| {
+                    Piece { robots, rot, pending, obs, obs32, last, rewards, distance, flags, metas }
+                })
+                .collect();
+        let run = |p: Piece<'_>| -> PyResult<()> {
+            for (i, r) in p.robots.iter_mut().enumerate() {
+                let (o, l) = (&mut p.obs[i * width..(i + 1) * width], &mut p.last[i * width..(i + 1) * width]);
+                one(
+                    r,
+                    p.rot[i],
+                    &mut p.pending[i],
+                    (o, l),
+                    &mut p.rewards[i],
+                    &mut p.distance[i],
+                    &mut p.flags[i],
+                    &mut p.metas[i],
+                )?;
             }
-            (
-                robots.par_iter_mut(),
-                rotations.par_iter(),
-                pending.par_iter_mut(),
-                obs.par_chunks_mut(width),
-                last.par_chunks_mut(width),
-                rewards.par_iter_mut(),
-                distance.par_iter_mut(),
-                flags.par_iter_mut(),
-                metas.par_iter_mut(),
-            )
-                .into_par_iter()
-                // Eight pieces a thread: large enough that a robot's state stays in one
-                // core's cache, small enough to balance robots whose steps cost more (a
-                // recovery, a reset). At 1024 robots on 2 threads: 1.83x one thread's with
-                // eight, 1.61x with two, 1.57x with sixteen (medians of three runs).
-                .with_min_len(n.div_ceil(8 * rayon::current_num_threads()).max(32))
-                .map(|(r, &a, p, o, l, rw, d, f, m)| one(r, a, p, (o, l), rw, d, f, m))
-                .find_any(|r| r.is_err())
-                .and_then(Result::err)
-        });
+            // Scaled here, on the piece's thread: the caller only wraps the buffer.
+            for (row, out) in p.obs.chunks_exact(width).zip(p.obs32.chunks_exact_mut(width)) {
+                for (o, v) in out.iter_mut().zip(crate::scaled(row)) {
+                    *o = v;
+                }
+            }
+            Ok(())
+        };
+        let failed: Option<PyErr> = py.allow_threads(|| share(pieces, run));
         if let Some(e) = failed {
             return Err(e);
         }
@@ -238,7 +248,11 @@ impl NativeVecEnv {
             info.set_item("_final_info", PyArray1::from_slice(py, &done))?;
         }
         Ok(Stepped {
-            obs: obs_rows(py, obs, width, self.normalize)?,
+            obs: if self.normalize {
+                PyArray1::from_vec(py, obs32).reshape([n, width])?.into_any()
+            } else {
+                obs_rows(py, obs, width, false)?
+            },
             rewards: PyArray1::from_vec(py, rewards),
             terminated: flag(0),
             truncated: flag(1),
@@ -260,6 +274,106 @@ impl NativeVecEnv {
 
 /// Robots from which the vector env steps them in parallel.
 const PARALLEL_FROM: usize = 256;
+/// Pieces a thread: small enough to balance robots whose steps cost more (a recovery, a
+/// reset), large enough that handing one out costs nothing beside it.
+const PIECES_PER_THREAD: usize = 16;
+/// The fewest robots a piece.
+const MIN_PIECE: usize = 16;
+
+/// A run of robots and their slots of the outputs.
+struct Piece<'a> {
+    robots: &'a mut [Robot],
+    rot: &'a [f64],
+    pending: &'a mut [bool],
+    obs: &'a mut [f64],
+    /// The rows scaled to float32 (empty when the env is raw).
+    obs32: &'a mut [f32],
+    last: &'a mut [f64],
+    rewards: &'a mut [f64],
+    distance: &'a mut [f64],
+    flags: &'a mut [[bool; 7]],
+    metas: &'a mut [Meta],
+}
+
+/// Runs `run` on every piece: the calling thread takes pieces from a shared stack, and so
+/// do the helpers, the workers of a pool of its own with one thread fewer than rayon's
+/// count (`RAYON_NUM_THREADS`, by default the cores). Each robot is its own run, so which
+/// thread steps it changes nothing. The first error, if any, after every piece taken has
+/// run.
+///
+/// Why not `par_iter`: called from a thread outside the pool it parks the caller and wakes
+/// every worker, and on this 2-core VM a woken thread is often placed on the core that
+/// woke it, so the two cores' step took 0.8 to 0.9 of one core's (docs/python.md). Here
+/// the caller works instead of sleeping and waits for its helpers awake, and a pool of its
+/// own means no other worker is woken in a helper's place. (Helpers kept awake between
+/// calls, spinning 300 µs, gained nothing measurable.)
+fn share<T: Send>(pieces: Vec<T>, run: impl Fn(T) -> PyResult<()> + Sync) -> Option<PyErr> {
+    use std::sync::Mutex;
+    use std::sync::atomic::AtomicUsize;
+    let pool = helper_pool().filter(|_| pieces.len() > 1);
+    let helpers = pool.map_or(0, |p| p.current_num_threads().min(pieces.len() - 1));
+    // The caller takes pieces from the front, the helpers from the back: a robot is
+    // stepped by the same thread call after call (its state stays in that core's cache;
+    // handed out at random, the two threads' call took 0.8 of one's).
+    let stack = Mutex::new(std::collections::VecDeque::from(pieces));
+    let failed: Mutex<Option<PyErr>> = Mutex::new(None);
+    let finished = AtomicUsize::new(0);
+    let work = |front: bool| {
+        loop {
+            let mut queue = stack.lock().unwrap_or_else(|p| p.into_inner());
+            let next = if front { queue.pop_front() } else { queue.pop_back() };
+            drop(queue);
+            let Some(piece) = next else { break };
+            if let Err(e) = run(piece) {
+                failed.lock().unwrap_or_else(|p| p.into_inner()).get_or_insert(e);
+                // The others stop at their next piece.
+                stack.lock().unwrap_or_else(|p| p.into_inner()).clear();
+                break;
+            }
+        }
+    };
+    let Some(pool) = pool else {
+        work(true);
+        return failed.into_inner().unwrap_or_else(|p| p.into_inner());
+    };
+    pool.in_place_scope(|s| {
+        for _ in 0..helpers {
+            s.spawn(|_| {
+                work(false);
+                finished.fetch_add(1, Ordering::Release);
+            });
+        }
+        work(true);
+        // The helpers' last pieces, waited for awake a little (a parked caller's wake-up
+        // costs more than the wait), then yielding, so a helper placed on this core runs.
+        let t = std::time::Instant::now();
+        while finished.load(Ordering::Acquire) < helpers {
+            if t.elapsed() < SPIN_FOR {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
+        }
+    });
+    failed.into_inner().unwrap_or_else(|p| p.into_inner())
+}
+
+/// The helpers' pool: rayon's thread count less the caller, built once; None on one thread
+/// (or if the threads cannot be made: then the caller steps every robot).
+fn helper_pool() -> Option<&'static rayon::ThreadPool> {
+    static POOL: std::sync::OnceLock<Option<rayon::ThreadPool>> = std::sync::OnceLock::new();
+    POOL.get_or_init(|| {
+        let n = rayon::current_num_threads().saturating_sub(1);
+        if n == 0 {
+            return None;
+        }
+        rayon::ThreadPoolBuilder::new().num_threads(n).thread_name(|i| format!("sfsl-vec-{i}")).build().ok()
+    })
+    .as_ref()
+}
+
+/// How long the caller waits for its helpers spinning before it yields.
+const SPIN_FOR: std::time::Duration = std::time::Duration::from_micros(20);
 
 /// What the vector env's step returns (a dict of numpy arrays).
 #[derive(IntoPyObject)]
@@ -300,14 +414,16 @@ fn info_dict<'py>(
         })
         .collect();
     let dist: Vec<f64> = distance.iter().zip(mask).map(|(&x, &m)| if m { x } else { 0.0 }).collect();
+    // One mask array for the four keys (each `_key` of SyncVectorEnv holds the same).
+    let m = PyArray1::from_slice(py, mask);
     d.set_item("failure", PyArray1::from_vec(py, pick(2)))?;
-    d.set_item("_failure", PyArray1::from_slice(py, mask))?;
+    d.set_item("_failure", &m)?;
     d.set_item("contact", PyArray1::from_vec(py, pick(3)))?;
-    d.set_item("_contact", PyArray1::from_slice(py, mask))?;
+    d.set_item("_contact", &m)?;
     d.set_item("behaviour", PyArray1::from_vec(py, behaviour))?;
-    d.set_item("_behaviour", PyArray1::from_slice(py, mask))?;
+    d.set_item("_behaviour", &m)?;
     d.set_item("distance_cm", PyArray1::from_vec(py, dist))?;
-    d.set_item("_distance_cm", PyArray1::from_slice(py, mask))?;
+    d.set_item("_distance_cm", m)?;
     Ok(d)
 }
 
@@ -345,12 +461,13 @@ fn add_ended<'py>(
         .collect();
     let success: Vec<bool> = metas.iter().zip(mask).map(|(x, &m)| m && x.success).collect();
     let failures: Vec<i64> = metas.iter().zip(mask).map(|(x, &m)| if m { i64::from(x.failures) } else { 0 }).collect();
+    let m = PyArray1::from_slice(py, mask);
     d.set_item("is_success", PyArray1::from_vec(py, success))?;
-    d.set_item("_is_success", PyArray1::from_slice(py, mask))?;
+    d.set_item("_is_success", &m)?;
     d.set_item("end", PyArray1::from_vec(py, end))?;
-    d.set_item("_end", PyArray1::from_slice(py, mask))?;
+    d.set_item("_end", &m)?;
     d.set_item("episode_failures", PyArray1::from_vec(py, failures))?;
-    d.set_item("_episode_failures", PyArray1::from_slice(py, mask))?;
+    d.set_item("_episode_failures", m)?;
     Ok(())
 }
 
@@ -364,15 +481,25 @@ fn add_started<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, started: &[Started]
     let pick = |s: &Started, m: bool| if m { *s } else { Started::default() };
     let seed: Vec<u64> = started.iter().zip(mask).map(|(s, &m)| pick(s, m).seed).collect();
     let episode: Vec<i64> = started.iter().zip(mask).map(|(s, &m)| pick(s, m).episode as i64).collect();
-    let start: Vec<f64> = started.iter().zip(mask).flat_map(|(s, &m)| pick(s, m).start).collect();
-    let goal: Vec<f64> = started.iter().zip(mask).flat_map(|(s, &m)| pick(s, m).goal).collect();
+    let (mut start, mut goal) = (Vec::with_capacity(3 * n), Vec::with_capacity(2 * n));
+    for (s, &m) in started.iter().zip(mask) {
+        start.extend(pick(s, m).start);
+        goal.extend(pick(s, m).goal);
+    }
+    let m = PyArray1::from_slice(py, mask);
     d.set_item("seed", PyArray1::from_vec(py, seed))?;
-    d.set_item("_seed", PyArray1::from_slice(py, mask))?;
+    d.set_item("_seed", &m)?;
     d.set_item("episode_number", PyArray1::from_vec(py, episode))?;
-    d.set_item("_episode_number", PyArray1::from_slice(py, mask))?;
+    d.set_item("_episode_number", &m)?;
     d.set_item("start", PyArray1::from_vec(py, start).reshape([n, 3])?)?;
-    d.set_item("_start", PyArray1::from_slice(py, mask))?;
+    d.set_item("_start", &m)?;
     d.set_item("goal", PyArray1::from_vec(py, goal).reshape([n, 2])?)?;
-    d.set_item("_goal", PyArray1::from_slice(py, mask))?;
+    d.set_item("_goal", m)?;
     Ok(())
+}
+
+/// `v` in chunks of `size`, or endless empty slices when `v` is empty (a raw env's float32
+/// buffer), so it zips with the other buffers' chunks.
+fn chunks_or_empty(v: &mut [f32], size: usize) -> Box<dyn Iterator<Item = &mut [f32]> + '_> {
+    if v.is_empty() { Box::new(std::iter::repeat_with(<&mut [f32]>::default)) } else { Box::new(v.chunks_mut(size)) }
 }

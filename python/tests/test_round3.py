@@ -227,3 +227,42 @@ def test_a_mistyped_arena_lists_the_shipped_names():
 def test_a_bad_num_envs_gets_its_own_message(bad):
     with pytest.raises(ValueError, match="num_envs is an integer 1 .. 1000000"):
         sfsl.EPuckNavigationVectorEnv(bad)
+
+
+# ----- the parallel step -----
+
+
+def test_the_parallel_step_is_the_same_on_any_number_of_threads():
+    """1,024 robots (pieces shared by the caller and its helpers) in same-step mode, the
+    observations, rewards, ends and every info array hashed: equal at 1, 2, 3 and 7
+    threads."""
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import numpy as np, hashlib, sfsl\n"
+        "v = sfsl.EPuckNavigationVectorEnv(1024, autoreset_mode='same_step')\n"
+        "o, info = v.reset(seed=11)\n"
+        "h = hashlib.sha256(o.tobytes())\n"
+        "rng = np.random.default_rng(4)\n"
+        "def add(d):\n"
+        "    for k in sorted(d):\n"
+        "        x = d[k]\n"
+        "        if isinstance(x, dict):\n"
+        "            add(x)\n"
+        "        elif k != 'final_obs':\n"
+        "            h.update(k.encode()); h.update(repr(np.asarray(x).tolist()).encode())\n"
+        "for _ in range(320):\n"
+        "    r = v.step(rng.uniform(-1, 1, size=(1024, 1)).astype(np.float32))\n"
+        "    for x in r[:4]:\n"
+        "        h.update(np.asarray(x).tobytes())\n"
+        "    add(r[4])\n"
+        "print(h.hexdigest())\n"
+    )
+    out = set()
+    for threads in ("1", "2", "3", "7"):
+        env = dict(os.environ, RAYON_NUM_THREADS=threads)
+        run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
+        out.add(run.stdout.strip())
+    assert len(out) == 1 and len(out.pop()) == 64
