@@ -53,6 +53,40 @@ pub struct RobotConfig {
     pub cm_per_pulse: f64,
     /// Forward move of one control step.
     pub step_cm: f64,
+    /// How the encoders' pulses become Section 5's traversed distance (the paper does
+    /// not say; written only when not the default, so older files hash the same).
+    #[serde(skip_serializing_if = "EncoderReading::is_absolute")]
+    pub encoder_reading: EncoderReading,
+}
+
+/// How the traversed distance is read from the wheel encoders (an open choice of the
+/// paper: docs/model.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EncoderReading {
+    /// Each wheel counts its pulses in absolute value (turns on the spot and backing up
+    /// add to the distance); distance = (left + right) / 2 x cm_per_pulse. The default.
+    #[default]
+    Absolute,
+    /// Each wheel's counter goes up forward and down backward, as an e-puck's step
+    /// counters do; distance = |left + right| / 2 x cm_per_pulse: the centre's net travel
+    /// (turns on the spot cancel, backing up subtracts).
+    Signed,
+}
+
+impl EncoderReading {
+    /// The default reading (kept out of a written configuration).
+    pub fn is_absolute(&self) -> bool {
+        *self == EncoderReading::Absolute
+    }
+
+    /// Words for a table's header.
+    pub fn describe(self) -> &'static str {
+        match self {
+            EncoderReading::Absolute => "encoder pulses counted in absolute value",
+            EncoderReading::Signed => "signed encoder counts, the mean of the wheels",
+        }
+    }
 }
 
 impl Default for RobotConfig {
@@ -64,6 +98,7 @@ impl Default for RobotConfig {
             pulses_per_rev: 1000.0,
             cm_per_pulse: 0.013,
             step_cm: 1.0,
+            encoder_reading: EncoderReading::Absolute,
         }
     }
 }

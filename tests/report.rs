@@ -178,3 +178,43 @@ fn routes_table_measures_each_route() {
         assert_eq!(line.find("paper-test-1"), head.find("arena"), "{text}");
     }
 }
+
+/// `robot.encoder_reading` (issue 32): Table 1 and `--routes` name the reading; the
+/// signed one (the centre's net travel) is shorter than absolute pulses on every reached
+/// route, and never shorter than the straight line less the goal's 5 cm.
+#[test]
+fn the_encoder_reading_is_named_and_changes_only_the_distance() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("signed.toml");
+    std::fs::write(&cfg, "[robot]\nencoder_reading = \"signed\"\n").unwrap();
+    let args =
+        ["--batch", "--runs", "3", "--methods", "fsl", "--routes", "--test-arena", "arenas/paper-length/test-1.toml"];
+    let abs = String::from_utf8_lossy(&sfsl(&args, "2").stdout).into_owned();
+    let mut with = args.to_vec();
+    with.extend(["--config", cfg.to_str().unwrap()]);
+    let signed = String::from_utf8_lossy(&sfsl(&with, "2").stdout).into_owned();
+    assert!(abs.contains("| distance: encoder pulses counted in absolute value"), "{abs}");
+    assert!(signed.contains("| distance: signed encoder counts, the mean of the wheels"), "{signed}");
+    assert!(signed.contains("encoder cm from signed encoder counts"), "{signed}");
+    let rows = |t: &str| -> Vec<Vec<String>> {
+        t.lines()
+            .skip_while(|l| !l.starts_with("Test routes"))
+            .filter(|l| l.starts_with("FSL"))
+            .map(|l| l.split_whitespace().map(str::to_string).collect())
+            .collect()
+    };
+    let (a, s) = (rows(&abs), rows(&signed));
+    assert_eq!(a.len(), 2);
+    let mut compared = 0;
+    for (ra, rs) in a.iter().zip(&s) {
+        // The same runs: the reading changes no trajectory, so the same routes reached.
+        assert_eq!((&ra[..6]), (&rs[..6]), "{abs}\n{signed}");
+        if ra[4] != "0/3" {
+            let (ea, es, straight) =
+                (ra[6].parse::<f64>().unwrap(), rs[6].parse::<f64>().unwrap(), ra[3].parse::<f64>().unwrap());
+            assert!(es < ea && es >= straight - 5.0, "{ra:?} {rs:?}");
+            compared += 1;
+        }
+    }
+    assert!(compared > 0, "{abs}");
+}

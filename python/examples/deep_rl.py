@@ -60,6 +60,36 @@ def line(name, row):
     return "| " + " | ".join(cells) + " |"
 
 
+def meta(args) -> dict:
+    """What made the file: every library's version, the machine and the command. The
+    engine's rows are bit-reproducible anywhere; the networks' depend on these."""
+    import os
+    import platform
+    import sys
+
+    import gymnasium
+    import stable_baselines3
+
+    cpu = platform.processor() or "cpu"
+    try:
+        with open("/proc/cpuinfo") as f:
+            cpu = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), cpu)
+    except OSError:
+        pass
+    return {
+        "command": " ".join(["python", "python/examples/deep_rl.py", *sys.argv[1:]]),
+        "sfsl": sfsl.__version__,
+        "torch": torch.__version__,
+        "stable_baselines3": stable_baselines3.__version__,
+        "gymnasium": gymnasium.__version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+        "machine": f"{platform.system()} {platform.machine()}, {os.cpu_count()} cores, {cpu}",
+        "torch_threads": torch.get_num_threads(),
+        "created_utc": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+    }
+
+
 def main():
     p = argparse.ArgumentParser()
     p.add_argument("--runs", type=int, default=5)
@@ -81,11 +111,13 @@ def main():
             rows[label] = sfsl.protocol.run_sb3(make, runs=a.runs, seed=a.seed, action=action, seek_rule=seek_rule)
             print(line(label, rows[label]), flush=True)
     with open(a.out, "w") as f:
-        json.dump(rows, f, indent=1)
+        json.dump({"_meta": meta(a), **rows}, f, indent=1)
     print("| method | LDI | Failure Rate 1 | first 10 | Failure Rate 2 | distance (cm) | routes reached | learning steps | wall (s) |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for k, r in rows.items():
         print(line(k, r))
+    m = meta(a)
+    print(f"torch {m['torch']}, stable-baselines3 {m['stable_baselines3']}, gymnasium {m['gymnasium']}, {m['machine']}")
 
 
 if __name__ == "__main__":

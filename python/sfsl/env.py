@@ -198,9 +198,10 @@ class EPuckNavigationEnv(gymnasium.Env):
       ``Discrete(13)``, the paper's candidates -45, -30, -20, -15, -10, -5, 0, 5, 10, 15,
       20, 30, 45.
     - reward: Eqs. 10-11: 1 at the goal, -1 at a failure, -0.5 near an obstacle, else the
-      change of the heading error, (|theta before| - |theta after|) / 180: turning toward
-      the goal earns, turning away costs, and driving straight at it earns nothing, so a
-      successful episode can have a negative return.
+      change of the heading error d = |theta before| - |theta after| (radians at the
+      defaults) over 100, with -0.05 more when d <= 0: turning toward the goal earns a
+      little, turning away or driving straight on costs. It is not progress toward the
+      goal: a successful episode can have a negative return.
     - ``terminated`` at the goal (closer than 5 cm): terminated means the goal was
       reached. ``truncated`` at the step limit: ``max_episode_steps`` (the constructor's,
       or ``gymnasium.make(..., max_episode_steps=N)``'s), by default the configuration's
@@ -212,8 +213,8 @@ class EPuckNavigationEnv(gymnasium.Env):
       episode also ``is_success`` (the goal reached with no failure on the way: what SB3's
       ``Monitor`` and ``EvalCallback`` read), ``end`` ("goal" or "time limit") and
       ``episode_failures``.
-    - ``reset`` info: ``seed`` (the run seed), ``episode_number`` (from 1; ``episode`` is the key of
-      Gymnasium's and SB3's episode statistics), ``start`` (x cm, y cm,
+    - ``reset`` info: ``seed`` (the run seed), ``episode_number`` (from 1; ``episode``
+      is the key of Gymnasium's and SB3's episode statistics), ``start`` (x cm, y cm,
       heading radians) and ``goal`` (x cm, y cm), as numpy arrays. ``options`` are
       refused (the env takes none).
     - After a failure the robot backs up and turns at random (the paper's recovery); the

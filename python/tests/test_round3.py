@@ -266,3 +266,47 @@ def test_the_parallel_step_is_the_same_on_any_number_of_threads():
         run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
         out.add(run.stdout.strip())
     assert len(out) == 1 and len(out.pop()) == 64
+
+
+def test_the_reward_is_the_change_of_heading_error_not_progress():
+    """The docs' sentence: away from the goal and obstacles the reward is the change of
+    |theta| (radians) over 100, less 0.05 when it does not shrink; so an episode that
+    reaches the goal with no failure can still have a negative return."""
+    env = sfsl.EPuckNavigationEnv(seek_rule=True, action="discrete", normalize=False)
+    negative_success = False
+    checked = 0
+    for seed in range(1, 8):
+        obs, _ = env.reset(seed=seed)
+        total = 0.0
+        while True:
+            before = obs[8]
+            obs, reward, terminated, truncated, info = env.step(6)
+            total += reward
+            if not (info["failure"] or terminated or reward == -0.5):
+                d = np.radians(abs(before) - abs(obs[8]))
+                assert reward == pytest.approx(d / 100 + (-0.05 if d <= 0 else 0.0), abs=1e-12)
+                checked += 1
+            if terminated or truncated:
+                break
+        negative_success |= info["is_success"] and total < 0
+    assert checked > 500
+    assert negative_success, "no successful episode with a negative return in seven seeds"
+
+
+def test_the_deep_rl_evidence_records_every_version_and_the_machine():
+    pytest.importorskip("torch")
+    pytest.importorskip("stable_baselines3")
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "examples" / "deep_rl.py"
+    spec = importlib.util.spec_from_file_location("deep_rl", path)
+    deep_rl = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(deep_rl)
+    m = deep_rl.meta(None)
+    import stable_baselines3
+    import torch
+
+    assert m["torch"] == torch.__version__ and m["stable_baselines3"] == stable_baselines3.__version__
+    assert m["gymnasium"] == gymnasium.__version__ and m["sfsl"] == sfsl.__version__
+    assert m["numpy"] == np.__version__ and "cores" in m["machine"] and m["python"]

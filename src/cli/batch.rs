@@ -99,7 +99,7 @@ fn batch(a: Args) -> Result<(), CliError> {
     }
     out(&report::table(&report))?;
     if a.routes {
-        out(&report::route_table(&result))?;
+        out(&report::route_table(&result, exp.cfg.robot.encoder_reading))?;
     }
     note(&format!(
         "{} runs of {} methods in {:.2} s on {} threads",

@@ -158,13 +158,14 @@ pub fn table(r: &Report) -> String {
     let routes = r.test_routes();
     let _ = writeln!(
         out,
-        "Table 1: {} run{} per method from seed {} | training arena {} | test arenas {} ({} routes){}",
+        "Table 1: {} run{} per method from seed {} | training arena {} | test arenas {} ({} routes) | distance: {}{}",
         r.runs,
         if r.runs == 1 { "" } else { "s" },
         r.seed,
         r.train_arena.name,
         r.test_arenas.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", "),
         routes,
+        r.config.robot.encoder_reading.describe(),
         r.demos.as_ref().map_or(String::new(), |d| match d.hash {
             Some(_) => format!(" | demonstrations: {} ({} pairs, every run)", d.path, d.pairs),
             None => format!(" | demonstrations: per run ({} pairs from the {})", d.pairs, d.path),
@@ -312,13 +313,15 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> Result<String, crat
     let _ = writeln!(o, "# sfsl report\n");
     let _ = writeln!(
         o,
-        "{} independent runs per method; run *i* uses seed {} + *i*. Learning in `{}`, greedy tests on {} ({} routes). \
+        "{} independent runs per method; run *i* uses seed {} + *i*. Learning in `{}`, greedy tests on {} ({} routes); \
+         the distance from {} (`robot.encoder_reading`). \
          Cells are mean ± half-width of the 95% interval of the mean (Student's t), sd in brackets.\n",
         r.runs,
         r.seed,
         r.train_arena.name,
         r.test_arenas.iter().map(|a| format!("`{}`", a.name)).collect::<Vec<_>>().join(", "),
-        r.test_routes()
+        r.test_routes(),
+        r.config.robot.encoder_reading.describe()
     );
     let _ = writeln!(o, "## Table 1\n");
     let _ = write!(o, "| method |");
@@ -466,13 +469,14 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> Result<String, crat
 /// `--routes`: every test route's straight line and, over the runs that reached it, the
 /// centre's path, the encoder distance (Section 5's Avg. Distance) and what the turns on
 /// the spot add to it, per method: where the test distance comes from.
-pub fn route_table(b: &crate::experiment::BatchResult) -> String {
+pub fn route_table(b: &crate::experiment::BatchResult, reading: crate::config::EncoderReading) -> String {
     // The arena column as wide as its longest name.
     let w =
         b.methods.iter().flat_map(|m| m.runs.first()).flat_map(|r| &r.tests).map(|t| t.arena.len()).max().unwrap_or(0);
     let w = w.max("arena".len());
+    let reading = reading.describe();
     let mut o = format!(
-        "Test routes (means over the runs that reached each route):\n\
+        "Test routes (means over the runs that reached each route; encoder cm from {reading}):\n\
          method           {:<w$} route  straight cm  reached   path cm  encoder cm  of which turns cm\n",
         "arena"
     );

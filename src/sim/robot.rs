@@ -1,6 +1,6 @@
 //! The e-puck's body, kinematics and wheel encoders (Section 3.1, Section 5's distance).
 
-use crate::config::RobotConfig;
+use crate::config::{EncoderReading, RobotConfig};
 
 /// World pose: centre (cm) and heading (radians, counter-clockwise from +x).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -33,6 +33,11 @@ pub struct Encoders {
     pub right: u64,
     frac_left: f64,
     frac_right: f64,
+    /// The signed counts (forward up, backward down) and their fractions.
+    net_left: i64,
+    net_right: i64,
+    net_frac_left: f64,
+    net_frac_right: f64,
 }
 
 impl Encoders {
@@ -57,6 +62,14 @@ impl Encoders {
         self.right = self.right.saturating_add(nr);
         self.frac_left -= wl;
         self.frac_right -= wr;
+        // The signed counters: whole pulses toward zero, the rest carried.
+        self.net_frac_left += left_cm * per_cm;
+        self.net_frac_right += right_cm * per_cm;
+        let (tl, tr) = (self.net_frac_left.trunc(), self.net_frac_right.trunc());
+        self.net_left = self.net_left.saturating_add(tl as i64);
+        self.net_right = self.net_right.saturating_add(tr as i64);
+        self.net_frac_left -= tl;
+        self.net_frac_right -= tr;
     }
 
     /// An in-place rotation by `angle` radians: each wheel turns by angle * axle / 2.
@@ -70,9 +83,14 @@ impl Encoders {
         self.add_at(per_cm, -arc, arc);
     }
 
-    /// The paper's traversed distance: (pulses_left + pulses_right) / 2 * 0.013 cm.
+    /// The paper's traversed distance at the configuration's reading: (pulses_left +
+    /// pulses_right) / 2 * 0.013 cm in absolute pulses, or |signed left + signed right| /
+    /// 2 * 0.013 cm (the centre's net travel) in signed counts.
     pub fn distance_cm(&self, cfg: &RobotConfig) -> f64 {
-        (self.left as f64 + self.right as f64) / 2.0 * cfg.cm_per_pulse
+        match cfg.encoder_reading {
+            EncoderReading::Absolute => (self.left as f64 + self.right as f64) / 2.0 * cfg.cm_per_pulse,
+            EncoderReading::Signed => (self.net_left as f64 + self.net_right as f64).abs() / 2.0 * cfg.cm_per_pulse,
+        }
     }
 }
 
@@ -135,6 +153,29 @@ fn wrap_near(a: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The two readings of the same motions: forward 10 cm, a quarter turn on the spot,
+    /// 2 cm back. Absolute pulses add all three; signed counts give the centre's net 8 cm
+    /// (the turn's wheels cancel, backing up subtracts).
+    #[test]
+    fn the_signed_reading_is_the_centres_net_travel() {
+        let mut abs = RobotConfig::default();
+        let mut e = Encoders::default();
+        e.add(&abs, 10.0, 10.0);
+        e.add_rotation(&abs, std::f64::consts::FRAC_PI_2);
+        e.add(&abs, -2.0, -2.0);
+        let turn = std::f64::consts::FRAC_PI_2 * abs.axle_cm / 2.0;
+        let pulse = abs.cm_per_pulse * Encoders::pulses_per_cm(&abs);
+        let absolute = e.distance_cm(&abs);
+        assert!((absolute - (12.0 + turn) * pulse).abs() < 0.02, "{absolute}");
+        abs.encoder_reading = EncoderReading::Signed;
+        let signed = e.distance_cm(&abs);
+        assert!((signed - 8.0 * pulse).abs() < 0.02, "{signed}");
+        // Only backward: the magnitude, never a negative distance.
+        let mut back = Encoders::default();
+        back.add(&abs, -3.0, -3.0);
+        assert!((back.distance_cm(&abs) - 3.0 * pulse).abs() < 0.02);
+    }
 
     #[test]
     fn one_cm_forward_counts_the_epuck_pulses() {
