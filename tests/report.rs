@@ -218,3 +218,20 @@ fn the_encoder_reading_is_named_and_changes_only_the_distance() {
     }
     assert!(compared > 0, "{abs}");
 }
+
+/// A reading that is neither is refused with the file, line and column, status 2.
+#[test]
+fn a_bad_encoder_reading_is_refused_by_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("bad.toml");
+    std::fs::write(&cfg, "[robot]\nencoder_reading = \"bogus\"\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_sfsl"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["--batch", "--runs", "1", "--config", cfg.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("bad.toml:2:19") && err.contains("expected `absolute` or `signed`"), "{err}");
+    assert!(o.stdout.is_empty());
+}
