@@ -725,7 +725,8 @@ fn a_finished_batch_controller_resumes_at_a_valid_pose_with_its_favourite() {
     for (w, h, want) in [
         (200, 60, format!("resumed from out/controllers/sfsl-seed1.toml: SFSL after {e} episodes, {n} learning steps")),
         (120, 40, format!("resumed sfsl-seed1.toml: SFSL, {e} episodes, {n} steps, learning had ended (e tests it)")),
-        (60, 20, format!("resumed: {e} episodes, ended")),
+        (80, 24, format!("resumed sfsl-seed1.toml: {e} episodes, learning had ended")),
+        (60, 20, format!("resumed sfsl-seed1.toml: {e} episodes, learning had ended")),
     ] {
         let t = format!("{}", draw(&a, w, h).backend());
         let status = t.lines().nth(usize::from(h) - 2).unwrap().trim_start_matches('"');

@@ -520,20 +520,24 @@ impl App {
             if exact.is_empty() { "" } else { " (its last episode runs again)" },
         );
         let mut short = format!("resumed {name}: {m}, {episodes} episodes, {steps} steps{state}{exact}");
+        let mut middle =
+            format!("resumed {name}: {episodes} episodes{}", if done { ", learning had ended" } else { "" });
         let state = if done { ", ended" } else { "" };
         let mut shortest = format!("resumed: {episodes} episodes{state}");
         if self.ws.cfg.hash().ok().as_deref() != Some(saved.config_hash.as_str()) {
             long.push_str("; the configuration differs from the one it learned with");
             short.push_str("; another configuration");
+            middle.push_str("; another configuration");
             shortest.push_str("; other config");
         }
         if saved.train_arena.hash != format!("{:016x}", self.ws.arena.content_hash) {
             long.push_str(&format!("; it learned in arena `{}`, a different file", saved.train_arena.name));
             short.push_str(&format!("; learned in arena `{}`", saved.train_arena.name));
+            middle.push_str("; another arena");
             shortest.push_str("; other arena");
         }
         self.status = long.clone();
-        self.status_short = Some((long, vec![short, shortest]));
+        self.status_short = Some((long, vec![short, middle, shortest]));
         Ok(())
     }
 

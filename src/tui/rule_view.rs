@@ -363,28 +363,31 @@ impl RuleView<'_> {
                 .style(st)
                 .data(&self.history.lines[rule][j])
         }));
-        let title = if xmin > 0.0 {
+        // The longest title that fits whole (a chart beside its legend can be narrow).
+        let titles: Vec<String> = if xmin > 0.0 {
             // A run resumed from a file that kept no history (the batch's).
-            let long = format!(" history from the resume at step {xmin:.0} (the file kept none before) ");
-            let short = format!(" history from the resume at step {xmin:.0} ");
-            if long.chars().count() + 2 <= usize::from(area.width) { long } else { short }
-        } else if area.width >= 62 {
-            " history: ▶ greedy and ★ demonstrated bold, the rest faint ".to_string()
-        } else if area.width >= 36 {
-            " history: ▶ and ★ bold, the rest faint ".to_string()
+            vec![
+                format!(" history from the resume at step {xmin:.0} (the file kept none before) "),
+                format!(" history from the resume at step {xmin:.0} "),
+                " since the resume ".into(),
+            ]
         } else {
-            " history: ▶ ★ bold ".to_string()
+            vec![
+                " history: ▶ greedy and ★ demonstrated bold, the rest faint ".into(),
+                " history: ▶ and ★ bold, the rest faint ".into(),
+                " history: ▶ ★ bold ".into(),
+                " history ".into(),
+            ]
         };
+        let title = titles.into_iter().find(|t| t.chars().count() <= usize::from(area.width)).unwrap_or_default();
         let title = Line::from(Span::styled(title, DIM));
+        let (y_lo, y_hi) = (worth(lo), worth(hi));
+        // The plot's columns right of the y labels and the axis line.
+        let plot_width = usize::from(area.width).saturating_sub(y_lo.chars().count().max(y_hi.chars().count()) + 1);
         Chart::new(datasets)
             .block(Block::new().title(title))
-            .x_axis(Axis::default().bounds([xmin, xmax]).labels(vec![
-                Line::raw(format!("{xmin:.0}")),
-                Line::raw("step"),
-                // A column clear of the panel's border.
-                Line::raw(format!("{xmax:.0} ")),
-            ]))
-            .y_axis(Axis::default().bounds([lo, hi]).labels(vec![Line::raw(worth(lo)), Line::raw(worth(hi))]))
+            .x_axis(Axis::default().bounds([xmin, xmax]).labels(x_labels(xmin, xmax, plot_width)))
+            .y_axis(Axis::default().bounds([lo, hi]).labels(vec![Line::raw(y_lo), Line::raw(y_hi)]))
             .legend_position(None)
             .render(area, buf);
     }
@@ -423,6 +426,26 @@ impl RuleView<'_> {
             Span::styled("back", DIM),
         ]));
         Paragraph::new(lines).render(legend, buf);
+    }
+}
+
+/// The x axis's labels: the first step, "step" and the last (a column clear of the
+/// panel's border), or the two ends alone, or the last alone: as many as fit whole
+/// (ratatui gives each of n labels a plot's width over n; `plot_width` is the chart's
+/// width less the y labels and the axis line).
+fn x_labels(xmin: f64, xmax: f64, plot_width: usize) -> Vec<Line<'static>> {
+    let (first, last) = (format!("{xmin:.0}"), format!("{xmax:.0} "));
+    let widest = |l: &[&str]| l.iter().map(|s| s.chars().count()).max().unwrap_or(0);
+    // A column to spare beside three: the middle label is placed by its right end.
+    if widest(&[&first, "step", &last]) < plot_width / 3 {
+        vec![Line::raw(first), Line::raw("step"), Line::raw(last)]
+    } else if widest(&[&first, &last]) <= plot_width / 2 {
+        vec![Line::raw(first), Line::raw(last)]
+    } else {
+        // Room for one: the step now (without its margin if need be), or none.
+        let now = format!("{xmax:.0}");
+        let shown = if now.chars().count() <= plot_width / 2 { now } else { String::new() };
+        vec![Line::raw(""), Line::raw(shown)]
     }
 }
 
