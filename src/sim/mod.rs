@@ -97,7 +97,7 @@ impl World {
             pose,
             heading_sc: pose.heading.sin_cos(),
             pulses_per_cm: Encoders::pulses_per_cm(&cfg.robot),
-            encoders: Encoders::default(),
+            encoders: Encoders::new(cfg.robot.encoder_reading),
             odometry: Odometry::default(),
             percept: Percept::default(),
         }
@@ -135,7 +135,7 @@ impl World {
 
     /// Clears the encoders and the odometry (an episode starts).
     pub fn clear_encoders(&mut self) {
-        self.encoders = Encoders::default();
+        self.encoders = Encoders::new(self.robot.encoder_reading);
         self.odometry = Odometry::default();
     }
 

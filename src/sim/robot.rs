@@ -33,6 +33,8 @@ pub struct Encoders {
     pub right: u64,
     frac_left: f64,
     frac_right: f64,
+    /// The reading the distance is made of: the signed counts are kept only for it.
+    reading: EncoderReading,
     /// The signed counts (forward up, backward down) and their fractions.
     net_left: i64,
     net_right: i64,
@@ -41,6 +43,11 @@ pub struct Encoders {
 }
 
 impl Encoders {
+    /// Cleared encoders counting for `reading` (the default is absolute pulses).
+    pub fn new(reading: EncoderReading) -> Encoders {
+        Encoders { reading, ..Encoders::default() }
+    }
+
     /// Pulses per cm of wheel travel.
     pub fn pulses_per_cm(cfg: &RobotConfig) -> f64 {
         cfg.pulses_per_rev / (std::f64::consts::PI * cfg.wheel_diameter_cm)
@@ -62,6 +69,9 @@ impl Encoders {
         self.right = self.right.saturating_add(nr);
         self.frac_left -= wl;
         self.frac_right -= wr;
+        if self.reading == EncoderReading::Absolute {
+            return;
+        }
         // The signed counters: whole pulses toward zero, the rest carried.
         self.net_frac_left += left_cm * per_cm;
         self.net_frac_right += right_cm * per_cm;
@@ -83,11 +93,11 @@ impl Encoders {
         self.add_at(per_cm, -arc, arc);
     }
 
-    /// The paper's traversed distance at the configuration's reading: (pulses_left +
+    /// The paper's traversed distance at the encoders' reading: (pulses_left +
     /// pulses_right) / 2 * 0.013 cm in absolute pulses, or |signed left + signed right| /
     /// 2 * 0.013 cm (the centre's net travel) in signed counts.
     pub fn distance_cm(&self, cfg: &RobotConfig) -> f64 {
-        match cfg.encoder_reading {
+        match self.reading {
             EncoderReading::Absolute => (self.left as f64 + self.right as f64) / 2.0 * cfg.cm_per_pulse,
             EncoderReading::Signed => (self.net_left as f64 + self.net_right as f64).abs() / 2.0 * cfg.cm_per_pulse,
         }
@@ -159,22 +169,29 @@ mod tests {
     /// (the turn's wheels cancel, backing up subtracts).
     #[test]
     fn the_signed_reading_is_the_centres_net_travel() {
-        let mut abs = RobotConfig::default();
-        let mut e = Encoders::default();
-        e.add(&abs, 10.0, 10.0);
-        e.add_rotation(&abs, std::f64::consts::FRAC_PI_2);
-        e.add(&abs, -2.0, -2.0);
-        let turn = std::f64::consts::FRAC_PI_2 * abs.axle_cm / 2.0;
-        let pulse = abs.cm_per_pulse * Encoders::pulses_per_cm(&abs);
-        let absolute = e.distance_cm(&abs);
+        let cfg = RobotConfig::default();
+        let drive = |reading: EncoderReading| {
+            let mut e = Encoders::new(reading);
+            e.add(&cfg, 10.0, 10.0);
+            e.add_rotation(&cfg, std::f64::consts::FRAC_PI_2);
+            e.add(&cfg, -2.0, -2.0);
+            e
+        };
+        let turn = std::f64::consts::FRAC_PI_2 * cfg.axle_cm / 2.0;
+        let pulse = cfg.cm_per_pulse * Encoders::pulses_per_cm(&cfg);
+        let absolute = drive(EncoderReading::Absolute).distance_cm(&cfg);
         assert!((absolute - (12.0 + turn) * pulse).abs() < 0.02, "{absolute}");
-        abs.encoder_reading = EncoderReading::Signed;
-        let signed = e.distance_cm(&abs);
-        assert!((signed - 8.0 * pulse).abs() < 0.02, "{signed}");
+        let signed = drive(EncoderReading::Signed);
+        assert!((signed.distance_cm(&cfg) - 8.0 * pulse).abs() < 0.02, "{}", signed.distance_cm(&cfg));
+        // The absolute pulses are counted whatever the reading.
+        assert_eq!(
+            (signed.left, signed.right),
+            (drive(EncoderReading::Absolute).left, drive(EncoderReading::Absolute).right)
+        );
         // Only backward: the magnitude, never a negative distance.
-        let mut back = Encoders::default();
-        back.add(&abs, -3.0, -3.0);
-        assert!((back.distance_cm(&abs) - 3.0 * pulse).abs() < 0.02);
+        let mut back = Encoders::new(EncoderReading::Signed);
+        back.add(&cfg, -3.0, -3.0);
+        assert!((back.distance_cm(&cfg) - 3.0 * pulse).abs() < 0.02);
     }
 
     #[test]
