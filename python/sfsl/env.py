@@ -59,19 +59,28 @@ MAX_ROTATION_DEG = _sfsl.max_rotation_deg()
 #: paper's): ``spec.max_episode_steps``.
 MAX_EPISODE_STEPS = _sfsl.protocol_settings()["max_steps"]
 
+#: The render modes of both envs.
+_RENDER_MODES = ("ansi", "rgb_array")
+
 _SEED_MESSAGE = "a seed is an integer 0 .. 2**64 - 1 (or None), got {!r}"
+
+
+def _integer(value: Any, message: str) -> int:
+    """`value` as an int (a Python or numpy integer, not a bool), or ValueError with
+    `message` formatted with it."""
+    if isinstance(value, (bool, np.bool_)):
+        raise ValueError(message.format(value))
+    try:
+        return operator.index(value)
+    except TypeError:
+        raise ValueError(message.format(value)) from None
 
 
 def check_seed(seed: Any) -> Optional[int]:
     """The seed as an int, or ValueError (one message for the single and vector envs)."""
     if seed is None:
         return None
-    if isinstance(seed, (bool, np.bool_)):
-        raise ValueError(_SEED_MESSAGE.format(seed))
-    try:
-        s = operator.index(seed)
-    except TypeError:
-        raise ValueError(_SEED_MESSAGE.format(seed)) from None
+    s = _integer(seed, _SEED_MESSAGE)
     if not 0 <= s < 2**64:
         raise ValueError(_SEED_MESSAGE.format(seed))
     return s
@@ -119,24 +128,10 @@ def _arena_path(arena: "str | os.PathLike[str] | None") -> str:
     return text
 
 
-#: The most steps an episode may have (the configuration's bound on protocol.max_steps).
-MAX_STEPS_LIMIT = 1_000_000
-
-
 def check_max_episode_steps(n: Any) -> Optional[int]:
-    """``max_episode_steps`` as an int 1 .. 1,000,000, None for the configuration's (the
-    protocol's 300), or ValueError."""
-    if n is None:
-        return None
-    if isinstance(n, (bool, np.bool_)):
-        raise ValueError(f"max_episode_steps is an integer 1 .. {MAX_STEPS_LIMIT} (or None), got {n!r}")
-    try:
-        k = operator.index(n)
-    except TypeError:
-        raise ValueError(f"max_episode_steps is an integer 1 .. {MAX_STEPS_LIMIT} (or None), got {n!r}") from None
-    if not 1 <= k <= MAX_STEPS_LIMIT:
-        raise ValueError(f"max_episode_steps is an integer 1 .. {MAX_STEPS_LIMIT} (or None), got {n!r}")
-    return k
+    """``max_episode_steps`` as an int, or None for the configuration's (the protocol's
+    300); its range is the configuration's ``protocol.max_steps``, checked in Rust."""
+    return None if n is None else _integer(n, "max_episode_steps is an integer (or None), got {!r}")
 
 
 def check_options(options: Optional[dict]) -> None:
@@ -147,16 +142,8 @@ def check_options(options: Optional[dict]) -> None:
 
 
 def check_num_envs(num_envs: Any) -> int:
-    """``num_envs`` as an int 1 .. 1,000,000, or ValueError."""
-    if isinstance(num_envs, (bool, np.bool_)):
-        raise ValueError(f"num_envs is an integer 1 .. 1000000, got {num_envs!r}")
-    try:
-        n = operator.index(num_envs)
-    except TypeError:
-        raise ValueError(f"num_envs is an integer 1 .. 1000000, got {num_envs!r}") from None
-    if not 1 <= n <= 1_000_000:
-        raise ValueError(f"num_envs is an integer 1 .. 1000000, got {num_envs!r}")
-    return n
+    """``num_envs`` as an int (its range, 1 .. 1,000,000, is checked in Rust)."""
+    return _integer(num_envs, "num_envs is an integer, got {!r}")
 
 
 def _registered(**kwargs: Any) -> "EPuckNavigationEnv":
@@ -231,7 +218,7 @@ class EPuckNavigationEnv(gymnasium.Env):
       the paper's does (the avoidance behaviour).
     """
 
-    metadata = {"render_modes": ["ansi", "rgb_array"], "render_fps": 30}
+    metadata = {"render_modes": list(_RENDER_MODES), "render_fps": 30}
 
     def __init__(
         self,
@@ -377,7 +364,7 @@ class EPuckNavigationVectorEnv(VectorEnv):
     ) -> None:
         num_envs = check_num_envs(num_envs)
         max_episode_steps = check_max_episode_steps(max_episode_steps)
-        if render_mode is not None and render_mode not in ("ansi", "rgb_array"):
+        if render_mode is not None and render_mode not in _RENDER_MODES:
             raise ValueError(f"render_mode must be None, 'ansi' or 'rgb_array', got {render_mode!r}")
         mode = str(getattr(autoreset_mode, "value", autoreset_mode)).lower().replace("_", "").replace("-", "")
         if mode not in ("nextstep", "samestep"):
@@ -385,23 +372,19 @@ class EPuckNavigationVectorEnv(VectorEnv):
         self._same_step = mode == "samestep"
         self.metadata = {
             "autoreset_mode": _SAME_STEP if self._same_step else _NEXT_STEP,
-            "render_modes": ["ansi", "rgb_array"],
+            "render_modes": list(_RENDER_MODES),
         }
         self._args = dict(
             num_envs=num_envs, arena=arena, observation=observation, action=action, config=config,
             noise=noise, normalize=normalize, autoreset_mode="same_step" if self._same_step else "next_step",
             render_mode=render_mode, seek_rule=seek_rule, max_episode_steps=max_episode_steps,
         )
-        self.num_envs = num_envs
         self.single_observation_space, self.single_action_space = _spaces(observation, action, normalize)
-        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
-        self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self.render_mode = render_mode
-        self._width = self.single_observation_space.shape[0]
         self._discrete = action == "discrete"
+        # The native env first: it checks num_envs's range before numpy sees it.
         self._native = _sfsl.NativeVecEnv(
             _arena_path(arena),
-            self.num_envs,
+            num_envs,
             grouped=observation == "grouped",
             discrete=self._discrete,
             config=os.fspath(config) if config is not None else None,
@@ -411,6 +394,11 @@ class EPuckNavigationVectorEnv(VectorEnv):
             seek_rule=bool(seek_rule),
             max_steps=max_episode_steps,
         )
+        self.num_envs = num_envs
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.render_mode = render_mode
+        self._width = self.single_observation_space.shape[0]
         #: The episode's step limit.
         self.max_episode_steps = self._native.max_steps
         self._seeded = False

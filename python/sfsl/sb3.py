@@ -37,9 +37,9 @@ class SfslVecEnv(VecEnv):
     ``info["terminal_observation"]`` and ``info["TimeLimit.truncated"]`` as SB3 reads
     them, and its ``is_success`` (the goal with no failure: ``EvalCallback``'s success
     rate), ``end`` and ``episode_failures``; ``reset_infos`` hold each robot's episode
-    start (``seed``, ``episode_number``, ``start``, ``goal``). Robot i of a reset with seed s is
-    run seed s + i (SB3's ``seed()`` convention). A keyword ``EPuckNavigationVectorEnv``
-    does not take is TypeError naming it."""
+    start (``seed``, ``episode_number``, ``start``, ``goal``). Robot i of a reset with
+    seed s is run seed s + i (SB3's ``seed()`` convention). A keyword
+    ``EPuckNavigationVectorEnv`` does not take is TypeError naming it."""
 
     def __init__(self, num_envs: int = 64, **kwargs: Any) -> None:
         self.venv = EPuckNavigationVectorEnv(num_envs, autoreset_mode="same_step", **kwargs)

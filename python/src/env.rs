@@ -127,7 +127,7 @@ impl NativeEnv {
         noise: bool,
         normalize: bool,
         seek_rule: bool,
-        max_steps: Option<u32>,
+        max_steps: Option<i64>,
     ) -> PyResult<Self> {
         let cfg = Options { config, noise, max_steps }.config()?;
         let arena = load_arena(&arena, &cfg)?;
@@ -183,9 +183,9 @@ impl NativeEnv {
         info.set_item("distance_cm", self.robot.env.world().distance_cm())?;
         if t.done() {
             // How the episode ended, for SB3's Monitor and EvalCallback (`is_success`).
-            info.set_item("is_success", self.robot.success(&t))?;
-            info.set_item("end", end_reason(&t))?;
-            info.set_item("episode_failures", self.robot.env.episode().failures)?;
+            info.set_item("is_success", success(t.reached, self.robot.failures()))?;
+            info.set_item("end", end_reason(t.reached))?;
+            info.set_item("episode_failures", self.robot.failures())?;
         }
         Ok((obs_array(py, &t.obs, self.grouped, self.normalize), t.reward, t.reached, t.truncated, info))
     }

@@ -129,8 +129,9 @@ struct Robot {
 struct Options {
     config: Option<PathBuf>,
     noise: bool,
-    /// The episode's step limit in place of the configuration's `protocol.max_steps`.
-    max_steps: Option<u32>,
+    /// The episode's step limit in place of the configuration's `protocol.max_steps`
+    /// (checked against that key's range).
+    max_steps: Option<i64>,
 }
 
 impl Options {
@@ -138,8 +139,9 @@ impl Options {
     fn config(&self) -> PyResult<Config> {
         let mut cfg = load_config(self.config.clone(), self.noise)?;
         if let Some(n) = self.max_steps {
-            cfg.protocol.max_steps = n;
-            cfg.validate().map_err(|e| PyValueError::new_err(format!("max_episode_steps: {e}")))?;
+            // Out of a u32, 0 (which the key's range refuses, naming it).
+            cfg.protocol.max_steps = u32::try_from(n).unwrap_or(0);
+            cfg.validate().map_err(|e| PyValueError::new_err(format!("max_episode_steps={n}: {e}")))?;
         }
         Ok(cfg)
     }
@@ -170,11 +172,16 @@ impl Started {
     }
 }
 
-/// An episode's end: `goal` (terminated) or `time limit` (truncated). A failure never ends
-/// an episode (the recovery backs up and turns), so it is no reason of an ending; success
-/// is the goal with no failure on the way.
-fn end_reason(t: &sfsl::task::Transition) -> &'static str {
-    if t.reached { "goal" } else { "time limit" }
+/// An episode's end: `goal` (terminated: `reached`) or `time limit` (truncated). A failure
+/// never ends an episode (the recovery backs up and turns), so it is no reason of an
+/// ending.
+fn end_reason(reached: bool) -> &'static str {
+    if reached { "goal" } else { "time limit" }
+}
+
+/// An ended episode's success: the goal, with no failure on the way.
+fn success(reached: bool, failures: u32) -> bool {
+    reached && failures == 0
 }
 
 impl Robot {
@@ -219,9 +226,9 @@ impl Robot {
         self.env.step(rotation, &mut self.rng)
     }
 
-    /// Whether the episode that just ended (at `t`) was a success: the goal, no failure.
-    fn success(&self, t: &sfsl::task::Transition) -> bool {
-        t.reached && self.env.episode().failures == 0
+    /// The failures of the episode running (or just ended).
+    fn failures(&self) -> u32 {
+        self.env.episode().failures
     }
 }
 

@@ -38,7 +38,7 @@ impl NativeVecEnv {
     #[allow(clippy::too_many_arguments)]
     fn new(
         arena: PathBuf,
-        num_envs: usize,
+        num_envs: i64,
         grouped: bool,
         discrete: bool,
         config: Option<PathBuf>,
@@ -46,11 +46,11 @@ impl NativeVecEnv {
         same_step: bool,
         normalize: bool,
         seek_rule: bool,
-        max_steps: Option<u32>,
+        max_steps: Option<i64>,
     ) -> PyResult<Self> {
-        if num_envs == 0 || num_envs > 1_000_000 {
-            return Err(PyValueError::new_err(format!("num_envs must be 1..1000000, got {num_envs}")));
-        }
+        let num_envs = usize::try_from(num_envs).ok().filter(|n| (1..=MAX_ROBOTS).contains(n)).ok_or_else(|| {
+            PyValueError::new_err(format!("num_envs is an integer 1 .. {MAX_ROBOTS}, got {num_envs}"))
+        })?;
         let cfg = Options { config, noise, max_steps }.config()?;
         let arena = load_arena(&arena, &cfg)?;
         let robots = (0..num_envs).map(|_| Robot::new(arena.clone(), &cfg, seek_rule)).collect::<PyResult<Vec<_>>>()?;
@@ -70,14 +70,14 @@ impl NativeVecEnv {
             let o = r.reset(seed.map(|s| s.wrapping_add(i as u64)))?;
             obs_into(&o, self.grouped, row);
         }
-        let started: Vec<Started> = self.robots.iter().map(Robot::started).collect();
         let info = PyDict::new(py);
-        add_started(py, &info, &started, &vec![true; self.robots.len()])?;
+        let robots = &self.robots;
+        add_started(py, &info, |i| robots[i].started(), &vec![true; robots.len()])?;
         Ok((obs_rows(py, v, width, self.normalize)?, info))
     }
 
     /// Draws robot `i` as the single env does: an RGB image at `px_per_cm`, (height,
-    /// width, bytes), or the arena in text with `text`.
+    /// width, bytes).
     #[pyo3(signature = (i, px_per_cm=2))]
     fn render_rgb<'py>(
         &mut self,
@@ -154,7 +154,7 @@ impl NativeVecEnv {
             *flags = [t.reached, t.truncated, t.failure, t.contact, t.obs.behaviour == Behaviour::Avoid, false, false];
             *distance = r.env.world().distance_cm();
             if t.done() {
-                (meta.success, meta.failures) = (r.success(&t), r.env.episode().failures);
+                meta.failures = r.failures();
             }
             if t.done() && !same_step {
                 *pending = true;
@@ -229,8 +229,7 @@ impl NativeVecEnv {
             add_ended(py, &info, &flags, &metas, &ended)?;
         }
         let started: Vec<bool> = if same_step { done.clone() } else { flags.iter().map(|f| f[5]).collect() };
-        let starts: Vec<Started> = metas.iter().map(|m| m.started).collect();
-        add_started(py, &info, &starts, &started)?;
+        add_started(py, &info, |i| metas[i].started, &started)?;
         if same_step && done.iter().any(|&d| d) {
             let mut rows: Vec<Py<PyAny>> = Vec::with_capacity(n);
             for (i, &d) in done.iter().enumerate() {
@@ -272,6 +271,8 @@ impl NativeVecEnv {
     }
 }
 
+/// The most robots a vector env has.
+const MAX_ROBOTS: usize = 1_000_000;
 /// Robots from which the vector env steps them in parallel.
 const PARALLEL_FROM: usize = 256;
 /// Pieces a thread: small enough to balance robots whose steps cost more (a recovery, a
@@ -414,24 +415,40 @@ fn info_dict<'py>(
         })
         .collect();
     let dist: Vec<f64> = distance.iter().zip(mask).map(|(&x, &m)| if m { x } else { 0.0 }).collect();
-    // One mask array for the four keys (each `_key` of SyncVectorEnv holds the same).
-    let m = PyArray1::from_slice(py, mask);
-    d.set_item("failure", PyArray1::from_vec(py, pick(2)))?;
-    d.set_item("_failure", &m)?;
-    d.set_item("contact", PyArray1::from_vec(py, pick(3)))?;
-    d.set_item("_contact", &m)?;
-    d.set_item("behaviour", PyArray1::from_vec(py, behaviour))?;
-    d.set_item("_behaviour", &m)?;
-    d.set_item("distance_cm", PyArray1::from_vec(py, dist))?;
-    d.set_item("_distance_cm", m)?;
+    set_masked(
+        py,
+        &d,
+        mask,
+        [
+            ("failure", "_failure", PyArray1::from_vec(py, pick(2)).into_any()),
+            ("contact", "_contact", PyArray1::from_vec(py, pick(3)).into_any()),
+            ("behaviour", "_behaviour", PyArray1::from_vec(py, behaviour).into_any()),
+            ("distance_cm", "_distance_cm", PyArray1::from_vec(py, dist).into_any()),
+        ],
+    )?;
     Ok(d)
+}
+
+/// Gymnasium's batched keys: each value under its key and `mask` under its `_key` (one
+/// array for all of them: each `_key` of SyncVectorEnv holds the same mask).
+fn set_masked<'py, const N: usize>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    mask: &[bool],
+    items: [(&str, &str, Bound<'py, PyAny>); N],
+) -> PyResult<()> {
+    let m = PyArray1::from_slice(py, mask);
+    for (key, mask_key, value) in items {
+        d.set_item(key, value)?;
+        d.set_item(mask_key, &m)?;
+    }
+    Ok(())
 }
 
 /// What one robot's step tells of an episode's end or start.
 #[derive(Clone, Copy, Default)]
 struct Meta {
-    /// The ended episode: the goal with no failure; its failures.
-    success: bool,
+    /// The ended episode's failures.
     failures: u32,
     /// The started episode.
     started: Started,
@@ -449,53 +466,61 @@ fn add_ended<'py>(
     if !mask.iter().any(|&m| m) {
         return Ok(());
     }
-    let (goal, limit) = (pyo3::intern!(py, "goal"), pyo3::intern!(py, "time limit"));
+    // The two words interned once, not a string a robot.
+    let words = [false, true].map(|reached| pyo3::types::PyString::intern(py, end_reason(reached)));
     let end: Vec<Py<PyAny>> = flags
         .iter()
         .zip(mask)
-        .map(|(f, &m)| match (m, f[0]) {
-            (false, _) => py.None(),
-            (true, true) => goal.clone().into_any().unbind(),
-            (true, false) => limit.clone().into_any().unbind(),
-        })
+        .map(|(f, &m)| if m { words[usize::from(f[0])].clone().into_any().unbind() } else { py.None() })
         .collect();
-    let success: Vec<bool> = metas.iter().zip(mask).map(|(x, &m)| m && x.success).collect();
-    let failures: Vec<i64> = metas.iter().zip(mask).map(|(x, &m)| if m { i64::from(x.failures) } else { 0 }).collect();
-    let m = PyArray1::from_slice(py, mask);
-    d.set_item("is_success", PyArray1::from_vec(py, success))?;
-    d.set_item("_is_success", &m)?;
-    d.set_item("end", PyArray1::from_vec(py, end))?;
-    d.set_item("_end", &m)?;
-    d.set_item("episode_failures", PyArray1::from_vec(py, failures))?;
-    d.set_item("_episode_failures", m)?;
-    Ok(())
+    let ended = flags.iter().zip(metas).zip(mask);
+    let ok: Vec<bool> = ended.clone().map(|((f, x), &m)| m && success(f[0], x.failures)).collect();
+    let failures: Vec<i64> = ended.map(|((_, x), &m)| if m { i64::from(x.failures) } else { 0 }).collect();
+    set_masked(
+        py,
+        d,
+        mask,
+        [
+            ("is_success", "_is_success", PyArray1::from_vec(py, ok).into_any()),
+            ("end", "_end", PyArray1::from_vec(py, end).into_any()),
+            ("episode_failures", "_episode_failures", PyArray1::from_vec(py, failures).into_any()),
+        ],
+    )
 }
 
-/// The reset info of the robots where `mask` holds: `seed` (uint64), `episode_number`, `start`
-/// (n, 3) and `goal` (n, 2), zeros elsewhere, with their masks.
-fn add_started<'py>(py: Python<'py>, d: &Bound<'py, PyDict>, started: &[Started], mask: &[bool]) -> PyResult<()> {
+/// The reset info of the robots where `mask` holds (robot i's start `at(i)`): `seed`
+/// (uint64), `episode_number`, `start` (n, 3) and `goal` (n, 2), zeros elsewhere, with
+/// their masks.
+fn add_started<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyDict>,
+    at: impl Fn(usize) -> Started,
+    mask: &[bool],
+) -> PyResult<()> {
     if !mask.iter().any(|&m| m) {
         return Ok(());
     }
-    let n = started.len();
-    let pick = |s: &Started, m: bool| if m { *s } else { Started::default() };
-    let seed: Vec<u64> = started.iter().zip(mask).map(|(s, &m)| pick(s, m).seed).collect();
-    let episode: Vec<i64> = started.iter().zip(mask).map(|(s, &m)| pick(s, m).episode as i64).collect();
+    let n = mask.len();
+    let (mut seed, mut episode) = (Vec::with_capacity(n), Vec::with_capacity(n));
     let (mut start, mut goal) = (Vec::with_capacity(3 * n), Vec::with_capacity(2 * n));
-    for (s, &m) in started.iter().zip(mask) {
-        start.extend(pick(s, m).start);
-        goal.extend(pick(s, m).goal);
+    for (i, &m) in mask.iter().enumerate() {
+        let s = if m { at(i) } else { Started::default() };
+        seed.push(s.seed);
+        episode.push(s.episode as i64);
+        start.extend(s.start);
+        goal.extend(s.goal);
     }
-    let m = PyArray1::from_slice(py, mask);
-    d.set_item("seed", PyArray1::from_vec(py, seed))?;
-    d.set_item("_seed", &m)?;
-    d.set_item("episode_number", PyArray1::from_vec(py, episode))?;
-    d.set_item("_episode_number", &m)?;
-    d.set_item("start", PyArray1::from_vec(py, start).reshape([n, 3])?)?;
-    d.set_item("_start", &m)?;
-    d.set_item("goal", PyArray1::from_vec(py, goal).reshape([n, 2])?)?;
-    d.set_item("_goal", m)?;
-    Ok(())
+    set_masked(
+        py,
+        d,
+        mask,
+        [
+            ("seed", "_seed", PyArray1::from_vec(py, seed).into_any()),
+            ("episode_number", "_episode_number", PyArray1::from_vec(py, episode).into_any()),
+            ("start", "_start", PyArray1::from_vec(py, start).reshape([n, 3])?.into_any()),
+            ("goal", "_goal", PyArray1::from_vec(py, goal).reshape([n, 2])?.into_any()),
+        ],
+    )
 }
 
 /// `v` in chunks of `size`, or endless empty slices when `v` is empty (a raw env's float32

@@ -180,18 +180,35 @@ def test_make_honours_a_step_limit_above_the_protocols():
 def test_make_vec_honours_a_step_limit(mode):
     vec = gymnasium.make_vec(ID, num_envs=2, vectorization_mode=mode, max_episode_steps=450, action="discrete")
     vec.reset(seed=1)
+    reached = np.zeros(2, dtype=bool)
     for t in range(1, 451):
         _, _, terminated, truncated, _ = vec.step(np.full(2, 6))
+        reached |= terminated
         if t < 450:
-            assert not truncated.any(), t
-    assert truncated[~terminated].all() if (~terminated).any() else True
+            assert not truncated.any(), f"truncated at step {t}"
+    # Step 450 ends every episode that has run from the start (a robot that reached the
+    # goal on the way started again).
+    assert truncated.any() and np.all(truncated | reached), (truncated, reached)
 
 
-@pytest.mark.parametrize("bad", [0, -5, 1_000_001, 2.5, True, "300"])
-def test_a_bad_step_limit_is_refused(bad):
-    with pytest.raises(ValueError, match="max_episode_steps is an integer 1 .. 1000000"):
+@pytest.mark.parametrize(
+    "bad, said",
+    [
+        (0, "max_episode_steps=0: protocol.max_steps must be within [1, 1e6]"),
+        (-5, "max_episode_steps=-5: protocol.max_steps must be within [1, 1e6]"),
+        (1_000_001, "max_episode_steps=1000001: protocol.max_steps must be within [1, 1e6]"),
+        (2.5, "max_episode_steps is an integer (or None), got 2.5"),
+        (True, "max_episode_steps is an integer (or None), got True"),
+        ("300", "max_episode_steps is an integer (or None), got '300'"),
+    ],
+)
+def test_a_bad_step_limit_is_refused(bad, said):
+    """The range is the configuration's `protocol.max_steps` (checked in Rust, once)."""
+    import re
+
+    with pytest.raises(ValueError, match=re.escape(said)):
         sfsl.EPuckNavigationEnv(max_episode_steps=bad)
-    with pytest.raises(ValueError, match="max_episode_steps is an integer 1 .. 1000000"):
+    with pytest.raises(ValueError, match=re.escape(said)):
         sfsl.EPuckNavigationVectorEnv(2, max_episode_steps=bad)
 
 
@@ -223,9 +240,21 @@ def test_a_mistyped_arena_lists_the_shipped_names():
         sfsl.EPuckNavigationVectorEnv(2, arena="test-9")
 
 
-@pytest.mark.parametrize("bad", [-1, 0, 2.0, "4", None, 1_000_001])
-def test_a_bad_num_envs_gets_its_own_message(bad):
-    with pytest.raises(ValueError, match="num_envs is an integer 1 .. 1000000"):
+@pytest.mark.parametrize(
+    "bad, said",
+    [
+        (-1, "num_envs is an integer 1 .. 1000000, got -1"),
+        (0, "num_envs is an integer 1 .. 1000000, got 0"),
+        (1_000_001, "num_envs is an integer 1 .. 1000000, got 1000001"),
+        (2.0, "num_envs is an integer, got 2.0"),
+        ("4", "num_envs is an integer, got '4'"),
+        (None, "num_envs is an integer, got None"),
+    ],
+)
+def test_a_bad_num_envs_gets_its_own_message(bad, said):
+    import re
+
+    with pytest.raises(ValueError, match=re.escape(said)):
         sfsl.EPuckNavigationVectorEnv(bad)
 
 
