@@ -109,6 +109,16 @@ impl Drop for Session {
     }
 }
 
+/// Teleop at 120 x 40 recording to a new file in a temporary directory (kept while the
+/// directory lives), on its first screen; None without tmux.
+fn recording(tag: &str) -> Option<(tempfile::TempDir, std::path::PathBuf, Session)> {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join(format!("{tag}.csv"));
+    let s = Session::sized(tag, &["teleop", "--out", out.to_str().unwrap()], 120, 40)?;
+    s.wait_for("the teleop screen", |t| t.contains("0 rows"));
+    Some((dir, out, s))
+}
+
 fn rows_shown(screen: &str) -> Option<usize> {
     let i = screen.find(" rows ─").or_else(|| screen.find(" row ─"))?;
     screen[..i].rsplit(' ').next()?.parse().ok()
@@ -256,10 +266,7 @@ fn every_screen_keeps_its_essentials_at_80_by_24() {
 /// that the screens say what they learn from.
 #[test]
 fn two_minutes_of_teaching_then_learning_from_the_recording() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("taught.csv");
-    let Some(s) = Session::sized("teach", &["teleop", "--out", out.to_str().unwrap()], 120, 40) else { return };
-    s.wait_for("the teleop screen", |t| t.contains("0 rows"));
+    let Some((_dir, out, s)) = recording("teach") else { return };
     // A person's drive: straight bursts, a turn now and then, backing up from a wall.
     let mut state: u64 = 7;
     let mut next = |n: u64| {
@@ -290,7 +297,7 @@ fn two_minutes_of_teaching_then_learning_from_the_recording() {
     s.keys(&["l"]);
     let init = s.wait_for("the initialisation of the recording", |t| t.contains("(this recording)"));
     s.keys(&["Enter"]);
-    let learning = s.wait_for("learning, paused", |t| t.contains("PAUSED") && t.contains("taught.csv"));
+    let learning = s.wait_for("learning, paused", |t| t.contains("PAUSED") && t.contains("teach.csv"));
     s.keys(&["Space", "+", "+", "+", "+"]);
     s.wait_for("learning to run", |t| t.contains("LEARNING ×16"));
     s.keys(&["q"]);
@@ -312,7 +319,7 @@ fn two_minutes_of_teaching_then_learning_from_the_recording() {
     let said = format!("{without} rule{} without a pair", if without == 1 { "" } else { "s" });
     assert_eq!(init.contains("without a pair"), without > 0, "{init}");
     assert!(without == 0 || init.contains(&said), "{init}");
-    assert!(learning.contains("taught.csv"), "{learning}");
+    assert!(learning.contains("teach.csv"), "{learning}");
 }
 
 /// The number after `label ` on the screen ("avoid rows 500").
@@ -340,10 +347,7 @@ fn verdict(screen: &str) -> Option<String> {
 /// figures on the saved file), fills gaps with `g` and sees the verdict change.
 #[test]
 fn a_poor_teacher_is_warned_fills_gaps_and_sees_the_verdict_change() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("poor.csv");
-    let Some(s) = Session::sized("poor", &["teleop", "--out", out.to_str().unwrap()], 120, 40) else { return };
-    s.wait_for("the teleop screen", |t| t.contains("0 rows"));
+    let Some((_dir, out, s)) = recording("poor") else { return };
     let mut sent = 0;
     let mut warned = Vec::new();
     while warned.len() < 2 {

@@ -631,7 +631,6 @@ fn a_controller_saved_with_s_resumes_exactly_and_opens_in_the_test_view() {
     assert!(!la.leads.is_empty(), "no lead change in 3 episodes");
     assert_eq!((lb.leads, lb.episode_ends), (la.leads, la.episode_ends));
     assert_eq!(vb.lead_changes(), va.lead_changes());
-    assert_eq!(vb.history_from(), 0);
     a.advance_learning(3000);
     b.advance_learning(3000);
     let (la, lb) = (a.learning().unwrap().learning(), b.learning().unwrap().learning());
@@ -717,8 +716,7 @@ fn a_finished_batch_controller_resumes_at_a_valid_pose_with_its_favourite() {
     // The batch keeps no chart history: the chart starts at the resume, and says so.
     assert!(saved.history.is_none());
     let v = a.learning().unwrap();
-    assert_eq!(v.history_from(), saved.learning_steps);
-    assert_eq!(v.history().lines[22][0][0].0, saved.learning_steps as f64);
+    assert_eq!(v.history().first_step(), saved.learning_steps);
     assert!(t.contains(&format!("history from the resume at step {}", saved.learning_steps)), "{t}");
     // The resume's message, whole or in a shorter form with the same facts, never cut.
     let (e, n) = (saved.episodes, saved.learning_steps);

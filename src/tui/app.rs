@@ -511,33 +511,36 @@ impl App {
         };
         let state = if done { ", where learning had ended (e tests it)".to_string() } else { String::new() };
         let m = method.label();
-        let mut long =
-            format!("resumed from {label}: {m} after {episodes} episodes, {steps} learning steps{state}{exact}");
-        // Shorter forms keep every fact, in fewer words.
-        let name = std::path::Path::new(label).file_name().map_or(label.into(), |n| n.to_string_lossy().into_owned());
-        let (state, exact) = (
-            if done { ", learning had ended (e tests it)" } else { "" },
-            if exact.is_empty() { "" } else { " (its last episode runs again)" },
-        );
-        let mut short = format!("resumed {name}: {m}, {episodes} episodes, {steps} steps{state}{exact}");
-        let mut middle =
-            format!("resumed {name}: {episodes} episodes{}", if done { ", learning had ended" } else { "" });
-        let state = if done { ", ended" } else { "" };
-        let mut shortest = format!("resumed: {episodes} episodes{state}");
+        // The message and its shorter forms: every fact, in fewer words.
+        let name = crate::tui::screens::learn::file_name(label);
+        let again = if exact.is_empty() { "" } else { " (its last episode runs again)" };
+        let mut forms = [
+            format!("resumed from {label}: {m} after {episodes} episodes, {steps} learning steps{state}{exact}"),
+            format!(
+                "resumed {name}: {m}, {episodes} episodes, {steps} steps{}{again}",
+                if done { ", learning had ended (e tests it)" } else { "" }
+            ),
+            format!("resumed {name}: {episodes} episodes{}", if done { ", learning had ended" } else { "" }),
+            format!("resumed: {episodes} episodes{}", if done { ", ended" } else { "" }),
+        ];
+        let mut add = |words: [&str; 4]| forms.iter_mut().zip(words).for_each(|(f, w)| f.push_str(w));
         if self.ws.cfg.hash().ok().as_deref() != Some(saved.config_hash.as_str()) {
-            long.push_str("; the configuration differs from the one it learned with");
-            short.push_str("; another configuration");
-            middle.push_str("; another configuration");
-            shortest.push_str("; other config");
+            add([
+                "; the configuration differs from the one it learned with",
+                "; another configuration",
+                "; another configuration",
+                "; other config",
+            ]);
         }
         if saved.train_arena.hash != format!("{:016x}", self.ws.arena.content_hash) {
-            long.push_str(&format!("; it learned in arena `{}`, a different file", saved.train_arena.name));
-            short.push_str(&format!("; learned in arena `{}`", saved.train_arena.name));
-            middle.push_str("; another arena");
-            shortest.push_str("; other arena");
+            let arena = &saved.train_arena.name;
+            let (long, short) =
+                (format!("; it learned in arena `{arena}`, a different file"), format!("; learned in arena `{arena}`"));
+            add([&long, &short, "; another arena", "; other arena"]);
         }
+        let [long, shorter @ ..] = forms;
         self.status = long.clone();
-        self.status_short = Some((long, vec![short, middle, shortest]));
+        self.status_short = Some((long, shorter.to_vec()));
         Ok(())
     }
 

@@ -77,6 +77,12 @@ impl WorthHistory {
         }
     }
 
+    /// The learning step of the first point kept: 0, or the resume of a file that kept no
+    /// history.
+    pub fn first_step(&self) -> u64 {
+        self.lines[0][0].first().map_or(0, |p| p.0 as u64)
+    }
+
     /// Rows kept.
     pub fn len(&self) -> usize {
         self.lines[0][0].len()

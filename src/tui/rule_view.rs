@@ -325,7 +325,7 @@ impl RuleView<'_> {
         let span = (hi - lo).max(1e-3);
         let (lo, hi) = (lo - 0.1 * span, hi + 0.1 * span);
         // From the first point kept: a run resumed from a file without history starts there.
-        let xmin = self.history.lines[0][0].first().map_or(0.0, |p| p.0);
+        let xmin = self.history.first_step() as f64;
         let xmax = (self.history.last_step as f64).max(xmin + 1.0);
         // Faint lines first, so the strong ones are drawn over them.
         let mut order: Vec<usize> = (0..N_CAND).collect();

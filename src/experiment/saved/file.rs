@@ -67,7 +67,7 @@ impl SavedController {
         match (&self.worths, &self.consequents) {
             (Some(w), None) => grid(w, "worths")?,
             (None, Some(q)) => {
-                if q.len() != N_RULES || q.iter().any(|v| !v.is_finite() || v.abs() > 1e12) {
+                if q.len() != N_RULES || !q.iter().all(|&v| is_worth(v)) {
                     return Err(format!("consequents: {N_RULES} finite numbers are needed, found {}", q.len()).into());
                 }
             }
@@ -181,9 +181,16 @@ impl SavedController {
             )
             .into());
         }
+        if h.leads.len() > HISTORY_MOST {
+            return Err(format!(
+                "history.leads: {} changes, more than the {HISTORY_MOST} a file may keep",
+                h.leads.len()
+            )
+            .into());
+        }
         let mut seen = [false; N_RULES];
         for r in &h.rules {
-            let Some(i) = (r.rule as usize).checked_sub(1).filter(|&i| i < N_RULES) else {
+            let Some(i) = rule_index(r.rule) else {
                 return Err(format!("history.rule: rule {} is not one of 1 to {N_RULES}", r.rule).into());
             };
             if std::mem::replace(&mut seen[i], true) {
@@ -197,12 +204,12 @@ impl SavedController {
                 )
                 .into());
             }
-            if r.points.iter().flatten().any(|v| !v.is_finite() || v.abs() > 1e12) {
+            if !r.points.iter().flatten().all(|&v| is_worth(f64::from(v))) {
                 return Err(format!("history.rule {}: every worth must be a finite number within 1e12", r.rule).into());
             }
         }
         for l in &h.leads {
-            if l.rule == 0 || l.rule as usize > N_RULES {
+            if rule_index(l.rule).is_none() {
                 return Err(format!("history.leads: rule {} is not one of 1 to {N_RULES}", l.rule).into());
             }
             if l.learning_step > steps || l.episode == 0 || l.episode > self.episodes + 1 {
@@ -217,8 +224,19 @@ impl SavedController {
     }
 }
 
-/// The most history points a file may keep (it writes [`super::HISTORY_SAVED`]).
+/// The most history points (and lead changes) a file may keep (it writes
+/// [`super::HISTORY_SAVED`] points and at most 64 changes a rule).
 const HISTORY_MOST: usize = 4096;
+
+/// Rule `rule` (from 1) as an index, if it is one of the 24.
+fn rule_index(rule: u32) -> Option<usize> {
+    (rule as usize).checked_sub(1).filter(|&i| i < N_RULES)
+}
+
+/// A worth a file may hold: finite, within 1e12.
+fn is_worth(v: f64) -> bool {
+    v.is_finite() && v.abs() <= 1e12
+}
 
 /// 24 rows of 13 counts, each row adding up to at most `most`: a rule is counted at most
 /// once a pair (Fig. 5 gives each of a pair's strongest rules one count) and tries one
@@ -243,7 +261,7 @@ fn grid(w: &[Vec<f64>], what: &str) -> Result<(), ValueError> {
     if w.len() != N_RULES || w.iter().any(|r| r.len() != N_CAND) {
         return Err(format!("{what}: {N_RULES} rows of {N_CAND} worths are needed").into());
     }
-    if w.iter().flatten().any(|v| !v.is_finite() || v.abs() > 1e12) {
+    if !w.iter().flatten().all(|&v| is_worth(v)) {
         return Err(format!("{what}: every worth must be a finite number within 1e12").into());
     }
     Ok(())
@@ -370,6 +388,7 @@ mod tests {
         refused(&|h| h.rules[0].points[1][4] = f32::INFINITY, "history.rule 23: every worth must be a finite number");
         refused(&|h| h.leads[0].rule = 25, "history.leads: rule 25 is not one of 1 to 24");
         refused(&|h| h.leads[0].episode = 4, "a lead change at episode 4, learning step 5, is not in this run");
+        refused(&|h| h.leads = vec![h.leads[0]; 4097], "history.leads: 4097 changes, more than the 4096");
     }
 
     #[test]

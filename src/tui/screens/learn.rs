@@ -64,8 +64,6 @@ pub struct Learn {
     start: Option<Worths>,
     /// The controller file the run went on from.
     resumed: Option<String>,
-    /// The first learning step the chart has (a file without history resumes at its own).
-    history_from: u64,
     /// Each rule's supervisor's favourite (★), from the counts.
     favourites: [Option<usize>; N_RULES],
     /// Whether ★ holds each rule's greedy lead now.
@@ -122,7 +120,6 @@ impl Learn {
             view: pace.view,
             start,
             resumed: None,
-            history_from: 0,
             favourites: [None; N_RULES],
             leads: [None; N_RULES],
             changes: vec![Vec::new(); N_RULES],
@@ -229,7 +226,7 @@ impl Learn {
                 for c in &h.leads {
                     let at =
                         LeadChange { learning_step: c.learning_step, episode: c.episode, step: c.step, lost: c.lost };
-                    l.changes[c.rule as usize - 1].push(at);
+                    keep_change(&mut l.changes[c.rule as usize - 1], at);
                 }
                 for &t in &h.episode_ends {
                     l.episode_ends.push(t);
@@ -241,7 +238,6 @@ impl Learn {
             }
             _ => {}
         }
-        l.history_from = if saved.history.is_some() { 0 } else { steps };
         if let (Some(c), Some(d)) = (saved.counts(), &saved.demonstrations) {
             l.counts = c;
             l.pairs = usize::try_from(d.pairs).unwrap_or(usize::MAX);
@@ -278,12 +274,6 @@ impl Learn {
             })
             .collect();
         History { steps, episode_ends: self.episode_ends.items.iter().copied().collect(), leads, rules }
-    }
-
-    /// The first learning step the chart has: 0, or the resume of a file that kept no
-    /// history.
-    pub fn history_from(&self) -> u64 {
-        self.history_from
     }
 
     /// Where the run's demonstrations came from, for a title ("demos training.csv"), for
@@ -949,8 +939,16 @@ impl Component for Learn {
 }
 
 /// A path label's last component (the whole label when it has none).
-fn file_name(label: &str) -> String {
+pub(crate) fn file_name(label: &str) -> String {
     std::path::Path::new(label).file_name().map_or_else(|| label.to_string(), |f| f.to_string_lossy().into_owned())
+}
+
+/// Adds `at` to a rule's lead changes, the oldest dropped past [`CHANGES_KEPT`].
+fn keep_change(changes: &mut Vec<LeadChange>, at: LeadChange) {
+    if changes.len() == CHANGES_KEPT {
+        changes.remove(0);
+    }
+    changes.push(at);
 }
 
 /// Notes where ★ lost or took back a rule's lead at `at` (its `lost` is set here), for
@@ -966,11 +964,7 @@ fn track_leads(
         let Some(f) = favourites[i] else { continue };
         let now = fsl::first_best(w.rule(i)).0 == f;
         if leads[i].is_some_and(|was| was != now) {
-            let c = &mut changes[i];
-            if c.len() == CHANGES_KEPT {
-                c.remove(0);
-            }
-            c.push(LeadChange { lost: !now, ..at });
+            keep_change(&mut changes[i], LeadChange { lost: !now, ..at });
         }
         leads[i] = Some(now);
     }
