@@ -555,6 +555,14 @@ fn small_screens_keep_their_essentials() {
     key(&mut a, KeyCode::Char('l'));
     let t = format!("{}", draw(&a, 80, 24).backend());
     assert!(t.contains("23 PNNF") && t.contains("of 24"), "{t}");
+    // At 60 x 20 every candidate's column and the greedy pick stay on screen: the cells
+    // become each rule's shares in per cent (a row's shares add up to about 100).
+    let t = format!("{}", draw(&a, 60, 20).backend());
+    assert!(t.contains("← left (−)") && t.contains(" 45 30 20 15 10  5  0  5 10 15 20 30 45 pick"), "{t}");
+    let row = t.lines().find(|l| l.contains("23 PNNF")).unwrap_or_else(|| panic!("{t}"));
+    let cells: Vec<u32> = row.split_whitespace().skip(3).take(13).map(|c| c.parse().unwrap_or(0)).collect();
+    let sum: u32 = cells.iter().sum();
+    assert!((95..=105).contains(&sum), "{row}: {cells:?}");
     for _ in 0..30 {
         key(&mut a, KeyCode::Up);
     }

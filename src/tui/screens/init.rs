@@ -152,19 +152,48 @@ impl Component for Init {
         block.render(area, buf);
         let w = self.worths();
         let counts = &self.supervision.counts;
-        // Narrow terminals get narrower columns: the whole table still fits 80 columns.
+        // Narrow terminals get narrower columns: the whole table still fits 80 columns;
+        // under 77 (60 x 20) the cells are each rule's shares in per cent (two digits and
+        // a space) and the start its greedy pick alone, so the 30°, 45° and start columns
+        // stay on screen.
         let wide = inner.width >= 110;
-        let col = if wide { 5 } else { 4 };
+        let compact = inner.width < COMPACT_BELOW;
+        let col = if wide {
+            5
+        } else if compact {
+            3
+        } else {
+            4
+        };
         let letters: Vec<&str> = INPUTS.iter().map(|i| i.letter).collect();
         let mut head = if wide {
             vec![Span::styled(format!("{:>4} {:<11}{:>6} ", "rule", letters.join(" "), "Σc"), LABEL)]
         } else {
             vec![Span::styled(format!("{:>2} {:<4}{:>5} ", "#", letters.concat(), "Σc"), LABEL)]
         };
+        // Compact: the angles' sizes under a line giving their sides (a three-column "-45"
+        // would run into the next).
         for o in CANDIDATES {
+            let o = if compact { o.abs() } else { o };
             head.push(Span::styled(format!("{o:>col$}"), LABEL));
         }
-        head.push(Span::styled(if wide { "   start (greedy, worth)" } else { " start" }, LABEL));
+        let sides = compact.then(|| {
+            let lead = 2 + 1 + 4 + 5 + 1;
+            Line::from(Span::styled(
+                format!("{:lead$}{:<18}{:>21}", "", "← left (−)", "right (+) →", lead = lead),
+                LABEL,
+            ))
+        });
+        head.push(Span::styled(
+            if wide {
+                "   start (greedy, worth)"
+            } else if compact {
+                " pick"
+            } else {
+                " start"
+            },
+            LABEL,
+        ));
         let max = counts.0.iter().flatten().copied().max().unwrap_or(1).max(1);
         let mut rows = Vec::new();
         for rule in 0..N_RULES {
@@ -194,7 +223,18 @@ impl Component for Init {
                         Color::Green
                     })
                 };
-                spans.push(Span::styled(if v == 0 { format!("{:>col$}", "·") } else { format!("{v:>col$}") }, heat));
+                let text = if v == 0 {
+                    "·".to_string()
+                } else if compact {
+                    // The share of the rule's pairs, "all" where it has every one.
+                    match (u64::from(v) * 100 + u64::from(total) / 2) / u64::from(total) {
+                        100 => "all".to_string(),
+                        p => p.max(1).to_string(),
+                    }
+                } else {
+                    v.to_string()
+                };
+                spans.push(Span::styled(format!("{text:>col$}"), heat));
             }
             let (best, bw) = fsl::first_best(&w.0[rule]);
             // Where every worth ties (FSL's zeros) there is no greedy candidate to name.
@@ -206,6 +246,8 @@ impl Component for Init {
             if total > 0 || bw != 0.0 {
                 spans.push(Span::raw(if wide {
                     format!("   {pick:>5} {}", worth(bw))
+                } else if compact {
+                    format!(" {pick:>4}")
                 } else {
                     format!(" {pick:>3} {:>7}", worth_short(bw))
                 }));
@@ -250,6 +292,11 @@ impl Component for Init {
                     "Counts per rule (rows) and candidate action (columns); rule {} (bold) is the plotted one. Enter starts learning.",
                     self.focus + 1
                 )
+            } else if compact {
+                format!(
+                    "Fig. 5's counts as % of each rule's Σc; pick: the greedy start. Rule {} (bold) is plotted. Enter: learn.",
+                    self.focus + 1
+                )
             } else {
                 format!("Fig. 5's counts; rule {} (bold) is the plotted one. Enter: learn.", self.focus + 1)
             },
@@ -259,10 +306,11 @@ impl Component for Init {
         ));
         // The rows that fit between the header and the footer, scrolled to the plotted
         // rule unless the user scrolled.
-        let room = usize::from(inner.height).saturating_sub(2 + foot.len()).max(1);
+        let room = usize::from(inner.height).saturating_sub(2 + usize::from(sides.is_some()) + foot.len()).max(1);
         self.rows_shown.set(room);
         let top = self.top.unwrap_or_else(|| self.focus.saturating_sub(room / 2)).min(24usize.saturating_sub(room));
-        let mut lines = vec![Line::from(head)];
+        let mut lines: Vec<Line> = sides.into_iter().collect();
+        lines.push(Line::from(head));
         lines.extend(rows.into_iter().skip(top).take(room));
         if room < 24 {
             lines.push(Line::from(Span::styled(
@@ -285,6 +333,9 @@ impl Component for Init {
     }
 }
 
+/// Below this inner width the table's cells are shares in per cent (its 4-column form
+/// needs 77).
+const COMPACT_BELOW: u16 = 77;
 /// From this width the plotted rule's detail stands beside the table.
 const WIDE: u16 = 160;
 /// The table's columns on a wide screen (its wide form and the border).

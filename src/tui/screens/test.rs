@@ -122,7 +122,8 @@ impl Component for Test {
         let narrow = right.width < 51;
         let tiny = right.width < 36;
         let head = if tiny {
-            format!(" {:<7}{:>2}{:>4}{:>4}{:>7}", "arena", "#", "ok", "fail", "cm")
+            // A column between "ok" and "fail" ("okfail" ran together).
+            format!(" {:<7}{:>2}{:>4}{:>5}{:>7}", "arena", "#", "ok", "fail", "cm")
         } else if narrow {
             format!(" {:<8}{:>2}{:>4}{:>5}{:>11}", "arena", "#", "ok", "fail", "distance")
         } else {
@@ -134,7 +135,7 @@ impl Component for Test {
             let ok = if r.reached { "yes" } else { "no" };
             let row = if tiny {
                 let name: String = r.arena.chars().take(6).collect();
-                format!(" {name:<7}{:>2}{:>4}{:>4}{:>7.1}", r.route + 1, ok, r.failures, r.distance_cm)
+                format!(" {name:<7}{:>2}{:>4}{:>5}{:>7.1}", r.route + 1, ok, r.failures, r.distance_cm)
             } else if narrow {
                 format!(" {:<8}{:>2}{:>4}{:>5}{:>8.1} cm", r.arena, r.route + 1, ok, r.failures, r.distance_cm)
             } else {
