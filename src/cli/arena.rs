@@ -31,7 +31,7 @@ impl Run for ArenaCmd {
         let cfg = c.common.load()?;
         let arenas = c.arenas.iter().map(|p| sfsl::experiment::load_arena(p, &cfg)).collect::<Result<Vec<_>, _>>()?;
         let labels: Vec<String> = c.arenas.iter().map(sfsl::error::path_label).collect();
-        let (text, failed) = sfsl::report::arena_check(&labels, &arenas, cfg.robot.radius_cm);
+        let (text, failed) = sfsl::report::arena_check(&labels, &arenas, &cfg);
         out(&text)?;
         if failed.is_empty() {
             Ok(())

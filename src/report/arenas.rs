@@ -4,18 +4,23 @@
 
 use std::sync::Arc;
 
+use std::fmt::Write as _;
+
+use crate::config::Config;
 use crate::experiment::Inputs;
 use crate::sim::passages::{Check, Class, Passage, check, open_min_cm};
+use crate::sim::route_length::route_lengths;
 use crate::sim::{Arena, Solid};
 
 /// `sfsl arena check`: each arena's passage report under its label, and the labels of
 /// those with a narrow passage they do not declare.
-pub fn arena_check(labels: &[String], arenas: &[Arc<Arena>], robot_radius: f64) -> (String, Vec<String>) {
+pub fn arena_check(labels: &[String], arenas: &[Arc<Arena>], cfg: &Config) -> (String, Vec<String>) {
     let mut text = String::new();
     let mut failed = Vec::new();
     for (label, a) in labels.iter().zip(arenas) {
-        let c = check(a, robot_radius);
+        let c = check(a, cfg.robot.radius_cm);
         text += &check_text(&c, label, a);
+        text += &route_text(a, cfg);
         if !c.passes() {
             failed.push(label.clone());
         }
@@ -69,6 +74,91 @@ pub fn check_text(c: &Check, label: &str, arena: &Arena) -> String {
     t
 }
 
+/// A step in cm to four decimals, trailing zeros dropped ("0.4923", "1").
+fn step_words(v: f64) -> String {
+    let s = format!("{v:.4}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// What an episode can cover: `max_steps` control steps of `step_cm` (cm), an upper bound
+/// of the path (a step turns or goes forward by at most the step).
+pub fn episode_reach_cm(cfg: &Config) -> f64 {
+    f64::from(cfg.protocol.max_steps) * cfg.robot.step_cm
+}
+
+/// The routes' lines of `sfsl arena check`: each route's straight line and shortest clear
+/// path ([`route_lengths`]) against what an episode covers at `cfg`'s step.
+pub fn route_text(arena: &Arena, cfg: &Config) -> String {
+    let reach = episode_reach_cm(cfg);
+    let mut t = String::new();
+    for (i, (r, l)) in
+        arena.routes.iter().zip(route_lengths(arena, cfg.robot.radius_cm, cfg.protocol.goal_radius_cm)).enumerate()
+    {
+        let _ = write!(
+            t,
+            "  route {} ({:.1}, {:.1}) -> ({:.1}, {:.1}): {:.1} cm straight; ",
+            i + 1,
+            r.start[0],
+            r.start[1],
+            r.goal[0],
+            r.goal[1],
+            l.straight_cm
+        );
+        match l.path_cm {
+            None => t += "no clear path (the robot cannot reach the goal)\n",
+            Some(p) => {
+                let room = reach / p;
+                let verdict = if room < 1.0 {
+                    "LONG: an episode cannot cover it"
+                } else if room < ROOM_FOR_DETOURS {
+                    "tight: little room for detours"
+                } else {
+                    "ok"
+                };
+                let _ = writeln!(
+                    t,
+                    "clear path to within {} cm {p:.1} cm; {} steps of {} cm cover {reach:.0} cm, {room:.2}x: {verdict}",
+                    cfg.protocol.goal_radius_cm,
+                    cfg.protocol.max_steps,
+                    step_words(cfg.robot.step_cm)
+                );
+            }
+        }
+    }
+    t
+}
+
+/// What an episode must cover of a route's shortest clear path for the route to leave room
+/// for the detours of avoidance: 1.5 times it (the controllers' paths on the shipped
+/// routes, where they reach, are 1.2 to 1.9 times the shortest; docs/arenas.md).
+pub const ROOM_FOR_DETOURS: f64 = 1.5;
+
+/// A warning for each test route of `inputs` an episode cannot cover at the run's step.
+pub fn route_warnings(inputs: &Inputs) -> Vec<String> {
+    let reach = episode_reach_cm(&inputs.cfg);
+    let mut out = Vec::new();
+    for (a, label) in inputs.tests.iter().zip(&inputs.labels.tests) {
+        if a.solids.len() > MAX_WARNING_SHAPES {
+            continue;
+        }
+        for (i, l) in
+            route_lengths(a, inputs.cfg.robot.radius_cm, inputs.cfg.protocol.goal_radius_cm).iter().enumerate()
+        {
+            match l.path_cm {
+                None => out.push(format!("warning: route {} of {label} has no clear path to its goal", i + 1)),
+                Some(p) if p > reach => out.push(format!(
+                    "warning: route {} of {label} needs a {p:.0} cm path; {} steps of {} cm cover {reach:.0} cm: no run can reach it (see `sfsl arena check`)",
+                    i + 1,
+                    inputs.cfg.protocol.max_steps,
+                    step_words(inputs.cfg.robot.step_cm)
+                )),
+                Some(_) => {}
+            }
+        }
+    }
+    out
+}
+
 /// One line for a warning on stderr of `c`, or None when the check passes.
 pub fn passage_warning(c: &Check, label: &str) -> Option<String> {
     if c.passes() {
@@ -113,7 +203,8 @@ pub fn demo_warnings(inputs: &Inputs) -> Vec<String> {
 pub const MAX_WARNING_SHAPES: usize = 1000;
 
 /// A warning for each arena of `inputs` (training first, then the tests) with a passage
-/// between the robot's diameter and 15 cm that it does not declare deliberate.
+/// between the robot's diameter and 15 cm that it does not declare deliberate, and for
+/// each test route an episode cannot cover (`route_warnings`).
 pub fn arena_warnings(inputs: &Inputs) -> Vec<String> {
     let r = inputs.cfg.robot.radius_cm;
     std::iter::once((&inputs.train, &inputs.labels.train))
@@ -129,6 +220,7 @@ pub fn arena_warnings(inputs: &Inputs) -> Vec<String> {
             }
             passage_warning(&check(a, r), label)
         })
+        .chain(route_warnings(inputs))
         .collect()
 }
 
@@ -148,5 +240,24 @@ mod tests {
         assert_eq!(passage_warning(&check(&deliberate, 3.5), "t.toml"), None);
         let text = check_text(&check(&arena(bx), 3.5), "t.toml", &arena(bx));
         assert!(text.contains("passages between 7 and 15 cm: 1") && text.contains("NARROW"), "{text}");
+    }
+
+    #[test]
+    fn a_route_longer_than_an_episode_says_so() {
+        let text = "size_cm = [120.0, 80.0]\n[[route]]\nstart_cm = [10.0, 40.0]\ngoal_cm = [110.0, 40.0]\n";
+        let a = Arena::parse(Path::new("t.toml"), text, 3.5).unwrap();
+        let at = |step: f64| {
+            let mut cfg = Config::default();
+            cfg.robot.step_cm = step;
+            route_text(&a, &cfg)
+        };
+        // 95 cm to the goal's circle: 300 cm covers 3.16 times it, 120 cm 1.26 times, 90 cm not.
+        assert!(
+            at(1.0).contains("100.0 cm straight") && at(1.0).contains("300 cm, 3.1") && at(1.0).ends_with(": ok\n"),
+            "{}",
+            at(1.0)
+        );
+        assert!(at(0.4).contains("tight: little room for detours"), "{}", at(0.4));
+        assert!(at(0.3).contains("LONG: an episode cannot cover it"), "{}", at(0.3));
     }
 }

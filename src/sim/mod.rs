@@ -12,6 +12,7 @@ pub(crate) mod grid;
 pub mod ir;
 pub mod passages;
 pub(crate) mod robot;
+pub mod route_length;
 
 use rand::Rng;
 use std::sync::Arc;
