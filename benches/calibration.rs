@@ -29,8 +29,16 @@ fn evaluation(index: usize) -> Evaluation {
             distance_cm: Some(123.456_789),
             early_failures: 40.25,
             reached: 3.95,
+            routes: 4.0,
         }),
-        terms: Terms { ldi: 0.012, failure_rate_1: 0.034, failure_rate_2: 0.056, distance_cm: 0.078, total: 0.1 },
+        terms: Terms {
+            ldi: 0.012,
+            failure_rate_1: 0.034,
+            failure_rate_2: 0.056,
+            distance_cm: 0.078,
+            routes: 0.0,
+            total: 0.1,
+        },
         penalty: 0.0,
         error: None,
     }

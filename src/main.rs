@@ -44,6 +44,9 @@ enum Cmd {
     /// Each open choice of a space moved on its own around a base point: its effect on
     /// FSL's LDI and Failure Rate 1 and on SFSL's gain over FSL, with intervals.
     Sensitivity(cli::sensitivity::Args),
+    /// What a calibration pins down: the objective along each key of a space around a
+    /// calibrated point, the noise band, which keys are identified and which lie on a ridge.
+    Profile(cli::profile::Args),
     /// Test a saved controller greedily on every route of the test arenas.
     Test(cli::test::Args),
     /// Compare two saved controllers rule by rule.
@@ -77,6 +80,7 @@ fn main() -> ExitCode {
         Some(Cmd::Sweep(a)) => execute(a, &how),
         Some(Cmd::Calibrate(a)) => execute(a, &how),
         Some(Cmd::Sensitivity(a)) => execute(a, &how),
+        Some(Cmd::Profile(a)) => execute(a, &how),
         Some(Cmd::Test(a)) => execute(a, &how),
         Some(Cmd::Diff(a)) => execute(a, &how),
         Some(Cmd::Export(a)) => execute(a, &how),

@@ -175,7 +175,7 @@ fn a_custom_target_is_named_as_the_spaces_not_the_papers() {
         (line, header, report)
     };
     let (line, header, report) = calibrate(space.to_str().unwrap(), &tmp.path().join("custom"));
-    assert!(line.contains("(the space's target: 55.5, 87.3, 2, 124.0)") && !line.contains("the paper"), "{line}");
+    assert!(line.contains("(the space's target: 55.5, 87.3, 2, 124.0;") && !line.contains("the paper"), "{line}");
     assert!(
         header.starts_with("# The configuration that brings FSL's row nearest the space's target (LDI 55.5,"),
         "{header}"
@@ -185,7 +185,7 @@ fn a_custom_target_is_named_as_the_spaces_not_the_papers() {
         "{report}"
     );
     let (line, header, report) = calibrate("configs/calibration-space.toml", &tmp.path().join("paper"));
-    assert!(line.contains("(the paper: 37.6, 87.3, 2, 124.0)"), "{line}");
+    assert!(line.contains("(the paper: 37.6, 87.3, 2, 124.0; routes asked: at least 95%)"), "{line}");
     assert!(
         header.starts_with("# The configuration that brings FSL's row nearest the paper's (Table 1: LDI 37.6,"),
         "{header}"

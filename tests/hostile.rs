@@ -621,11 +621,11 @@ fn a_resumed_calibration_trusts_nothing_in_its_state() {
         let m = e.measured.as_mut().unwrap();
         m.ldi += 1.0;
         let space = Space::load(Path::new("configs/calibration-space.toml")).unwrap();
-        e.terms = objective(m, &space.target, &space.weights);
+        e.terms = objective(m, space.goal());
         l[1] = serde_json::to_value(&e).unwrap();
     });
     let cases: Vec<(Edit, &str)> = vec![
-        (Box::new(|l| l[0]["schema"] = 999.into()), "calibration.jsonl: schema: 999 is not this version's (2)"),
+        (Box::new(|l| l[0]["schema"] = 999.into()), "calibration.jsonl: schema: 999 is not this version's (3)"),
         (Box::new(|l| l[1]["index"] = 999.into()), "evaluations[0].index: 999 is not its place, 0"),
         (
             Box::new(|l| l[3]["values"][0] = (l[3]["values"][0].as_f64().unwrap() * 2.0).into()),

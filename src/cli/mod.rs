@@ -22,6 +22,7 @@ pub mod demo;
 pub mod diff;
 pub mod export;
 pub mod merge;
+pub mod profile;
 pub mod sensitivity;
 pub mod sweep;
 pub mod test;

@@ -26,6 +26,8 @@ pub use calibrate::journal::{JOURNAL, Journal};
 #[cfg(feature = "calibrate")]
 pub use calibrate::objective::{Measured, Terms, objective};
 #[cfg(feature = "calibrate")]
+pub use calibrate::profile::{KeyProfile, Profile, ProfilePoint, ProfileSettings, Verdict, profile};
+#[cfg(feature = "calibrate")]
 pub use calibrate::sensitivity::{Estimate, KeyEffect, PointResult, Sensitivity, sensitivity};
 #[cfg(feature = "calibrate")]
 pub use calibrate::space::{DEFAULT_WEIGHTS, Scale, Space, SpaceParam};

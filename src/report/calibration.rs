@@ -39,6 +39,7 @@ pub fn trace_csv(space: &Space, evals: &[Evaluation]) -> String {
             "distance_cm",
             "early_failures",
             "reached",
+            "routes",
             "objective",
             "penalty",
             "error",
@@ -62,8 +63,9 @@ pub fn trace_csv(space: &Space, evals: &[Evaluation]) -> String {
                 m.distance_cm.map_or(String::new(), |d| format!("{d:?}")),
                 format!("{:?}", m.early_failures),
                 format!("{:?}", m.reached),
+                format!("{:?}", m.routes),
             ]),
-            None => row.extend(std::iter::repeat_n(String::new(), 6)),
+            None => row.extend(std::iter::repeat_n(String::new(), 7)),
         }
         row.extend([format!("{:?}", e.terms.total), format!("{:?}", e.penalty), e.error.clone().unwrap_or_default()]);
         let _ = w.write_record(&row);
@@ -102,13 +104,17 @@ pub fn calibration_config(space: &Space, o: &Outcome, command: &str) -> Result<S
     if let Some(m) = &e.measured {
         let _ = writeln!(
             h,
-            "# There FSL's means: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}, distance {} cm; objective {:.3}.",
+            "# There FSL's means: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}{}, distance {} cm,",
             m.ldi,
             m.failure_rate_1,
             m.failure_rate_2,
+            fr2_scaled(space, m),
             opt(m.distance_cm),
-            e.terms.total
         );
+        let _ = writeln!(h, "# {} test routes reached a run; objective {:.3}.", reached(m), e.terms.total);
+    }
+    if !space.fixed.is_empty() {
+        let _ = writeln!(h, "# Set for every evaluation: {}.", fixed_words(space));
     }
     let _ = writeln!(h, "# The keys searched (the rest are the defaults):");
     for (p, v) in space.params.iter().zip(&e.values) {
@@ -116,6 +122,59 @@ pub fn calibration_config(space: &Space, o: &Outcome, command: &str) -> Result<S
     }
     h.push_str("# Reports use seeds from 1001, which the calibration never used.\n\n");
     Ok(h + &crate::config::toml_text(&o.config)?)
+}
+
+/// "3.81 / 4" (or "3.81" when the routes are unknown).
+fn reached(m: &crate::experiment::Measured) -> String {
+    if m.routes > 0.0 { format!("{:.2} / {}", m.reached, m.routes) } else { format!("{:.2}", m.reached) }
+}
+
+/// The space's fixed keys as `key = value` words.
+fn fixed_words(space: &Space) -> String {
+    space.fixed.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", ")
+}
+
+/// The objective's terms in words, for the report and its header.
+fn objective_words(space: &Space) -> String {
+    let mut s = format!(
+        "objective J = Σ w |ln((sim + c) / (paper + c))| over LDI, Failure Rate 1 (c = 1), Failure Rate 2 (c = 1) and distance, weights {}, {}, {}, {}; target {}, {}, {}, {} cm",
+        space.weights.ldi,
+        space.weights.failure_rate_1,
+        space.weights.failure_rate_2,
+        space.weights.distance_cm,
+        space.target.ldi,
+        space.target.failure_rate_1,
+        space.target.failure_rate_2,
+        space.target.distance_cm
+    );
+    if space.routes.penalty > 0.0 {
+        let _ = write!(
+            s,
+            "; plus {} × the share of the test routes missed beyond {:.0}% (the paper: every test route reached)",
+            space.routes.penalty,
+            100.0 * (1.0 - space.routes.min_reached)
+        );
+    }
+    if space.routes.paper_routes > 0.0 {
+        let _ = write!(
+            s,
+            "; Failure Rate 2, a total over the test routes, scaled to the paper's {} routes before it is compared",
+            space.routes.paper_routes
+        );
+    }
+    if !space.fixed.is_empty() {
+        let _ = write!(s, "; set for every evaluation: {}", fixed_words(space));
+    }
+    s
+}
+
+/// " (2.9 on the paper's 2 routes)" when the space scales Failure Rate 2, else nothing.
+fn fr2_scaled(space: &Space, m: &crate::experiment::Measured) -> String {
+    if space.routes.paper_routes > 0.0 && m.routes > 0.0 {
+        format!(" ({:.1} scaled to {} routes)", space.routes.failure_rate_2(m), space.routes.paper_routes)
+    } else {
+        String::new()
+    }
 }
 
 /// The line `sfsl calibrate` prints: the chosen evaluation, FSL's means there and the
@@ -126,18 +185,25 @@ pub fn chosen_line(space: &Space, o: &Outcome) -> String {
     let p = space.target;
     let whose = if space.targets_the_paper() { "the paper" } else { "the space's target" };
     format!(
-        "chosen: evaluation {} (J {:.3} on {} runs): FSL LDI {}, Failure Rate 1 {}, Failure Rate 2 {}, distance {} cm ({whose}: {:.1}, {:.1}, {}, {:.1})\n",
+        "chosen: evaluation {} (J {:.3} on {} runs): FSL LDI {}, Failure Rate 1 {}, Failure Rate 2 {}{}, distance {} cm, routes {} ({whose}: {:.1}, {:.1}, {}, {:.1}{})\n",
         chosen.index,
         chosen.terms.total,
         chosen.runs,
         m.map_or("-".into(), |m| format!("{:.1}", m.ldi)),
         m.map_or("-".into(), |m| format!("{:.1}", m.failure_rate_1)),
         m.map_or("-".into(), |m| format!("{:.1}", m.failure_rate_2)),
+        m.map_or(String::new(), |m| fr2_scaled(space, m)),
         m.and_then(|m| m.distance_cm).map_or("-".into(), |d| format!("{d:.1}")),
+        m.map_or("-".into(), reached),
         p.ldi,
         p.failure_rate_1,
         p.failure_rate_2,
         p.distance_cm,
+        if space.routes.penalty > 0.0 {
+            format!("; routes asked: at least {:.0}%", 100.0 * space.routes.min_reached)
+        } else {
+            String::new()
+        },
     )
 }
 
@@ -167,19 +233,7 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
     let k = &o.state.key;
     let mut s = String::from("# sfsl calibrate\n\n");
     let _ = writeln!(s, "    {command}\n");
-    let _ = writeln!(
-        s,
-        "FSL only, {} runs an evaluation; objective J = Σ w |ln((sim + c) / (paper + c))| over LDI, Failure Rate 1 (c = 1), Failure Rate 2 (c = 1) and distance, weights {}, {}, {}, {}; target {}, {}, {}, {} cm.\n",
-        k.settings.runs,
-        space.weights.ldi,
-        space.weights.failure_rate_1,
-        space.weights.failure_rate_2,
-        space.weights.distance_cm,
-        space.target.ldi,
-        space.target.failure_rate_1,
-        space.target.failure_rate_2,
-        space.target.distance_cm
-    );
+    let _ = writeln!(s, "FSL only, {} runs an evaluation; {}.\n", k.settings.runs, objective_words(space));
     s.push_str("## The space\n\n| key | min | max | scale | start | chosen |\n|---|---:|---:|---|---:|---:|\n");
     let start = space.unit_of(base);
     let chosen = &ev[o.chosen];
@@ -204,7 +258,7 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
         noise.len(),
         k.settings.runs
     );
-    s.push_str("| seeds | LDI | FR1 | FR2 | distance | J |\n|---|---:|---:|---:|---:|---:|\n");
+    s.push_str("| seeds | LDI | FR1 | FR2 | distance | routes | J |\n|---|---:|---:|---:|---:|---:|---:|\n");
     for e in &noise {
         row(&mut s, e);
     }
@@ -222,7 +276,7 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
     if let Some(f) = figure {
         let _ = writeln!(s, "![convergence]({f})\n");
     }
-    s.push_str("## The finalists on fresh seeds\n\n| evaluation | seeds | LDI | FR1 | FR2 | distance | J |\n|---|---|---:|---:|---:|---:|---:|\n");
+    s.push_str("## The finalists on fresh seeds\n\n| evaluation | seeds | LDI | FR1 | FR2 | distance | routes | J |\n|---|---|---:|---:|---:|---:|---:|---:|\n");
     for e in ev.iter().filter(|e| e.phase == Phase::Reevaluate) {
         let _ = write!(s, "| {}{} ", e.index, if e.index == o.chosen { " (chosen)" } else { "" });
         row(&mut s, e);
@@ -230,13 +284,14 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
     if let Some(mm) = &chosen.measured {
         let _ = writeln!(
             s,
-            "\n## The chosen point\n\nFSL there: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}, distance {} cm, first ten episodes {:.1} failures, {:.2} routes reached; {} FSL: {}, {}, {}, {} cm. Its configuration is `paper-fsl.toml`; reports of it use seeds from 1001.",
+            "\n## The chosen point\n\nFSL there: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}{}, distance {} cm, first ten episodes {:.1} failures, {} routes reached; {} FSL: {}, {}, {}, {} cm, every route. Its configuration is `paper-fsl.toml`; reports of it use seeds from 1001.",
             mm.ldi,
             mm.failure_rate_1,
             mm.failure_rate_2,
+            fr2_scaled(space, mm),
             opt(mm.distance_cm),
             mm.early_failures,
-            mm.reached,
+            reached(mm),
             if space.targets_the_paper() { "the paper's" } else { "the space's target for" },
             space.target.ldi,
             space.target.failure_rate_1,
@@ -253,16 +308,17 @@ fn row(s: &mut String, e: &Evaluation) {
         Some(m) => {
             let _ = writeln!(
                 s,
-                "| {seeds} | {:.1} | {:.1} | {:.1} | {} | {:.3} |",
+                "| {seeds} | {:.1} | {:.1} | {:.1} | {} | {} | {:.3} |",
                 m.ldi,
                 m.failure_rate_1,
                 m.failure_rate_2,
                 opt(m.distance_cm),
+                reached(m),
                 e.terms.total
             );
         }
         None => {
-            let _ = writeln!(s, "| {seeds} | - | - | - | - | failed: {} |", e.error.clone().unwrap_or_default());
+            let _ = writeln!(s, "| {seeds} | - | - | - | - | - | failed: {} |", e.error.clone().unwrap_or_default());
         }
     }
 }
@@ -326,4 +382,128 @@ pub fn sensitivity_table(s: &crate::experiment::Sensitivity, title: &str) -> Str
         }
     }
     o
+}
+
+/// `profile.md`: the centre's row and noise, each key's profile in one line (its band
+/// interval, the share of the range it covers, the verdict, the compared point), the
+/// summary of what is identified, and each profile's points.
+pub fn profile_markdown(p: &crate::experiment::Profile, command: &str, centre: &str, compare: Option<&str>) -> String {
+    use crate::experiment::Verdict;
+    let st = &p.settings;
+    let mut s = String::from("# sfsl profile\n\n");
+    let _ = writeln!(s, "    {command}\n");
+    let m = &p.centre;
+    let (nm, nsd) = mean_sd(&p.noise);
+    let _ = writeln!(
+        s,
+        "Around {centre}: FSL on seeds {}..{}: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}, distance {} cm, {} routes reached. \
+         The objective there on {} blocks of {} seeds: J = {nm:.3} ± {nsd:.3} (sd between blocks); the band is twice the sd, {:.3}, \
+         above the centre's J on the profiles' seeds. Every point of every profile is on the first block (common seeds), so the band is conservative.\n",
+        st.seed,
+        st.seed + u64::from(st.runs) - 1,
+        m.ldi,
+        m.failure_rate_1,
+        m.failure_rate_2,
+        opt(m.distance_cm),
+        reached(m),
+        p.noise.len(),
+        st.runs,
+        p.band
+    );
+    let cmp_head = compare.map_or(String::new(), |c| format!(" {c} |"));
+    let _ = writeln!(
+        s,
+        "| key | centre | least J along it | within the band | share of the range | verdict |{cmp_head}\n|---|---:|---:|---|---:|---|{}",
+        if compare.is_some() { "---|" } else { "" }
+    );
+    for k in &p.keys {
+        let cmp = k.compare.map_or(String::new(), |(v, inside)| {
+            format!(" {} ({}) |", num(v), if inside { "within" } else { "outside" })
+        });
+        let _ = writeln!(
+            s,
+            "| `{}` | {} | {:.3} | {} .. {} | {:.0}% | {} |{cmp}",
+            k.key,
+            num(k.centre),
+            k.best,
+            num(k.within.0),
+            num(k.within.1),
+            100.0 * k.within_share,
+            k.verdict.words()
+        );
+    }
+    let names = |v: Verdict| -> String {
+        let ks: Vec<String> = p.keys.iter().filter(|k| k.verdict == v).map(|k| format!("`{}`", k.key)).collect();
+        if ks.is_empty() { "none".into() } else { ks.join(", ") }
+    };
+    let _ = writeln!(
+        s,
+        "\n**Identified** (the objective leaves the band on both sides): {}.\n**Bounded on one side only** (a ridge on the other): below {}; above {}.\n**Not identified** (the whole range within the band): {}.",
+        names(Verdict::Identified),
+        names(Verdict::BoundedBelow),
+        names(Verdict::BoundedAbove),
+        names(Verdict::NotIdentified)
+    );
+    if let Some(c) = compare {
+        let (inside, outside): (Vec<_>, Vec<_>) =
+            p.keys.iter().filter(|k| k.compare.is_some()).partition(|k| k.compare.is_some_and(|c| c.1));
+        let list = |v: &[&crate::experiment::KeyProfile]| {
+            if v.is_empty() {
+                "none".to_string()
+            } else {
+                v.iter().map(|k| format!("`{}`", k.key)).collect::<Vec<_>>().join(", ")
+            }
+        };
+        let _ = writeln!(
+            s,
+            "\n**{c}** lies within this profile's band on {} of {} keys; outside on {}.",
+            inside.len(),
+            p.keys.len(),
+            list(&outside)
+        );
+    }
+    s.push_str("\n![profiles](profiles.svg)\n\n## Each profile\n\n");
+    for k in &p.keys {
+        let _ = writeln!(
+            s,
+            "`{}`:\n\n| value | LDI | FR1 | FR2 | distance | routes | J |\n|---:|---:|---:|---:|---:|---:|---:|",
+            k.key
+        );
+        for q in &k.points {
+            let m = &q.measured;
+            let _ = writeln!(
+                s,
+                "| {} | {:.1} | {:.1} | {:.1} | {} | {} | {:.3} |",
+                num(q.value),
+                m.ldi,
+                m.failure_rate_1,
+                m.failure_rate_2,
+                opt(m.distance_cm),
+                reached(m),
+                q.objective
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// `sfsl profile`'s files: profile.md, profile.json and (with figures) profiles.svg.
+pub fn profile_files(
+    p: &crate::experiment::Profile,
+    space: &Space,
+    command: &str,
+    centre: &str,
+    compare: Option<&str>,
+    dir: &std::path::Path,
+) -> Result<Vec<(String, Vec<u8>)>, super::ReportError> {
+    let mut files = vec![
+        ("profile.md".to_string(), profile_markdown(p, command, centre, compare).into_bytes()),
+        ("profile.json".to_string(), super::output::json_bytes(&dir.join("profile.json"), p)?),
+    ];
+    #[cfg(feature = "figures")]
+    files.push(("profiles.svg".to_string(), super::figures::profiles(p, space)?.into_bytes()));
+    #[cfg(not(feature = "figures"))]
+    let _ = space;
+    Ok(files)
 }

@@ -784,6 +784,82 @@ pub fn tornado(s: &crate::experiment::Sensitivity) -> Result<String, FigureError
     draw().map_err(|source| FigureError { name: "tornado.svg".into(), source })
 }
 
+/// `profiles.svg` of `sfsl profile`: one panel a key, the objective along the key's range
+/// (the x axis in the space's scale, labelled with the key's values), the noise band above
+/// the centre's objective (shaded), the centre (black line) and the compared point (red,
+/// dashed).
+#[cfg(feature = "calibrate")]
+pub fn profiles(p: &crate::experiment::Profile, space: &crate::experiment::Space) -> Result<String, FigureError> {
+    use crate::experiment::calibrate::space::significant;
+    let draw = || -> Result<String, DrawError> {
+        let n = p.keys.len().max(1);
+        let cols = 4usize.min(n);
+        let rows = n.div_ceil(cols);
+        // One y range for every panel, so that the profiles' depths compare at a glance.
+        let ymax = p
+            .keys
+            .iter()
+            .flat_map(|k| k.points.iter().map(|q| q.objective))
+            .filter(|v| v.is_finite())
+            .fold(0.1, f64::max)
+            .min(p.noise[0] + 8.0 * p.band.max(0.05))
+            * 1.05;
+        let mut s = String::new();
+        {
+            let root = SVGBackend::with_string(&mut s, (300 * cols as u32, 40 + 230 * rows as u32)).into_drawing_area();
+            root.fill(&WHITE).map_err(err)?;
+            let (title, body) = root.split_vertically(40);
+            title
+                .titled(
+                    &format!(
+                        "Objective along each key, the others at the centre (band: +{:.3}, 2 sd over {} seed blocks)",
+                        p.band,
+                        p.noise.len()
+                    ),
+                    ("sans-serif", 16),
+                )
+                .map_err(err)?;
+            let (blue, red, grey) = (RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(200, 200, 200));
+            for (area, (k, param)) in body.split_evenly((rows, cols)).iter().zip(p.keys.iter().zip(&space.params)) {
+                let mut chart = ChartBuilder::on(area)
+                    .caption(format!("{} ({})", k.key, k.verdict.words()), ("sans-serif", 12))
+                    .margin(8)
+                    .x_label_area_size(24)
+                    .y_label_area_size(36)
+                    .build_cartesian_2d(0.0..1.0, 0.0..ymax)
+                    .map_err(err)?;
+                let label = |u: &f64| significant(param.value(*u), 2);
+                chart
+                    .configure_mesh()
+                    .x_labels(3)
+                    .y_labels(5)
+                    .x_label_formatter(&label)
+                    .light_line_style(WHITE)
+                    .draw()
+                    .map_err(err)?;
+                let top = (k.best + p.band).min(ymax);
+                chart
+                    .draw_series(std::iter::once(Rectangle::new([(0.0, k.best), (1.0, top)], grey.filled())))
+                    .map_err(err)?;
+                let line: Vec<(f64, f64)> = k.points.iter().map(|q| (q.unit, q.objective.min(ymax))).collect();
+                chart.draw_series(LineSeries::new(line.clone(), blue.stroke_width(2))).map_err(err)?;
+                chart.draw_series(line.iter().map(|&(x, y)| Circle::new((x, y), 3, blue.filled()))).map_err(err)?;
+                let cu = param.unit(k.centre);
+                chart.draw_series(LineSeries::new(vec![(cu, 0.0), (cu, ymax)], BLACK.stroke_width(1))).map_err(err)?;
+                if let Some((v, _)) = k.compare {
+                    let u = param.unit(v);
+                    chart
+                        .draw_series(DashedLineSeries::new(vec![(u, 0.0), (u, ymax)], 5, 4, red.stroke_width(2)))
+                        .map_err(err)?;
+                }
+            }
+            root.present().map_err(err)?;
+        }
+        Ok(s)
+    };
+    draw().map_err(|source| FigureError { name: "profiles.svg".into(), source })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -25,7 +25,10 @@ pub use arenas::{MAX_WARNING_SHAPES, arena_check, arena_warnings, check_text, de
 #[cfg(all(feature = "figures", feature = "calibrate"))]
 pub use calibration::sensitivity_files;
 #[cfg(feature = "calibrate")]
-pub use calibration::{CALIBRATION_STATE, calibration_config, calibration_files, chosen_line, sensitivity_table};
+pub use calibration::{
+    CALIBRATION_STATE, calibration_config, calibration_files, chosen_line, profile_files, profile_markdown,
+    sensitivity_table,
+};
 pub use controller::{RouteRow, TestReport, TestRun, diff};
 #[cfg(feature = "figures")]
 pub use dir::{merge_into, merge_sweeps, report_files, write_report_dir, write_sweep_dir};

@@ -645,8 +645,10 @@ pub fn best_by_objective(sweep: &SweepFile, space: &crate::experiment::Space) ->
                 distance_cm: get(Metric::TestDistance),
                 early_failures: get(Metric::EarlyFailures).unwrap_or(0.0),
                 reached: get(Metric::TestReached).unwrap_or(0.0),
+                // A cell keeps no route count: the routes term is 0 here.
+                routes: 0.0,
             };
-            Some((i, crate::experiment::objective(&measured, &space.target, &space.weights).total))
+            Some((i, crate::experiment::objective(&measured, space.goal()).total))
         })
         .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
 }

@@ -17,8 +17,9 @@ use crate::error::{Error, InputError};
 /// The journal's name in a calibration's `--out`.
 pub const JOURNAL: &str = "calibration.jsonl";
 
-/// The state's format: 2 since the journal (1 was one JSON document rewritten whole).
-pub const STATE_SCHEMA: u32 = 2;
+/// The state's format: 3 since the routes term of the objective (2 brought the journal; 1
+/// was one JSON document rewritten whole).
+pub const STATE_SCHEMA: u32 = 3;
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -26,6 +26,7 @@
 
 pub mod journal;
 pub mod objective;
+pub mod profile;
 pub mod sensitivity;
 pub mod space;
 
@@ -230,7 +231,7 @@ impl CalibrationState {
                     if !figures.into_iter().chain(m.distance_cm).all(ok) {
                         return Err(at("measured", "a figure is not a finite number within [0, 1e12]"));
                     }
-                    if objective(m, &space.target, &space.weights) != e.terms {
+                    if objective(m, space.goal()) != e.terms {
                         return Err(at("terms", "not the objective of the measured figures"));
                     }
                 }
@@ -419,7 +420,14 @@ impl Evaluator<'_, '_> {
             first_seed,
             runs,
             measured: None,
-            terms: Terms { ldi: 0.0, failure_rate_1: 0.0, failure_rate_2: 0.0, distance_cm: 0.0, total: FAILED },
+            terms: Terms {
+                ldi: 0.0,
+                failure_rate_1: 0.0,
+                failure_rate_2: 0.0,
+                distance_cm: 0.0,
+                routes: 0.0,
+                total: FAILED,
+            },
             penalty,
             error: Some(error),
         };
@@ -441,7 +449,7 @@ impl Evaluator<'_, '_> {
                     first_seed,
                     runs,
                     measured: Some(m),
-                    terms: objective(&m, &s.space.target, &s.space.weights),
+                    terms: objective(&m, s.space.goal()),
                     penalty,
                     error: None,
                 }

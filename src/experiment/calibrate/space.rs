@@ -13,6 +13,12 @@
 //! failure_rate_1 = 1.0
 //! failure_rate_2 = 0.25
 //! distance_cm = 0.25
+//! [routes]                 # the paper's "the robot could reach the goal" as a penalty
+//! min_reached = 0.95       # share of the test routes reached, on average
+//! penalty = 20.0           # J += penalty x the shortfall below it
+//! paper_routes = 2         # Failure Rate 2 compared on the paper's two test routes
+//! [fixed]                  # keys set for every evaluation (not searched)
+//! "robot.encoder_reading" = "signed"
 //! [[param]]
 //! key = "fsl.temperature"  # a numeric key of the configuration
 //! min = 1e-5
@@ -23,13 +29,16 @@
 //! Every check names the file, line and column: an unknown field, a key that is not a
 //! numeric key of the configuration or is listed twice, a range that is empty, outside
 //! the key's valid range, or not positive on a log scale, a weight outside [0, 1000] or a
-//! target outside [1e-3, 1e9] (Failure Rate 2's from 0), so that the objective is finite.
+//! target outside [1e-3, 1e9] (Failure Rate 2's from 0), so that the objective is finite,
+//! a routes share outside [0, 1] or penalty outside [0, 1000], a fixed key that is not a
+//! key of the configuration, takes a value it refuses, or is also searched.
 
 use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
 
 use super::super::sweep::{MAX_DESIGN, set_param};
+use super::objective::{Goal, RouteGoal};
 use crate::config::Config;
 use crate::error::InputError;
 use crate::experiment::paper::{PAPER_FSL, Row};
@@ -106,6 +115,12 @@ pub struct Space {
     pub target: Row,
     /// The objective's weight of each figure.
     pub weights: Row,
+    /// The routes' constraint (none without `[routes]`).
+    #[serde(default = "no_routes")]
+    pub routes: RouteGoal,
+    /// Keys set for every evaluation, by name (`robot.encoder_reading`).
+    #[serde(default)]
+    pub fixed: std::collections::BTreeMap<String, toml::Value>,
     /// The keys searched, in the file's order.
     pub params: Vec<SpaceParam>,
     /// FNV-1a of what the file says (the target, weights and keys, not its comments or
@@ -118,8 +133,34 @@ pub struct Space {
 struct SpaceFile {
     target: Option<Spanned<Row>>,
     weights: Option<Spanned<Row>>,
+    routes: Option<Spanned<RouteGoal>>,
+    fixed: Option<Spanned<toml::Table>>,
     #[serde(default)]
     param: Vec<ParamFile>,
+}
+
+fn no_routes() -> RouteGoal {
+    RouteGoal::NONE
+}
+
+/// `base` with `fixed`'s keys set (each `section.field`, a field the configuration knows,
+/// its default omitted from a written file or not), checked as a configuration file is.
+pub fn apply_fixed(base: &Config, fixed: &std::collections::BTreeMap<String, toml::Value>) -> Result<Config, String> {
+    if fixed.is_empty() {
+        return Ok(base.clone());
+    }
+    let mut root = toml::Value::try_from(base).map_err(|e| e.to_string())?;
+    for (key, v) in fixed {
+        let (section, field) = key.split_once('.').ok_or_else(|| format!("`{key}` is not a `section.field` key"))?;
+        let table = root
+            .get_mut(section)
+            .and_then(|t| t.as_table_mut())
+            .ok_or_else(|| format!("`{key}`: no section `{section}` in the configuration"))?;
+        table.insert(field.to_string(), v.clone());
+    }
+    let cfg: Config = root.try_into().map_err(|e: toml::de::Error| e.message().to_string())?;
+    cfg.validate().map_err(|e| e.to_string())?;
+    Ok(cfg)
 }
 
 #[derive(Deserialize)]
@@ -176,6 +217,36 @@ impl Space {
         if row_values(&rows[1]).iter().all(|(_, w)| *w == 0.0) {
             return Err(InputError::invalid(path, "weights: at least one weight must be above 0"));
         }
+        let routes = match &f.routes {
+            Some(r) => {
+                let g = *r.get_ref();
+                if !((0.0..=1.0).contains(&g.min_reached)
+                    && (0.0..=MAX_WEIGHT).contains(&g.penalty)
+                    && (0.0..=1000.0).contains(&g.paper_routes))
+                {
+                    return Err(at(
+                        r.span().start,
+                        format!(
+                            "routes: min_reached must be within [0, 1], penalty within [0, {MAX_WEIGHT}] and paper_routes within [0, 1000], got {:?}, {:?} and {:?}",
+                            g.min_reached, g.penalty, g.paper_routes
+                        ),
+                    ));
+                }
+                g
+            }
+            None => RouteGoal::NONE,
+        };
+        let fixed: std::collections::BTreeMap<String, toml::Value> = f
+            .fixed
+            .as_ref()
+            .map(|t| t.get_ref().iter().map(|(k, v)| (k.trim().to_string(), v.clone())).collect())
+            .unwrap_or_default();
+        if let Some(t) = &f.fixed {
+            for (key, v) in &fixed {
+                let one = std::collections::BTreeMap::from([(key.clone(), v.clone())]);
+                apply_fixed(&Config::default(), &one).map_err(|e| at(t.span().start, format!("fixed.{key}: {e}")))?;
+            }
+        }
         if f.param.is_empty() {
             return Err(InputError::invalid(path, "the space has no [[param]] to search"));
         }
@@ -204,6 +275,9 @@ impl Space {
             if params.iter().any(|q| q.key == key) {
                 return Err(at(key_at, format!("`{key}` is listed twice")));
             }
+            if fixed.contains_key(&key) {
+                return Err(at(key_at, format!("`{key}` is both searched and in [fixed]")));
+            }
             let (min, max) = (*p.min.get_ref(), *p.max.get_ref());
             if !(min.is_finite() && max.is_finite() && min < max) {
                 return Err(at(p.min.span().start, format!("{key}: the range [{min}, {max}] is empty or not finite")));
@@ -217,14 +291,26 @@ impl Space {
             }
             params.push(SpaceParam { key, min, max, scale: p.scale });
         }
-        let canonical = serde_json::to_string(&(rows[0], rows[1], &params)).unwrap_or_default();
+        // A space without [routes] and [fixed] hashes as it did before they existed.
+        let canonical = if routes == RouteGoal::NONE && fixed.is_empty() {
+            serde_json::to_string(&(rows[0], rows[1], &params))
+        } else {
+            serde_json::to_string(&(rows[0], rows[1], &params, routes, &fixed))
+        }
+        .unwrap_or_default();
         let hash = crate::files::fnv1a(canonical.as_bytes());
-        Ok(Space { target: rows[0], weights: rows[1], params, hash })
+        Ok(Space { target: rows[0], weights: rows[1], routes, fixed, params, hash })
     }
 
-    /// `base` with every key at the value of `u` (one coordinate per key, in [0, 1]).
+    /// What the objective measures against.
+    pub fn goal(&self) -> Goal<'_> {
+        Goal { target: &self.target, weights: &self.weights, routes: &self.routes }
+    }
+
+    /// `base` with the fixed keys set and every searched key at the value of `u` (one
+    /// coordinate per key, in [0, 1]).
     pub fn config(&self, base: &Config, u: &[f64]) -> Result<Config, InputError> {
-        let mut cfg = base.clone();
+        let mut cfg = apply_fixed(base, &self.fixed).map_err(|e| InputError::invalid(Path::new("--space"), e))?;
         for (p, &x) in self.params.iter().zip(u) {
             cfg = set_param(&cfg, &p.key, &format!("{:?}", p.value(x))).map_err(|e| e.at(Path::new("--space")))?;
         }
@@ -519,6 +605,21 @@ mod tests {
                 1,
                 "target.ldi must be within [0.001, 1000000000]",
             ),
+            (
+                &format!("[routes]\nmin_reached = 1.5\npenalty = 20\n{GOOD}"),
+                1,
+                1,
+                "routes: min_reached must be within [0, 1]",
+            ),
+            (&format!("[routes]\nmin_reached = 0.9\npenalty = 20\nslack = 1\n{GOOD}"), 4, 1, "unknown field"),
+            (
+                &format!("[fixed]\n\"robot.encoder_reading\" = \"sideways\"\n{GOOD}"),
+                1,
+                1,
+                "fixed.robot.encoder_reading",
+            ),
+            (&format!("[fixed]\n\"robot.wheels\" = 3\n{GOOD}"), 1, 1, "fixed.robot.wheels"),
+            (&format!("[fixed]\n\"robot.step_cm\" = 0.8\n{GOOD}"), 10, 7, "both searched and in [fixed]"),
         ] {
             let e = parse(text).unwrap_err();
             assert_eq!((e.line, e.column), (Some(line), Some(col)), "{what}: {e}");
@@ -527,5 +628,20 @@ mod tests {
         assert!(parse("").unwrap_err().message.contains("no [[param]]"));
         let zero = format!("[weights]\nldi = 0\nfailure_rate_1 = 0\nfailure_rate_2 = 0\ndistance_cm = 0\n{GOOD}");
         assert!(parse(&zero).unwrap_err().message.contains("at least one weight"));
+    }
+
+    #[test]
+    fn fixed_keys_are_set_at_every_point_and_routes_enter_the_hash() {
+        let text = format!(
+            "[routes]\nmin_reached = 0.95\npenalty = 20\npaper_routes = 2\n[fixed]\n\"robot.encoder_reading\" = \"signed\"\n{GOOD}"
+        );
+        let s = parse(&text).unwrap();
+        assert_eq!(s.routes, RouteGoal { min_reached: 0.95, penalty: 20.0, paper_routes: 2.0 });
+        let cfg = s.config(&Config::default(), &[0.5, 0.0]).unwrap();
+        assert_eq!(cfg.robot.encoder_reading, crate::config::EncoderReading::Signed);
+        assert_eq!(cfg.robot.step_cm, 0.5);
+        // A space without them hashes as before; with them, otherwise.
+        assert_ne!(s.hash, parse(GOOD).unwrap().hash);
+        assert_eq!(parse(GOOD).unwrap().routes, RouteGoal::NONE);
     }
 }
