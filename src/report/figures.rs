@@ -786,8 +786,8 @@ pub fn tornado(s: &crate::experiment::Sensitivity) -> Result<String, FigureError
 
 /// `profiles.svg` of `sfsl profile`: one panel a key, the objective along the key's range
 /// (the x axis in the space's scale, labelled with the key's values), the noise band above
-/// the centre's objective (shaded), the centre (black line) and the compared point (red,
-/// dashed).
+/// the centre's objective (shaded), the centre (black line and dot) and the compared point
+/// (red, dashed).
 #[cfg(feature = "calibrate")]
 pub fn profiles(p: &crate::experiment::Profile, space: &crate::experiment::Space) -> Result<String, FigureError> {
     use crate::experiment::calibrate::space::significant;
@@ -841,10 +841,21 @@ pub fn profiles(p: &crate::experiment::Profile, space: &crate::experiment::Space
                 chart
                     .draw_series(std::iter::once(Rectangle::new([(0.0, k.best), (1.0, top)], grey.filled())))
                     .map_err(err)?;
-                let line: Vec<(f64, f64)> = k.points.iter().map(|q| (q.unit, q.objective.min(ymax))).collect();
-                chart.draw_series(LineSeries::new(line.clone(), blue.stroke_width(2))).map_err(err)?;
-                chart.draw_series(line.iter().map(|&(x, y)| Circle::new((x, y), 3, blue.filled()))).map_err(err)?;
                 let cu = param.unit(k.centre);
+                // The profile through the centre (its J on the same seeds), as the band's
+                // ends are read.
+                let mut line: Vec<(f64, f64)> = k.points.iter().map(|q| (q.unit, q.objective.min(ymax))).collect();
+                line.push((cu, p.noise[0].min(ymax)));
+                line.sort_by(|a, b| a.0.total_cmp(&b.0));
+                chart.draw_series(LineSeries::new(line.clone(), blue.stroke_width(2))).map_err(err)?;
+                chart
+                    .draw_series(
+                        k.points.iter().map(|q| Circle::new((q.unit, q.objective.min(ymax)), 3, blue.filled())),
+                    )
+                    .map_err(err)?;
+                chart
+                    .draw_series(std::iter::once(Circle::new((cu, p.noise[0].min(ymax)), 4, BLACK.filled())))
+                    .map_err(err)?;
                 chart.draw_series(LineSeries::new(vec![(cu, 0.0), (cu, ymax)], BLACK.stroke_width(1))).map_err(err)?;
                 if let Some((v, _)) = k.compare {
                     let u = param.unit(v);

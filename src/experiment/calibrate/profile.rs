@@ -6,7 +6,8 @@
 //!
 //! A key is **identified** when its profile leaves the noise band (J at the centre, on
 //! the profiles' seeds, plus twice the sd between blocks) on both sides of the band's
-//! interval within the range; **bounded below** or **above** when it leaves on one side only (the
+//! interval within the range (the interval's ends are where the profile, its points
+//! joined by straight lines, crosses the band's top); **bounded below** or **above** when it leaves on one side only (the
 //! other side is a ridge: anything beyond is as good); **not identified** when the whole
 //! range is within the band. The band is conservative: the profile's points share their
 //! seeds, so their differences vary less than the blocks do.
@@ -114,6 +115,21 @@ pub struct Profile {
     pub keys: Vec<KeyProfile>,
 }
 
+/// Where the piecewise-linear profile `line` (sorted by unit) crosses `top` going from the
+/// in-band point at `from` one grid step in direction `dir` (-1 below, +1 above): `from`
+/// itself when the neighbour is in the band too or there is none.
+fn crossing(line: &[(f64, f64)], from: f64, top: f64, dir: i32) -> f64 {
+    let Some(i) = line.iter().position(|p| p.0 == from) else { return from };
+    let j = if dir < 0 { i.checked_sub(1) } else { Some(i + 1).filter(|&j| j < line.len()) };
+    match j.map(|j| line[j]) {
+        Some((u, v)) if v > top && line[i].1 <= top => {
+            let t = (top - line[i].1) / (v - line[i].1);
+            from + t * (u - from)
+        }
+        _ => from,
+    }
+}
+
 fn evaluate(inputs: &Inputs, cfg: Config, seed: u64, runs: u32) -> Result<Measured, InputError> {
     let exp = inputs.experiment(cfg, None);
     let b = run_batch(&exp, &[Method::FSL], seed, 0, runs, Keep::SUMMARY, &|| {})?;
@@ -161,10 +177,17 @@ pub fn profile(
         // points would be biased low).
         let top = noise[0] + band;
         let inside: Vec<&ProfilePoint> = pts.iter().filter(|q| q.objective <= top).collect();
-        let lo_u = inside.iter().map(|q| q.unit).fold(u0[k], f64::min);
-        let hi_u = inside.iter().map(|q| q.unit).fold(u0[k], f64::max);
-        let below = pts.iter().any(|q| q.unit < lo_u && q.objective > top);
-        let above = pts.iter().any(|q| q.unit > hi_u && q.objective > top);
+        let lo_grid = inside.iter().map(|q| q.unit).fold(u0[k], f64::min);
+        let hi_grid = inside.iter().map(|q| q.unit).fold(u0[k], f64::max);
+        let below = pts.iter().any(|q| q.unit < lo_grid && q.objective > top);
+        let above = pts.iter().any(|q| q.unit > hi_grid && q.objective > top);
+        // The band's ends between grid points: where the profile (the points and the
+        // centre, joined by straight lines) crosses the band's top.
+        let mut line: Vec<(f64, f64)> = pts.iter().map(|q| (q.unit, q.objective)).collect();
+        line.push((u0[k], noise[0]));
+        line.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let lo_u = crossing(&line, lo_grid, top, -1);
+        let hi_u = crossing(&line, hi_grid, top, 1);
         let verdict = match (below, above) {
             (true, true) => Verdict::Identified,
             (true, false) => Verdict::BoundedBelow,
@@ -224,5 +247,17 @@ mod tests {
         assert_eq!(step.centre, 1.0);
         assert_eq!(step.compare.map(|c| c.0), Some(2.5));
         assert!(step.within.0 <= 1.0 && 1.0 <= step.within.1);
+    }
+
+    #[test]
+    fn the_bands_ends_are_interpolated_between_grid_points() {
+        // J 1.0 at 0, 0.2 at 0.5 (in the band up to 0.4), 0.6 at 1: the band's top 0.4 is
+        // crossed at 0.375 below (a quarter of the way back from 0.5) and 0.75 above.
+        let line = [(0.0, 1.0), (0.5, 0.2), (1.0, 0.6)];
+        assert!((crossing(&line, 0.5, 0.4, -1) - 0.375).abs() < 1e-12);
+        assert!((crossing(&line, 0.5, 0.4, 1) - 0.75).abs() < 1e-12);
+        // A neighbour in the band, or none: the grid point itself.
+        assert_eq!(crossing(&line, 0.5, 2.0, 1), 0.5);
+        assert_eq!(crossing(&line, 0.0, 2.0, -1), 0.0);
     }
 }
