@@ -160,18 +160,21 @@ fn routes_table_measures_each_route() {
     let rows: Vec<Vec<&str>> =
         lines[1..].iter().filter(|l| l.starts_with("FSL")).map(|l| l.split_whitespace().collect()).collect();
     assert_eq!(rows.len(), 2, "{text}");
-    assert!(rows.iter().any(|r| r[4] != "0/3"), "FSL reaches a paper-length route in three runs: {text}");
+    assert!(rows.iter().any(|r| r[5] != "0/3"), "FSL reaches a paper-length route in three runs: {text}");
     for (k, r) in rows.iter().enumerate() {
-        // method arena route straight reached path encoder turns
+        // method arena route straight clear reached path encoder turns
         assert_eq!(r[1], "paper-test-1");
         assert_eq!(r[2], (k + 1).to_string());
         let num = |i: usize| r[i].parse::<f64>().unwrap();
         assert!((65.0..75.0).contains(&num(3)), "a paper-length route: {r:?}");
-        assert!(r[4].ends_with("/3"), "{r:?}");
-        if r[4] != "0/3" {
+        // The shortest clear path to the goal's 5 cm circle: about the line, less 5 cm,
+        // plus what the obstacles cost (arena check: 73.3 and 72.8 cm).
+        assert!(num(4) > num(3) - 6.0 && num(4) < num(3) * 1.2, "{r:?}");
+        assert!(r[5].ends_with("/3"), "{r:?}");
+        if r[5] != "0/3" {
             // The path ends within the goal's 5 cm; the encoders count the path and the turns.
-            assert!(num(5) >= num(3) - 5.0, "{r:?}");
-            assert!(num(6) >= num(5) - 0.5 && num(7) > 0.0 && num(7) < num(6), "{r:?}");
+            assert!(num(6) >= num(3) - 5.0, "{r:?}");
+            assert!(num(7) >= num(6) - 0.5 && num(8) > 0.0 && num(8) < num(7), "{r:?}");
         }
         // Columns line up with the header's.
         let line = lines[1 + k];
@@ -208,10 +211,10 @@ fn the_encoder_reading_is_named_and_changes_only_the_distance() {
     let mut compared = 0;
     for (ra, rs) in a.iter().zip(&s) {
         // The same runs: the reading changes no trajectory, so the same routes reached.
-        assert_eq!((&ra[..6]), (&rs[..6]), "{abs}\n{signed}");
-        if ra[4] != "0/3" {
+        assert_eq!((&ra[..7]), (&rs[..7]), "{abs}\n{signed}");
+        if ra[5] != "0/3" {
             let (ea, es, straight) =
-                (ra[6].parse::<f64>().unwrap(), rs[6].parse::<f64>().unwrap(), ra[3].parse::<f64>().unwrap());
+                (ra[7].parse::<f64>().unwrap(), rs[7].parse::<f64>().unwrap(), ra[3].parse::<f64>().unwrap());
             assert!(es < ea && es >= straight - 5.0, "{ra:?} {rs:?}");
             compared += 1;
         }

@@ -99,7 +99,9 @@ fn batch(a: Args) -> Result<(), CliError> {
     }
     out(&report::table(&report))?;
     if a.routes {
-        out(&report::route_table(&result, exp.cfg.robot.encoder_reading))?;
+        let (r, g) = (exp.cfg.robot.radius_cm, exp.cfg.protocol.goal_radius_cm);
+        let clear: Vec<_> = inputs.tests.iter().map(|a| sfsl::sim::route_length::route_lengths(a, r, g)).collect();
+        out(&report::route_table(&result, exp.cfg.robot.encoder_reading, &clear))?;
     }
     note(&format!(
         "{} runs of {} methods in {:.2} s on {} threads",

@@ -466,18 +466,28 @@ pub fn markdown(r: &Report, figures: &[(String, String)]) -> Result<String, crat
     Ok(o)
 }
 
-/// `--routes`: every test route's straight line and, over the runs that reached it, the
+/// `--routes`: every test route's straight line and shortest clear path (`clear`, by test
+/// arena and route: [`crate::sim::route_length`]) and, over the runs that reached it, the
 /// centre's path, the encoder distance (Section 5's Avg. Distance) and what the turns on
 /// the spot add to it, per method: where the test distance comes from.
-pub fn route_table(b: &crate::experiment::BatchResult, reading: crate::config::EncoderReading) -> String {
+pub fn route_table(
+    b: &crate::experiment::BatchResult,
+    reading: crate::config::EncoderReading,
+    clear: &[Vec<crate::sim::route_length::RouteLength>],
+) -> String {
     // The arena column as wide as its longest name.
     let w =
         b.methods.iter().flat_map(|m| m.runs.first()).flat_map(|r| &r.tests).map(|t| t.arena.len()).max().unwrap_or(0);
     let w = w.max("arena".len());
+    // Turns on the spot add to absolute pulses; signed counts cancel them.
+    let turns = match reading {
+        crate::config::EncoderReading::Absolute => "of which turns cm",
+        crate::config::EncoderReading::Signed => " turns, not counted",
+    };
     let reading = reading.describe();
     let mut o = format!(
-        "Test routes (means over the runs that reached each route; encoder cm from {reading}):\n\
-         method           {:<w$} route  straight cm  reached   path cm  encoder cm  of which turns cm\n",
+        "Test routes (means over the runs that reached each route; clear: the shortest path 5 cm from every surface; encoder cm from {reading}):\n\
+         method           {:<w$} route  straight cm  clear cm  reached   path cm  encoder cm  {turns}\n",
         "arena"
     );
     for m in &b.methods {
@@ -494,11 +504,16 @@ pub fn route_table(b: &crate::experiment::BatchResult, reading: crate::config::E
             };
             let _ = writeln!(
                 o,
-                "{:<16} {:<w$} {:>5} {:>12.1} {:>5}/{:<3} {:>9} {:>11} {:>18}",
+                "{:<16} {:<w$} {:>5} {:>12.1} {:>9} {:>5}/{:<3} {:>9} {:>11} {:>18}",
                 m.method.label(),
                 r0.arena,
                 r0.route + 1,
                 r0.straight_cm,
+                clear
+                    .get(r0.arena_index)
+                    .and_then(|a| a.get(r0.route))
+                    .and_then(|l| l.path_cm)
+                    .map_or("-".to_string(), |c| format!("{c:.1}")),
                 reached.len(),
                 m.runs.len(),
                 avg(|t| t.path_cm),
