@@ -1,6 +1,7 @@
 //! `sfsl calibrate` through the binary: killed with SIGKILL and resumed it writes what an
 //! uninterrupted calibration writes, byte for byte, on 1 and 2 threads; a bad space file
-//! is status 2 with the file, line and column.
+//! is status 2 with the file, line and column; `sfsl profile` writes its files and refuses
+//! bad flags; a route no episode can cover is named by `arena check` and the batch.
 
 use std::path::Path;
 use std::process::Stdio;
@@ -191,4 +192,87 @@ fn a_custom_target_is_named_as_the_spaces_not_the_papers() {
         "{header}"
     );
     assert!(report.contains("the paper's FSL: 37.6, 87.3, 2, 124 cm"), "{report}");
+}
+
+/// `sfsl profile` through the binary: a one-key space profiled around a point, another
+/// point placed on it; the files, the verdict line and the agreement line; bad flags and a
+/// missing compared file refused with status 2 and the name.
+#[test]
+fn a_profile_writes_its_table_figure_and_data_and_refuses_bad_input() {
+    let tmp = tempfile::tempdir().unwrap();
+    let space = common::write(
+        tmp.path(),
+        "space.toml",
+        "[routes]\nmin_reached = 0.95\npenalty = 20.0\n[[param]]\nkey = \"robot.step_cm\"\nmin = 0.4\nmax = 2.5\nscale = \"linear\"\n",
+    );
+    let other = common::write(tmp.path(), "other.toml", "[robot]\nstep_cm = 2.5\n");
+    let out = tmp.path().join("prof");
+    let base = [
+        "profile",
+        "--space",
+        common::s(&space),
+        "--points",
+        "3",
+        "--runs",
+        "3",
+        "--noise-blocks",
+        "2",
+        "--test-arena",
+        "arenas/paper-scale/test-2.toml",
+        "--out",
+        common::s(&out),
+    ];
+    let mut a = base.to_vec();
+    a.extend(["--compare", common::s(&other)]);
+    let o = run(&a);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    let names: Vec<String> = files(&out).into_iter().map(|(n, _)| n).collect();
+    assert_eq!(names, ["manifest.json", "profile.json", "profile.md", "profiles.svg"]);
+    let md = std::fs::read_to_string(out.join("profile.md")).unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    for text in [&md[..], &stdout[..]] {
+        assert!(text.contains("Around the defaults: FSL on seeds 1..3"), "{text}");
+        assert!(text.contains("| `robot.step_cm` | 1 |"), "{text}");
+        assert!(text.contains("lies within this profile's band on"), "{text}");
+    }
+    // The points of the profile (0.4, 1.45, 2.5 cm) are in the file, not on stdout.
+    assert!(md.contains("| 1.45 |") && !stdout.contains("| 1.45 |"), "{md}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("profile.json")).unwrap()).unwrap();
+    assert_eq!(json["keys"][0]["points"].as_array().map(Vec::len), Some(3));
+    assert_eq!(json["keys"][0]["compare"][0], 2.5);
+    // Bad input: a grid of 2 points, one noise block, a compared file that is not there.
+    let mut two = base.to_vec();
+    two[4] = "2";
+    common::refused(&run(&two), 2, "--points");
+    let mut one = base.to_vec();
+    one[8] = "1";
+    common::refused(&run(&one), 2, "--noise-blocks");
+    let mut missing = base.to_vec();
+    missing.extend(["--compare", "no-such.toml"]);
+    common::refused(&run(&missing), 2, "no-such.toml");
+}
+
+/// A test route no episode can cover at the configured step: `arena check` says LONG and
+/// the batch warns, naming the route and the arena.
+#[test]
+fn a_route_longer_than_an_episode_is_named() {
+    let tmp = tempfile::tempdir().unwrap();
+    let slow = common::write(tmp.path(), "slow.toml", "[robot]\nstep_cm = 0.3\n");
+    let o = run(&["arena", "check", "--config", common::s(&slow), "arenas/test-2.toml"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", common::stderr(&o));
+    assert!(
+        text.contains("route 1 (10.0, 40.0) -> (110.0, 40.0): 100.0 cm straight; clear path to within 5 cm")
+            && text.contains("300 steps of 0.3 cm cover 90 cm")
+            && text.contains("LONG: an episode cannot cover it"),
+        "{text}"
+    );
+    let o = run(&["--batch", "--runs", "1", "--methods", "lse", "--config", common::s(&slow)]);
+    let e = common::stderr(&o);
+    assert!(o.status.success(), "{e}");
+    assert!(
+        e.contains("warning: route 1 of arenas/test-2.toml needs a 128 cm path; 300 steps of 0.3 cm cover 90 cm"),
+        "{e}"
+    );
 }
