@@ -1314,3 +1314,29 @@ fn g_places_the_robot_where_an_uncovered_rule_fires() {
     let t = format!("{}", draw(&a, 200, 60).backend());
     assert!(t.contains("g fill a gap"), "{t}");
 }
+
+/// The routes table with arena names longer than the shipped ones (the paper-scale test
+/// arenas, "scale-test-1"): at 120 x 40 and 80 x 24 each row has its whole name and its
+/// distance with the unit, none cut; at 60 x 20 the names keep their distinct ends.
+#[test]
+fn the_routes_table_fits_long_arena_names() {
+    let mut ws = common::workspace(Config::default());
+    let load = |p: &str| std::sync::Arc::new(sfsl::sim::Arena::load(&root(p), ws.cfg.robot.radius_cm).unwrap());
+    ws.tests = vec![load("arenas/paper-scale/test-1.toml"), load("arenas/paper-scale/test-2.toml")];
+    let mut a = common::app_in(ws);
+    key(&mut a, KeyCode::Char('l'));
+    key(&mut a, KeyCode::Enter);
+    a.advance_learning(2000);
+    key(&mut a, KeyCode::Char('e'));
+    assert_eq!(a.screen(), Screen::Test);
+    for (w, h) in [(120, 40), (80, 24)] {
+        let text = format!("{}", draw(&a, w, h).backend());
+        let rows: Vec<&str> =
+            text.lines().filter(|l| l.contains("scale-test-")).filter(|l| l.contains(" cm")).collect();
+        assert_eq!(rows.len(), 4, "{w}x{h}:\n{text}");
+        assert!(rows.iter().all(|r| !r.contains('…')), "{w}x{h}:\n{text}");
+    }
+    let small = format!("{}", draw(&a, 60, 20).backend());
+    assert!(small.contains(" test-1  1") && small.contains(" test-2  2"), "{small}");
+    assert!(!small.contains('…'), "{small}");
+}

@@ -117,30 +117,34 @@ impl Component for Test {
             numbered: true,
         };
         ArenaView { scene, flash: false, path_styles: &styles }.render(inner, buf);
-        // Under 50 columns the table leaves out the steps and uses short headings; under
-        // 36, the units too.
-        let narrow = right.width < 51;
-        let tiny = right.width < 36;
+        // The arena column as wide as the longest name (at least 8); the steps and the long
+        // headings need 41 more columns, the short ones 23 (plus the borders); narrower,
+        // the units go and a long name is cut to its last 6 characters ("test-1" of
+        // "scale-test-1": the start would not tell the arenas apart).
+        let aw = self.results.iter().map(|r| r.arena.chars().count()).max().unwrap_or(0).max(8);
+        let narrow = usize::from(right.width) < aw + 43;
+        let tiny = usize::from(right.width) < aw + 25;
         let head = if tiny {
             // A column between "ok" and "fail" ("okfail" ran together).
             format!(" {:<7}{:>2}{:>4}{:>5}{:>7}", "arena", "#", "ok", "fail", "cm")
         } else if narrow {
-            format!(" {:<8}{:>2}{:>4}{:>5}{:>11}", "arena", "#", "ok", "fail", "distance")
+            format!(" {:<aw$}{:>2}{:>4}{:>5}{:>11}", "arena", "#", "ok", "fail", "distance")
         } else {
-            format!(" {:<8}{:>6}{:>8}{:>9}{:>6}{:>11}", "arena", "route", "reached", "failures", "steps", "distance")
+            format!(" {:<aw$}{:>6}{:>8}{:>9}{:>6}{:>11}", "arena", "route", "reached", "failures", "steps", "distance")
         };
         let mut lines = vec![Line::from(Span::styled(head, LABEL))];
         for r in &self.results {
             let st = if r.arena_index == ai { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
             let ok = if r.reached { "yes" } else { "no" };
             let row = if tiny {
-                let name: String = r.arena.chars().take(6).collect();
+                let n = r.arena.chars().count();
+                let name: String = r.arena.chars().skip(n.saturating_sub(6)).collect();
                 format!(" {name:<7}{:>2}{:>4}{:>5}{:>7.1}", r.route + 1, ok, r.failures, r.distance_cm)
             } else if narrow {
-                format!(" {:<8}{:>2}{:>4}{:>5}{:>8.1} cm", r.arena, r.route + 1, ok, r.failures, r.distance_cm)
+                format!(" {:<aw$}{:>2}{:>4}{:>5}{:>8.1} cm", r.arena, r.route + 1, ok, r.failures, r.distance_cm)
             } else {
                 format!(
-                    " {:<8}{:>6}{:>8}{:>9}{:>6}{:>8.1} cm",
+                    " {:<aw$}{:>6}{:>8}{:>9}{:>6}{:>8.1} cm",
                     r.arena,
                     r.route + 1,
                     ok,
