@@ -3,6 +3,7 @@ the environments work from any directory::
 
     sfsl.arenas.path("training")              # the training arena of Section 5
     sfsl.arenas.path("paper-length/test-1")   # the test arenas at the paper's route lengths
+    sfsl.arenas.path("paper-scale/test-1")    # the test environments of the paper's scale
     sfsl.EPuckNavigationEnv(arena="test-2")   # a shipped name, or any arena file
 
 ``NAMES`` lists them.

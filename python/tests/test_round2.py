@@ -344,6 +344,7 @@ def test_a_bad_seed_gets_one_message_on_both_envs(seed):
 def test_the_shipped_arenas_work_from_any_directory(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert sfsl.arenas.path("training").is_file() and "paper-length/test-1" in sfsl.arenas.NAMES
+    assert "paper-scale/test-1" in sfsl.arenas.NAMES and "paper-scale/test-2" in sfsl.arenas.NAMES
     env = gymnasium.make("sfsl/EPuckNavigation-v0")
     obs, _ = env.reset(seed=1)
     assert obs.shape == (9,)
