@@ -87,25 +87,45 @@ pub fn parse_param(s: &str) -> Result<Param, ValueError> {
     Ok(Param { name: name.to_string(), key, values })
 }
 
-/// The configuration with `key` set to `value` (checked like a `--config` file).
+/// The configuration with `key` set to `value` (checked like a `--config` file): the
+/// value read as the key's type (a field a written configuration leaves out at its
+/// default, `robot.encoder_reading`, takes the text as it is).
 pub fn set_param(cfg: &Config, key: &str, value: &str) -> Result<Config, ValueError> {
-    let mut root = toml::Value::try_from(cfg).map_err(|e| e.to_string())?;
+    let root = toml::Value::try_from(cfg).map_err(|e| e.to_string())?;
     let (section, field) = key.split_once('.').ok_or_else(|| unknown(key))?;
-    let table = root.get_mut(section).and_then(|t| t.as_table_mut()).ok_or_else(|| unknown(key))?;
-    let old = table.get(field).ok_or_else(|| unknown(key))?;
+    let old = root.get(section).and_then(|t| t.get(field));
     let v = match old {
-        toml::Value::Integer(_) => {
+        Some(toml::Value::Integer(_)) => {
             toml::Value::Integer(value.parse().map_err(|_| format!("{key}={value}: not an integer"))?)
         }
-        toml::Value::Float(_) => toml::Value::Float(value.parse().map_err(|_| format!("{key}={value}: not a number"))?),
-        toml::Value::Boolean(_) => {
+        Some(toml::Value::Float(_)) => {
+            toml::Value::Float(value.parse().map_err(|_| format!("{key}={value}: not a number"))?)
+        }
+        Some(toml::Value::Boolean(_)) => {
             toml::Value::Boolean(value.parse().map_err(|_| format!("{key}={value}: not true or false"))?)
         }
         _ => toml::Value::String(value.to_string()),
     };
+    set_value(cfg, key, v, value)
+}
+
+/// The configuration with `key` set to the TOML value `v` (`shown` in messages), checked
+/// like a `--config` file: a key the configuration does not know is refused by name.
+pub fn set_value(cfg: &Config, key: &str, v: toml::Value, shown: &str) -> Result<Config, ValueError> {
+    let mut root = toml::Value::try_from(cfg).map_err(|e| e.to_string())?;
+    let (section, field) = key.split_once('.').ok_or_else(|| unknown(key))?;
+    let table = root.get_mut(section).and_then(|t| t.as_table_mut()).ok_or_else(|| unknown(key))?;
+    // A field left out of the written configuration (at its default) is inserted too: the
+    // configuration's reading refuses a field it does not know.
     table.insert(field.to_string(), v);
-    let cfg: Config = root.try_into().map_err(|e: toml::de::Error| format!("{key}={value}: {}", e.message()))?;
-    cfg.validate().map_err(|e| format!("{key}={value}: {e}"))?;
+    let cfg: Config = root.try_into().map_err(|e: toml::de::Error| {
+        if e.message().starts_with("unknown field") {
+            unknown(key)
+        } else {
+            ValueError(format!("{key}={shown}: {}", e.message()))
+        }
+    })?;
+    cfg.validate().map_err(|e| format!("{key}={shown}: {e}"))?;
     Ok(cfg)
 }
 
@@ -352,6 +372,18 @@ mod tests {
         assert!(parse_param("temperature").is_err());
         assert!(parse_param("demos=0").is_err());
         assert_eq!(parse_param("demos=10,20").unwrap().key, "demos");
+        // A key a written configuration leaves out at its default is still a key (it was
+        // refused as unknown while the defaults' file had no line for it).
+        let c = set_param(&Config::default(), "robot.encoder_reading", "signed").unwrap();
+        assert_eq!(c.robot.encoder_reading, crate::config::EncoderReading::Signed);
+        let e = set_param(&Config::default(), "robot.encoder_reading", "sideways").unwrap_err().0;
+        assert!(e.starts_with("robot.encoder_reading=sideways: unknown variant"), "{e}");
+        assert!(
+            set_param(&Config::default(), "robot.wheels", "3")
+                .unwrap_err()
+                .0
+                .contains("unknown parameter `robot.wheels`")
+        );
     }
 
     #[test]

@@ -37,7 +37,7 @@ use serde::Deserialize;
 use std::path::Path;
 use toml::Spanned;
 
-use super::super::sweep::{MAX_DESIGN, set_param};
+use super::super::sweep::{MAX_DESIGN, set_param, set_value};
 use super::objective::{Goal, RouteGoal};
 use crate::config::Config;
 use crate::error::InputError;
@@ -143,24 +143,11 @@ fn no_routes() -> RouteGoal {
     RouteGoal::NONE
 }
 
-/// `base` with `fixed`'s keys set (each `section.field`, a field the configuration knows,
-/// its default omitted from a written file or not), checked as a configuration file is.
+/// `base` with `fixed`'s keys set, each as [`set_value`] sets it.
 pub fn apply_fixed(base: &Config, fixed: &std::collections::BTreeMap<String, toml::Value>) -> Result<Config, String> {
-    if fixed.is_empty() {
-        return Ok(base.clone());
-    }
-    let mut root = toml::Value::try_from(base).map_err(|e| e.to_string())?;
-    for (key, v) in fixed {
-        let (section, field) = key.split_once('.').ok_or_else(|| format!("`{key}` is not a `section.field` key"))?;
-        let table = root
-            .get_mut(section)
-            .and_then(|t| t.as_table_mut())
-            .ok_or_else(|| format!("`{key}`: no section `{section}` in the configuration"))?;
-        table.insert(field.to_string(), v.clone());
-    }
-    let cfg: Config = root.try_into().map_err(|e: toml::de::Error| e.message().to_string())?;
-    cfg.validate().map_err(|e| e.to_string())?;
-    Ok(cfg)
+    fixed
+        .iter()
+        .try_fold(base.clone(), |cfg, (key, v)| set_value(&cfg, key, v.clone(), &v.to_string()).map_err(|e| e.0))
 }
 
 #[derive(Deserialize)]
@@ -243,8 +230,8 @@ impl Space {
             .unwrap_or_default();
         if let Some(t) = &f.fixed {
             for (key, v) in &fixed {
-                let one = std::collections::BTreeMap::from([(key.clone(), v.clone())]);
-                apply_fixed(&Config::default(), &one).map_err(|e| at(t.span().start, format!("fixed.{key}: {e}")))?;
+                set_value(&Config::default(), key, v.clone(), &v.to_string())
+                    .map_err(|e| at(t.span().start, format!("fixed.{key}: {e}")))?;
             }
         }
         if f.param.is_empty() {
@@ -434,20 +421,7 @@ pub(crate) fn four_digits(v: f64) -> String {
     significant(v, 4)
 }
 
-/// `v` to `digits` significant digits (at least 1; trailing zeros dropped), in exponent
-/// form when tiny or huge.
-pub(crate) fn significant(v: f64, digits: usize) -> String {
-    let digits = digits.max(1);
-    if v == 0.0 {
-        return "0".into();
-    }
-    if v.abs() < 0.01 || v.abs() >= 1e5 {
-        return format!("{v:.prec$e}", prec = digits - 1);
-    }
-    let decimals = (digits as i32 - 1 - v.abs().log10().floor() as i32).max(0) as usize;
-    let s = format!("{v:.decimals$}");
-    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
-}
+pub(crate) use crate::stats::significant;
 
 fn value_at(t: &toml::Value, key: &str) -> Option<f64> {
     let (section, field) = key.split_once('.')?;
