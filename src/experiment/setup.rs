@@ -124,6 +124,21 @@ pub struct Inputs {
 }
 
 impl Inputs {
+    /// The shipped training arena and the one test arena `test` (a path in the
+    /// repository), each run's own demonstrations, the defaults: the library's tests'.
+    #[cfg(test)]
+    pub(crate) fn for_tests(test: &str) -> Inputs {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let src = Sources {
+            train: root.join("arenas/training.toml"),
+            tests: vec![root.join(test)],
+            demos: None,
+            config: None,
+            no_noise: false,
+        };
+        Inputs::load(&src, true).expect("the shipped arenas load")
+    }
+
     /// Loads and checks everything; the demonstrations only when `supervised`.
     pub fn load(src: &Sources, supervised: bool) -> Result<Inputs, InputError> {
         let cfg = load_config(src.config.as_deref(), src.no_noise)?;

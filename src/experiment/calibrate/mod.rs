@@ -32,9 +32,7 @@ pub mod space;
 
 use serde::{Deserialize, Serialize};
 
-use super::batch::{Keep, run_batch};
 use super::setup::Inputs;
-use crate::agent::Method;
 use crate::config::Config;
 use crate::error::{Error, InputError};
 use crate::seeds::{rng_for, stream};
@@ -435,25 +433,20 @@ impl Evaluator<'_, '_> {
             Ok(c) => c,
             Err(e) => return failed(e.message),
         };
-        let exp = s.inputs.experiment(cfg, None);
-        match run_batch(&exp, &[Method::FSL], first_seed, 0, runs, Keep::SUMMARY, &|| {}) {
-            Ok(b) => {
-                let summaries: Vec<_> = b.methods[0].runs.iter().map(|r| r.summary.clone()).collect();
-                let m = Measured::of(&summaries);
-                Evaluation {
-                    index,
-                    phase,
-                    asked: asked.to_vec(),
-                    unit,
-                    values,
-                    first_seed,
-                    runs,
-                    measured: Some(m),
-                    terms: objective(&m, s.space.goal()),
-                    penalty,
-                    error: None,
-                }
-            }
+        match Measured::of_fsl(s.inputs, cfg, first_seed, runs) {
+            Ok(m) => Evaluation {
+                index,
+                phase,
+                asked: asked.to_vec(),
+                unit,
+                values,
+                first_seed,
+                runs,
+                measured: Some(m),
+                terms: objective(&m, s.space.goal()),
+                penalty,
+                error: None,
+            },
             Err(e) => failed(e.message),
         }
     }
@@ -657,19 +650,10 @@ fn search_nelder_mead(ev: &mut Evaluator, start: &[f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::experiment::setup::Sources;
     use std::path::{Path, PathBuf};
 
     fn inputs() -> Inputs {
-        let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-        let src = Sources {
-            train: root.join("arenas/training.toml"),
-            tests: vec![root.join("arenas/paper-length/test-1.toml")],
-            demos: None,
-            config: None,
-            no_noise: false,
-        };
-        Inputs::load(&src, false).unwrap()
+        Inputs::for_tests("arenas/paper-length/test-1.toml")
     }
 
     fn space() -> Space {

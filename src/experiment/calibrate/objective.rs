@@ -65,6 +65,21 @@ impl Measured {
         }
     }
 
+    /// FSL's means over `runs` runs from `first_seed` at `cfg`, on `inputs`' arenas: one
+    /// evaluation of a calibration or a profile.
+    pub fn of_fsl(
+        inputs: &crate::experiment::setup::Inputs,
+        cfg: crate::config::Config,
+        first_seed: u64,
+        runs: u32,
+    ) -> Result<Measured, crate::error::InputError> {
+        use crate::experiment::batch::{Keep, run_batch};
+        let exp = inputs.experiment(cfg, None);
+        let b = run_batch(&exp, &[crate::agent::Method::FSL], first_seed, 0, runs, Keep::SUMMARY, &|| {})?;
+        let summaries: Vec<RunSummary> = b.methods[0].runs.iter().map(|r| r.summary.clone()).collect();
+        Ok(Measured::of(&summaries))
+    }
+
     /// The share of the test routes reached (None when the routes are unknown).
     pub fn reached_share(&self) -> Option<f64> {
         (self.routes > 0.0).then(|| self.reached / self.routes)

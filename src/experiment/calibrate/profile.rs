@@ -19,10 +19,8 @@ use serde::Serialize;
 
 use super::objective::{Measured, objective};
 use super::space::Space;
-use crate::agent::Method;
 use crate::config::Config;
 use crate::error::InputError;
-use crate::experiment::batch::{Keep, run_batch};
 use crate::experiment::setup::Inputs;
 
 /// The settings of a profile.
@@ -130,13 +128,6 @@ fn crossing(line: &[(f64, f64)], from: f64, top: f64, dir: i32) -> f64 {
     }
 }
 
-fn evaluate(inputs: &Inputs, cfg: Config, seed: u64, runs: u32) -> Result<Measured, InputError> {
-    let exp = inputs.experiment(cfg, None);
-    let b = run_batch(&exp, &[Method::FSL], seed, 0, runs, Keep::SUMMARY, &|| {})?;
-    let summaries: Vec<_> = b.methods[0].runs.iter().map(|r| r.summary.clone()).collect();
-    Ok(Measured::of(&summaries))
-}
-
 /// The profile of every key of `space` around `centre` (a configuration inside the
 /// space's ranges), with `compare`'s values placed on it; `progress` is called after
 /// every evaluation.
@@ -154,7 +145,7 @@ pub fn profile(
     let mut noise = Vec::new();
     let mut centre_m = None;
     for b in 0..noise_blocks {
-        let m = evaluate(inputs, space.config(centre, &u0)?, seed + u64::from(b) * u64::from(runs), runs)?;
+        let m = Measured::of_fsl(inputs, space.config(centre, &u0)?, seed + u64::from(b) * u64::from(runs), runs)?;
         noise.push(score(&m));
         centre_m.get_or_insert(m);
         progress();
@@ -168,7 +159,7 @@ pub fn profile(
         for i in 0..points {
             let mut u = u0.clone();
             u[k] = f64::from(i) / f64::from(points - 1);
-            let m = evaluate(inputs, space.config(centre, &u)?, seed, runs)?;
+            let m = Measured::of_fsl(inputs, space.config(centre, &u)?, seed, runs)?;
             pts.push(ProfilePoint { unit: u[k], value: p.value(u[k]), measured: m, objective: score(&m) });
             progress();
         }
@@ -215,15 +206,7 @@ mod tests {
 
     #[test]
     fn a_key_that_changes_nothing_is_flat_and_the_step_is_bounded() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let src = crate::experiment::setup::Sources {
-            train: root.join("arenas/training.toml"),
-            tests: vec![root.join("arenas/paper-scale/test-2.toml")],
-            demos: None,
-            config: None,
-            no_noise: false,
-        };
-        let inputs = Inputs::load(&src, true).unwrap();
+        let inputs = Inputs::for_tests("arenas/paper-scale/test-2.toml");
         // `init.scaled_k` is read by no FSL run: its profile is one value, flat. The step
         // moves learning and the routes a great deal over 0.4..2.5 cm.
         let text = "[routes]\nmin_reached = 0.95\npenalty = 20.0\n\

@@ -173,15 +173,7 @@ mod tests {
 
     #[test]
     fn each_key_moves_alone_and_the_edges_are_skipped() {
-        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let src = crate::experiment::setup::Sources {
-            train: root.join("arenas/training.toml"),
-            tests: vec![root.join("arenas/paper-length/test-1.toml")],
-            demos: None,
-            config: None,
-            no_noise: false,
-        };
-        let inputs = Inputs::load(&src, true).unwrap();
+        let inputs = Inputs::for_tests("arenas/paper-length/test-1.toml");
         // step_cm's range starts at the default (1 cm): its low side is the edge.
         let text = "[[param]]\nkey = \"robot.step_cm\"\nmin = 1.0\nmax = 2.0\nscale = \"linear\"\n";
         let space = Space::parse(std::path::Path::new("s.toml"), text).unwrap();
