@@ -169,6 +169,21 @@ pub fn wilcoxon_signed_rank(a: &[f64], b: &[f64]) -> Option<Paired> {
     })
 }
 
+/// `v` to `digits` significant digits (at least 1; trailing zeros dropped), in exponent
+/// form when tiny or huge.
+pub fn significant(v: f64, digits: usize) -> String {
+    let digits = digits.max(1);
+    if v == 0.0 {
+        return "0".into();
+    }
+    if v.abs() < 0.01 || v.abs() >= 1e5 {
+        return format!("{v:.prec$e}", prec = digits - 1);
+    }
+    let decimals = (digits as i32 - 1 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') { s.trim_end_matches('0').trim_end_matches('.').to_string() } else { s }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -80,8 +80,9 @@ impl Run for Args {
             self.runs,
             t.elapsed().as_secs_f64()
         ));
-        let md = report::profile_markdown(&p, &command, &centre, cmp.as_deref());
-        // The summary, without each profile's points.
+        // profile.md's summary, without each profile's points.
+        let md =
+            files.iter().find(|(n, _)| n == "profile.md").map(|(_, b)| String::from_utf8_lossy(b)).unwrap_or_default();
         out(md.split("\n![profiles]").next().unwrap_or(&md))
     }
 }

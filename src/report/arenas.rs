@@ -74,12 +74,6 @@ pub fn check_text(c: &Check, label: &str, arena: &Arena) -> String {
     t
 }
 
-/// A step in cm to four decimals, trailing zeros dropped ("0.4923", "1").
-fn step_words(v: f64) -> String {
-    let s = format!("{v:.4}");
-    s.trim_end_matches('0').trim_end_matches('.').to_string()
-}
-
 /// What an episode can cover: `max_steps` control steps of `step_cm` (cm), an upper bound
 /// of the path (a step turns or goes forward by at most the step).
 pub fn episode_reach_cm(cfg: &Config) -> f64 {
@@ -105,7 +99,7 @@ pub fn route_text(arena: &Arena, cfg: &Config) -> String {
             l.straight_cm
         );
         match l.path_cm {
-            None => t += "no clear path (the robot cannot reach the goal)\n",
+            None => t += "no path 5 cm clear of every surface reaches the goal\n",
             Some(p) => {
                 let room = reach / p;
                 let verdict = if room < 1.0 {
@@ -120,7 +114,7 @@ pub fn route_text(arena: &Arena, cfg: &Config) -> String {
                     "clear path to within {} cm {p:.1} cm; {} steps of {} cm cover {reach:.0} cm, {room:.2}x: {verdict}",
                     cfg.protocol.goal_radius_cm,
                     cfg.protocol.max_steps,
-                    step_words(cfg.robot.step_cm)
+                    crate::stats::significant(cfg.robot.step_cm, 4)
                 );
             }
         }
@@ -129,9 +123,10 @@ pub fn route_text(arena: &Arena, cfg: &Config) -> String {
 }
 
 /// What an episode must cover of a route's shortest clear path for the route to leave room
-/// for the detours of avoidance: 1.5 times it (the controllers' paths on the shipped
-/// routes, where they reach, are 1.2 to 1.9 times the shortest; docs/arenas.md).
-pub const ROOM_FOR_DETOURS: f64 = 1.5;
+/// for the detours of avoidance: twice it (the controllers' mean paths, where they reach,
+/// are 1.1 to 2.1 times the shortest on the shipped, paper-length and paper-scale routes;
+/// docs/arenas.md).
+pub const ROOM_FOR_DETOURS: f64 = 2.0;
 
 /// A warning for each test route of `inputs` an episode cannot cover at the run's step.
 pub fn route_warnings(inputs: &Inputs) -> Vec<String> {
@@ -145,12 +140,12 @@ pub fn route_warnings(inputs: &Inputs) -> Vec<String> {
             route_lengths(a, inputs.cfg.robot.radius_cm, inputs.cfg.protocol.goal_radius_cm).iter().enumerate()
         {
             match l.path_cm {
-                None => out.push(format!("warning: route {} of {label} has no clear path to its goal", i + 1)),
+                None => out.push(format!("warning: route {} of {label}: no path 5 cm clear of every surface reaches its goal", i + 1)),
                 Some(p) if p > reach => out.push(format!(
                     "warning: route {} of {label} needs a {p:.0} cm path; {} steps of {} cm cover {reach:.0} cm: no run can reach it (see `sfsl arena check`)",
                     i + 1,
                     inputs.cfg.protocol.max_steps,
-                    step_words(inputs.cfg.robot.step_cm)
+                    crate::stats::significant(inputs.cfg.robot.step_cm, 4)
                 )),
                 Some(_) => {}
             }
@@ -251,13 +246,17 @@ mod tests {
             cfg.robot.step_cm = step;
             route_text(&a, &cfg)
         };
-        // 95 cm to the goal's circle: 300 cm covers 3.16 times it, 120 cm 1.26 times, 90 cm not.
+        // 95 cm to the goal's circle: 300 cm covers 3.16 times it, 210 cm 2.2 times (room
+        // for detours), 180 cm 1.9 times and 120 cm 1.26 times (tight), 90 cm not.
         assert!(
             at(1.0).contains("100.0 cm straight") && at(1.0).contains("300 cm, 3.1") && at(1.0).ends_with(": ok\n"),
             "{}",
             at(1.0)
         );
-        assert!(at(0.4).contains("tight: little room for detours"), "{}", at(0.4));
+        assert!(at(0.7).ends_with(": ok\n"), "{}", at(0.7));
+        for step in [0.6, 0.4] {
+            assert!(at(step).contains("tight: little room for detours"), "{}", at(step));
+        }
         assert!(at(0.3).contains("LONG: an episode cannot cover it"), "{}", at(0.3));
     }
 }

@@ -168,7 +168,7 @@ fn objective_words(space: &Space) -> String {
     s
 }
 
-/// " (2.9 on the paper's 2 routes)" when the space scales Failure Rate 2, else nothing.
+/// " (2.9 scaled to 2 routes)" when the space scales Failure Rate 2, else nothing.
 fn fr2_scaled(space: &Space, m: &crate::experiment::Measured) -> String {
     if space.routes.paper_routes > 0.0 && m.routes > 0.0 {
         format!(" ({:.1} scaled to {} routes)", space.routes.failure_rate_2(m), space.routes.paper_routes)
@@ -199,12 +199,17 @@ pub fn chosen_line(space: &Space, o: &Outcome) -> String {
         p.failure_rate_1,
         p.failure_rate_2,
         p.distance_cm,
-        if space.routes.penalty > 0.0 {
-            format!("; routes asked: at least {:.0}%", 100.0 * space.routes.min_reached)
-        } else {
-            String::new()
-        },
+        routes_asked(space),
     )
+}
+
+/// "; routes asked: at least 95%" when the space constrains the routes, else nothing.
+fn routes_asked(space: &Space) -> String {
+    if space.routes.penalty > 0.0 {
+        format!("; routes asked: at least {:.0}%", 100.0 * space.routes.min_reached)
+    } else {
+        String::new()
+    }
 }
 
 /// `sfsl sensitivity`'s files for DIR: sensitivity.md (the table under `title`),
@@ -284,7 +289,7 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
     if let Some(mm) = &chosen.measured {
         let _ = writeln!(
             s,
-            "\n## The chosen point\n\nFSL there: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}{}, distance {} cm, first ten episodes {:.1} failures, {} routes reached; {} FSL: {}, {}, {}, {} cm, every route. Its configuration is `paper-fsl.toml`; reports of it use seeds from 1001.",
+            "\n## The chosen point\n\nFSL there: LDI {:.1}, Failure Rate 1 {:.1}, Failure Rate 2 {:.1}{}, distance {} cm, first ten episodes {:.1} failures, {} routes reached; {} FSL: {}, {}, {}, {} cm{}. Its configuration is `paper-fsl.toml`; reports of it use seeds from 1001.",
             mm.ldi,
             mm.failure_rate_1,
             mm.failure_rate_2,
@@ -296,7 +301,8 @@ pub fn markdown(space: &Space, base: &Config, o: &Outcome, command: &str, figure
             space.target.ldi,
             space.target.failure_rate_1,
             space.target.failure_rate_2,
-            space.target.distance_cm
+            space.target.distance_cm,
+            routes_asked(space)
         );
     }
     s

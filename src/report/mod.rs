@@ -26,8 +26,7 @@ pub use arenas::{MAX_WARNING_SHAPES, arena_check, arena_warnings, check_text, de
 pub use calibration::sensitivity_files;
 #[cfg(feature = "calibrate")]
 pub use calibration::{
-    CALIBRATION_STATE, calibration_config, calibration_files, chosen_line, profile_files, profile_markdown,
-    sensitivity_table,
+    CALIBRATION_STATE, calibration_config, calibration_files, chosen_line, profile_files, sensitivity_table,
 };
 pub use controller::{RouteRow, TestReport, TestRun, diff};
 #[cfg(feature = "figures")]
