@@ -321,6 +321,46 @@ impl Component for Init {
             lines.push(Line::raw(""));
         }
         lines.extend(foot);
+        // A wide screen's spare rows: the start worths themselves under the counts (what
+        // Fig. 5's counts become), as many rules as fit around the plotted one, each
+        // rule's greedy pick bold.
+        let spare = usize::from(inner.height).saturating_sub(lines.len() + 2);
+        if wide && room >= N_RULES && spare >= 6 {
+            let shown = spare.min(N_RULES);
+            let shown = if shown < N_RULES { shown - 1 } else { shown };
+            let first = self.focus.saturating_sub(shown / 2).min(N_RULES - shown);
+            lines.push(Line::raw(""));
+            let mut head = vec![Span::styled(format!("{:>4} {:<17} ", "rule", "start worths"), LABEL)];
+            head.extend(CANDIDATES.iter().map(|o| Span::styled(format!("{o:>WORTH_COL$}"), LABEL)));
+            lines.push(Line::from(head));
+            for (rule, row) in w.0.iter().enumerate().skip(first).take(shown) {
+                let (best, bw) = fsl::first_best(row);
+                let tie = row.iter().all(|&x| x == bw);
+                let style = if rule == self.focus { Style::new().add_modifier(Modifier::BOLD) } else { Style::new() };
+                let mut spans = vec![Span::styled(format!("{:>4} {:<17} ", rule + 1, ""), style)];
+                for (j, &v) in row.iter().enumerate() {
+                    let st = if v == 0.0 {
+                        DIM
+                    } else if j == best && !tie {
+                        Style::new().fg(Color::Cyan).add_modifier(Modifier::BOLD)
+                    } else {
+                        style
+                    };
+                    spans.push(Span::styled(format!("{:>WORTH_COL$}", worth_cell(v)), st));
+                }
+                lines.push(Line::from(spans));
+            }
+            if shown < N_RULES {
+                lines.push(Line::from(Span::styled(
+                    format!(
+                        " start worths of rules {}-{} of 24 (< > moves the plotted rule)",
+                        first + 1,
+                        first + shown
+                    ),
+                    DIM,
+                )));
+            }
+        }
         Paragraph::new(lines).render(inner, buf);
     }
 
@@ -330,6 +370,30 @@ impl Component for Init {
 
     fn help(&self) -> &'static [&'static str] {
         &Self::HELP
+    }
+}
+
+/// The start worths' columns: a cell of five and a space.
+const WORTH_COL: usize = 6;
+
+/// A start worth in five columns: "·" for 0, one digit and the exponent below 0.01
+/// ("+5e-3"), three decimals without the leading zero below 1 ("+.019", "-.500"), fewer
+/// above ("+1.00", "+12.5").
+fn worth_cell(v: f64) -> String {
+    if v == 0.0 {
+        return "·".into();
+    }
+    let a = v.abs();
+    if a < 0.0095 {
+        format!("{v:+.0e}")
+    } else if a < 0.9995 {
+        format!("{v:+.3}").replacen("0.", ".", 1)
+    } else if a < 9.995 {
+        format!("{v:+.2}")
+    } else if a < 99.95 {
+        format!("{v:+.1}")
+    } else {
+        format!("{v:+.0e}")
     }
 }
 
@@ -434,4 +498,25 @@ pub fn next_method(m: Method) -> Method {
     let at = METHOD_CYCLE.iter().position(|n| *n == m.name());
     let next = at.map_or(METHOD_CYCLE[0], |k| METHOD_CYCLE[(k + 1) % METHOD_CYCLE.len()]);
     next.parse().unwrap_or(Method::SFSL)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_worth_cell_is_five_columns() {
+        for (v, s) in [
+            (0.0, "·"),
+            (5.2e-3, "+5e-3"),
+            (-4.2e-4, "-4e-4"),
+            (0.019, "+.019"),
+            (-0.5, "-.500"),
+            (1.0, "+1.00"),
+            (12.5, "+12.5"),
+        ] {
+            assert_eq!(super::worth_cell(v), s);
+        }
+        for v in [1e-9, 0.0094, -0.9996, 9.99, -99.9, 1234.5, -3e4] {
+            assert!(super::worth_cell(v).chars().count() <= 5, "{v}: {}", super::worth_cell(v));
+        }
+    }
 }
